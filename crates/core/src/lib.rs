@@ -1,0 +1,3 @@
+//! Types shared by every bibo node and tool, free of any DDS dependency.
+
+pub mod skeleton;
