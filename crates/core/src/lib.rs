@@ -1,3 +1,5 @@
-//! Types shared by every bibo node and tool, free of any DDS dependency.
+//! Types shared by every bibo node and tool, free of any DDS dependency: the skeleton and
+//! the scene model.
 
+pub mod scene;
 pub mod skeleton;
