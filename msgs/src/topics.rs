@@ -81,6 +81,13 @@ pub const CLOCK: TopicSpec = TopicSpec {
     qos: QosKind::Clock,
     doc: "simulated time",
 };
+/// Human-readable status lines, a plain string so any ROS 2 client can follow along.
+pub const STATUS_TEXT: TopicSpec = TopicSpec {
+    name: "/status_text",
+    type_name: "std_msgs/msg/String",
+    qos: QosKind::Reliable,
+    doc: "human-readable status lines (plain std_msgs/String)",
+};
 /// Markers for RViz and Foxglove.
 pub const MARKERS: TopicSpec = TopicSpec {
     name: "/markers",
@@ -94,6 +101,7 @@ pub const ALL: &[TopicSpec] = &[
     INSTRUCTION,
     ACTION_COMMAND,
     AGENT_STATUS,
+    STATUS_TEXT,
     EXECUTOR_COMMAND,
     MOTION_RAW,
     MOTION_REFERENCE,

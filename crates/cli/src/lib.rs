@@ -1,0 +1,8 @@
+//! The `bibo` command line as a library: launch, topic and bag tools, the node registry.
+
+pub mod bag;
+pub mod demo;
+pub mod dynamic;
+pub mod launch;
+pub mod nodes;
+pub mod topic;

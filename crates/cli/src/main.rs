@@ -1,0 +1,383 @@
+//! `bibo`: launch the graph, inspect topics and record or play bags, without a ROS install.
+
+use anyhow::Context as _;
+use bibo::bag::{play, record, BagReader};
+use bibo::launch::{supervisor, LaunchFile};
+use bibo::{nodes, topic};
+use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
+use clap::{Parser, Subcommand};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(Parser)]
+#[command(
+    name = "bibo",
+    version,
+    about = "A VLM-driven physics humanoid as a graph of ROS 2 nodes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Start the nodes of a ROS 2 YAML launch file.
+    Launch {
+        /// The launch file, e.g. launch_yaml/demo.launch.yaml.
+        file: PathBuf,
+        /// Launch arguments as NAME:=VALUE.
+        args: Vec<String>,
+        /// Run all nodes as threads of this process instead of separate processes.
+        #[arg(long)]
+        in_process: bool,
+    },
+    /// Run one of bibo's nodes in this process (what `bibo launch` starts per node).
+    Node {
+        /// The node's executable name; `--list` shows them.
+        #[arg(required_unless_present = "list")]
+        exec: Option<String>,
+        /// List the nodes.
+        #[arg(long)]
+        list: bool,
+        /// ROS arguments: --ros-args -r __node:=NAME -p NAME:=VALUE --params-file FILE.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        ros_args: Vec<String>,
+    },
+    /// Inspect and publish topics.
+    #[command(subcommand)]
+    Topic(TopicCommand),
+    /// Record, play and inspect rosbag2 (MCAP) bags.
+    #[command(subcommand)]
+    Bag(BagCommand),
+}
+
+#[derive(Subcommand)]
+enum TopicCommand {
+    /// List the topics DDS discovery finds.
+    List {
+        /// Show each topic's type.
+        #[arg(short = 't', long)]
+        show_types: bool,
+        /// Seconds to listen for discovery.
+        #[arg(long, default_value_t = 2.0)]
+        wait: f64,
+    },
+    /// Print the messages on a topic.
+    Echo {
+        /// Topic name, e.g. /agent_status.
+        topic: String,
+        /// Message type, when the topic is neither bibo's nor discovered.
+        #[arg(long = "type")]
+        type_name: Option<String>,
+        /// Stop after this many messages.
+        #[arg(short = 'n', long)]
+        count: Option<u64>,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        timeout: Option<f64>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = topic::EchoFormat::Yaml)]
+        format: topic::EchoFormat,
+    },
+    /// Publish a message given as YAML (fields left out take their defaults).
+    Pub {
+        /// Topic name, e.g. /instruction.
+        topic: String,
+        /// Message type, e.g. std_msgs/msg/String.
+        type_name: String,
+        /// The message as YAML, e.g. "{data: have a rest}".
+        #[arg(default_value = "{}")]
+        yaml: String,
+        /// How many times to publish.
+        #[arg(short = 't', long, default_value_t = 1)]
+        times: u64,
+        /// Publishing rate, Hz.
+        #[arg(short = 'r', long, default_value_t = 1.0)]
+        rate: f64,
+        /// Seconds to wait for a subscriber before publishing.
+        #[arg(long, default_value_t = 3.0)]
+        wait_matched: f64,
+    },
+    /// Print the rate of messages on a topic.
+    Hz {
+        /// Topic name.
+        topic: String,
+        /// Message type, when the topic is neither bibo's nor discovered.
+        #[arg(long = "type")]
+        type_name: Option<String>,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        duration: Option<f64>,
+    },
+    /// List the message types bibo knows, or show one type's definition.
+    Types {
+        /// A type name, e.g. bibo_msgs/msg/MotionChunk.
+        name: Option<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum BagCommand {
+    /// Record topics into a new rosbag2 directory until Ctrl-C.
+    Record {
+        /// Output directory (must not exist); default bibo_bag_<time>.
+        #[arg(short = 'o', long)]
+        output: Option<PathBuf>,
+        /// Topics to record.
+        topics: Vec<String>,
+        /// Record every discovered topic of a known type.
+        #[arg(short = 'a', long)]
+        all: bool,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Stop after this many messages.
+        #[arg(long)]
+        max_messages: Option<u64>,
+    },
+    /// Republish a bag with its original timing.
+    Play {
+        /// The bag directory.
+        dir: PathBuf,
+        /// Time scale (2.0 = twice as fast).
+        #[arg(short = 'r', long, default_value_t = 1.0)]
+        rate: f64,
+        /// Publish /clock from the bag's time stamps.
+        #[arg(long)]
+        clock: bool,
+        /// Only these topics.
+        #[arg(long, num_args = 1..)]
+        topics: Vec<String>,
+        /// Seconds to wait for subscribers before playing.
+        #[arg(long, default_value_t = 2.0)]
+        wait_matched: f64,
+    },
+    /// Describe a bag: duration, topics, types and message counts.
+    Info {
+        /// The bag directory.
+        dir: PathBuf,
+    },
+}
+
+fn tool_node(shutdown: Shutdown) -> anyhow::Result<BiboNode> {
+    let name = format!("bibo_cli_{}", std::process::id());
+    Ok(BiboNode::new(&name, &NodeArgs::default(), shutdown)?)
+}
+
+fn secs(s: f64, what: &str) -> anyhow::Result<Duration> {
+    Duration::try_from_secs_f64(s)
+        .map_err(|_| anyhow::anyhow!("{what} must be a non-negative number of seconds, got {s}"))
+}
+
+fn run(cli: Cli) -> anyhow::Result<i32> {
+    let shutdown = Shutdown::on_signals()?;
+    match cli.command {
+        Command::Launch {
+            file,
+            args,
+            in_process,
+        } => {
+            let mut settings = BTreeMap::new();
+            for a in args {
+                let (k, v) = a
+                    .split_once(":=")
+                    .with_context(|| format!("launch argument '{a}' must be NAME:=VALUE"))?;
+                settings.insert(k.to_string(), v.to_string());
+            }
+            let launch = LaunchFile::load(&file, &settings)?;
+            if in_process {
+                supervisor::run_in_process(&launch, &shutdown)?;
+                Ok(0)
+            } else {
+                let failures = supervisor::run_processes(&launch, &shutdown)?;
+                Ok(i32::from(failures > 0))
+            }
+        }
+        Command::Node {
+            exec,
+            list,
+            ros_args,
+        } => {
+            if list {
+                for n in nodes::NODES {
+                    println!("{:16} {}", n.exec, n.about);
+                }
+                return Ok(0);
+            }
+            let exec = exec.unwrap_or_default();
+            let entry = nodes::find(&exec)
+                .with_context(|| format!("no bibo node '{exec}' (see `bibo node --list`)"))?;
+            let args = NodeArgs::parse(ros_args)?;
+            let node = BiboNode::new(entry.default_name, &args, shutdown)?;
+            (entry.run)(node)?;
+            Ok(0)
+        }
+        Command::Topic(cmd) => {
+            let mut node = tool_node(shutdown)?;
+            match cmd {
+                TopicCommand::List { show_types, wait } => {
+                    topic::list(&node, secs(wait, "--wait")?, show_types)?
+                }
+                TopicCommand::Echo {
+                    topic: t,
+                    type_name,
+                    count,
+                    timeout,
+                    format,
+                } => {
+                    let ty = topic::resolve_type(
+                        &node,
+                        &t,
+                        type_name.as_deref(),
+                        Duration::from_secs(3),
+                    )?;
+                    let timeout = timeout.map(|s| secs(s, "--timeout")).transpose()?;
+                    let seen = topic::echo(&mut node, &t, &ty, count, timeout, format)?;
+                    if count.is_some_and(|c| seen < c) {
+                        anyhow::bail!(
+                            "{t}: received {seen} of {} message(s) before stopping",
+                            count.unwrap_or(0)
+                        );
+                    }
+                }
+                TopicCommand::Pub {
+                    topic: t,
+                    type_name,
+                    yaml,
+                    times,
+                    rate,
+                    wait_matched,
+                } => {
+                    let ty = topic::resolve_type(&node, &t, Some(&type_name), Duration::ZERO)?;
+                    topic::publish(
+                        &mut node,
+                        &t,
+                        &ty,
+                        &yaml,
+                        times,
+                        rate,
+                        secs(wait_matched, "--wait-matched")?,
+                    )?
+                }
+                TopicCommand::Hz {
+                    topic: t,
+                    type_name,
+                    duration,
+                } => {
+                    let ty = topic::resolve_type(
+                        &node,
+                        &t,
+                        type_name.as_deref(),
+                        Duration::from_secs(3),
+                    )?;
+                    topic::hz(
+                        &mut node,
+                        &t,
+                        &ty,
+                        duration.map(|d| secs(d, "--duration")).transpose()?,
+                    )?
+                }
+                TopicCommand::Types { name } => topic::types(name.as_deref())?,
+            }
+            Ok(0)
+        }
+        Command::Bag(cmd) => match cmd {
+            BagCommand::Info { dir } => {
+                let bag = BagReader::open(&dir)?;
+                let counts = bag.counts()?;
+                let info = bag.info();
+                println!("Files:             {}", info.relative_file_paths.join(", "));
+                println!("Storage id:        {}", info.storage_identifier);
+                println!(
+                    "Duration:          {:.3} s",
+                    info.duration.nanoseconds as f64 / 1e9
+                );
+                println!(
+                    "Start:             {:.3} s",
+                    info.starting_time.nanoseconds_since_epoch as f64 / 1e9
+                );
+                println!("Messages:          {}", info.message_count);
+                println!("Topic information:");
+                for t in &info.topics_with_message_count {
+                    let found = counts.get(&t.topic_metadata.name).copied().unwrap_or(0);
+                    println!(
+                        "  Topic: {} | Type: {} | Count: {} | Serialization Format: {}",
+                        t.topic_metadata.name,
+                        t.topic_metadata.type_name,
+                        t.message_count,
+                        t.topic_metadata.serialization_format
+                    );
+                    if found != t.message_count {
+                        anyhow::bail!(
+                            "{}: metadata.yaml says {} message(s) on {}, the MCAP file holds {found}",
+                            dir.display(),
+                            t.message_count,
+                            t.topic_metadata.name
+                        );
+                    }
+                }
+                Ok(0)
+            }
+            BagCommand::Record {
+                output,
+                topics,
+                all,
+                duration,
+                max_messages,
+            } => {
+                if topics.is_empty() && !all {
+                    anyhow::bail!("name the topics to record, or pass --all");
+                }
+                let out = output.unwrap_or_else(|| {
+                    let t = std::time::SystemTime::now()
+                        .duration_since(std::time::UNIX_EPOCH)
+                        .unwrap_or_default();
+                    PathBuf::from(format!("bibo_bag_{}", t.as_secs()))
+                });
+                let mut node = tool_node(shutdown)?;
+                let opts = record::RecordOptions {
+                    topics,
+                    all,
+                    duration: duration.map(|d| secs(d, "--duration")).transpose()?,
+                    max_messages,
+                    discovery_wait: Duration::from_secs(3),
+                };
+                let n = record::record(&mut node, &out, &opts)?;
+                eprintln!("recorded {n} message(s) into {}", out.display());
+                Ok(0)
+            }
+            BagCommand::Play {
+                dir,
+                rate,
+                clock,
+                topics,
+                wait_matched,
+            } => {
+                let mut node = tool_node(shutdown)?;
+                let opts = play::PlayOptions {
+                    rate,
+                    clock,
+                    topics,
+                    wait_matched: secs(wait_matched, "--wait-matched")?,
+                };
+                let n = play::play(&mut node, &dir, &opts)?;
+                eprintln!("played {n} message(s) from {}", dir.display());
+                Ok(0)
+            }
+        },
+    }
+}
+
+fn main() {
+    bibo_runtime::logging::init();
+    let code = match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("bibo: error: {e:#}");
+            1
+        }
+    };
+    std::process::exit(code);
+}

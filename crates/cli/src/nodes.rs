@@ -1,0 +1,29 @@
+//! The nodes bibo can start by name: `bibo node EXEC`, and `exec:` in launch files.
+
+use bibo_runtime::BiboNode;
+
+/// A node compiled into bibo.
+#[derive(Debug, Clone, Copy)]
+pub struct NodeEntry {
+    /// Executable name used in launch files.
+    pub exec: &'static str,
+    /// Node name unless remapped.
+    pub default_name: &'static str,
+    /// One line on what it does.
+    pub about: &'static str,
+    /// The node's main loop.
+    pub run: fn(BiboNode) -> anyhow::Result<()>,
+}
+
+/// Every node bibo can run.
+pub const NODES: &[NodeEntry] = &[NodeEntry {
+    exec: "relay",
+    default_name: "relay",
+    about: "demo: acknowledges each /instruction on /agent_status and /status_text",
+    run: crate::demo::run_relay,
+}];
+
+/// Looks a node up by its executable name.
+pub fn find(exec: &str) -> Option<NodeEntry> {
+    NODES.iter().copied().find(|n| n.exec == exec)
+}
