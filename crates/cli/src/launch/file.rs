@@ -187,9 +187,7 @@ fn parse_node(node: &Value, subst: &Substitutions) -> Result<NodeDecl, String> {
                 .get("value")
                 .ok_or_else(|| format!("param '{name}' needs 'value' (or use 'from')"))?;
             let text = subst.apply(&scalar(raw)?)?;
-            // Launch values are text; like ROS 2, read them as YAML to get numbers and bools.
-            let value = serde_yaml::from_str(&text).unwrap_or(Value::String(text));
-            args.overrides.push((name, value));
+            args.overrides.push((name, param_value(text)));
         }
     }
     for r in list(node, "remap")? {
@@ -217,6 +215,16 @@ fn parse_node(node: &Value, subst: &Substitutions) -> Result<NodeDecl, String> {
         respawn,
         respawn_delay,
     })
+}
+
+/// A launch parameter's text as a value: numbers, bools and `[...]` lists are read as YAML,
+/// anything else stays text (so "done:" is not mistaken for a mapping).
+fn param_value(text: String) -> Value {
+    match serde_yaml::from_str::<Value>(&text) {
+        Ok(v @ (Value::Bool(_) | Value::Number(_))) => v,
+        Ok(v @ Value::Sequence(_)) if text.trim_start().starts_with('[') => v,
+        _ => Value::String(text),
+    }
 }
 
 fn list<'a>(node: &'a Value, key: &str) -> Result<&'a [Value], String> {
@@ -256,7 +264,7 @@ mod tests {
     #[test]
     fn parses_nodes_with_args_params_and_remaps() {
         let p = write(
-            "launch:\n- arg: {name: rate, default: '2.5'}\n- node:\n    pkg: bibo\n    exec: relay\n    name: r1\n    namespace: robot\n    respawn: 'true'\n    respawn_delay: 0.2\n    param:\n    - {name: rate, value: $(var rate)}\n    - {name: label, value: 'x$(var rate)'}\n    - {from: $(dirname)/p.yaml}\n    remap:\n    - {from: /instruction, to: /user/instruction}\n",
+            "launch:\n- arg: {name: rate, default: '2.5'}\n- node:\n    pkg: bibo\n    exec: relay\n    name: r1\n    namespace: robot\n    respawn: 'true'\n    respawn_delay: 0.2\n    param:\n    - {name: rate, value: $(var rate)}\n    - {name: label, value: 'x$(var rate)'}\n    - {name: colon, value: 'received:'}\n    - {from: $(dirname)/p.yaml}\n    remap:\n    - {from: /instruction, to: /user/instruction}\n",
         );
         let f =
             LaunchFile::load(&p, &BTreeMap::from([("rate".to_string(), "4".to_string())])).unwrap();
@@ -268,6 +276,8 @@ mod tests {
         assert_eq!(n.args.namespace.as_deref(), Some("/robot"));
         assert_eq!(n.args.overrides[0], ("rate".into(), Value::from(4)));
         assert_eq!(n.args.overrides[1], ("label".into(), Value::from("x4")));
+        // Regression: text ending in ':' was read as a one-key mapping.
+        assert_eq!(n.args.overrides[2], ("colon".into(), Value::from("received:")));
         assert!(n.args.params_files[0].ends_with("p.yaml"));
         assert_eq!(n.args.remaps["/instruction"], "/user/instruction");
     }
