@@ -16,7 +16,12 @@ fn rosbags_read(dir: &Path) -> serde_json::Value {
     let mut c = std::process::Command::new(python());
     c.arg(root().join("tests/python/read_bag.py")).arg(dir);
     let out = run(c, Duration::from_secs(60));
-    assert!(out.status.success(), "rosbags could not read {}: {}", dir.display(), text(&out));
+    assert!(
+        out.status.success(),
+        "rosbags could not read {}: {}",
+        dir.display(),
+        text(&out)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -29,7 +34,15 @@ fn recorded_run_reads_back_in_rosbags_with_counts_and_fields() {
     let mut relay = Proc::spawn(relay);
     relay.wait_for("ready", Duration::from_secs(20));
     let mut rec = bibo(d);
-    rec.args(["bag", "record", "-o", out.to_str().unwrap(), "/instruction", "/agent_status", "/status_text"]);
+    rec.args([
+        "bag",
+        "record",
+        "-o",
+        out.to_str().unwrap(),
+        "/instruction",
+        "/agent_status",
+        "/status_text",
+    ]);
     let mut rec = Proc::spawn(rec);
     rec.wait_for("recording 3 topic(s)", Duration::from_secs(20));
     let mut replies = echo(d, "/status_text", 3);
@@ -53,13 +66,21 @@ fn recorded_run_reads_back_in_rosbags_with_counts_and_fields() {
         .collect();
     // instruct_until may have sent "first" more than once before the reply path was up.
     let n = instructions.len();
-    assert!(n >= 3 && instructions.ends_with(&["second", "third"]), "{instructions:?}");
+    assert!(
+        n >= 3 && instructions.ends_with(&["second", "third"]),
+        "{instructions:?}"
+    );
     assert!(instructions[..n - 2].iter().all(|i| *i == "first"));
     assert_eq!(topics["/instruction"]["type"], "std_msgs/msg/String");
     assert_eq!(topics["/agent_status"]["type"], "bibo_msgs/msg/AgentStatus");
     assert_eq!(topics["/agent_status"]["count"], n as u64);
     assert_eq!(topics["/status_text"]["count"], n as u64);
-    let last = topics["/agent_status"]["messages"].as_array().unwrap().last().unwrap().clone();
+    let last = topics["/agent_status"]["messages"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .clone();
     assert_eq!(last["message"], "received instruction: third");
     assert_eq!(last["frame"], n as u64);
     assert_eq!(last["header"]["frame_id"], "world");
@@ -68,7 +89,13 @@ fn recorded_run_reads_back_in_rosbags_with_counts_and_fields() {
     info.args(["bag", "info", out.to_str().unwrap()]);
     let info = run(info, Duration::from_secs(30));
     assert!(info.status.success(), "{}", text(&info));
-    assert!(text(&info).contains(&format!("Topic: /agent_status | Type: bibo_msgs/msg/AgentStatus | Count: {n}")), "{}", text(&info));
+    assert!(
+        text(&info).contains(&format!(
+            "Topic: /agent_status | Type: bibo_msgs/msg/AgentStatus | Count: {n}"
+        )),
+        "{}",
+        text(&info)
+    );
 }
 
 #[test]
@@ -76,22 +103,41 @@ fn bag_written_by_rosbags_plays_through_bibo_with_clock() {
     let d = domain(40);
     let dir = scratch("from-rosbags");
     let mut w = std::process::Command::new(python());
-    w.arg(root().join("tests/python/write_bag.py")).arg(&dir).arg("5");
+    w.arg(root().join("tests/python/write_bag.py"))
+        .arg(&dir)
+        .arg("5");
     let w = run(w, Duration::from_secs(60));
     assert!(w.status.success(), "{}", text(&w));
 
     let mut info = bibo(d);
     info.args(["bag", "info", dir.to_str().unwrap()]);
     let info = run(info, Duration::from_secs(30));
-    assert!(info.status.success() && text(&info).contains("Count: 5"), "{}", text(&info));
+    assert!(
+        info.status.success() && text(&info).contains("Count: 5"),
+        "{}",
+        text(&info)
+    );
 
     let mut heard = echo(d, "/instruction", 5);
     let mut clock = echo(d, "/clock", 1);
     std::thread::sleep(Duration::from_secs(1));
     let mut play = bibo(d);
-    play.args(["bag", "play", dir.to_str().unwrap(), "--clock", "--rate", "2", "--wait-matched", "10"]);
+    play.args([
+        "bag",
+        "play",
+        dir.to_str().unwrap(),
+        "--clock",
+        "--rate",
+        "2",
+        "--wait-matched",
+        "10",
+    ]);
     let played = run(play, Duration::from_secs(60));
-    assert!(played.status.success() && text(&played).contains("played 5 message(s)"), "{}", text(&played));
+    assert!(
+        played.status.success() && text(&played).contains("played 5 message(s)"),
+        "{}",
+        text(&played)
+    );
     for i in 0..5 {
         heard.wait_for(&format!("instruction {i}"), Duration::from_secs(20));
     }
@@ -104,7 +150,9 @@ fn bag_written_by_rosbags_plays_through_bibo_with_clock() {
 fn damaged_bags_fail_with_a_clear_error_and_no_panic() {
     let dir = scratch("damaged");
     let mut w = std::process::Command::new(python());
-    w.arg(root().join("tests/python/write_bag.py")).arg(&dir).arg("20");
+    w.arg(root().join("tests/python/write_bag.py"))
+        .arg(&dir)
+        .arg("20");
     assert!(run(w, Duration::from_secs(60)).status.success());
     let mcap = std::fs::read_dir(&dir)
         .unwrap()
@@ -114,14 +162,20 @@ fn damaged_bags_fail_with_a_clear_error_and_no_panic() {
     let bytes = std::fs::read(&mcap).unwrap();
     std::fs::write(&mcap, &bytes[..bytes.len() / 2]).unwrap();
     let d = dir.to_str().unwrap();
-    for args in [vec!["bag", "info", d], vec!["bag", "play", d, "--wait-matched", "0"]] {
+    for args in [
+        vec!["bag", "info", d],
+        vec!["bag", "play", d, "--wait-matched", "0"],
+    ] {
         let cmd = args[1];
         let mut c = bibo(domain(40));
         c.args(&args);
         let out = run(c, Duration::from_secs(30));
         let all = text(&out);
         assert!(!out.status.success(), "{cmd}: {all}");
-        assert!(all.contains(mcap.to_str().unwrap()) && all.contains("MCAP"), "{cmd}: {all}");
+        assert!(
+            all.contains(mcap.to_str().unwrap()) && all.contains("MCAP"),
+            "{cmd}: {all}"
+        );
         assert!(!all.contains("panicked"), "{cmd}: {all}");
     }
     std::fs::write(&mcap, b"not an mcap file at all").unwrap();
@@ -130,11 +184,18 @@ fn damaged_bags_fail_with_a_clear_error_and_no_panic() {
     let all = text(&run(c, Duration::from_secs(30)));
     assert!(all.contains("not a readable MCAP file"), "{all}");
 
-    std::fs::write(dir.join("metadata.yaml"), "rosbag2_bagfile_information: [oops").unwrap();
+    std::fs::write(
+        dir.join("metadata.yaml"),
+        "rosbag2_bagfile_information: [oops",
+    )
+    .unwrap();
     let mut c = bibo(domain(40));
     c.args(["bag", "info", dir.to_str().unwrap()]);
     let all = text(&run(c, Duration::from_secs(30)));
-    assert!(all.contains("metadata.yaml") && !all.contains("panicked"), "{all}");
+    assert!(
+        all.contains("metadata.yaml") && !all.contains("panicked"),
+        "{all}"
+    );
 
     let mut c = bibo(domain(40));
     c.args(["bag", "info", "/no/such/bag"]);

@@ -47,7 +47,12 @@ fn in_process_launch_answers_and_stops_on_sigint() {
     let mut launch = Proc::spawn(launch);
     launch.wait_for("ready", Duration::from_secs(20));
     let mut replies = echo(d, "/status_text", 1);
-    instruct_until(d, "in process", &mut replies, "received instruction: in process");
+    instruct_until(
+        d,
+        "in process",
+        &mut replies,
+        "received instruction: in process",
+    );
     let status = launch.interrupt(Duration::from_secs(10));
     assert!(status.success(), "{}", launch_seen(&launch));
 }
@@ -57,9 +62,21 @@ fn malformed_launch_files_fail_with_one_clear_line() {
     let dir = std::env::temp_dir().join(format!("bibo-launch-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let cases = [
-        ("broken.yaml", "launch:\n  - node: {exec: relay\n", "not valid YAML"),
-        ("unknown.yaml", "launch:\n- node: {exec: no_such_node_anywhere}\n", "no_such_node_anywhere"),
-        ("params.yaml", "launch:\n- node: {exec: relay, param: [{from: /no/params.yaml}]}\n", "/no/params.yaml"),
+        (
+            "broken.yaml",
+            "launch:\n  - node: {exec: relay\n",
+            "not valid YAML",
+        ),
+        (
+            "unknown.yaml",
+            "launch:\n- node: {exec: no_such_node_anywhere}\n",
+            "no_such_node_anywhere",
+        ),
+        (
+            "params.yaml",
+            "launch:\n- node: {exec: relay, param: [{from: /no/params.yaml}]}\n",
+            "/no/params.yaml",
+        ),
     ];
     for (name, body, needle) in cases {
         let path = dir.join(name);

@@ -92,16 +92,17 @@ impl LaunchFile {
                 .ok_or_else(|| at("expected 'arg:' or 'node:'".into()))?;
             if let Some(arg) = map.get("arg") {
                 let name = string_field(arg, "name").map_err(at)?;
-                let value =
-                    match args.get(&name) {
-                        Some(v) => v.clone(),
-                        None => match arg.get("default") {
-                            Some(d) => subst.apply(&scalar(d).map_err(at)?).map_err(at)?,
-                            None => return Err(at(format!(
+                let value = match args.get(&name) {
+                    Some(v) => v.clone(),
+                    None => match arg.get("default") {
+                        Some(d) => subst.apply(&scalar(d).map_err(at)?).map_err(at)?,
+                        None => {
+                            return Err(at(format!(
                                 "arg '{name}' has no default and was not given as {name}:=VALUE"
-                            ))),
-                        },
-                    };
+                            )))
+                        }
+                    },
+                };
                 subst.vars.insert(name, value);
             } else if let Some(node) = map.get("node") {
                 nodes.push(parse_node(node, &subst).map_err(at)?);
@@ -277,7 +278,10 @@ mod tests {
         assert_eq!(n.args.overrides[0], ("rate".into(), Value::from(4)));
         assert_eq!(n.args.overrides[1], ("label".into(), Value::from("x4")));
         // Regression: text ending in ':' was read as a one-key mapping.
-        assert_eq!(n.args.overrides[2], ("colon".into(), Value::from("received:")));
+        assert_eq!(
+            n.args.overrides[2],
+            ("colon".into(), Value::from("received:"))
+        );
         assert!(n.args.params_files[0].ends_with("p.yaml"));
         assert_eq!(n.args.remaps["/instruction"], "/user/instruction");
     }

@@ -10,13 +10,20 @@ use std::time::{Duration, Instant};
 
 /// The repository root.
 pub fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap()
 }
 
 /// The project's Python with rclpy, rosbags and cyclonedds (scripts/setup-python.sh).
 pub fn python() -> PathBuf {
     let py = root().join(".venv/bin/python");
-    assert!(py.exists(), "{} is missing: run scripts/setup-python.sh (the README test command does)", py.display());
+    assert!(
+        py.exists(),
+        "{} is missing: run scripts/setup-python.sh (the README test command does)",
+        py.display()
+    );
     py
 }
 
@@ -31,7 +38,9 @@ pub fn domain(base: u16) -> u16 {
 /// A `bibo` command on the given domain, loopback only.
 pub fn bibo(domain: u16) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_bibo"));
-    c.current_dir(root()).env("ROS_DOMAIN_ID", domain.to_string()).env_remove("BIBO_DDS_NETWORKS");
+    c.current_dir(root())
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .env_remove("BIBO_DDS_NETWORKS");
     c
 }
 
@@ -57,7 +66,12 @@ pub struct Proc {
 impl Proc {
     /// Starts `cmd` with stdout and stderr captured (stdout lines are prefixed `out: `).
     pub fn spawn(mut cmd: Command) -> Proc {
-        let mut child = cmd.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+        let mut child = cmd
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
         let (tx, rx) = mpsc::channel();
         let out = child.stdout.take().unwrap();
         let err = child.stderr.take().unwrap();
@@ -72,7 +86,11 @@ impl Proc {
                 let _ = tx.send(l);
             }
         });
-        Proc { child, lines: rx, seen: Vec::new() }
+        Proc {
+            child,
+            lines: rx,
+            seen: Vec::new(),
+        }
     }
 
     /// Waits for a line containing `needle`; panics with everything seen on timeout.
@@ -92,7 +110,10 @@ impl Proc {
                 Err(_) => break,
             }
         }
-        panic!("no line containing {needle:?} within {timeout:?}; saw:\n{}", self.seen.join("\n"));
+        panic!(
+            "no line containing {needle:?} within {timeout:?}; saw:\n{}",
+            self.seen.join("\n")
+        );
     }
 
     /// Sends SIGINT and waits for the exit status.
@@ -133,7 +154,12 @@ pub fn signal(pid: u32, sig: i32) {
 
 /// Runs a command to completion with a time limit.
 pub fn run(mut cmd: Command, timeout: Duration) -> Output {
-    let child = cmd.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let pid = child.id();
     let (tx, rx) = mpsc::channel();
     std::thread::spawn(move || {
@@ -150,13 +176,25 @@ pub fn run(mut cmd: Command, timeout: Duration) -> Output {
 
 /// stdout and stderr of an output, for assertion messages.
 pub fn text(out: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
 }
 
 /// Publishes an instruction with `bibo topic pub`.
 pub fn instruct(domain: u16, text: &str) {
     let mut c = bibo(domain);
-    c.args(["topic", "pub", "/instruction", "std_msgs/msg/String", &format!("{{data: \"{text}\"}}"), "--wait-matched", "10"]);
+    c.args([
+        "topic",
+        "pub",
+        "/instruction",
+        "std_msgs/msg/String",
+        &format!("{{data: \"{text}\"}}"),
+        "--wait-matched",
+        "10",
+    ]);
     let out = run(c, Duration::from_secs(30));
     assert!(out.status.success(), "pub failed: {}", self::text(&out));
 }
@@ -164,7 +202,17 @@ pub fn instruct(domain: u16, text: &str) {
 /// Starts `bibo topic echo` for `n` JSON messages on `topic`.
 pub fn echo(domain: u16, topic: &str, n: u32) -> Proc {
     let mut c = bibo(domain);
-    c.args(["topic", "echo", topic, "-n", &n.to_string(), "--format", "json", "--timeout", "40"]);
+    c.args([
+        "topic",
+        "echo",
+        topic,
+        "-n",
+        &n.to_string(),
+        "--format",
+        "json",
+        "--timeout",
+        "40",
+    ]);
     Proc::spawn(c)
 }
 
@@ -175,7 +223,11 @@ pub fn instruct_until(domain: u16, text: &str, listener: &mut Proc, expect: &str
         instruct(domain, text);
         let deadline = Instant::now() + Duration::from_secs(3);
         while Instant::now() < deadline {
-            if let Some(l) = listener.seen.iter().find(|l| l.starts_with("out: ") && l.contains(expect)) {
+            if let Some(l) = listener
+                .seen
+                .iter()
+                .find(|l| l.starts_with("out: ") && l.contains(expect))
+            {
                 return l.clone();
             }
             if let Ok(l) = listener.lines.recv_timeout(Duration::from_millis(100)) {
@@ -183,5 +235,8 @@ pub fn instruct_until(domain: u16, text: &str, listener: &mut Proc, expect: &str
             }
         }
     }
-    panic!("no reply containing {expect:?}; listener saw:\n{}", listener.seen.join("\n"));
+    panic!(
+        "no reply containing {expect:?}; listener saw:\n{}",
+        listener.seen.join("\n")
+    );
 }
