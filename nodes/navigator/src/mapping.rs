@@ -150,11 +150,11 @@ fn floor_polygon(scene: &Scene) -> Result<Polygon<f64>, String> {
         })
         .collect();
     let polygon = Polygon::new(LineString::new(ring), vec![]);
-    if polygon.unsigned_area() < 1e-6 {
-        return Err("floor polygon has zero area".into());
-    }
     if let Err(e) = polygon.check_validation() {
         return Err(format!("floor polygon is invalid: {e}"));
+    }
+    if polygon.unsigned_area() < 1e-6 {
+        return Err("floor polygon has zero area".into());
     }
     Ok(polygon)
 }
