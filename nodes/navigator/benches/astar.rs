@@ -1,1 +1,130 @@
-fn main() {}
+//! A* on a 512×512 map of the test living room, and the same query through pyastar2d.
+//!
+//! `cargo bench -p bibo_navigator --bench astar`. The pyastar2d comparison runs when
+//! `.venv/bin/python` at the workspace root (or `$BIBO_PYTHON`) has pyastar2d and numpy.
+
+#[path = "../tests/scenes.rs"]
+mod scenes;
+
+use std::path::{Path as FsPath, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use bibo_navigator::astar::{astar, CostGrid};
+use bibo_navigator::{Navigator, NavigatorParams};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+const START: [f32; 2] = [-2.6, -1.9];
+const GOAL: [f32; 2] = [2.6, 2.1];
+
+fn navigator() -> Navigator {
+    Navigator::new(&scenes::living_room(), &NavigatorParams::default()).expect("test room maps")
+}
+
+/// Algorithm 1's costs divided by α: the smallest weight is 1, as pyastar2d requires.
+fn weights_grid(nav: &Navigator) -> CostGrid {
+    let alpha = nav.params().repulsion_ratio;
+    CostGrid {
+        side: nav.cost_grid().side,
+        cost: nav.cost_grid().cost.iter().map(|c| c / alpha).collect(),
+    }
+}
+
+fn query_cells(nav: &Navigator) -> (usize, usize) {
+    let frame = nav.map().frame();
+    (frame.cell_at(START).unwrap(), frame.cell_at(GOAL).unwrap())
+}
+
+fn benches(c: &mut Criterion) {
+    let room = scenes::living_room();
+    let params = NavigatorParams::default();
+    c.bench_function("map_build_512", |b| {
+        b.iter(|| Navigator::new(&room, &params).unwrap())
+    });
+    let nav = navigator();
+    let (start, goal) = query_cells(&nav);
+    let alpha = params.repulsion_ratio;
+    c.bench_function("astar_algorithm1_costs_512", |b| {
+        b.iter(|| astar(nav.cost_grid(), start, goal, alpha).unwrap())
+    });
+    let weights = weights_grid(&nav);
+    c.bench_function("astar_weights_grid_512", |b| {
+        b.iter(|| astar(&weights, start, goal, 1.0).unwrap())
+    });
+    c.bench_function("plan_full_512", |b| {
+        b.iter(|| nav.plan(START, GOAL, None).unwrap())
+    });
+    compare_with_pyastar2d(&nav, &weights, start, goal);
+}
+
+/// Runs the same weights-grid query in Rust and in pyastar2d, one after the other.
+fn compare_with_pyastar2d(nav: &Navigator, weights: &CostGrid, start: usize, goal: usize) {
+    let root = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let python = std::env::var_os("BIBO_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join(".venv/bin/python"));
+    if !python.exists() {
+        println!("pyastar2d comparison skipped: no {}", python.display());
+        return;
+    }
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bench-astar");
+    std::fs::create_dir_all(&dir).expect("bench dir");
+    let bytes: Vec<u8> = weights.cost.iter().flat_map(|w| w.to_le_bytes()).collect();
+    std::fs::write(dir.join("weights.f32"), bytes).expect("write weights");
+    let side = nav.cost_grid().side;
+    let repeats = 50;
+    let query = format!(
+        "{side} {} {} {} {} {repeats}",
+        start / side,
+        start % side,
+        goal / side,
+        goal % side
+    );
+    std::fs::write(dir.join("query.txt"), query).expect("write query");
+
+    let mut rust_times: Vec<f64> = Vec::with_capacity(repeats);
+    let mut rust_cells = 0;
+    for _ in 0..repeats {
+        let t0 = Instant::now();
+        rust_cells = astar(weights, start, goal, 1.0).unwrap().len();
+        rust_times.push(t0.elapsed().as_secs_f64());
+    }
+    rust_times.sort_by(f64::total_cmp);
+    let rust_median = rust_times[repeats / 2];
+
+    let script = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("benches/pyastar2d_bench.py");
+    let out = Command::new(&python).arg(&script).arg(&dir).output();
+    match out {
+        Ok(out) if out.status.success() => {
+            let line = String::from_utf8_lossy(&out.stdout);
+            println!("pyastar2d: {}", line.trim());
+            let py_median = line
+                .split("\"median_s\": ")
+                .nth(1)
+                .and_then(|s| s.split(',').next())
+                .and_then(|s| s.trim().parse::<f64>().ok());
+            println!(
+                "rust astar (weights grid): median {:.3} ms over {repeats}, path {rust_cells} cells",
+                rust_median * 1e3
+            );
+            if let Some(py) = py_median {
+                println!(
+                    "ratio pyastar2d / rust = {:.2} (pyastar2d median {:.3} ms)",
+                    py / rust_median,
+                    py * 1e3
+                );
+            }
+        }
+        Ok(out) => println!(
+            "pyastar2d comparison failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ),
+        Err(e) => println!(
+            "pyastar2d comparison failed to start {}: {e}",
+            python.display()
+        ),
+    }
+}
+
+criterion_group!(astar_benches, benches);
+criterion_main!(astar_benches);
