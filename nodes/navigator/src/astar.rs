@@ -51,10 +51,10 @@ impl Ord for Open {
 
 const SQRT_2: f32 = std::f32::consts::SQRT_2;
 
-/// Octile distance between two cells, in cells.
-fn octile(side: usize, a: usize, b: usize) -> f32 {
-    let dx = (a % side).abs_diff(b % side) as f32;
-    let dy = (a / side).abs_diff(b / side) as f32;
+/// Octile distance between cells at (row, col) positions, in cells.
+fn octile(a: (usize, usize), b: (usize, usize)) -> f32 {
+    let dx = a.1.abs_diff(b.1) as f32;
+    let dy = a.0.abs_diff(b.0) as f32;
     let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
     hi + (SQRT_2 - 1.0) * lo
 }
@@ -81,9 +81,10 @@ pub fn astar(
     let mut parent = vec![u32::MAX; n];
     let mut closed = vec![false; n];
     let mut open = BinaryHeap::new();
+    let goal_rc = (goal / side, goal % side);
     g_cost[start] = 0.0;
     open.push(Open {
-        f: heuristic_scale * octile(side, start, goal),
+        f: heuristic_scale * octile((start / side, start % side), goal_rc),
         g: 0.0,
         cell: start as u32,
     });
@@ -119,7 +120,7 @@ pub fn astar(
                 g_cost[next] = g_next;
                 parent[next] = cell as u32;
                 open.push(Open {
-                    f: g_next + heuristic_scale * octile(side, next, goal),
+                    f: g_next + heuristic_scale * octile((r as usize, c as usize), goal_rc),
                     g: g_next,
                     cell: next as u32,
                 });

@@ -44,7 +44,11 @@ fn connected(nav: &Navigator, a: usize, b: usize) -> bool {
     false
 }
 
-fn room_strategy() -> impl Strategy<Value = (f32, f32, Vec<(f32, f32, f32, f32, f32)>)> {
+/// A box as (x, y) position fractions of the room, yaw, and floor size (x, y).
+type RandomBox = (f32, f32, f32, f32, f32);
+
+/// Room width, depth and its boxes.
+fn room_strategy() -> impl Strategy<Value = (f32, f32, Vec<RandomBox>)> {
     (
         3.0f32..8.0,
         3.0f32..8.0,
