@@ -20,10 +20,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // From the sofa seat (start in an obstacle) to the north side of the armchair.
     let path = nav.plan([0.8, -2.0], [2.2, 0.3], Some([-1.0, 0.0]))?;
     println!(
-        "{} waypoints, {:.2} m, start moved: {}, goal moved: {}",
+        "{} waypoints, {:.2} m, start cleared: {}, goal moved: {}",
         path.waypoints.len(),
         path.length(),
-        path.start_moved,
+        path.start_cleared,
         path.goal_moved
     );
     for w in &path.waypoints {

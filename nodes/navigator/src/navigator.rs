@@ -14,8 +14,9 @@ use crate::{NavError, NavigatorParams};
 pub struct Path {
     /// Sparse waypoints from start to goal, world metres (cell centres).
     pub waypoints: Vec<[f32; 2]>,
-    /// Whether the start lay in an obstacle and was moved.
-    pub start_moved: bool,
+    /// Whether the start lay in an obstacle, so that the cells from it to the nearest free
+    /// cell along an axis were cleared for this query (the path leaves along them).
+    pub start_cleared: bool,
     /// Whether the goal lay in an obstacle and was moved.
     pub goal_moved: bool,
     /// Number of cells of the dense A* path.
@@ -67,8 +68,8 @@ impl Navigator {
         &self.params
     }
 
-    /// Plans from `start` to `goal` (world metres). A start in an obstacle moves to the
-    /// nearest free cell along the axes; a goal in an obstacle moves along
+    /// Plans from `start` to `goal` (world metres). A start in an obstacle gets a cleared
+    /// corridor to the nearest free cell along the axes; a goal in an obstacle moves along
     /// `stand_direction` (from the object towards where the agent should stand), or to the
     /// nearest free cell along the axes when no direction is given.
     pub fn plan(
@@ -98,20 +99,18 @@ impl Navigator {
         let goal_cell = cell_inside(Endpoint::Goal, goal)?;
 
         let mut cost = self.cost.clone();
-        let (start_cell, start_moved) = if cost.is_free(start_cell) {
-            (start_cell, false)
-        } else {
+        let start_cleared = !cost.is_free(start_cell);
+        if start_cleared {
             let escape = nearest_free_on_axes(&self.map, start_cell).ok_or(NavError::Blocked {
                 endpoint: Endpoint::Start,
                 point: start,
             })?;
-            // The paper clears the cells walked through, so the agent can leave the
-            // obstacle it stands in; they cost as much as touching an obstacle.
+            // As in the paper, the cells walked through become navigable, so the path starts
+            // where the agent is and leads it out; they cost as much as touching an obstacle.
             for &c in &escape.crossed {
                 cost.cost[c] = 1.0;
             }
-            (escape.cell, true)
-        };
+        }
         let (goal_cell, goal_moved) = if cost.is_free(goal_cell) {
             (goal_cell, false)
         } else {
@@ -144,7 +143,7 @@ impl Navigator {
                 .into_iter()
                 .map(|g| frame.grid_to_world(g))
                 .collect(),
-            start_moved,
+            start_cleared,
             goal_moved,
             dense_cells: cells.len(),
         })

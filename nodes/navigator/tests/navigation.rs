@@ -82,7 +82,7 @@ fn path_around_the_coffee_table_stays_free_and_clear_of_furniture() {
     assert!(clearance >= 0.1 - cell * 0.75, "clearance {clearance}");
     assert!((path.waypoints[0][0] + 2.0).abs() < 0.02);
     assert!((path.waypoints.last().unwrap()[0] - 2.0).abs() < 0.02);
-    assert!(!path.start_moved && !path.goal_moved);
+    assert!(!path.start_cleared && !path.goal_moved);
 }
 
 #[test]
@@ -148,20 +148,30 @@ fn shortcut_segments_keep_the_clearance_and_the_path_is_sparse() {
 }
 
 #[test]
-fn start_inside_the_sofa_moves_out_and_the_path_leaves_from_there() {
+fn start_inside_the_sofa_leaves_along_the_cleared_corridor() {
     let room = living_room();
     let nav = navigator(&room);
     // Sitting on the seat; the sofa spans y in [-2.5, -1.6] and x in [-1, 1].
     let path = nav.plan([0.8, -2.0], [0.0, 1.0], None).unwrap();
-    assert!(path.start_moved);
+    assert!(path.start_cleared);
     let first = path.waypoints[0];
-    assert!(nav.map().is_free_at(first));
-    // Nearest free cell along the axes: out through the seat front (y ≈ -1.6 + 0.1) or the
-    // armrest side (x ≈ 1.0 + 0.1), whichever is closer: the side, 0.3 m away.
     assert!(
-        (first[0] - 1.1).abs() < 0.03 && (first[1] + 2.0).abs() < 0.02,
+        (first[0] - 0.8).abs() < 0.02 && (first[1] + 2.0).abs() < 0.02,
         "{first:?}"
     );
+    // Nearest free cell along the axes: out through the seat front (y = -1.6 + 0.1, 0.5 m
+    // away) or the armrest side (x = 1.0 + 0.1, 0.3 m away): the side. Inside the padded
+    // sofa the path must stay on that corridor.
+    let points = samples(&path, 0.005);
+    for p in points.iter().filter(|p| !nav.map().is_free_at(**p)) {
+        assert!(
+            p[0] >= 0.78 && p[0] <= 1.11 && (p[1] + 2.0).abs() < 0.015,
+            "{p:?} off the corridor"
+        );
+    }
+    assert!(points
+        .iter()
+        .any(|p| (p[0] - 1.1).abs() < 0.02 && (p[1] + 2.0).abs() < 0.015));
 }
 
 #[test]
@@ -358,4 +368,12 @@ fn malformed_scenes_and_inputs_give_clear_errors() {
             ..
         }
     ));
+}
+
+#[test]
+fn start_equal_to_goal_is_a_single_waypoint() {
+    let nav = navigator(&living_room());
+    let path = nav.plan([-2.0, 1.0], [-2.0, 1.0], None).unwrap();
+    assert_eq!(path.waypoints.len(), 1);
+    assert_eq!(path.length(), 0.0);
 }

@@ -95,7 +95,7 @@ proptest! {
         match nav.plan(start, goal, None) {
             Ok(path) => {
                 prop_assert!(connected(&nav, a, b));
-                prop_assert!(!path.start_moved && !path.goal_moved);
+                prop_assert!(!path.start_cleared && !path.goal_moved);
                 let step = frame.cell_size as f32 / 20.0;
                 for w in path.waypoints.windows(2) {
                     let len = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
