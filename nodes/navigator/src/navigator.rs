@@ -89,10 +89,12 @@ impl Navigator {
             }
         }
         let frame = self.map.frame();
+        // A point inside the floor whose cell centre is not (right at a wall) is treated as
+        // lying in an obstacle and repaired like one.
         let cell_inside = |endpoint, p: [f32; 2]| {
             frame
                 .cell_at(p)
-                .filter(|&i| self.map.floor_contains(p) && self.map.cell_inside_floor(i))
+                .filter(|_| self.map.floor_contains(p))
                 .ok_or(NavError::OutsideFloor { endpoint, point: p })
         };
         let start_cell = cell_inside(Endpoint::Start, start)?;

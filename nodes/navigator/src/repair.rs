@@ -1,6 +1,5 @@
 //! Moving a start or goal that lies in an obstacle to a free cell (paper C.4).
 
-use crate::grid::GridFrame;
 use crate::mapping::ObstacleMap;
 
 /// A free cell reached from a blocked one, and the blocked cells walked through.
@@ -13,7 +12,8 @@ pub struct Escape {
 }
 
 /// The nearest free cell along the four axis directions from `cell`, walking only through
-/// cells inside the floor. Ties go to the first of +x, -x, +y, -y.
+/// cells inside the floor (`cell` itself may be outside, for a point right at a wall).
+/// Ties go to the first of +x, -x, +y, -y.
 pub fn nearest_free_on_axes(map: &ObstacleMap, cell: usize) -> Option<Escape> {
     let frame = map.frame();
     let (row, col) = frame.row_col(cell);
@@ -51,9 +51,9 @@ pub fn nearest_free_on_axes(map: &ObstacleMap, cell: usize) -> Option<Escape> {
 }
 
 /// The first free cell met when walking from `point` along `direction` (world metres,
-/// any length), in half-cell steps while staying inside the floor.
+/// any length), in half-cell steps while staying inside the floor polygon.
 pub fn first_free_along(map: &ObstacleMap, point: [f32; 2], direction: [f32; 2]) -> Option<usize> {
-    let frame: &GridFrame = map.frame();
+    let frame = map.frame();
     let norm = (direction[0] as f64).hypot(direction[1] as f64);
     let step = [
         direction[0] as f64 / norm * 0.5,
@@ -63,6 +63,10 @@ pub fn first_free_along(map: &ObstacleMap, point: [f32; 2], direction: [f32; 2])
     let max_steps = 4 * frame.side;
     (1..=max_steps)
         .map(|k| [start[0] + step[0] * k as f64, start[1] + step[1] * k as f64])
-        .map_while(|g| frame.cell_at_grid(g).filter(|&i| map.cell_inside_floor(i)))
+        .map_while(|g| {
+            frame
+                .cell_at_grid(g)
+                .filter(|_| map.floor_contains(frame.grid_to_world(g)))
+        })
         .find(|&i| !map.is_obstacle(i))
 }

@@ -377,3 +377,24 @@ fn start_equal_to_goal_is_a_single_waypoint() {
     assert_eq!(path.waypoints.len(), 1);
     assert_eq!(path.length(), 0.0);
 }
+
+#[test]
+fn start_and_goal_a_millimetre_inside_the_wall_are_repaired_not_rejected() {
+    // 4 m × 3 m: the grid is fitted to the 4 m side, so the 3 m side's walls cut cells.
+    let nav = navigator(&scene("empty", rectangle(4.0, 3.0), vec![]));
+    let cell = nav.map().frame().cell_size as f32;
+    // Inside the floor, but in a wall cell whose centre is outside.
+    let start = [0.0, -1.5 + 0.001];
+    let goal = [0.5, 1.5 - 0.001];
+    for p in [start, goal] {
+        assert!(
+            nav.map().floor_contains(p) && !nav.map().is_free_at(p),
+            "{p:?}"
+        );
+    }
+    let path = nav.plan(start, goal, Some([0.0, -1.0])).unwrap();
+    assert!(path.start_cleared && path.goal_moved);
+    let last = path.waypoints.last().unwrap();
+    assert!((last[0] - 0.5).abs() < cell, "{last:?}");
+    assert!(last[1] < 1.5 && last[1] > 1.5 - 2.0 * cell, "{last:?}");
+}
