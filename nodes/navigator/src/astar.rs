@@ -97,49 +97,55 @@ pub fn astar(
         if cell == goal {
             return Some(reconstruct(&parent, start, goal));
         }
-        let (row, col) = ((cell / side) as isize, (cell % side) as isize);
-        for (dr, dc) in NEIGHBOURS {
-            let (r, c) = (row + dr, col + dc);
-            if r < 0 || c < 0 || r >= side as isize || c >= side as isize {
-                continue;
+        let (row, col) = (cell / side, cell % side);
+        let mut relax = |next: usize, r: usize, c: usize, step: f32| {
+            if closed[next] {
+                return;
             }
-            let next = r as usize * side + c as usize;
-            if closed[next] || !grid.is_free(next) {
-                continue;
-            }
-            let diagonal = dr != 0 && dc != 0;
-            if diagonal
-                && !(grid.is_free(row as usize * side + c as usize)
-                    && grid.is_free(r as usize * side + col as usize))
-            {
-                continue;
-            }
-            let step = if diagonal { SQRT_2 } else { 1.0 };
             let g_next = g + grid.cost[next] * step;
             if g_next < g_cost[next] {
                 g_cost[next] = g_next;
                 parent[next] = cell as u32;
                 open.push(Open {
-                    f: g_next + heuristic_scale * octile((r as usize, c as usize), goal_rc),
+                    f: g_next + heuristic_scale * octile((r, c), goal_rc),
                     g: g_next,
                     cell: next as u32,
                 });
             }
+        };
+        // Orthogonal neighbours that exist and are free; a diagonal step needs both of its
+        // orthogonal neighbours free (no corner cutting), which also keeps it on the grid.
+        let east = col + 1 < side && grid.is_free(cell + 1);
+        let west = col > 0 && grid.is_free(cell - 1);
+        let north = row + 1 < side && grid.is_free(cell + side);
+        let south = row > 0 && grid.is_free(cell - side);
+        if east {
+            relax(cell + 1, row, col + 1, 1.0);
+        }
+        if west {
+            relax(cell - 1, row, col - 1, 1.0);
+        }
+        if north {
+            relax(cell + side, row + 1, col, 1.0);
+        }
+        if south {
+            relax(cell - side, row - 1, col, 1.0);
+        }
+        if north && east && grid.is_free(cell + side + 1) {
+            relax(cell + side + 1, row + 1, col + 1, SQRT_2);
+        }
+        if north && west && grid.is_free(cell + side - 1) {
+            relax(cell + side - 1, row + 1, col - 1, SQRT_2);
+        }
+        if south && east && grid.is_free(cell - side + 1) {
+            relax(cell - side + 1, row - 1, col + 1, SQRT_2);
+        }
+        if south && west && grid.is_free(cell - side - 1) {
+            relax(cell - side - 1, row - 1, col - 1, SQRT_2);
         }
     }
     None
 }
-
-const NEIGHBOURS: [(isize, isize); 8] = [
-    (0, 1),
-    (1, 0),
-    (0, -1),
-    (-1, 0),
-    (1, 1),
-    (1, -1),
-    (-1, 1),
-    (-1, -1),
-];
 
 /// Follows parent pointers back from the goal.
 fn reconstruct(parent: &[u32], start: usize, goal: usize) -> Vec<usize> {

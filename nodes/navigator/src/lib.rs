@@ -4,6 +4,8 @@
 //!
 //! Entry point: [`Navigator::new`] once per scene, then [`Navigator::plan`] per query.
 
+#![warn(missing_docs)]
+
 pub mod astar;
 pub mod distance;
 mod error;
