@@ -1,5 +1,7 @@
 //! The navigator: one obstacle map per scene, answering path queries.
 
+use std::borrow::Cow;
+
 use bibo_core::scene::Scene;
 
 use crate::astar::{astar, CostGrid};
@@ -100,7 +102,8 @@ impl Navigator {
         let start_cell = cell_inside(Endpoint::Start, start)?;
         let goal_cell = cell_inside(Endpoint::Goal, goal)?;
 
-        let mut cost = self.cost.clone();
+        // Copied only when a start corridor has to be cleared.
+        let mut cost = Cow::Borrowed(&self.cost);
         let start_cleared = !cost.is_free(start_cell);
         if start_cleared {
             let escape = nearest_free_on_axes(&self.map, start_cell).ok_or(NavError::Blocked {
@@ -109,8 +112,9 @@ impl Navigator {
             })?;
             // As in the paper, the cells walked through become navigable, so the path starts
             // where the agent is and leads it out; they cost as much as touching an obstacle.
+            let cleared = cost.to_mut();
             for &c in &escape.crossed {
-                cost.cost[c] = 1.0;
+                cleared.cost[c] = 1.0;
             }
         }
         let (goal_cell, goal_moved) = if cost.is_free(goal_cell) {

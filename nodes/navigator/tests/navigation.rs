@@ -3,6 +3,7 @@
 mod scenes;
 
 use bibo_core::scene::{BoxPart, SceneObject};
+use bibo_navigator::segment::segment_keeps_clearance;
 use bibo_navigator::{Endpoint, NavError, Navigator, NavigatorParams, Path};
 use geo::{Distance, Euclidean, LineString, Point, Polygon};
 use scenes::{block, l_shaped_room, living_room, rectangle, scene};
@@ -145,6 +146,22 @@ fn shortcut_segments_keep_the_clearance_and_the_path_is_sparse() {
             "path point {p:?} is in an obstacle"
         );
     }
+    // Shortcuts are maximal: skipping any further waypoint would break the clearance.
+    let frame = nav.map().frame();
+    let grid: Vec<[f64; 2]> = path
+        .waypoints
+        .iter()
+        .map(|&w| frame.world_to_grid(w))
+        .collect();
+    for w in grid.windows(3) {
+        assert!(
+            !segment_keeps_clearance(nav.map(), nav.cost_grid(), w[0], w[2], 0.5),
+            "{w:?} could skip its middle waypoint"
+        );
+    }
+    // Across open floor (north of the table) a shortcut keeping 0.5 m exists and is used.
+    let open = nav.plan([-2.0, 0.6], [1.2, 1.2], None).unwrap();
+    assert_eq!(open.waypoints.len(), 2, "{:?}", open.waypoints);
 }
 
 #[test]
