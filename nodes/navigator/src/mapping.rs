@@ -185,6 +185,16 @@ fn blocking_objects<'a>(
                 object.name
             ));
         }
+        let sizes = object.parts.iter().map(|p| (p.name.as_str(), p.size));
+        if let Some((part, size)) = std::iter::once(("bounding box", object.size))
+            .chain(sizes)
+            .find(|(_, size)| size.iter().any(|&v| v < 0.0))
+        {
+            return Err(format!(
+                "object `{}`: {part} has a negative size {size:?}",
+                object.name
+            ));
+        }
         if let Some(parent) = object.parent {
             if scene.object_by_id(parent).is_none() {
                 return Err(format!(

@@ -354,6 +354,15 @@ fn malformed_scenes_and_inputs_give_clear_errors() {
     let err = Navigator::new(&scene("nan", rectangle(3.0, 3.0), vec![nan]), &params).unwrap_err();
     assert!(err.to_string().contains("chair1"), "{err}");
 
+    let mut inverted = block(1, "shelf1", [0.0, 0.0, 0.0], 0.0, [0.5, 0.5, 0.9]);
+    inverted.parts[0].size[1] = -0.5;
+    let err =
+        Navigator::new(&scene("neg", rectangle(3.0, 3.0), vec![inverted]), &params).unwrap_err();
+    assert!(
+        err.to_string().contains("shelf1") && err.to_string().contains("body"),
+        "{err}"
+    );
+
     let full = scene(
         "full",
         rectangle(2.0, 2.0),
@@ -414,4 +423,21 @@ fn start_and_goal_a_millimetre_inside_the_wall_are_repaired_not_rejected() {
     let last = path.waypoints.last().unwrap();
     assert!((last[0] - 0.5).abs() < cell, "{last:?}");
     assert!(last[1] < 1.5 && last[1] > 1.5 - 2.0 * cell, "{last:?}");
+}
+
+#[test]
+fn navigator_can_be_shared_across_service_threads() {
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<Navigator>();
+    let nav = std::sync::Arc::new(navigator(&living_room()));
+    let handles: Vec<_> = [[-2.0, 1.0], [2.0, -0.6]]
+        .into_iter()
+        .map(|start| {
+            let nav = nav.clone();
+            std::thread::spawn(move || nav.plan(start, [1.0, 1.9], None).map(|p| p.waypoints.len()))
+        })
+        .collect();
+    for h in handles {
+        assert!(h.join().unwrap().unwrap() >= 2);
+    }
 }
