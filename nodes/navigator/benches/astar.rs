@@ -3,7 +3,7 @@
 //! `cargo bench -p bibo_navigator --bench astar`. The pyastar2d comparison runs when
 //! `.venv/bin/python` at the workspace root (or `$BIBO_PYTHON`) has pyastar2d and numpy.
 
-#[path = "../tests/scenes.rs"]
+#[path = "../tests/scenes/mod.rs"]
 mod scenes;
 
 use std::path::{Path as FsPath, PathBuf};

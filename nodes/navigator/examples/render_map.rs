@@ -2,7 +2,7 @@
 //!
 //! `cargo run -p bibo_navigator --example render_map -- docs`
 
-#[path = "../tests/scenes.rs"]
+#[path = "../tests/scenes/mod.rs"]
 mod scenes;
 
 use std::path::PathBuf;
