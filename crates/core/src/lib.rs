@@ -1,5 +1,6 @@
-//! Types shared by every bibo node and tool, free of any DDS dependency: the skeleton and
-//! the scene model.
+//! Types shared by every bibo node and tool, free of any DDS dependency: the skeleton, the
+//! scene model and a seeded random generator for reproducible data.
 
+pub mod rng;
 pub mod scene;
 pub mod skeleton;

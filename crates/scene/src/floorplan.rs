@@ -1,0 +1,157 @@
+//! Floor-plan images: walkable floor light, furniture dark, small objects darker, walls black,
+//! every object labelled with its name (8×8 bitmap font, so no font file is needed).
+
+use crate::error::{Result, SceneError};
+use crate::floor::floor_polygon;
+use bibo_core::scene::Scene;
+use font8x8::legacy::BASIC_LEGACY;
+use geo::{Contains, Coord, LineString, Polygon};
+use image::{Rgb, RgbImage};
+use std::path::Path;
+
+/// Pixels per metre of the floor plan.
+pub const PIXELS_PER_METRE: f32 = 60.0;
+/// Blank border around the room, pixels.
+const MARGIN: u32 = 20;
+const OUTSIDE: Rgb<u8> = Rgb([255, 255, 255]);
+const FLOOR: Rgb<u8> = Rgb([215, 215, 215]);
+const FURNITURE: Rgb<u8> = Rgb([110, 110, 110]);
+const SMALL: Rgb<u8> = Rgb([60, 60, 60]);
+const WALL: Rgb<u8> = Rgb([0, 0, 0]);
+const LABEL: Rgb<u8> = Rgb([200, 20, 20]);
+
+/// Maps world metres to pixel coordinates and back.
+struct Frame {
+    min: [f32; 2],
+    height: u32,
+}
+
+impl Frame {
+    fn to_pixel(&self, p: [f32; 2]) -> [f32; 2] {
+        [
+            (p[0] - self.min[0]) * PIXELS_PER_METRE + MARGIN as f32,
+            self.height as f32 - ((p[1] - self.min[1]) * PIXELS_PER_METRE + MARGIN as f32),
+        ]
+    }
+
+    fn to_world(&self, x: u32, y: u32) -> Coord<f64> {
+        let px = x as f32 + 0.5 - MARGIN as f32;
+        let py = self.height as f32 - (y as f32 + 0.5) - MARGIN as f32;
+        Coord {
+            x: (self.min[0] + px / PIXELS_PER_METRE) as f64,
+            y: (self.min[1] + py / PIXELS_PER_METRE) as f64,
+        }
+    }
+}
+
+fn fill(img: &mut RgbImage, frame: &Frame, poly: &Polygon<f64>, color: Rgb<u8>) {
+    for (x, y, px) in img.enumerate_pixels_mut() {
+        if poly.contains(&frame.to_world(x, y)) {
+            *px = color;
+        }
+    }
+}
+
+fn line(img: &mut RgbImage, a: [f32; 2], b: [f32; 2], width: i32, color: Rgb<u8>) {
+    let steps = ((b[0] - a[0]).abs().max((b[1] - a[1]).abs()).ceil() as i32).max(1);
+    for i in 0..=steps {
+        let t = i as f32 / steps as f32;
+        let (cx, cy) = (
+            (a[0] + (b[0] - a[0]) * t) as i32,
+            (a[1] + (b[1] - a[1]) * t) as i32,
+        );
+        for dx in -width / 2..=width / 2 {
+            for dy in -width / 2..=width / 2 {
+                put(img, cx + dx, cy + dy, color);
+            }
+        }
+    }
+}
+
+fn put(img: &mut RgbImage, x: i32, y: i32, color: Rgb<u8>) {
+    if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
+        img.put_pixel(x as u32, y as u32, color);
+    }
+}
+
+/// Writes `text` centred on pixel `at`, on a white box so it reads over dark objects.
+fn label(img: &mut RgbImage, at: [f32; 2], text: &str) {
+    let w = 8 * text.len() as i32;
+    let (x0, y0) = (at[0] as i32 - w / 2, at[1] as i32 - 4);
+    for y in -1..9 {
+        for x in -1..=w {
+            put(img, x0 + x, y0 + y, OUTSIDE);
+        }
+    }
+    for (i, ch) in text.chars().enumerate() {
+        let glyph = BASIC_LEGACY
+            .get(ch as usize)
+            .copied()
+            .unwrap_or(BASIC_LEGACY[b'?' as usize]);
+        for (row, bits) in glyph.iter().enumerate() {
+            for col in 0..8 {
+                if bits & (1 << col) != 0 {
+                    put(img, x0 + 8 * i as i32 + col, y0 + row as i32, LABEL);
+                }
+            }
+        }
+    }
+}
+
+/// Renders the floor plan of `scene`.
+pub fn render_floorplan(scene: &Scene) -> RgbImage {
+    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+    for p in &scene.floor {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let w = ((hi[0] - lo[0]) * PIXELS_PER_METRE).ceil() as u32 + 2 * MARGIN;
+    let h = ((hi[1] - lo[1]) * PIXELS_PER_METRE).ceil() as u32 + 2 * MARGIN;
+    let frame = Frame { min: lo, height: h };
+    let mut img = RgbImage::from_pixel(w, h, OUTSIDE);
+    fill(&mut img, &frame, &floor_polygon(&scene.floor), FLOOR);
+    // Lower objects first, so things standing on furniture stay visible.
+    let mut order: Vec<_> = scene.objects.iter().collect();
+    order.sort_by(|a, b| {
+        a.placement.position[2]
+            .total_cmp(&b.placement.position[2])
+            .then(a.id.cmp(&b.id))
+    });
+    for o in &order {
+        let ring: Vec<Coord<f64>> = o
+            .footprint()
+            .iter()
+            .map(|p| Coord {
+                x: p[0] as f64,
+                y: p[1] as f64,
+            })
+            .collect();
+        fill(
+            &mut img,
+            &frame,
+            &Polygon::new(LineString::new(ring), vec![]),
+            if o.dynamic { SMALL } else { FURNITURE },
+        );
+    }
+    for i in 0..scene.floor.len() {
+        let (a, b) = (scene.floor[i], scene.floor[(i + 1) % scene.floor.len()]);
+        line(&mut img, frame.to_pixel(a), frame.to_pixel(b), 3, WALL);
+    }
+    for o in &order {
+        let c = o.center();
+        label(&mut img, frame.to_pixel([c[0], c[1]]), &o.name);
+    }
+    img
+}
+
+/// Renders and saves the floor plan of `scene` as a PNG.
+pub fn write_floorplan(scene: &Scene, path: &Path) -> Result<()> {
+    render_floorplan(scene)
+        .save(path)
+        .map_err(|source| SceneError::Image {
+            path: path.to_path_buf(),
+            source,
+        })
+}

@@ -1,0 +1,340 @@
+//! End-to-end checks of the generated dataset: determinism, URDF round trips, loader errors,
+//! layout rules, tasks and statistics.
+
+use bibo_core::scene::Scene;
+use bibo_scene::catalog::Category;
+use bibo_scene::floor::{floor_polygon, MAX_AREA, MIN_AREA};
+use bibo_scene::{build_scene, generate_scenes, load_scene, scene_stats, GenOptions, SceneError};
+use geo::{Contains, Coord, Intersects, LineString, Polygon};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bibo_scene_{tag}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn read_tree(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.insert(
+                    p.strip_prefix(dir).unwrap().to_path_buf(),
+                    std::fs::read(&p).unwrap(),
+                );
+            }
+        }
+    }
+    out
+}
+
+fn opts(count: usize, seed: u64) -> GenOptions {
+    GenOptions {
+        count,
+        seed,
+        living_room_share: 0.5,
+    }
+}
+
+#[test]
+fn same_seed_gives_the_same_files_byte_for_byte() {
+    let (a, b, c) = (temp_dir("det_a"), temp_dir("det_b"), temp_dir("det_c"));
+    generate_scenes(&opts(3, 42), &a).unwrap();
+    generate_scenes(&opts(3, 42), &b).unwrap();
+    generate_scenes(&opts(3, 43), &c).unwrap();
+    let (ta, tb, tc) = (read_tree(&a), read_tree(&b), read_tree(&c));
+    assert!(ta.len() > 30, "only {} files", ta.len());
+    assert_eq!(ta, tb);
+    assert_ne!(ta, tc, "another seed must change the scenes");
+    for d in [a, b, c] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn a_scene_depends_only_on_seed_and_index() {
+    assert_eq!(build_scene(&opts(2, 9), 1), build_scene(&opts(50, 9), 1));
+}
+
+#[test]
+fn exported_urdfs_parse_back_into_the_same_boxes() {
+    let dir = temp_dir("urdf");
+    let paths = generate_scenes(&opts(2, 5), &dir).unwrap();
+    for p in &paths {
+        let scene = build_scene(&opts(2, 5), paths.iter().position(|q| q == p).unwrap());
+        let file: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&p.scene_json).unwrap()).unwrap();
+        for (o, entry) in scene
+            .objects
+            .iter()
+            .zip(file["objects"].as_array().unwrap())
+        {
+            let robot = urdf_rs::read_file(p.dir.join(entry["urdf"].as_str().unwrap())).unwrap();
+            let link = &robot.links[0];
+            assert_eq!(link.collision.len(), o.parts.len());
+            assert_eq!(link.visual.len(), o.parts.len());
+            for (c, part) in link.collision.iter().zip(&o.parts) {
+                assert_eq!(c.name.as_deref(), Some(part.name.as_str()));
+                let urdf_rs::Geometry::Box { size } = &c.geometry else {
+                    panic!("{} is not a box", part.name)
+                };
+                for k in 0..3 {
+                    assert_eq!(
+                        size[k] as f32, part.size[k],
+                        "{} {} size",
+                        o.name, part.name
+                    );
+                    assert_eq!(
+                        c.origin.xyz[k] as f32, part.center[k],
+                        "{} {} centre",
+                        o.name, part.name
+                    );
+                }
+            }
+            if o.dynamic {
+                let expected: f32 = o
+                    .parts
+                    .iter()
+                    .map(|p| 50.0 * p.size[0] * p.size[1] * p.size[2])
+                    .sum();
+                assert!(
+                    (link.inertial.mass.value as f32 - expected).abs() < 1e-4 * expected.max(1.0)
+                );
+                assert!(link.inertial.inertia.ixx > 0.0 && link.inertial.inertia.izz > 0.0);
+            }
+        }
+        let walls = urdf_rs::read_file(p.dir.join("urdf/walls.urdf")).unwrap();
+        assert_eq!(walls.links[0].collision.len(), scene.floor.len());
+        let loaded = load_scene(&p.dir).unwrap();
+        assert_eq!(
+            loaded, scene,
+            "load_scene must give back the generated scene"
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+fn footprint(o: &bibo_core::scene::SceneObject) -> Polygon<f64> {
+    Polygon::new(
+        LineString::new(
+            o.footprint()
+                .iter()
+                .map(|p| Coord {
+                    x: p[0] as f64,
+                    y: p[1] as f64,
+                })
+                .collect(),
+        ),
+        vec![],
+    )
+}
+
+#[test]
+fn layouts_follow_the_rules() {
+    let mut categories = std::collections::BTreeSet::new();
+    let mut areas = Vec::new();
+    for i in 0..40 {
+        let scene: Scene = build_scene(&opts(40, 17), i);
+        let floor = floor_polygon(&scene.floor);
+        areas.push(bibo_scene::floor::floor_area(&scene.floor));
+        let mut counts: BTreeMap<&str, u32> = BTreeMap::new();
+        for o in &scene.objects {
+            let cat = Category::from_name(&o.category).unwrap();
+            categories.insert(cat);
+            *counts.entry(&o.category).or_insert(0) += 1;
+            assert_eq!(
+                o.name,
+                format!("{}{}", o.category, counts[o.category.as_str()])
+            );
+            assert_eq!(o.dynamic, cat.is_dynamic());
+            assert!(
+                floor.contains(&footprint(o)),
+                "{} in {} leaves the floor",
+                o.name,
+                scene.name
+            );
+            if let Some(p) = o.parent {
+                let parent = scene.object_by_id(p).unwrap();
+                assert!(parent.placement.position[2] <= o.placement.position[2] + 1e-3);
+            } else if o.placement.position[2] > 0.01 && cat != Category::WallPainting {
+                panic!(
+                    "{} floats at {} without a parent in {}",
+                    o.name, o.placement.position[2], scene.name
+                );
+            }
+        }
+        // Solid objects standing on the floor never overlap.
+        let ground: Vec<_> = scene
+            .objects
+            .iter()
+            .filter(|o| o.placement.position[2] < 1e-3)
+            .collect();
+        for (k, a) in ground.iter().enumerate() {
+            for b in &ground[k + 1..] {
+                let shrink = |o: &bibo_core::scene::SceneObject| {
+                    let mut s = (*o).clone();
+                    s.size[0] -= 0.002;
+                    s.size[1] -= 0.002;
+                    footprint(&s)
+                };
+                assert!(
+                    !shrink(a).intersects(&shrink(b)),
+                    "{} overlaps {} in {}",
+                    a.name,
+                    b.name,
+                    scene.name
+                );
+            }
+        }
+        let must = if scene.name.starts_with("bedroom") {
+            "bed"
+        } else {
+            "sofa"
+        };
+        assert!(
+            scene.objects.iter().any(|o| o.category == must),
+            "{} has no {must}",
+            scene.name
+        );
+    }
+    assert!(
+        categories.len() >= 20,
+        "only {} categories appear",
+        categories.len()
+    );
+    assert!(areas.iter().all(|a| (MIN_AREA..=MAX_AREA).contains(a)));
+    assert!(
+        areas.iter().any(|&a| a < 30.0) && areas.iter().any(|&a| a > 60.0),
+        "areas {areas:?}"
+    );
+}
+
+#[test]
+fn generated_tasks_validate_against_their_scene() {
+    let dir = temp_dir("tasks");
+    let paths = generate_scenes(&opts(4, 3), &dir).unwrap();
+    for p in &paths {
+        let scene = load_scene(&p.dir).unwrap();
+        let tasks = bibo_tasks::load_task_file(&p.tasks_json).unwrap();
+        assert_eq!(tasks.scene, scene.name);
+        let singles = tasks
+            .tasks
+            .iter()
+            .filter(|t| t.kind == bibo_tasks::TaskKind::Single)
+            .count();
+        assert!((1..=18).contains(&singles), "{} single tasks", singles);
+        assert!(
+            tasks.tasks.len() > singles,
+            "no composite task in {}",
+            scene.name
+        );
+        for t in &tasks.tasks {
+            bibo_tasks::validate_task(t, &scene).unwrap();
+        }
+        assert!(p.floorplan_png.is_file());
+    }
+    let stats = scene_stats(&dir).unwrap();
+    assert_eq!(
+        (stats.scenes, stats.living_rooms, stats.bedrooms),
+        (4, 2, 2)
+    );
+    assert!(
+        stats.floor_area[0] <= stats.floor_area[1] && stats.floor_area[1] <= stats.floor_area[2]
+    );
+    let text = stats.to_string();
+    assert!(
+        text.contains("scenes: 4") && text.contains("sofa") && text.contains("composite tasks"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Generates one scene and returns its directory and parsed scene.json, for breaking it.
+fn one_scene(tag: &str) -> (PathBuf, PathBuf, serde_json::Value) {
+    let root = temp_dir(tag);
+    let p = generate_scenes(&opts(1, 1), &root).unwrap().remove(0);
+    let json = serde_json::from_str(&std::fs::read_to_string(&p.scene_json).unwrap()).unwrap();
+    (root, p.dir, json)
+}
+
+fn write_json(dir: &Path, v: &serde_json::Value) {
+    std::fs::write(dir.join("scene.json"), serde_json::to_string(v).unwrap()).unwrap();
+}
+
+fn load_error(dir: &Path) -> String {
+    let e = load_scene(dir).unwrap_err();
+    e.to_string()
+}
+
+#[test]
+fn loader_names_the_file_and_field_of_each_fault() {
+    let (root, dir, good) = one_scene("errors");
+
+    std::fs::remove_file(dir.join("scene.json")).unwrap();
+    let e = load_scene(&dir).unwrap_err();
+    assert!(
+        matches!(e, SceneError::Io { .. }) && e.to_string().contains("scene.json"),
+        "{e}"
+    );
+
+    std::fs::write(dir.join("scene.json"), "{ not json").unwrap();
+    let e = load_error(&dir);
+    assert!(e.contains("scene.json") && e.contains("line 1"), "{e}");
+
+    let mut v = good.clone();
+    v["objects"][1]["category"] = "spaceship".into();
+    write_json(&dir, &v);
+    let e = load_error(&dir);
+    assert!(
+        e.contains("objects[1].category") && e.contains("spaceship"),
+        "{e}"
+    );
+
+    let mut v = good.clone();
+    v["objects"][2]["id"] = v["objects"][0]["id"].clone();
+    write_json(&dir, &v);
+    let e = load_error(&dir);
+    assert!(
+        e.contains("objects[2].id") && e.contains("more than one"),
+        "{e}"
+    );
+
+    let mut v = good.clone();
+    v["objects"][0]["parent"] = "ghost1".into();
+    write_json(&dir, &v);
+    assert!(load_error(&dir).contains("objects[0].parent"));
+
+    let mut v = good.clone();
+    v["objects"][0]["front"] = serde_json::json!([0.0, 0.0]);
+    write_json(&dir, &v);
+    assert!(load_error(&dir).contains("objects[0].front"));
+
+    let mut v = good.clone();
+    v["objects"][0]["size"] = serde_json::json!([9.0, 9.0, 9.0]);
+    write_json(&dir, &v);
+    assert!(load_error(&dir).contains("objects[0].size"));
+
+    write_json(&dir, &good);
+    let urdf = dir.join(good["objects"][0]["urdf"].as_str().unwrap());
+    std::fs::write(&urdf, "<robot name=\"x\"><link name=\"base_link\"><collision><geometry><box size=\"1 2\"/></geometry></collision></link></robot>").unwrap();
+    let e = load_error(&dir);
+    assert!(
+        e.contains("objects[0].urdf") && e.contains(urdf.file_name().unwrap().to_str().unwrap()),
+        "{e}"
+    );
+
+    std::fs::remove_file(&urdf).unwrap();
+    let e = load_error(&dir);
+    assert!(
+        e.contains("objects[0].urdf") && e.contains("does not exist"),
+        "{e}"
+    );
+
+    std::fs::remove_dir_all(root).unwrap();
+}

@@ -1,0 +1,322 @@
+//! Rule-based task generation (paper B.1.3): single interactions for every eligible object,
+//! and composite tasks from templates over the scene's objects, each validated against the
+//! scene before it is kept.
+
+use crate::difficulty::structural_kind;
+use crate::geometry::object_gap;
+use crate::model::{Interaction, InteractionType, Task, TaskEntry, TaskFile, TaskKind};
+use crate::validate::{resolve, SIMULTANEOUS_RANGE};
+use bibo_core::rng::Rng;
+use bibo_core::scene::{Scene, SceneObject};
+
+/// Most single-interaction tasks per scene (the paper has 6–18).
+pub const MAX_SINGLE: usize = 18;
+/// Most composite tasks per scene (the paper has 1–3).
+pub const MAX_COMPOSITE: usize = 3;
+/// Lifting is judged by height above the ground (> 0.25 m), so only objects standing on the
+/// floor make lift tasks.
+const FLOOR_LEVEL: f32 = 0.05;
+
+/// The interactions an object affords, by category.
+pub fn affordances(o: &SceneObject) -> Vec<InteractionType> {
+    use InteractionType::*;
+    match o.category.as_str() {
+        "tv" | "monitor" | "wall painting" => vec![Watch],
+        "sofa" | "armchair" | "chair" => vec![Sit],
+        "bed" => vec![Sit, Sleep],
+        "trinket" | "desk lamp" | "floor lamp" | "book stack" | "cup" | "small plant container" => {
+            vec![Touch]
+        }
+        "large plant container" | "storage box" if o.placement.position[2] < FLOOR_LEVEL => {
+            vec![Lift]
+        }
+        _ => vec![],
+    }
+}
+
+/// An instruction phrase for one interaction with `name` (an object name, or "a cup").
+fn phrase(kind: InteractionType, category: &str, name: &str, rng: &mut Rng) -> String {
+    use InteractionType::*;
+    let options: Vec<String> = match (kind, category) {
+        (Watch, "tv") => vec![
+            format!("watch {name}"),
+            format!("watch some television on {name}"),
+        ],
+        (Watch, "monitor") => vec![
+            format!("look at the screen of {name}"),
+            format!("watch {name}"),
+        ],
+        (Watch, _) => vec![format!("look at {name}"), format!("admire {name}")],
+        (Sit, "bed") => vec![
+            format!("sit on the edge of {name}"),
+            format!("sit on {name}"),
+        ],
+        (Sit, _) => vec![format!("sit on {name}"), format!("take a seat on {name}")],
+        (Sleep, _) => vec![
+            format!("lie down on {name}"),
+            format!("sleep on {name}"),
+            format!("have a rest on {name}"),
+        ],
+        (Touch, "desk lamp" | "floor lamp") => {
+            vec![format!("turn on {name}"), format!("switch on {name}")]
+        }
+        (Touch, "book stack") => vec![format!("grab a book from {name}"), format!("touch {name}")],
+        (Touch, _) => vec![format!("touch {name}"), format!("put a hand on {name}")],
+        (Lift, _) => vec![format!("lift {name}"), format!("pick up {name}")],
+        (Reach, _) => vec![format!("walk to {name}"), format!("go over to {name}")],
+    };
+    rng.pick(&options).cloned().unwrap_or_default()
+}
+
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().collect::<String>() + c.as_str())
+        .unwrap_or_default()
+}
+
+fn one(object: &str, kind: InteractionType) -> Interaction {
+    Interaction {
+        object: object.to_string(),
+        kind,
+        hand: None,
+    }
+}
+
+/// Generates the tasks of a scene, deterministically from `seed`.
+pub fn generate_tasks(scene: &Scene, seed: u64) -> TaskFile {
+    let mut rng = Rng::new(seed);
+    let mut tasks = single_tasks(scene, &mut rng);
+    tasks.extend(composite_tasks(scene, &mut rng));
+    TaskFile {
+        scene: scene.name.clone(),
+        tasks,
+    }
+}
+
+fn single_tasks(scene: &Scene, rng: &mut Rng) -> Vec<TaskEntry> {
+    let mut pool: Vec<(InteractionType, &SceneObject)> = scene
+        .objects
+        .iter()
+        .flat_map(|o| affordances(o).into_iter().map(move |k| (k, o)))
+        .collect();
+    // Deterministic shuffle, then a cap, so large scenes do not flood one type.
+    for i in (1..pool.len()).rev() {
+        pool.swap(i, rng.int(0, i));
+    }
+    pool.truncate(MAX_SINGLE);
+    pool.sort_by_key(|(k, o)| (*k, o.id));
+    pool.into_iter()
+        .enumerate()
+        .map(|(n, (kind, o))| TaskEntry {
+            id: format!("{}-{}", kind.name(), n + 1),
+            kind: TaskKind::Single,
+            task: Task {
+                prompt: capitalise(&phrase(kind, &o.category, &o.name, rng)),
+                mission: vec![vec![one(&o.name, kind)]],
+            },
+        })
+        .collect()
+}
+
+/// Objects affording `kind`.
+fn with(scene: &Scene, kind: InteractionType) -> Vec<&SceneObject> {
+    scene
+        .objects
+        .iter()
+        .filter(|o| affordances(o).contains(&kind))
+        .collect()
+}
+
+fn composite_tasks(scene: &Scene, rng: &mut Rng) -> Vec<TaskEntry> {
+    let wanted = rng.int(1, MAX_COMPOSITE);
+    let mut out = Vec::new();
+    for attempt in 0..wanted * 6 {
+        if out.len() == wanted {
+            break;
+        }
+        let target =
+            [TaskKind::Simple, TaskKind::Medium, TaskKind::Hard][(attempt + rng.int(0, 2)) % 3];
+        let made = match target {
+            TaskKind::Simple => simple(scene, rng),
+            TaskKind::Medium => medium(scene, rng),
+            _ => hard(scene, rng),
+        };
+        let Some((task, intent)) = made else { continue };
+        if resolve(&task, scene).is_err()
+            || out
+                .iter()
+                .any(|e: &TaskEntry| e.task.mission == task.mission)
+        {
+            continue;
+        }
+        // Intent templates are medium at least, whatever their structure.
+        let kind = if intent {
+            structural_kind(&task).max(TaskKind::Medium)
+        } else {
+            structural_kind(&task)
+        };
+        out.push(TaskEntry {
+            id: format!("{}-{}", kind.name(), out.len() + 1),
+            kind,
+            task,
+        });
+    }
+    out
+}
+
+/// Two sequential interactions with different objects, no lifting.
+fn simple(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
+    use InteractionType::*;
+    let kinds = [Watch, Sit, Touch, Sleep];
+    let a_kind = *rng.pick(&kinds)?;
+    let b_kind = *rng.pick(&kinds)?;
+    let a = *rng.pick(&with(scene, a_kind))?;
+    let b = *rng.pick(
+        &with(scene, b_kind)
+            .into_iter()
+            .filter(|o| o.id != a.id)
+            .collect::<Vec<_>>(),
+    )?;
+    if a_kind == Sit && b_kind == Watch && rng.chance(0.5) {
+        // Abstract form: the prompt names only the wish.
+        let prompt = format!("I want to relax: sit on {} and enjoy {}", a.name, b.name);
+        return Some((
+            Task {
+                prompt,
+                mission: vec![vec![one(&a.name, Sit)], vec![one(&b.name, Watch)]],
+            },
+            false,
+        ));
+    }
+    let prompt = format!(
+        "{}, then {}",
+        capitalise(&phrase(a_kind, &a.category, &a.name, rng)),
+        phrase(b_kind, &b.category, &b.name, rng)
+    );
+    Some((
+        Task {
+            prompt,
+            mission: vec![vec![one(&a.name, a_kind)], vec![one(&b.name, b_kind)]],
+        },
+        false,
+    ))
+}
+
+/// Lifting something and then another interaction, or an intent to infer ("too dark").
+fn medium(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
+    use InteractionType::*;
+    if rng.chance(0.5) {
+        let lamps: Vec<&SceneObject> = with(scene, Touch)
+            .into_iter()
+            .filter(|o| o.category.ends_with("lamp"))
+            .collect();
+        let lamp = *rng.pick(&lamps)?;
+        let seat = *rng.pick(&with(scene, Sit))?;
+        let prompt = format!(
+            "It is too dark to read here. Make some light, then sit down on {}",
+            seat.name
+        );
+        return Some((
+            Task {
+                prompt,
+                mission: vec![vec![one(&lamp.name, Touch)], vec![one(&seat.name, Sit)]],
+            },
+            true,
+        ));
+    }
+    let lifted = *rng.pick(&with(scene, Lift))?;
+    let then_kind = *rng.pick(&[Sit, Watch, Touch])?;
+    let then = *rng.pick(
+        &with(scene, then_kind)
+            .into_iter()
+            .filter(|o| o.id != lifted.id)
+            .collect::<Vec<_>>(),
+    )?;
+    let prompt = format!(
+        "{}, then {}",
+        capitalise(&phrase(Lift, &lifted.category, &lifted.name, rng)),
+        phrase(then_kind, &then.category, &then.name, rng)
+    );
+    Some((
+        Task {
+            prompt,
+            mission: vec![
+                vec![one(&lifted.name, Lift)],
+                vec![one(&then.name, then_kind)],
+            ],
+        },
+        false,
+    ))
+}
+
+/// Sitting while touching something within reach (the paper's book-and-lamp shape), or a long
+/// tour of six interactions.
+fn hard(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
+    use InteractionType::*;
+    let pairs: Vec<(&SceneObject, &SceneObject)> = with(scene, Sit)
+        .into_iter()
+        .flat_map(|s| {
+            with(scene, Touch)
+                .into_iter()
+                .filter(move |t| object_gap(s, t) <= SIMULTANEOUS_RANGE)
+                .map(move |t| (s, t))
+        })
+        .collect();
+    if let (Some(&(seat, near)), true) = (rng.pick(&pairs), rng.chance(0.7)) {
+        let books = with(scene, Touch)
+            .into_iter()
+            .filter(|o| o.category == "book stack" && o.id != near.id)
+            .count();
+        if books > 0 {
+            // A book is fetched, carried while sitting, and put back on any book stack.
+            let prompt = format!(
+                "Grab a book, then sit on {} while you {}, and finally put the book back on a book stack",
+                seat.name,
+                phrase(Touch, &near.category, &near.name, rng)
+            );
+            let mission = vec![
+                vec![one("book stack*", Touch)],
+                vec![one(&seat.name, Sit), one(&near.name, Touch)],
+                vec![one("book stack", Touch)],
+            ];
+            return Some((Task { prompt, mission }, false));
+        }
+        let prompt = format!(
+            "{} while you {}",
+            capitalise(&phrase(Sit, &seat.category, &seat.name, rng)),
+            phrase(Touch, &near.category, &near.name, rng)
+        );
+        return Some((
+            Task {
+                prompt,
+                mission: vec![vec![one(&seat.name, Sit), one(&near.name, Touch)]],
+            },
+            false,
+        ));
+    }
+    let mut pool: Vec<(InteractionType, &SceneObject)> = scene
+        .objects
+        .iter()
+        .flat_map(|o| affordances(o).into_iter().map(move |k| (k, o)))
+        .collect();
+    if pool.len() < 6 {
+        return None;
+    }
+    for i in (1..pool.len()).rev() {
+        pool.swap(i, rng.int(0, i));
+    }
+    let tour = &pool[..6];
+    let mut phrases: Vec<String> = tour
+        .iter()
+        .map(|(k, o)| phrase(*k, &o.category, &o.name, rng))
+        .collect();
+    let last = phrases.pop()?;
+    let prompt = format!(
+        "{}, and finally {}",
+        capitalise(&phrases.join(", then ")),
+        last
+    );
+    let mission = tour.iter().map(|(k, o)| vec![one(&o.name, *k)]).collect();
+    Some((Task { prompt, mission }, false))
+}

@@ -1,0 +1,174 @@
+//! Judging a whole mission over a stream of frames: steps in order, the interactions of a step
+//! together, each held for the criteria's number of frames, wildcards bound as they complete.
+
+use super::criteria::{holds, Criteria};
+use super::state::FrameState;
+use crate::error::TaskError;
+use crate::model::{Interaction, InteractionType, Task};
+use crate::object_ref::ObjectRef;
+use bibo_core::scene::Scene;
+use std::collections::BTreeMap;
+
+/// Progress through one mission.
+#[derive(Debug, Clone)]
+pub struct MissionEvaluator<'s> {
+    scene: &'s Scene,
+    criteria: Criteria,
+    steps: Vec<Vec<(ObjectRef, Interaction)>>,
+    step: usize,
+    visited: Vec<u32>,
+    /// Per interaction of the current step: candidate object id → frames held in a row.
+    streaks: Vec<BTreeMap<u32, u32>>,
+    matched: Vec<Vec<u32>>,
+}
+
+impl<'s> MissionEvaluator<'s> {
+    /// An evaluator for `task` in `scene`; fails on names that do not parse.
+    pub fn new(task: &Task, scene: &'s Scene, criteria: Criteria) -> Result<Self, TaskError> {
+        let steps = task
+            .mission
+            .iter()
+            .enumerate()
+            .map(|(s, step)| {
+                step.iter()
+                    .enumerate()
+                    .map(|(k, i)| {
+                        let r =
+                            ObjectRef::parse(&i.object).map_err(|message| TaskError::Invalid {
+                                path: None,
+                                task: "<evaluated>".into(),
+                                prompt: task.prompt.clone(),
+                                field: format!("mission[{s}][{k}].object"),
+                                message,
+                            })?;
+                        Ok((r, i.clone()))
+                    })
+                    .collect::<Result<Vec<_>, TaskError>>()
+            })
+            .collect::<Result<Vec<_>, TaskError>>()?;
+        let first = steps.first().map_or(0, Vec::len);
+        Ok(Self {
+            scene,
+            criteria,
+            steps,
+            step: 0,
+            visited: Vec::new(),
+            streaks: vec![BTreeMap::new(); first],
+            matched: Vec::new(),
+        })
+    }
+
+    /// Feeds one frame; returns whether the mission is complete.
+    pub fn update(&mut self, frame: &FrameState) -> bool {
+        if self.is_complete() {
+            return true;
+        }
+        let hold = self.criteria.hold_frames;
+        for (k, (r, i)) in self.steps[self.step].iter().enumerate() {
+            let streak = &mut self.streaks[k];
+            let candidates = r.candidates(self.scene, &self.visited);
+            let mut next = BTreeMap::new();
+            for o in candidates {
+                if holds(i.kind, i.hand, o, frame, &self.criteria) {
+                    next.insert(o.id, streak.get(&o.id).copied().unwrap_or(0) + 1);
+                }
+            }
+            *streak = next;
+        }
+        // Done when every interaction has an object it has held long enough, all at once.
+        let done: Option<Vec<u32>> = self
+            .streaks
+            .iter()
+            .map(|s| {
+                s.iter()
+                    .filter(|(_, &n)| n >= hold)
+                    .max_by_key(|(id, &n)| (n, std::cmp::Reverse(**id)))
+                    .map(|(id, _)| *id)
+            })
+            .collect();
+        if let Some(ids) = done {
+            for ((r, _), id) in self.steps[self.step].iter().zip(&ids) {
+                if !r.keep {
+                    self.visited.push(*id);
+                }
+            }
+            self.matched.push(ids);
+            self.step += 1;
+            let n = self.steps.get(self.step).map_or(0, Vec::len);
+            self.streaks = vec![BTreeMap::new(); n];
+        }
+        self.is_complete()
+    }
+
+    /// Whether every step is done.
+    pub fn is_complete(&self) -> bool {
+        self.step == self.steps.len()
+    }
+
+    /// Number of steps done.
+    pub fn completed_steps(&self) -> usize {
+        self.step
+    }
+
+    /// The object ids that completed each finished step.
+    pub fn matched(&self) -> &[Vec<u32>] {
+        &self.matched
+    }
+}
+
+/// The outcome of one episode.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EpisodeReport {
+    /// Whether the task succeeded.
+    pub success: bool,
+    /// Whether the agent reached every target in order (reach is implied by every interaction).
+    pub reached: bool,
+    /// Steps completed of the task.
+    pub completed_steps: usize,
+    /// Steps in the task.
+    pub total_steps: usize,
+    /// Object ids that completed each finished step.
+    pub matched: Vec<Vec<u32>>,
+}
+
+/// The same mission with every interaction replaced by reaching its target.
+pub fn reach_mission(task: &Task) -> Task {
+    Task {
+        prompt: task.prompt.clone(),
+        mission: task
+            .mission
+            .iter()
+            .map(|s| {
+                s.iter()
+                    .map(|i| Interaction {
+                        kind: InteractionType::Reach,
+                        hand: None,
+                        object: i.object.clone(),
+                    })
+                    .collect()
+            })
+            .collect(),
+    }
+}
+
+/// Evaluates a task over an episode's frames.
+pub fn evaluate_episode<'f>(
+    task: &Task,
+    scene: &Scene,
+    criteria: Criteria,
+    frames: impl IntoIterator<Item = &'f FrameState>,
+) -> Result<EpisodeReport, TaskError> {
+    let mut main = MissionEvaluator::new(task, scene, criteria)?;
+    let mut reach = MissionEvaluator::new(&reach_mission(task), scene, criteria)?;
+    for f in frames {
+        main.update(f);
+        reach.update(f);
+    }
+    Ok(EpisodeReport {
+        success: main.is_complete(),
+        reached: reach.is_complete(),
+        completed_steps: main.completed_steps(),
+        total_steps: task.mission.len(),
+        matched: main.matched().to_vec(),
+    })
+}
