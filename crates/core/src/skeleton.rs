@@ -177,10 +177,8 @@ mod tests {
                 assert_eq!(PARENTS[pair[1]], Some(pair[0]), "joint {}", pair[1]);
             }
         }
-        let listed: std::collections::BTreeSet<usize> = KINEMATIC_CHAIN
-            .iter()
-            .flat_map(|c| c.iter().copied())
-            .collect();
+        let listed: std::collections::BTreeSet<usize> =
+            KINEMATIC_CHAIN.iter().flat_map(|c| c.iter().copied()).collect();
         assert_eq!(listed.len(), NUM_JOINTS);
     }
 
