@@ -445,9 +445,7 @@ impl Builder {
             .parts
             .into_iter()
             .map(|mut p| {
-                for k in 0..3 {
-                    p.center[k] -= shift[k];
-                }
+                p.center = std::array::from_fn(|k| p.center[k] - shift[k]);
                 p
             })
             .collect();

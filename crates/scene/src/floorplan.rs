@@ -74,13 +74,34 @@ fn put(img: &mut RgbImage, x: i32, y: i32, color: Rgb<u8>) {
     }
 }
 
-/// Writes `text` centred on pixel `at`, on a white box so it reads over dark objects.
-fn label(img: &mut RgbImage, at: [f32; 2], text: &str) {
-    let w = 8 * text.len() as i32;
-    let (x0, y0) = (at[0] as i32 - w / 2, at[1] as i32 - 4);
-    for y in -1..9 {
-        for x in -1..=w {
-            put(img, x0 + x, y0 + y, OUTSIDE);
+/// Height of a label box, pixels (8-pixel glyphs plus a border).
+const LABEL_HEIGHT: i32 = 10;
+
+/// Picks where a label's box goes: centred on `at`, inside the image, moved up or down in
+/// steps until it no longer covers a label placed before, if such a spot is near.
+fn place_label(img: &RgbImage, taken: &[[i32; 4]], at: [f32; 2], text: &str) -> [i32; 4] {
+    let w = 8 * text.chars().count() as i32 + 2;
+    let max_x = (img.width() as i32 - w).max(0);
+    let max_y = (img.height() as i32 - LABEL_HEIGHT).max(0);
+    let x0 = (at[0] as i32 - w / 2).clamp(0, max_x);
+    let y_centre = at[1] as i32 - LABEL_HEIGHT / 2;
+    let boxes = [0, -1, 1, -2, 2, -3, 3].map(|k| {
+        let y0 = (y_centre + k * LABEL_HEIGHT).clamp(0, max_y);
+        [x0, y0, x0 + w, y0 + LABEL_HEIGHT]
+    });
+    let free = |b: &[i32; 4]| {
+        taken
+            .iter()
+            .all(|t| b[2] <= t[0] || t[2] <= b[0] || b[3] <= t[1] || t[3] <= b[1])
+    };
+    boxes.iter().copied().find(free).unwrap_or(boxes[0])
+}
+
+/// Draws `text` in the box `at` on white, so it reads over dark objects.
+fn label(img: &mut RgbImage, at: [i32; 4], text: &str) {
+    for y in at[1]..at[3] {
+        for x in at[0]..at[2] {
+            put(img, x, y, OUTSIDE);
         }
     }
     for (i, ch) in text.chars().enumerate() {
@@ -91,7 +112,12 @@ fn label(img: &mut RgbImage, at: [f32; 2], text: &str) {
         for (row, bits) in glyph.iter().enumerate() {
             for col in 0..8 {
                 if bits & (1 << col) != 0 {
-                    put(img, x0 + 8 * i as i32 + col, y0 + row as i32, LABEL);
+                    put(
+                        img,
+                        at[0] + 1 + 8 * i as i32 + col,
+                        at[1] + 1 + row as i32,
+                        LABEL,
+                    );
                 }
             }
         }
@@ -139,9 +165,12 @@ pub fn render_floorplan(scene: &Scene) -> RgbImage {
         let (a, b) = (scene.floor[i], scene.floor[(i + 1) % scene.floor.len()]);
         line(&mut img, frame.to_pixel(a), frame.to_pixel(b), 3, WALL);
     }
+    let mut taken = Vec::new();
     for o in &order {
         let c = o.center();
-        label(&mut img, frame.to_pixel([c[0], c[1]]), &o.name);
+        let spot = place_label(&img, &taken, frame.to_pixel([c[0], c[1]]), &o.name);
+        label(&mut img, spot, &o.name);
+        taken.push(spot);
     }
     img
 }

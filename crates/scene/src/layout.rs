@@ -183,7 +183,8 @@ impl<'r> Layout<'r> {
         }
         for attempt in 0..TRIES {
             let wi = if facing.is_some() && attempt < TRIES / 2 {
-                order.get(attempt % order.len().max(1).min(2)).copied()
+                // The two most preferred walls, in turn.
+                order.get(attempt % order.len().clamp(1, 2)).copied()
             } else {
                 self.rng.pick(&order).copied()
             };
@@ -215,8 +216,9 @@ impl<'r> Layout<'r> {
         None
     }
 
-    /// Places a new `category` object at `local` in `anchor`'s frame, turned by `yaw` relative
-    /// to it, ignoring the anchor's own clearance (the companion belongs in it).
+    /// Places a new `category` object where `place` says: given the anchor's and the new
+    /// model, a spot in the anchor's frame and a yaw relative to it. The anchor's own
+    /// clearance is ignored (the companion belongs in it).
     fn companion(
         &mut self,
         anchor: usize,
@@ -272,19 +274,24 @@ impl<'r> Layout<'r> {
     /// Puts a new small `category` object on one of `parent`'s surfaces; `align` keeps it
     /// facing the way the parent faces (screens, lamps), otherwise it is turned at random.
     fn on_top(&mut self, parent: usize, category: Category, align: bool) -> Option<usize> {
-        let model = category.build(self.rng);
-        let pe = &self.entries[parent];
-        let surfaces: Vec<Surface> = pe
-            .placed
-            .model
-            .surfaces
-            .iter()
-            .copied()
-            .filter(|s| s.clear_height > model.size[2])
-            .collect();
-        let base = pe.placed.placement;
-        for _ in 0..TRIES {
-            let s = *self.rng.pick(&surfaces)?;
+        let base = self.entries[parent].placed.placement;
+        let mut model = category.build(self.rng);
+        for attempt in 0..TRIES {
+            // A fresh shape now and then: a wide TV may never fit a narrow stand.
+            if attempt > 0 && attempt % 10 == 0 {
+                model = category.build(self.rng);
+            }
+            let surfaces: Vec<Surface> = self.entries[parent]
+                .placed
+                .model
+                .surfaces
+                .iter()
+                .copied()
+                .filter(|s| s.clear_height > model.size[2])
+                .collect();
+            let Some(&s) = self.rng.pick(&surfaces) else {
+                continue;
+            };
             let yaw = if align { 0.0 } else { self.rng.range(-PI, PI) };
             let (sx, sy) = (s.x[1] - s.x[0], s.y[1] - s.y[0]);
             let local = if align {

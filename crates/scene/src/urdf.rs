@@ -47,12 +47,14 @@ fn inertial(parts: &[BoxPart]) -> Inertial {
         .map(|p| DYNAMIC_DENSITY * p.size[0] * p.size[1] * p.size[2])
         .collect();
     let total: f32 = masses.iter().sum();
-    let mut com = [0.0f32; 3];
-    for (p, m) in parts.iter().zip(&masses) {
-        for k in 0..3 {
-            com[k] += p.center[k] * m / total;
-        }
-    }
+    let com: [f32; 3] = std::array::from_fn(|k| {
+        parts
+            .iter()
+            .zip(&masses)
+            .map(|(p, m)| p.center[k] * m)
+            .sum::<f32>()
+            / total
+    });
     let mut i = [0.0f32; 6]; // xx, yy, zz, xy, xz, yz
     for (p, &m) in parts.iter().zip(&masses) {
         let [sx, sy, sz] = p.size;
@@ -174,7 +176,7 @@ fn read_boxes(path: &Path) -> Result<Vec<NamedBox>, String> {
             let Geometry::Box { size } = &c.geometry else {
                 return Err(format!("collision `{name}` is not a box"));
             };
-            if size.iter().any(|s| !(*s > 0.0)) {
+            if size.iter().any(|s| !s.is_finite() || *s <= 0.0) {
                 return Err(format!("collision `{name}` has a non-positive size"));
             }
             Ok(NamedBox {

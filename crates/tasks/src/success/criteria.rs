@@ -126,9 +126,7 @@ fn force_on(f: &FrameState, target: &SceneObject, bodies: Option<&[Joint]>) -> (
     for c in &f.contacts {
         let on_body = bodies.is_none_or(|b| b.iter().any(|&j| j as usize == c.body));
         if on_body && c.object.as_deref() == Some(target.name.as_str()) {
-            for k in 0..3 {
-                sum[k] += c.force[k];
-            }
+            sum = crate::geometry::add(sum, c.force);
             n += 1;
         }
     }
