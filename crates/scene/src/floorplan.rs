@@ -45,9 +45,23 @@ impl Frame {
 }
 
 fn fill(img: &mut RgbImage, frame: &Frame, poly: &Polygon<f64>, color: Rgb<u8>) {
-    for (x, y, px) in img.enumerate_pixels_mut() {
-        if poly.contains(&frame.to_world(x, y)) {
-            *px = color;
+    // Only the pixels under the polygon's bounding box can be inside it.
+    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+    for c in poly.exterior().coords() {
+        let p = frame.to_pixel([c.x as f32, c.y as f32]);
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let (x0, y0) = (lo[0].floor().max(0.0) as u32, lo[1].floor().max(0.0) as u32);
+    let x1 = (hi[0].ceil().max(0.0) as u32).min(img.width());
+    let y1 = (hi[1].ceil().max(0.0) as u32).min(img.height());
+    for y in y0..y1 {
+        for x in x0..x1 {
+            if poly.contains(&frame.to_world(x, y)) {
+                img.put_pixel(x, y, color);
+            }
         }
     }
 }

@@ -12,10 +12,12 @@ pub mod generate;
 pub mod hierarchy;
 pub mod layout;
 pub mod scene_file;
+pub mod start;
 pub mod stats;
 pub mod urdf;
 
 pub use error::{Result, SceneError};
 pub use generate::{build_scene, generate_scenes, GenOptions, ScenePaths};
 pub use scene_file::{load_scene, write_scene};
+pub use start::sample_start;
 pub use stats::{scene_stats, Stats};

@@ -338,3 +338,15 @@ fn loader_names_the_file_and_field_of_each_fault() {
 
     std::fs::remove_dir_all(root).unwrap();
 }
+
+#[test]
+fn every_generated_room_has_free_floor_to_start_on() {
+    for i in 0..20 {
+        let scene = build_scene(&opts(20, 23), i);
+        assert!(
+            bibo_scene::sample_start(&scene, 0.3, i as u64).is_some(),
+            "{} has no free spot",
+            scene.name
+        );
+    }
+}
