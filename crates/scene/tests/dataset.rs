@@ -350,3 +350,57 @@ fn every_generated_room_has_free_floor_to_start_on() {
         );
     }
 }
+
+#[test]
+fn furniture_keeps_walkable_floor_in_front() {
+    let fronted = [
+        "sofa",
+        "armchair",
+        "bed",
+        "bookshelf",
+        "cabinet",
+        "tv stand",
+    ];
+    for i in 0..30 {
+        let scene = build_scene(&opts(30, 31), i);
+        let floor = floor_polygon(&scene.floor);
+        for o in scene
+            .objects
+            .iter()
+            .filter(|o| fronted.contains(&o.category.as_str()))
+        {
+            // A 0.3 m deep strip along the front face, as wide as the object.
+            let (hx, hy) = (o.size[0] / 2.0, o.size[1] / 2.0);
+            let ring = [[hx + 0.3, hy], [hx, hy], [hx, -hy], [hx + 0.3, -hy]]
+                .iter()
+                .map(|&[x, y]| {
+                    let w = o.placement.to_world([x, y, 0.0]);
+                    Coord {
+                        x: w[0] as f64,
+                        y: w[1] as f64,
+                    }
+                })
+                .collect();
+            let strip = Polygon::new(LineString::new(ring), vec![]);
+            assert!(
+                floor.contains(&strip),
+                "{} in {} faces a wall",
+                o.name,
+                scene.name
+            );
+            for other in scene
+                .objects
+                .iter()
+                .filter(|x| x.id != o.id && x.placement.position[2] < 1e-3)
+            {
+                assert!(
+                    !footprint(other).intersects(&strip),
+                    "{} blocks the front of {} in {}",
+                    other.name,
+                    o.name,
+                    scene.name
+                );
+            }
+        }
+    }
+}
