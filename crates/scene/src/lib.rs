@@ -2,9 +2,13 @@
 //! varied shape, furniture of named box parts placed by rules, exported as one URDF per
 //! object plus `scene.json`, with tasks, floor plans and dataset statistics.
 //!
-//! Entry points: [`generate_scenes`], [`load_scene`], [`scene_stats`].
+//! Entry points: [`generate_scenes`], [`load_scene`], [`check_scene_dir`], [`scene_stats`],
+//! [`sample_start`].
+
+#![warn(missing_docs)]
 
 pub mod catalog;
+pub mod check;
 pub mod error;
 pub mod floor;
 pub mod floorplan;
@@ -16,6 +20,7 @@ pub mod start;
 pub mod stats;
 pub mod urdf;
 
+pub use check::check_scene_dir;
 pub use error::{Result, SceneError};
 pub use generate::{build_scene, generate_scenes, GenOptions, ScenePaths};
 pub use scene_file::{load_scene, write_scene};

@@ -89,7 +89,7 @@ mod tests {
                 (0.3..=3.7).contains(&x) && (0.3..=2.7).contains(&y),
                 "{x} {y}"
             );
-            let clear_of_block = x < 0.7 || x > 3.3 || y < 0.7 || y > 2.3;
+            let clear_of_block = !(0.7..=3.3).contains(&x) || !(0.7..=2.3).contains(&y);
             assert!(clear_of_block, "{x} {y} is within padding of the block");
             assert_eq!(sample_start(&scene, 0.3, seed), Some([x, y]));
         }

@@ -404,3 +404,22 @@ fn furniture_keeps_walkable_floor_in_front() {
         }
     }
 }
+
+#[test]
+fn check_scene_dir_reports_a_task_naming_a_missing_object() {
+    let (root, dir, _) = one_scene("check");
+    assert!(bibo_scene::check_scene_dir(&dir).unwrap() > 0);
+    let path = dir.join("tasks.json");
+    let mut tasks: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    tasks["tasks"][0]["mission"][0][0]["object"] = "grand piano1".into();
+    std::fs::write(&path, serde_json::to_string(&tasks).unwrap()).unwrap();
+    let e = bibo_scene::check_scene_dir(&dir).unwrap_err().to_string();
+    assert!(
+        e.contains("tasks.json")
+            && e.contains("mission[0][0].object")
+            && e.contains("grand piano1"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(root).unwrap();
+}

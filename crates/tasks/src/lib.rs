@@ -2,6 +2,8 @@
 //! `{object, type}` with names `category[index][*]`): rule-based generation, validation
 //! against a scene, and the success evaluator that judges simulated episodes.
 
+#![warn(missing_docs)]
+
 pub mod difficulty;
 pub mod error;
 pub mod generate;
