@@ -136,6 +136,36 @@ impl Scene {
     pub fn object_by_id(&self, id: u32) -> Option<&SceneObject> {
         self.objects.iter().find(|o| o.id == id)
     }
+
+    /// The smallest and largest corner of the floor polygon, `None` for an empty floor.
+    pub fn floor_bounds(&self) -> Option<([f32; 2], [f32; 2])> {
+        bounds(self.floor.iter().copied())
+    }
+}
+
+/// The smallest and largest corner of a set of points, `None` for no points.
+pub fn bounds<const N: usize>(
+    points: impl IntoIterator<Item = [f32; N]>,
+) -> Option<([f32; N], [f32; N])> {
+    points.into_iter().fold(None, |acc, p| {
+        Some(match acc {
+            None => (p, p),
+            Some((lo, hi)) => (
+                std::array::from_fn(|k| lo[k].min(p[k])),
+                std::array::from_fn(|k| hi[k].max(p[k])),
+            ),
+        })
+    })
+}
+
+/// The bounding box of a set of parts in their common frame, `None` for no parts.
+pub fn parts_bounds(parts: &[BoxPart]) -> Option<([f32; 3], [f32; 3])> {
+    bounds(parts.iter().flat_map(|p| {
+        [
+            std::array::from_fn(|k| p.center[k] - p.size[k] / 2.0),
+            std::array::from_fn(|k| p.center[k] + p.size[k] / 2.0),
+        ]
+    }))
 }
 
 #[cfg(test)]
@@ -155,5 +185,30 @@ mod tests {
         }
         let f = p.front();
         assert!(f[0].abs() < 1e-6 && (f[1] - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bounds_cover_every_point_and_part() {
+        assert_eq!(bounds::<2>([]), None);
+        assert_eq!(
+            bounds([[1.0, -2.0], [-3.0, 4.0], [0.0, 0.0]]),
+            Some(([-3.0, -2.0], [1.0, 4.0]))
+        );
+        let parts = [
+            BoxPart {
+                name: "a".into(),
+                center: [0.0, 0.0, 0.5],
+                size: [1.0, 2.0, 1.0],
+            },
+            BoxPart {
+                name: "b".into(),
+                center: [1.0, 0.0, 1.5],
+                size: [1.0, 1.0, 1.0],
+            },
+        ];
+        assert_eq!(
+            parts_bounds(&parts),
+            Some(([-0.5, -1.0, 0.0], [1.5, 1.0, 2.0]))
+        );
     }
 }

@@ -2,7 +2,7 @@
 //! with its front on +X, and tells where smaller things can stand on it.
 
 use bibo_core::rng::Rng;
-use bibo_core::scene::BoxPart;
+use bibo_core::scene::{parts_bounds, BoxPart};
 
 /// Density of dynamic objects, kg/m³ (the paper: about that of wooden boxes).
 pub const DYNAMIC_DENSITY: f32 = 50.0;
@@ -432,14 +432,7 @@ impl Builder {
 
     /// Moves everything so the bounding box's bottom centre is the origin.
     fn finish(self) -> Model {
-        let mut lo = [f32::INFINITY; 3];
-        let mut hi = [f32::NEG_INFINITY; 3];
-        for p in &self.parts {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p.center[k] - p.size[k] / 2.0);
-                hi[k] = hi[k].max(p.center[k] + p.size[k] / 2.0);
-            }
-        }
+        let (lo, hi) = parts_bounds(&self.parts).unwrap_or(([0.0; 3], [0.0; 3]));
         let shift = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, lo[2]];
         let parts = self
             .parts
@@ -630,8 +623,6 @@ mod tests {
                     c.name(),
                     m.parts.len()
                 );
-                let mut lo = [f32::INFINITY; 3];
-                let mut hi = [f32::NEG_INFINITY; 3];
                 for p in &m.parts {
                     assert!(
                         p.size.iter().all(|&s| s > 0.0),
@@ -639,11 +630,8 @@ mod tests {
                         c.name(),
                         p.name
                     );
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(p.center[k] - p.size[k] / 2.0);
-                        hi[k] = hi[k].max(p.center[k] + p.size[k] / 2.0);
-                    }
                 }
+                let (lo, hi) = parts_bounds(&m.parts).unwrap();
                 for k in 0..2 {
                     assert!((lo[k] + hi[k]).abs() < 1e-5, "{} is not centred", c.name());
                 }

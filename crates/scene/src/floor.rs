@@ -1,7 +1,7 @@
 //! Floor plans: rectangles and L-shapes of a sampled area, and the walls along their edges.
 
 use bibo_core::rng::Rng;
-use bibo_core::scene::RoomType;
+use bibo_core::scene::{bounds, RoomType, SceneObject};
 use geo::{Area, Coord, LineString, Polygon};
 
 /// Smallest floor area the generator makes, m².
@@ -43,13 +43,7 @@ fn rotate(p: [f32; 2], angle: f32) -> [f32; 2] {
 
 /// Shifts points so their bounding box is centred on the origin.
 fn centre(pts: &[[f32; 2]]) -> Vec<[f32; 2]> {
-    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-    for p in pts {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = bounds(pts.iter().copied()).unwrap_or(([0.0; 2], [0.0; 2]));
     let mid = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
     pts.iter().map(|p| [p[0] - mid[0], p[1] - mid[1]]).collect()
 }
@@ -64,6 +58,11 @@ pub fn floor_polygon(floor: &[[f32; 2]]) -> Polygon<f64> {
         })
         .collect();
     Polygon::new(LineString::new(ring), vec![])
+}
+
+/// An object's footprint as a `geo` polygon.
+pub fn footprint_polygon(o: &SceneObject) -> Polygon<f64> {
+    floor_polygon(&o.footprint())
 }
 
 /// Floor area, m².

@@ -2,10 +2,10 @@
 //! every object labelled with its name (8×8 bitmap font, so no font file is needed).
 
 use crate::error::{Result, SceneError};
-use crate::floor::floor_polygon;
-use bibo_core::scene::Scene;
+use crate::floor::{floor_polygon, footprint_polygon};
+use bibo_core::scene::{bounds, Scene};
 use font8x8::legacy::BASIC_LEGACY;
-use geo::{Contains, Coord, LineString, Polygon};
+use geo::{Contains, Coord, Polygon};
 use image::{Rgb, RgbImage};
 use std::path::Path;
 
@@ -46,14 +46,13 @@ impl Frame {
 
 fn fill(img: &mut RgbImage, frame: &Frame, poly: &Polygon<f64>, color: Rgb<u8>) {
     // Only the pixels under the polygon's bounding box can be inside it.
-    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-    for c in poly.exterior().coords() {
-        let p = frame.to_pixel([c.x as f32, c.y as f32]);
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let corners = poly
+        .exterior()
+        .coords()
+        .map(|c| frame.to_pixel([c.x as f32, c.y as f32]));
+    let Some((lo, hi)) = bounds(corners) else {
+        return;
+    };
     let (x0, y0) = (lo[0].floor().max(0.0) as u32, lo[1].floor().max(0.0) as u32);
     let x1 = (hi[0].ceil().max(0.0) as u32).min(img.width());
     let y1 = (hi[1].ceil().max(0.0) as u32).min(img.height());
@@ -140,13 +139,7 @@ fn label(img: &mut RgbImage, at: [i32; 4], text: &str) {
 
 /// Renders the floor plan of `scene`.
 pub fn render_floorplan(scene: &Scene) -> RgbImage {
-    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-    for p in &scene.floor {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = scene.floor_bounds().unwrap_or(([0.0; 2], [0.0; 2]));
     let w = ((hi[0] - lo[0]) * PIXELS_PER_METRE).ceil() as u32 + 2 * MARGIN;
     let h = ((hi[1] - lo[1]) * PIXELS_PER_METRE).ceil() as u32 + 2 * MARGIN;
     let frame = Frame { min: lo, height: h };
@@ -160,20 +153,8 @@ pub fn render_floorplan(scene: &Scene) -> RgbImage {
             .then(a.id.cmp(&b.id))
     });
     for o in &order {
-        let ring: Vec<Coord<f64>> = o
-            .footprint()
-            .iter()
-            .map(|p| Coord {
-                x: p[0] as f64,
-                y: p[1] as f64,
-            })
-            .collect();
-        fill(
-            &mut img,
-            &frame,
-            &Polygon::new(LineString::new(ring), vec![]),
-            if o.dynamic { SMALL } else { FURNITURE },
-        );
+        let color = if o.dynamic { SMALL } else { FURNITURE };
+        fill(&mut img, &frame, &footprint_polygon(o), color);
     }
     for i in 0..scene.floor.len() {
         let (a, b) = (scene.floor[i], scene.floor[(i + 1) % scene.floor.len()]);

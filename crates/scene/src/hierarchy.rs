@@ -1,8 +1,9 @@
 //! Which object stands on or in which: from 2D footprint containment, the largest (then
 //! lowest) containing object is the parent, as in the paper's scene description.
 
+use crate::floor::footprint_polygon;
 use bibo_core::scene::SceneObject;
-use geo::{Area, Contains, Coord, LineString, Polygon};
+use geo::{Area, Contains, Polygon};
 
 /// How much a footprint is shrunk before the containment test, so that a child flush with its
 /// parent's edge still counts as inside despite rounding, m.
@@ -12,15 +13,7 @@ fn polygon(o: &SceneObject, shrink: f32) -> Polygon<f64> {
     let mut shrunk = o.clone();
     shrunk.size[0] = (o.size[0] - 2.0 * shrink).max(shrink);
     shrunk.size[1] = (o.size[1] - 2.0 * shrink).max(shrink);
-    let ring: Vec<Coord<f64>> = shrunk
-        .footprint()
-        .iter()
-        .map(|p| Coord {
-            x: p[0] as f64,
-            y: p[1] as f64,
-        })
-        .collect();
-    Polygon::new(LineString::new(ring), vec![])
+    footprint_polygon(&shrunk)
 }
 
 /// Sets every object's `parent` from footprint containment: a parent's footprint contains the

@@ -6,8 +6,8 @@
 use crate::catalog::{Category, Model, Surface};
 use crate::floor::{floor_polygon, walls, Wall};
 use bibo_core::rng::Rng;
-use bibo_core::scene::{Placement, RoomType};
-use geo::{Contains, Coord, Intersects, LineString, Polygon};
+use bibo_core::scene::{bounds, Placement, RoomType};
+use geo::{Contains, Intersects, Polygon};
 use std::f32::consts::{FRAC_PI_2, PI};
 
 /// Gap kept between a wall and the back of furniture standing against it, m.
@@ -39,6 +39,8 @@ struct Entry {
 /// A room being furnished.
 pub struct Layout<'r> {
     floor: Polygon<f64>,
+    /// Smallest and largest corner of the floor.
+    extent: ([f32; 2], [f32; 2]),
     walls: Vec<Wall>,
     rng: &'r mut Rng,
     entries: Vec<Entry>,
@@ -46,17 +48,11 @@ pub struct Layout<'r> {
 
 /// A polygon for the rectangle `x × y` of an object frame placed at `p`.
 fn rect(p: &Placement, x: [f32; 2], y: [f32; 2]) -> Polygon<f64> {
-    let ring: Vec<Coord<f64>> = [[x[1], y[1]], [x[0], y[1]], [x[0], y[0]], [x[1], y[0]]]
-        .iter()
-        .map(|&[lx, ly]| {
-            let w = p.to_world([lx, ly, 0.0]);
-            Coord {
-                x: w[0] as f64,
-                y: w[1] as f64,
-            }
-        })
-        .collect();
-    Polygon::new(LineString::new(ring), vec![])
+    let corners = [[x[1], y[1]], [x[0], y[1]], [x[0], y[0]], [x[1], y[0]]].map(|[lx, ly]| {
+        let w = p.to_world([lx, ly, 0.0]);
+        [w[0], w[1]]
+    });
+    floor_polygon(&corners)
 }
 
 fn half(v: f32) -> [f32; 2] {
@@ -72,6 +68,7 @@ impl<'r> Layout<'r> {
     pub fn new(floor: &[[f32; 2]], rng: &'r mut Rng) -> Self {
         Self {
             floor: floor_polygon(floor),
+            extent: bounds(floor.iter().copied()).unwrap_or(([0.0; 2], [0.0; 2])),
             walls: walls(floor),
             rng,
             entries: Vec::new(),
@@ -241,12 +238,12 @@ impl<'r> Layout<'r> {
     /// Places a new `category` object anywhere on the open floor.
     fn free_standing(&mut self, category: Category, ring: f32) -> Option<usize> {
         let model = category.build(self.rng);
-        let bounds = bounding(&self.floor);
+        let (lo, hi) = self.extent;
         for _ in 0..TRIES {
             let p = Placement {
                 position: [
-                    self.rng.range(bounds[0], bounds[2]),
-                    self.rng.range(bounds[1], bounds[3]),
+                    self.rng.range(lo[0], hi[0]),
+                    self.rng.range(lo[1], hi[1]),
                     0.0,
                 ],
                 yaw: self.rng.int(0, 3) as f32 * FRAC_PI_2,
@@ -374,22 +371,6 @@ impl<'r> Layout<'r> {
 
 fn dot(a: [f32; 2], b: [f32; 2]) -> f32 {
     a[0] * b[0] + a[1] * b[1]
-}
-
-fn bounding(poly: &Polygon<f64>) -> [f32; 4] {
-    let mut b = [
-        f32::INFINITY,
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        f32::NEG_INFINITY,
-    ];
-    for c in poly.exterior().coords() {
-        b[0] = b[0].min(c.x as f32);
-        b[1] = b[1].min(c.y as f32);
-        b[2] = b[2].max(c.x as f32);
-        b[3] = b[3].max(c.y as f32);
-    }
-    b
 }
 
 /// Local spot beside an anchor's back corner, on side `sign` (+1 left, -1 right).

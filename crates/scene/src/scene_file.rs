@@ -7,7 +7,7 @@ use crate::catalog::{Category, DYNAMIC_DENSITY};
 use crate::error::{io, Result, SceneError};
 use crate::floor::floor_area;
 use crate::urdf::{check_walls, object_urdf, read_parts, walls_urdf};
-use bibo_core::scene::{Placement, RoomType, Scene, SceneObject};
+use bibo_core::scene::{parts_bounds, Placement, RoomType, Scene, SceneObject};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -276,14 +276,7 @@ fn check_urdf(dir: &Path, rel: &str) -> Result<Vec<bibo_core::scene::BoxPart>, S
 
 /// The parts' bounding box must be the stated size, bottom-centred on the origin.
 fn check_parts_fit(parts: &[bibo_core::scene::BoxPart], size: [f32; 3]) -> Result<(), String> {
-    let mut lo = [f32::INFINITY; 3];
-    let mut hi = [f32::NEG_INFINITY; 3];
-    for p in parts {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p.center[k] - p.size[k] / 2.0);
-            hi[k] = hi[k].max(p.center[k] + p.size[k] / 2.0);
-        }
-    }
+    let (lo, hi) = parts_bounds(parts).ok_or("the URDF has no boxes")?;
     let expect_lo = [-size[0] / 2.0, -size[1] / 2.0, 0.0];
     let expect_hi = [size[0] / 2.0, size[1] / 2.0, size[2]];
     for k in 0..3 {

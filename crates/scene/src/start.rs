@@ -1,10 +1,10 @@
 //! Where the humanoid starts an episode: a random point on the floor, away from the walls
 //! and from every object by a padding (the paper samples it the same way, with Shapely).
 
-use crate::floor::floor_polygon;
+use crate::floor::{floor_polygon, footprint_polygon};
 use bibo_core::rng::Rng;
 use bibo_core::scene::Scene;
-use geo::{Contains, Coord, Distance, Euclidean, LineString, Point, Polygon};
+use geo::{Contains, Distance, Euclidean, Point, Polygon};
 
 /// Samples tried before concluding the floor has no free spot.
 const SAMPLES: usize = 2000;
@@ -13,28 +13,8 @@ const SAMPLES: usize = 2000;
 /// footprint, reproducible from `seed`; `None` when no such point was found.
 pub fn sample_start(scene: &Scene, padding: f32, seed: u64) -> Option<[f32; 2]> {
     let floor = floor_polygon(&scene.floor);
-    let footprints: Vec<Polygon<f64>> = scene
-        .objects
-        .iter()
-        .map(|o| {
-            let ring = o
-                .footprint()
-                .iter()
-                .map(|p| Coord {
-                    x: p[0] as f64,
-                    y: p[1] as f64,
-                })
-                .collect();
-            Polygon::new(LineString::new(ring), vec![])
-        })
-        .collect();
-    let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-    for p in &scene.floor {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let footprints: Vec<Polygon<f64>> = scene.objects.iter().map(footprint_polygon).collect();
+    let (lo, hi) = scene.floor_bounds()?;
     let pad = padding as f64;
     let mut rng = Rng::new(seed);
     (0..SAMPLES).find_map(|_| {

@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::model::{Hand, Interaction, InteractionType, Task};
-use bibo_core::scene::{BoxPart, Placement, RoomType, Scene, SceneObject};
+use bibo_core::scene::{parts_bounds, BoxPart, Placement, RoomType, Scene, SceneObject};
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 use std::f32::consts::{FRAC_PI_2, PI};
 
@@ -130,14 +130,7 @@ fn object(
     yaw: f32,
     parts: Vec<BoxPart>,
 ) -> SceneObject {
-    let mut lo = [f32::INFINITY; 3];
-    let mut hi = [f32::NEG_INFINITY; 3];
-    for p in &parts {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p.center[k] - p.size[k] / 2.0);
-            hi[k] = hi[k].max(p.center[k] + p.size[k] / 2.0);
-        }
-    }
+    let (lo, hi) = parts_bounds(&parts).unwrap();
     SceneObject {
         id,
         name: name.into(),
