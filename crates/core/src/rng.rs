@@ -49,6 +49,12 @@ impl Rng {
         self.unit() < p
     }
 
+    /// A uniformly chosen element of a fixed, non-empty list (checked when compiling).
+    pub fn choose<T: Copy, const N: usize>(&mut self, items: [T; N]) -> T {
+        const { assert!(N > 0, "choose needs at least one item") };
+        items[self.int(0, N - 1)]
+    }
+
     /// A uniformly chosen element, `None` for an empty slice.
     pub fn pick<'a, T>(&mut self, items: &'a [T]) -> Option<&'a T> {
         if items.is_empty() {
@@ -77,5 +83,8 @@ mod tests {
             b.int(1, 3);
         }
         assert_ne!(Rng::derive(7, 0).next_u64(), Rng::derive(7, 1).next_u64());
+        let picks: std::collections::BTreeSet<u8> =
+            (0..100).map(|_| a.choose([1u8, 2, 3])).collect();
+        assert_eq!(picks.len(), 3);
     }
 }

@@ -136,10 +136,7 @@ impl Category {
                 );
             }
             Category::Bed => {
-                let (l, w) = (
-                    rng.range(1.95, 2.2),
-                    *rng.pick(&[0.9, 1.2, 1.4, 1.6, 1.8]).unwrap(),
-                );
+                let (l, w) = (rng.range(1.95, 2.2), rng.choose([0.9, 1.2, 1.4, 1.6, 1.8]));
                 let (frame_h, mat_h, hb) = (rng.range(0.2, 0.3), rng.range(0.18, 0.25), 0.08);
                 let top = frame_h + mat_h;
                 let x0 = -l / 2.0 + hb;

@@ -409,15 +409,12 @@ fn living_room(l: &mut Layout) {
         );
         if let Some(t) = table {
             for _ in 0..l.rng.int(1, 3) {
-                let cat = *l
-                    .rng
-                    .pick(&[
-                        Category::Cup,
-                        Category::BookStack,
-                        Category::SmallPlantContainer,
-                        Category::Trinket,
-                    ])
-                    .unwrap();
+                let cat = l.rng.choose([
+                    Category::Cup,
+                    Category::BookStack,
+                    Category::SmallPlantContainer,
+                    Category::Trinket,
+                ]);
                 l.on_top(t, cat, false);
             }
         }
@@ -446,15 +443,12 @@ fn living_room(l: &mut Layout) {
                 };
                 if let Some(i) = l.companion(s, cat, beside(sign), 0.0) {
                     if cat == Category::SideTable {
-                        let small = *l
-                            .rng
-                            .pick(&[
-                                Category::DeskLamp,
-                                Category::Cup,
-                                Category::Trinket,
-                                Category::SmallPlantContainer,
-                            ])
-                            .unwrap();
+                        let small = l.rng.choose([
+                            Category::DeskLamp,
+                            Category::Cup,
+                            Category::Trinket,
+                            Category::SmallPlantContainer,
+                        ]);
                         l.on_top(i, small, small == Category::DeskLamp);
                     }
                 }
@@ -488,16 +482,13 @@ fn bedroom(l: &mut Layout) {
         for sign in [1.0, -1.0] {
             if l.rng.chance(0.75) {
                 if let Some(n) = l.companion(bed, Category::Nightstand, beside(sign), 0.0) {
-                    let small = *l
-                        .rng
-                        .pick(&[
-                            Category::DeskLamp,
-                            Category::DeskLamp,
-                            Category::Cup,
-                            Category::BookStack,
-                            Category::Trinket,
-                        ])
-                        .unwrap();
+                    let small = l.rng.choose([
+                        Category::DeskLamp,
+                        Category::DeskLamp,
+                        Category::Cup,
+                        Category::BookStack,
+                        Category::Trinket,
+                    ]);
                     l.on_top(n, small, small == Category::DeskLamp);
                 }
             }
@@ -527,15 +518,12 @@ fn bedroom(l: &mut Layout) {
             );
             l.on_top(desk, Category::Monitor, true);
             for _ in 0..l.rng.int(0, 2) {
-                let cat = *l
-                    .rng
-                    .pick(&[
-                        Category::Cup,
-                        Category::BookStack,
-                        Category::DeskLamp,
-                        Category::SmallPlantContainer,
-                    ])
-                    .unwrap();
+                let cat = l.rng.choose([
+                    Category::Cup,
+                    Category::BookStack,
+                    Category::DeskLamp,
+                    Category::SmallPlantContainer,
+                ]);
                 l.on_top(desk, cat, cat == Category::DeskLamp);
             }
         }
@@ -580,14 +568,11 @@ fn dining(l: &mut Layout) {
         }
     }
     for _ in 0..l.rng.int(0, 2) {
-        let cat = *l
-            .rng
-            .pick(&[
-                Category::Cup,
-                Category::SmallPlantContainer,
-                Category::Trinket,
-            ])
-            .unwrap();
+        let cat = l.rng.choose([
+            Category::Cup,
+            Category::SmallPlantContainer,
+            Category::Trinket,
+        ]);
         l.on_top(t, cat, false);
     }
 }
@@ -597,16 +582,13 @@ fn common_storage(l: &mut Layout, max_shelves: usize) {
     for _ in 0..l.rng.int(1, max_shelves) {
         if let Some(s) = l.against_wall(Category::Bookshelf, 0.6, None, None) {
             for _ in 0..l.rng.int(2, 5) {
-                let cat = *l
-                    .rng
-                    .pick(&[
-                        Category::BookStack,
-                        Category::BookStack,
-                        Category::Trinket,
-                        Category::SmallPlantContainer,
-                        Category::StorageBox,
-                    ])
-                    .unwrap();
+                let cat = l.rng.choose([
+                    Category::BookStack,
+                    Category::BookStack,
+                    Category::Trinket,
+                    Category::SmallPlantContainer,
+                    Category::StorageBox,
+                ]);
                 l.on_top(s, cat, false);
             }
         }
@@ -614,15 +596,12 @@ fn common_storage(l: &mut Layout, max_shelves: usize) {
     if l.rng.chance(0.6) {
         if let Some(c) = l.against_wall(Category::Cabinet, 0.6, None, None) {
             for _ in 0..l.rng.int(0, 2) {
-                let cat = *l
-                    .rng
-                    .pick(&[
-                        Category::Trinket,
-                        Category::SmallPlantContainer,
-                        Category::Cup,
-                        Category::BookStack,
-                    ])
-                    .unwrap();
+                let cat = l.rng.choose([
+                    Category::Trinket,
+                    Category::SmallPlantContainer,
+                    Category::Cup,
+                    Category::BookStack,
+                ]);
                 l.on_top(c, cat, false);
             }
         }
