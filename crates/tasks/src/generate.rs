@@ -320,3 +320,111 @@ fn hard(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
     let mission = tour.iter().map(|(k, o)| vec![one(&o.name, *k)]).collect();
     Some((Task { prompt, mission }, false))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::validate_task;
+    use bibo_core::scene::{BoxPart, Placement, RoomType};
+
+    fn obj(id: u32, name: &str, category: &str, at: [f32; 3]) -> SceneObject {
+        SceneObject {
+            id,
+            name: name.into(),
+            category: category.into(),
+            placement: Placement {
+                position: at,
+                yaw: 0.0,
+            },
+            size: [0.4, 0.4, 0.4],
+            parts: vec![BoxPart {
+                name: "body".into(),
+                center: [0.0, 0.0, 0.2],
+                size: [0.4, 0.4, 0.4],
+            }],
+            dynamic: false,
+            parent: None,
+        }
+    }
+
+    fn scene() -> Scene {
+        Scene {
+            name: "gen".into(),
+            room_type: RoomType::LivingRoom,
+            floor: vec![[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]],
+            wall_height: 2.8,
+            objects: vec![
+                obj(0, "sofa1", "sofa", [0.0, 0.0, 0.0]),
+                obj(1, "floor lamp1", "floor lamp", [0.0, 0.8, 0.0]),
+                obj(2, "tv1", "tv", [3.0, 0.0, 0.5]),
+                obj(3, "storage box1", "storage box", [-3.0, 0.0, 0.0]),
+                obj(4, "storage box2", "storage box", [-3.0, 3.0, 0.8]),
+                obj(5, "book stack1", "book stack", [-3.0, 3.0, 1.2]),
+                obj(6, "book stack2", "book stack", [2.0, 3.0, 0.7]),
+                obj(7, "bed1", "bed", [2.0, -3.0, 0.0]),
+                obj(8, "coffee table1", "coffee table", [1.0, 0.0, 0.0]),
+            ],
+        }
+    }
+
+    #[test]
+    fn single_tasks_follow_the_affordance_rules() {
+        let s = scene();
+        let file = generate_tasks(&s, 1);
+        let singles: Vec<&TaskEntry> = file
+            .tasks
+            .iter()
+            .filter(|t| t.kind == TaskKind::Single)
+            .collect();
+        let has = |obj: &str, kind: InteractionType| {
+            singles
+                .iter()
+                .any(|t| t.task.mission[0][0].object == obj && t.task.mission[0][0].kind == kind)
+        };
+        assert!(has("sofa1", InteractionType::Sit));
+        assert!(has("bed1", InteractionType::Sit) && has("bed1", InteractionType::Sleep));
+        assert!(has("tv1", InteractionType::Watch));
+        assert!(has("floor lamp1", InteractionType::Touch));
+        assert!(has("storage box1", InteractionType::Lift));
+        assert!(
+            !has("storage box2", InteractionType::Lift),
+            "a box on a shelf already stands above 0.25 m"
+        );
+        assert!(
+            !singles
+                .iter()
+                .any(|t| t.task.mission[0][0].object == "coffee table1"),
+            "tables afford nothing"
+        );
+        assert_eq!(singles.len(), 8);
+        assert!(singles
+            .iter()
+            .all(|t| !t.task.prompt.is_empty()
+                && t.task.prompt.contains(&t.task.mission[0][0].object)));
+    }
+
+    #[test]
+    fn generation_is_deterministic_and_every_task_validates() {
+        let s = scene();
+        assert_eq!(generate_tasks(&s, 5), generate_tasks(&s, 5));
+        let mut composites = 0;
+        for seed in 0..20 {
+            let file = generate_tasks(&s, seed);
+            for t in &file.tasks {
+                validate_task(t, &s).unwrap();
+                assert!(t.kind >= structural_kind(&t.task));
+            }
+            let c = file
+                .tasks
+                .iter()
+                .filter(|t| t.kind != TaskKind::Single)
+                .count();
+            assert!(
+                (1..=MAX_COMPOSITE).contains(&c),
+                "seed {seed}: {c} composite tasks"
+            );
+            composites += c;
+        }
+        assert!(composites > 20);
+    }
+}

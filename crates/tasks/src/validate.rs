@@ -3,9 +3,10 @@
 //! other. Wildcards are resolved in order, so a category named twice without `*` needs two
 //! objects.
 
+use crate::difficulty::{step_count, structural_kind};
 use crate::error::TaskError;
 use crate::geometry::object_gap;
-use crate::model::{Task, TaskEntry};
+use crate::model::{Task, TaskEntry, TaskKind};
 use crate::object_ref::ObjectRef;
 use bibo_core::scene::{Scene, SceneObject};
 
@@ -17,15 +18,36 @@ const MAX_ASSIGNMENTS: usize = 100_000;
 /// One possible resolution of a task's targets: object ids per step and interaction.
 pub type Resolution = Vec<Vec<u32>>;
 
-/// Validates a task; on success returns one way its names resolve to objects.
+/// Validates a task; on success returns one way its names resolve to objects. Besides the
+/// targets, the declared difficulty may not be below what the structure implies (it may be
+/// above: inferring intent makes a task medium whatever its shape).
 pub fn validate_task(entry: &TaskEntry, scene: &Scene) -> Result<Resolution, TaskError> {
-    resolve(&entry.task, scene).map_err(|(field, message)| TaskError::Invalid {
+    let invalid = |field: String, message: String| TaskError::Invalid {
         path: None,
         task: entry.id.clone(),
         prompt: entry.task.prompt.clone(),
         field,
         message,
-    })
+    };
+    let resolution = resolve(&entry.task, scene).map_err(|(f, m)| invalid(f, m))?;
+    let implied = structural_kind(&entry.task);
+    if entry.kind < implied {
+        return Err(invalid(
+            "kind".into(),
+            format!(
+                "declared {} but {} steps{} make it {}",
+                entry.kind.name(),
+                step_count(&entry.task),
+                if implied == TaskKind::Hard {
+                    " or simultaneous targets"
+                } else {
+                    ""
+                },
+                implied.name()
+            ),
+        ));
+    }
+    Ok(resolution)
 }
 
 /// Resolves a mission's names to objects, or says which field fails and why.
@@ -110,7 +132,7 @@ fn close_assignment(candidates: &[Vec<&SceneObject>]) -> Option<Vec<u32>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Interaction, InteractionType, TaskKind};
+    use crate::model::{Interaction, InteractionType};
     use bibo_core::scene::{Placement, RoomType};
 
     fn obj(id: u32, name: &str, category: &str, x: f32) -> SceneObject {
@@ -204,5 +226,20 @@ mod tests {
         );
         assert!(validate_task(&entry(&[&[("cup*", Touch)], &[("cup", Touch)]]), &scene()).is_ok());
         assert!(validate_task(&entry(&[]), &scene()).is_err());
+    }
+
+    #[test]
+    fn declared_difficulty_may_not_be_below_the_structure() {
+        use InteractionType::*;
+        let mut e = entry(&[&[("sofa1", Sit), ("floor lamp1", Touch)]]);
+        e.kind = TaskKind::Simple;
+        let msg = validate_task(&e, &scene()).unwrap_err().to_string();
+        assert!(msg.contains("kind") && msg.contains("hard"), "{msg}");
+        let mut intent = entry(&[&[("floor lamp1", Touch)]]);
+        intent.kind = TaskKind::Medium;
+        assert!(
+            validate_task(&intent, &scene()).is_ok(),
+            "a single interaction may be medium for its intent"
+        );
     }
 }
