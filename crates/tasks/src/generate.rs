@@ -108,15 +108,47 @@ fn single_tasks(scene: &Scene, rng: &mut Rng) -> Vec<TaskEntry> {
     pool.sort_by_key(|(k, o)| (*k, o.id));
     pool.into_iter()
         .enumerate()
-        .map(|(n, (kind, o))| TaskEntry {
-            id: format!("{}-{}", kind.name(), n + 1),
-            kind: TaskKind::Single,
-            task: Task {
-                prompt: capitalise(&phrase(kind, &o.category, &o.name, rng)),
-                mission: vec![vec![one(&o.name, kind)]],
-            },
+        .map(|(n, (kind, o))| {
+            // The only object of its category may be asked for by intent, with a bare
+            // category name ("have a rest" → any bed), as the paper's prompts sometimes are.
+            let unique = scene
+                .objects
+                .iter()
+                .filter(|x| x.category == o.category)
+                .count()
+                == 1;
+            let (prompt, object) = match abstract_phrase(kind, &o.category) {
+                Some(options) if unique && rng.chance(0.3) => {
+                    (rng.choose(options).to_string(), o.category.clone())
+                }
+                _ => (
+                    capitalise(&phrase(kind, &o.category, &o.name, rng)),
+                    o.name.clone(),
+                ),
+            };
+            TaskEntry {
+                id: format!("{}-{}", kind.name(), n + 1),
+                kind: TaskKind::Single,
+                task: Task {
+                    prompt,
+                    mission: vec![vec![one(&object, kind)]],
+                },
+            }
         })
         .collect()
+}
+
+/// Instructions that name only the wish, for the interactions that have such a phrasing.
+fn abstract_phrase(kind: InteractionType, category: &str) -> Option<[&'static str; 2]> {
+    use InteractionType::*;
+    match (kind, category) {
+        (Sleep, "bed") => Some(["Have a rest", "I am sleepy, lie down for a while"]),
+        (Sit, "sofa") => Some(["Sit on the couch", "Take a seat on the sofa"]),
+        (Watch, "tv") => Some(["Watch some TV", "See what is on television"]),
+        (Touch, "floor lamp") => Some(["Turn on the floor lamp", "Switch on the standing lamp"]),
+        (Lift, "storage box") => Some(["Pick up the box", "Lift the storage box off the floor"]),
+        _ => None,
+    }
 }
 
 /// Objects affording `kind`.
@@ -376,10 +408,17 @@ mod tests {
             .iter()
             .filter(|t| t.kind == TaskKind::Single)
             .collect();
+        // A task means `obj` when its name is the object's or the bare category of a
+        // category that has one object.
         let has = |obj: &str, kind: InteractionType| {
-            singles
-                .iter()
-                .any(|t| t.task.mission[0][0].object == obj && t.task.mission[0][0].kind == kind)
+            let target = s.object(obj).unwrap();
+            singles.iter().any(|t| {
+                let i = &t.task.mission[0][0];
+                i.kind == kind
+                    && crate::object_ref::ObjectRef::parse(&i.object)
+                        .unwrap()
+                        .names(target)
+            })
         };
         assert!(has("sofa1", InteractionType::Sit));
         assert!(has("bed1", InteractionType::Sit) && has("bed1", InteractionType::Sleep));
@@ -393,14 +432,38 @@ mod tests {
         assert!(
             !singles
                 .iter()
-                .any(|t| t.task.mission[0][0].object == "coffee table1"),
+                .any(|t| t.task.mission[0][0].object.starts_with("coffee table")),
             "tables afford nothing"
         );
         assert_eq!(singles.len(), 8);
-        assert!(singles
-            .iter()
-            .all(|t| !t.task.prompt.is_empty()
-                && t.task.prompt.contains(&t.task.mission[0][0].object)));
+        for t in &singles {
+            let target = &t.task.mission[0][0].object;
+            let indexed = crate::object_ref::ObjectRef::parse(target)
+                .unwrap()
+                .index
+                .is_some();
+            assert!(!t.task.prompt.is_empty());
+            assert!(
+                !indexed || t.task.prompt.contains(target.as_str()),
+                "{:?}",
+                t.task
+            );
+        }
+    }
+
+    #[test]
+    fn unique_objects_are_sometimes_asked_for_by_intent() {
+        let s = scene();
+        let bare: Vec<TaskEntry> = (0..30)
+            .flat_map(|seed| generate_tasks(&s, seed).tasks)
+            .filter(|t| t.kind == TaskKind::Single && t.task.mission[0][0].object == "bed")
+            .collect();
+        assert!(!bare.is_empty(), "no intent-only bed task in 30 seeds");
+        assert!(bare.iter().all(|t| !t.task.prompt.contains("bed1")));
+        // Two book stacks: never a bare `book stack` single task.
+        assert!((0..30)
+            .flat_map(|seed| generate_tasks(&s, seed).tasks)
+            .all(|t| t.kind != TaskKind::Single || t.task.mission[0][0].object != "book stack"));
     }
 
     #[test]
