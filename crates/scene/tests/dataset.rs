@@ -423,3 +423,131 @@ fn check_scene_dir_reports_a_task_naming_a_missing_object() {
     );
     std::fs::remove_dir_all(root).unwrap();
 }
+
+/// An ideal episode for a single interaction with `o`: 30 frames of the synthetic body doing
+/// it, with the contacts and object pose a simulator would report.
+fn ideal_frames(
+    kind: bibo_tasks::InteractionType,
+    o: &bibo_core::scene::SceneObject,
+) -> Vec<bibo_tasks::success::FrameState> {
+    use bibo_core::skeleton::Joint;
+    use bibo_tasks::success::synthetic::{lying, sitting, standing};
+    use bibo_tasks::success::{Contact, FrameState, ObjectState};
+    use bibo_tasks::InteractionType::*;
+    let p = o.placement;
+    let front = p.front();
+    let push = |body: Joint, force: [f32; 3]| Contact {
+        body: body as usize,
+        object: Some(o.name.clone()),
+        force,
+        point: [0.0; 3],
+    };
+    let support = o
+        .parts
+        .iter()
+        .find(|x| x.name == "seat" || x.name == "mattress")
+        .unwrap_or(&o.parts[0]);
+    let top = p.to_world([
+        support.center[0],
+        support.center[1],
+        support.center[2] + support.size[2] / 2.0,
+    ]);
+    let (joints, contacts, objects) = match kind {
+        Reach | Watch => {
+            let at = [
+                p.position[0] + front[0] * (o.size[0] / 2.0 + 1.2),
+                p.position[1] + front[1] * (o.size[0] / 2.0 + 1.2),
+                0.9,
+            ];
+            (standing(at, p.yaw + std::f32::consts::PI), vec![], vec![])
+        }
+        Sit => (
+            sitting([top[0], top[1], top[2] + 0.07], p.yaw),
+            vec![push(Joint::Pelvis, [0.0, 0.0, 400.0])],
+            vec![],
+        ),
+        Sleep => (
+            lying(
+                [top[0], top[1], top[2] + 0.05],
+                [-front[0], -front[1]],
+                true,
+            ),
+            vec![push(Joint::Pelvis, [0.0, 0.0, 400.0])],
+            vec![],
+        ),
+        Touch => {
+            let mut j = standing(
+                [
+                    p.position[0] + front[0] * (o.size[0] / 2.0 + 0.3),
+                    p.position[1] + front[1] * (o.size[0] / 2.0 + 0.3),
+                    0.9,
+                ],
+                p.yaw,
+            );
+            j[Joint::RightWrist as usize] = o.center();
+            (j, vec![push(Joint::RightWrist, [0.0, 0.0, 3.0])], vec![])
+        }
+        Lift => {
+            let (s, c) = (p.yaw / 2.0).sin_cos();
+            let lifted = ObjectState {
+                name: o.name.clone(),
+                position: [p.position[0], p.position[1], p.position[2] + 0.5],
+                orientation: [0.0, 0.0, s, c],
+            };
+            (
+                standing([p.position[0], p.position[1] + 0.4, 0.9], 0.0),
+                vec![],
+                vec![lifted],
+            )
+        }
+    };
+    (0..30)
+        .map(|frame| FrameState {
+            frame,
+            joints,
+            contacts: contacts.clone(),
+            objects: objects.clone(),
+        })
+        .collect()
+}
+
+#[test]
+fn generated_single_tasks_succeed_for_an_ideal_body_and_fail_without_one() {
+    use bibo_tasks::success::{evaluate_episode, Criteria};
+    let dir = temp_dir("ideal");
+    let paths = generate_scenes(&opts(6, 12), &dir).unwrap();
+    let mut judged = std::collections::BTreeMap::new();
+    for p in &paths {
+        let scene = load_scene(&p.dir).unwrap();
+        let tasks = bibo_tasks::load_task_file(&p.tasks_json).unwrap();
+        for t in tasks
+            .tasks
+            .iter()
+            .filter(|t| t.kind == bibo_tasks::TaskKind::Single)
+        {
+            let id = bibo_tasks::validate_task(t, &scene).unwrap()[0][0];
+            let target = scene.object_by_id(id).unwrap();
+            let kind = t.task.mission[0][0].kind;
+            let frames = ideal_frames(kind, target);
+            let r = evaluate_episode(&t.task, &scene, Criteria::default(), &frames).unwrap();
+            assert!(
+                r.success,
+                "{} in {}: {:?} with {} not judged a success",
+                t.id, scene.name, t.task, target.name
+            );
+            // Watching happens from a distance; every other interaction implies reaching.
+            assert_eq!(
+                r.reached,
+                kind != bibo_tasks::InteractionType::Watch,
+                "{} reach",
+                t.id
+            );
+            let short =
+                evaluate_episode(&t.task, &scene, Criteria::default(), &frames[..29]).unwrap();
+            assert!(!short.success, "{} succeeded in 29 frames", t.id);
+            *judged.entry(kind).or_insert(0) += 1;
+        }
+    }
+    assert!(judged.len() >= 5, "only {judged:?} were exercised");
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -5,6 +5,7 @@
 pub mod criteria;
 pub mod evaluator;
 pub mod state;
+pub mod synthetic;
 
 #[cfg(test)]
 mod tests;

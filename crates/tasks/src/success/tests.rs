@@ -1,96 +1,12 @@
-//! Criteria and mission tests on states built here: a canonical skeleton posed standing,
+//! Criteria and mission tests on states built here: the synthetic skeleton posed standing,
 //! sitting or lying, plus contacts and object poses.
 
+use super::synthetic::{lying, sitting, standing};
 use super::*;
 use crate::model::{Hand, Interaction, InteractionType, Task};
 use bibo_core::scene::{parts_bounds, BoxPart, Placement, RoomType, Scene, SceneObject};
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 use std::f32::consts::{FRAC_PI_2, PI};
-
-/// Joints of a standing body, pelvis at the origin, facing +X, left +Y.
-fn standing_body() -> [[f32; 3]; NUM_JOINTS] {
-    let mut j = [[0.0; 3]; NUM_JOINTS];
-    let set = |j: &mut [[f32; 3]; NUM_JOINTS], k: Joint, p: [f32; 3]| j[k as usize] = p;
-    for (side, s) in [(0usize, 1.0f32), (1, -1.0)] {
-        let pick = |l: Joint, r: Joint| if side == 0 { l } else { r };
-        set(
-            &mut j,
-            pick(Joint::LeftHip, Joint::RightHip),
-            [0.0, 0.1 * s, -0.05],
-        );
-        set(
-            &mut j,
-            pick(Joint::LeftKnee, Joint::RightKnee),
-            [0.0, 0.1 * s, -0.45],
-        );
-        set(
-            &mut j,
-            pick(Joint::LeftAnkle, Joint::RightAnkle),
-            [0.0, 0.1 * s, -0.85],
-        );
-        set(
-            &mut j,
-            pick(Joint::LeftFoot, Joint::RightFoot),
-            [0.12, 0.1 * s, -0.9],
-        );
-        set(
-            &mut j,
-            pick(Joint::LeftCollar, Joint::RightCollar),
-            [0.0, 0.08 * s, 0.45],
-        );
-        set(
-            &mut j,
-            pick(Joint::LeftShoulder, Joint::RightShoulder),
-            [0.0, 0.18 * s, 0.45],
-        );
-        set(
-            &mut j,
-            pick(Joint::LeftElbow, Joint::RightElbow),
-            [0.0, 0.22 * s, 0.2],
-        );
-        set(
-            &mut j,
-            pick(Joint::LeftWrist, Joint::RightWrist),
-            [0.0, 0.24 * s, 0.0],
-        );
-    }
-    set(&mut j, Joint::Spine1, [0.0, 0.0, 0.1]);
-    set(&mut j, Joint::Spine2, [0.0, 0.0, 0.25]);
-    set(&mut j, Joint::Spine3, [0.0, 0.0, 0.35]);
-    set(&mut j, Joint::Neck, [0.0, 0.0, 0.5]);
-    set(&mut j, Joint::Head, [0.0, 0.0, 0.65]);
-    j
-}
-
-/// The standing body with thighs forward and shins down.
-fn sitting_body() -> [[f32; 3]; NUM_JOINTS] {
-    let mut j = standing_body();
-    for (knee, ankle, foot, s) in [
-        (Joint::LeftKnee, Joint::LeftAnkle, Joint::LeftFoot, 1.0),
-        (Joint::RightKnee, Joint::RightAnkle, Joint::RightFoot, -1.0),
-    ] {
-        j[knee as usize] = [0.45, 0.1 * s, -0.05];
-        j[ankle as usize] = [0.45, 0.1 * s, -0.45];
-        j[foot as usize] = [0.55, 0.1 * s, -0.5];
-    }
-    j
-}
-
-/// Places a body: its +X along `fwd`, +Y along `left`, +Z along `up`, pelvis at `at`.
-fn pose(
-    body: [[f32; 3]; NUM_JOINTS],
-    at: [f32; 3],
-    fwd: [f32; 3],
-    left: [f32; 3],
-    up: [f32; 3],
-) -> [[f32; 3]; NUM_JOINTS] {
-    body.map(|v| std::array::from_fn(|k| at[k] + v[0] * fwd[k] + v[1] * left[k] + v[2] * up[k]))
-}
-
-fn upright(body: [[f32; 3]; NUM_JOINTS], at: [f32; 3], yaw: f32) -> [[f32; 3]; NUM_JOINTS] {
-    let (s, c) = yaw.sin_cos();
-    pose(body, at, [c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0])
-}
 
 fn frame(joints: [[f32; 3]; NUM_JOINTS], contacts: Vec<Contact>) -> FrameState {
     FrameState {
@@ -229,25 +145,20 @@ fn held(kind: InteractionType, hand: Option<Hand>, target: &str, f: &FrameState)
 }
 
 fn standing_at(x: f32, y: f32, yaw: f32) -> FrameState {
-    frame(upright(standing_body(), [x, y, 0.9], yaw), vec![])
+    frame(standing([x, y, 0.9], yaw), vec![])
 }
 
 /// Seated on the sofa, facing the sofa's front, pushed up by the seat.
 fn seated(force: [f32; 3], yaw: f32, pelvis_z: f32) -> FrameState {
     frame(
-        upright(sitting_body(), [0.1, 0.0, pelvis_z], yaw),
+        sitting([0.1, 0.0, pelvis_z], yaw),
         vec![contact(Joint::Pelvis, "sofa1", force)],
     )
 }
 
-/// Lying on the bed face up, head towards the headboard (-X), pelvis at `z`.
-fn lying(z: f32, face_up: bool) -> FrameState {
-    let (fwd, left) = if face_up {
-        ([0.0, 0.0, 1.0], [0.0, 1.0, 0.0])
-    } else {
-        ([0.0, 0.0, -1.0], [0.0, -1.0, 0.0])
-    };
-    let joints = pose(standing_body(), [5.2, 0.0, z], fwd, left, [-1.0, 0.0, 0.0]);
+/// Lying on the bed, head towards the headboard (-X), pelvis at `z`.
+fn on_bed(z: f32, face_up: bool) -> FrameState {
+    let joints = lying([5.2, 0.0, z], [-1.0, 0.0], face_up);
     frame(
         joints,
         vec![
@@ -378,23 +289,23 @@ fn sleep_needs_the_body_on_the_bed_face_up_and_pushed_up() {
         InteractionType::Sleep,
         None,
         "bed1",
-        &lying(0.55, true)
+        &on_bed(0.55, true)
     ));
     assert!(
-        !held(InteractionType::Sleep, None, "bed1", &lying(0.55, false)),
+        !held(InteractionType::Sleep, None, "bed1", &on_bed(0.55, false)),
         "face down"
     );
     assert!(
-        !held(InteractionType::Sleep, None, "bed1", &lying(0.8, true)),
+        !held(InteractionType::Sleep, None, "bed1", &on_bed(0.8, true)),
         "above the mattress"
     );
-    let mut legs_off = lying(0.55, true);
+    let mut legs_off = on_bed(0.55, true);
     legs_off.joints[Joint::LeftAnkle as usize][1] = 1.2;
     assert!(
         !held(InteractionType::Sleep, None, "bed1", &legs_off),
         "a leg off the bed"
     );
-    let mut no_force = lying(0.55, true);
+    let mut no_force = on_bed(0.55, true);
     no_force.contacts.clear();
     assert!(!held(InteractionType::Sleep, None, "bed1", &no_force));
 }
