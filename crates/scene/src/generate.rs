@@ -5,8 +5,11 @@ use crate::error::{io, Result};
 use crate::floor::sample_floor;
 use crate::hierarchy::assign_parents;
 use crate::layout::furnish;
+use crate::walkable::WalkMap;
 use bibo_core::rng::Rng;
 use bibo_core::scene::{RoomType, Scene, SceneObject};
+use bibo_tasks::success::Criteria;
+use bibo_tasks::InteractionType;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -111,6 +114,24 @@ pub fn build_scene(opts: &GenOptions, index: usize) -> Scene {
     }
 }
 
+/// Radius of the body that must fit between furniture for a target to count as reachable, m.
+pub const BODY_RADIUS: f32 = 0.2;
+/// Farthest a viewing spot may be from what is watched, m.
+pub const VIEW_DISTANCE: f32 = 4.0;
+
+/// The tasks of a scene, using only targets a person can walk up to (within the 0.5 m reach
+/// criterion) or, for watching, stand in front of: the automatic stand-in for the paper's
+/// manual review of achievability.
+pub fn scene_tasks(scene: &Scene, seed: u64) -> bibo_tasks::TaskFile {
+    let map = WalkMap::new(scene, BODY_RADIUS);
+    let usable = |o: &SceneObject, kind: InteractionType| match (&map, kind) {
+        (None, _) => false,
+        (Some(m), InteractionType::Watch) => m.can_view(o, VIEW_DISTANCE),
+        (Some(m), _) => m.can_reach(o, Criteria::default().reach_distance),
+    };
+    bibo_tasks::generate::generate_tasks_where(scene, seed, &usable)
+}
+
 /// Generates the dataset into `out`: per scene a directory with `scene.json`, one URDF per
 /// object and the walls, `tasks.json` and `floorplan.png`.
 pub fn generate_scenes(opts: &GenOptions, out: &Path) -> Result<Vec<ScenePaths>> {
@@ -120,10 +141,7 @@ pub fn generate_scenes(opts: &GenOptions, out: &Path) -> Result<Vec<ScenePaths>>
             let scene = build_scene(opts, i);
             let paths = ScenePaths::in_dir(&out.join(&scene.name));
             crate::scene_file::write_scene(&scene, &paths.dir)?;
-            let tasks = bibo_tasks::generate::generate_tasks(
-                &scene,
-                opts.seed ^ (i as u64).rotate_left(17),
-            );
+            let tasks = scene_tasks(&scene, opts.seed ^ (i as u64).rotate_left(17));
             bibo_tasks::write_task_file(&tasks, &paths.tasks_json)?;
             crate::floorplan::write_floorplan(&scene, &paths.floorplan_png)?;
             Ok(paths)

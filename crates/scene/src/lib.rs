@@ -16,13 +16,13 @@ pub mod generate;
 pub mod hierarchy;
 pub mod layout;
 pub mod scene_file;
-pub mod start;
 pub mod stats;
 pub mod urdf;
+pub mod walkable;
 
 pub use check::check_scene_dir;
 pub use error::{Result, SceneError};
 pub use generate::{build_scene, generate_scenes, GenOptions, ScenePaths};
 pub use scene_file::{load_scene, write_scene};
-pub use start::sample_start;
 pub use stats::{scene_stats, Stats};
+pub use walkable::{sample_start, WalkMap};

@@ -551,3 +551,40 @@ fn generated_single_tasks_succeed_for_an_ideal_body_and_fail_without_one() {
     assert!(judged.len() >= 5, "only {judged:?} were exercised");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn generated_tasks_only_name_targets_a_person_can_walk_up_to() {
+    use bibo_scene::generate::{scene_tasks, BODY_RADIUS, VIEW_DISTANCE};
+    use bibo_scene::WalkMap;
+    let mut checked = 0;
+    for i in 0..20 {
+        let scene = build_scene(&opts(20, 77), i);
+        let map = WalkMap::new(&scene, BODY_RADIUS).unwrap();
+        // The walkable region is nearly all of the free floor: furniture cuts off no pockets.
+        assert!(
+            map.coverage() > 0.9,
+            "{}: only {} of the free floor is connected",
+            scene.name,
+            map.coverage()
+        );
+        for t in scene_tasks(&scene, 1).tasks {
+            let resolved = bibo_tasks::validate_task(&t, &scene).unwrap();
+            for (step, ids) in t.task.mission.iter().zip(resolved) {
+                for (interaction, id) in step.iter().zip(ids) {
+                    let o = scene.object_by_id(id).unwrap();
+                    let ok = match interaction.kind {
+                        bibo_tasks::InteractionType::Watch => map.can_view(o, VIEW_DISTANCE),
+                        _ => map.can_reach(o, 0.5),
+                    };
+                    assert!(
+                        ok,
+                        "{} in {} names {}, which no one can get to",
+                        t.id, scene.name, o.name
+                    );
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked > 200, "only {checked} targets checked");
+}

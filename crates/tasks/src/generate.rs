@@ -85,21 +85,56 @@ fn one(object: &str, kind: InteractionType) -> Interaction {
 
 /// Generates the tasks of a scene, deterministically from `seed`.
 pub fn generate_tasks(scene: &Scene, seed: u64) -> TaskFile {
+    generate_tasks_where(scene, seed, &|_, _| true)
+}
+
+/// Like [`generate_tasks`], using an object for an interaction only where `usable` allows
+/// (e.g. only where a person can walk up to it).
+pub fn generate_tasks_where(
+    scene: &Scene,
+    seed: u64,
+    usable: &dyn Fn(&SceneObject, InteractionType) -> bool,
+) -> TaskFile {
+    let ctx = Ctx { scene, usable };
     let mut rng = Rng::new(seed);
-    let mut tasks = single_tasks(scene, &mut rng);
-    tasks.extend(composite_tasks(scene, &mut rng));
+    let mut tasks = single_tasks(&ctx, &mut rng);
+    tasks.extend(composite_tasks(&ctx, &mut rng));
     TaskFile {
         scene: scene.name.clone(),
         tasks,
     }
 }
 
-fn single_tasks(scene: &Scene, rng: &mut Rng) -> Vec<TaskEntry> {
-    let mut pool: Vec<(InteractionType, &SceneObject)> = scene
-        .objects
-        .iter()
-        .flat_map(|o| affordances(o).into_iter().map(move |k| (k, o)))
-        .collect();
+/// The scene and which of its objects tasks may use.
+struct Ctx<'s> {
+    scene: &'s Scene,
+    usable: &'s dyn Fn(&SceneObject, InteractionType) -> bool,
+}
+
+impl<'s> Ctx<'s> {
+    /// Every usable (interaction, object) pair, in scene order.
+    fn offers(&self) -> Vec<(InteractionType, &'s SceneObject)> {
+        self.scene
+            .objects
+            .iter()
+            .flat_map(|o| affordances(o).into_iter().map(move |k| (k, o)))
+            .filter(|(k, o)| (self.usable)(o, *k))
+            .collect()
+    }
+
+    /// Usable objects affording `kind`.
+    fn with(&self, kind: InteractionType) -> Vec<&'s SceneObject> {
+        self.offers()
+            .into_iter()
+            .filter(|(k, _)| *k == kind)
+            .map(|(_, o)| o)
+            .collect()
+    }
+}
+
+fn single_tasks(ctx: &Ctx, rng: &mut Rng) -> Vec<TaskEntry> {
+    let scene = ctx.scene;
+    let mut pool = ctx.offers();
     // Deterministic shuffle, then a cap, so large scenes do not flood one type.
     for i in (1..pool.len()).rev() {
         pool.swap(i, rng.int(0, i));
@@ -151,16 +186,8 @@ fn abstract_phrase(kind: InteractionType, category: &str) -> Option<[&'static st
     }
 }
 
-/// Objects affording `kind`.
-fn with(scene: &Scene, kind: InteractionType) -> Vec<&SceneObject> {
-    scene
-        .objects
-        .iter()
-        .filter(|o| affordances(o).contains(&kind))
-        .collect()
-}
-
-fn composite_tasks(scene: &Scene, rng: &mut Rng) -> Vec<TaskEntry> {
+fn composite_tasks(ctx: &Ctx, rng: &mut Rng) -> Vec<TaskEntry> {
+    let scene = ctx.scene;
     let wanted = rng.int(1, MAX_COMPOSITE);
     let mut out = Vec::new();
     for attempt in 0..wanted * 6 {
@@ -170,9 +197,9 @@ fn composite_tasks(scene: &Scene, rng: &mut Rng) -> Vec<TaskEntry> {
         let target =
             [TaskKind::Simple, TaskKind::Medium, TaskKind::Hard][(attempt + rng.int(0, 2)) % 3];
         let made = match target {
-            TaskKind::Simple => simple(scene, rng),
-            TaskKind::Medium => medium(scene, rng),
-            _ => hard(scene, rng),
+            TaskKind::Simple => simple(ctx, rng),
+            TaskKind::Medium => medium(ctx, rng),
+            _ => hard(ctx, rng),
         };
         let Some((task, intent)) = made else { continue };
         if resolve(&task, scene).is_err()
@@ -198,14 +225,14 @@ fn composite_tasks(scene: &Scene, rng: &mut Rng) -> Vec<TaskEntry> {
 }
 
 /// Two sequential interactions with different objects, no lifting.
-fn simple(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
+fn simple(ctx: &Ctx, rng: &mut Rng) -> Option<(Task, bool)> {
     use InteractionType::*;
     let kinds = [Watch, Sit, Touch, Sleep];
     let a_kind = *rng.pick(&kinds)?;
     let b_kind = *rng.pick(&kinds)?;
-    let a = *rng.pick(&with(scene, a_kind))?;
+    let a = *rng.pick(&ctx.with(a_kind))?;
     let b = *rng.pick(
-        &with(scene, b_kind)
+        &ctx.with(b_kind)
             .into_iter()
             .filter(|o| o.id != a.id)
             .collect::<Vec<_>>(),
@@ -236,15 +263,16 @@ fn simple(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
 }
 
 /// Lifting something and then another interaction, or an intent to infer ("too dark").
-fn medium(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
+fn medium(ctx: &Ctx, rng: &mut Rng) -> Option<(Task, bool)> {
     use InteractionType::*;
     if rng.chance(0.5) {
-        let lamps: Vec<&SceneObject> = with(scene, Touch)
+        let lamps: Vec<&SceneObject> = ctx
+            .with(Touch)
             .into_iter()
             .filter(|o| o.category.ends_with("lamp"))
             .collect();
         let lamp = *rng.pick(&lamps)?;
-        let seat = *rng.pick(&with(scene, Sit))?;
+        let seat = *rng.pick(&ctx.with(Sit))?;
         let prompt = format!(
             "It is too dark to read here. Make some light, then sit down on {}",
             seat.name
@@ -257,10 +285,10 @@ fn medium(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
             true,
         ));
     }
-    let lifted = *rng.pick(&with(scene, Lift))?;
+    let lifted = *rng.pick(&ctx.with(Lift))?;
     let then_kind = *rng.pick(&[Sit, Watch, Touch])?;
     let then = *rng.pick(
-        &with(scene, then_kind)
+        &ctx.with(then_kind)
             .into_iter()
             .filter(|o| o.id != lifted.id)
             .collect::<Vec<_>>(),
@@ -284,19 +312,21 @@ fn medium(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
 
 /// Sitting while touching something within reach (the paper's book-and-lamp shape), or a long
 /// tour of six interactions.
-fn hard(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
+fn hard(ctx: &Ctx, rng: &mut Rng) -> Option<(Task, bool)> {
     use InteractionType::*;
-    let pairs: Vec<(&SceneObject, &SceneObject)> = with(scene, Sit)
+    let pairs: Vec<(&SceneObject, &SceneObject)> = ctx
+        .with(Sit)
         .into_iter()
         .flat_map(|s| {
-            with(scene, Touch)
+            ctx.with(Touch)
                 .into_iter()
                 .filter(move |t| object_gap(s, t) <= SIMULTANEOUS_RANGE)
                 .map(move |t| (s, t))
         })
         .collect();
     if let (Some(&(seat, near)), true) = (rng.pick(&pairs), rng.chance(0.7)) {
-        let books = with(scene, Touch)
+        let books = ctx
+            .with(Touch)
             .into_iter()
             .filter(|o| o.category == "book stack" && o.id != near.id)
             .count();
@@ -327,11 +357,7 @@ fn hard(scene: &Scene, rng: &mut Rng) -> Option<(Task, bool)> {
             false,
         ));
     }
-    let mut pool: Vec<(InteractionType, &SceneObject)> = scene
-        .objects
-        .iter()
-        .flat_map(|o| affordances(o).into_iter().map(move |k| (k, o)))
-        .collect();
+    let mut pool = ctx.offers();
     if pool.len() < 6 {
         return None;
     }
