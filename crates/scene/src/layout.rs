@@ -144,8 +144,9 @@ impl<'r> Layout<'r> {
         self.entries.len() - 1
     }
 
-    /// Places a new `category` object with its back against a wall. `prefer` orders the walls
-    /// to try (most preferred first) and gives a preferred position along each.
+    /// Places a new `category` object with its back against a wall, keeping `clear` metres of
+    /// floor free in front. `facing` puts first the walls whose inward normal points most
+    /// along it; `prefer` is a point whose projection on the wall is the preferred position.
     fn against_wall(
         &mut self,
         category: Category,
@@ -157,6 +158,8 @@ impl<'r> Layout<'r> {
         self.wall_spot(category, model, clear, prefer, facing, None)
     }
 
+    /// [`Self::against_wall`] for an already built model; with `height`, the object hangs flush
+    /// on the wall at that height (paintings) instead of standing on the floor.
     fn wall_spot(
         &mut self,
         category: Category,
@@ -221,7 +224,6 @@ impl<'r> Layout<'r> {
         anchor: usize,
         category: Category,
         place: impl Fn(&Model, &Model) -> ([f32; 2], f32),
-        clear: f32,
     ) -> Option<usize> {
         let model = category.build(self.rng);
         let a = &self.entries[anchor].placed;
@@ -231,7 +233,7 @@ impl<'r> Layout<'r> {
             position: [w[0], w[1], 0.0],
             yaw: a.placement.yaw + yaw,
         };
-        let e = self.fits(category, &model, &p, clear, &[anchor])?;
+        let e = self.fits(category, &model, &p, 0.0, &[anchor])?;
         Some(self.commit(e))
     }
 
@@ -401,12 +403,9 @@ fn living_room(l: &mut Layout) {
     let mut seats = Vec::new();
     if let Some(s) = sofa {
         seats.push(s);
-        let table = l.companion(
-            s,
-            Category::CoffeeTable,
-            |a, m| ([a.size[0] / 2.0 + 0.45 + m.size[0] / 2.0, 0.0], 0.0),
-            0.0,
-        );
+        let table = l.companion(s, Category::CoffeeTable, |a, m| {
+            ([a.size[0] / 2.0 + 0.45 + m.size[0] / 2.0, 0.0], 0.0)
+        });
         if let Some(t) = table {
             for _ in 0..l.rng.int(1, 3) {
                 let cat = l.rng.choose([
@@ -441,7 +440,7 @@ fn living_room(l: &mut Layout) {
                 } else {
                     Category::FloorLamp
                 };
-                if let Some(i) = l.companion(s, cat, beside(sign), 0.0) {
+                if let Some(i) = l.companion(s, cat, beside(sign)) {
                     if cat == Category::SideTable {
                         let small = l.rng.choose([
                             Category::DeskLamp,
@@ -481,7 +480,7 @@ fn bedroom(l: &mut Layout) {
     if let Some(bed) = l.against_wall(Category::Bed, 0.6, None, None) {
         for sign in [1.0, -1.0] {
             if l.rng.chance(0.75) {
-                if let Some(n) = l.companion(bed, Category::Nightstand, beside(sign), 0.0) {
+                if let Some(n) = l.companion(bed, Category::Nightstand, beside(sign)) {
                     let small = l.rng.choose([
                         Category::DeskLamp,
                         Category::DeskLamp,
@@ -510,12 +509,9 @@ fn bedroom(l: &mut Layout) {
     }
     if l.rng.chance(0.6) {
         if let Some(desk) = l.against_wall(Category::Desk, 0.9, None, None) {
-            l.companion(
-                desk,
-                Category::Chair,
-                |a, m| ([a.size[0] / 2.0 + 0.05 + m.size[0] / 2.0, 0.0], PI),
-                0.0,
-            );
+            l.companion(desk, Category::Chair, |a, m| {
+                ([a.size[0] / 2.0 + 0.05 + m.size[0] / 2.0, 0.0], PI)
+            });
             l.on_top(desk, Category::Monitor, true);
             for _ in 0..l.rng.int(0, 2) {
                 let cat = l.rng.choose([
@@ -554,17 +550,12 @@ fn dining(l: &mut Layout) {
     ];
     for (dir, yaw) in sides {
         if l.rng.chance(0.85) {
-            l.companion(
-                t,
-                Category::Chair,
-                move |a, m| {
-                    let reach = if dir[0] != 0.0 { a.size[0] } else { a.size[1] } / 2.0
-                        + m.size[0] / 2.0
-                        + 0.05;
-                    ([dir[0] * reach, dir[1] * reach], yaw)
-                },
-                0.0,
-            );
+            l.companion(t, Category::Chair, move |a, m| {
+                let reach = if dir[0] != 0.0 { a.size[0] } else { a.size[1] } / 2.0
+                    + m.size[0] / 2.0
+                    + 0.05;
+                ([dir[0] * reach, dir[1] * reach], yaw)
+            });
         }
     }
     for _ in 0..l.rng.int(0, 2) {
