@@ -81,11 +81,12 @@ pub fn resolve(task: &Task, scene: &Scene) -> Result<Resolution, (String, String
             refs.push(r);
             candidates.push(c);
         }
-        let pick = close_assignment(&candidates).ok_or_else(|| {
+        let bare: Vec<bool> = refs.iter().map(|r| r.index.is_none()).collect();
+        let pick = close_assignment(&candidates, &bare).ok_or_else(|| {
             (
                 format!("mission[{s}]"),
                 format!(
-                    "no choice of its targets lies within {SIMULTANEOUS_RANGE} m of each other"
+                    "no choice of distinct targets lies within {SIMULTANEOUS_RANGE} m of each other"
                 ),
             )
         })?;
@@ -99,15 +100,21 @@ pub fn resolve(task: &Task, scene: &Scene) -> Result<Resolution, (String, String
     Ok(out)
 }
 
-/// The first choice of one candidate per interaction with all pairs within range.
-fn close_assignment(candidates: &[Vec<&SceneObject>]) -> Option<Vec<u32>> {
+/// The first choice of one candidate per interaction with all pairs within range, bare
+/// (wildcard) names taking different objects from each other, as the evaluator requires.
+fn close_assignment(candidates: &[Vec<&SceneObject>], bare: &[bool]) -> Option<Vec<u32>> {
     let mut index = vec![0usize; candidates.len()];
     for _ in 0..MAX_ASSIGNMENTS {
         let chosen: Vec<&SceneObject> = index.iter().zip(candidates).map(|(&i, c)| c[i]).collect();
         let close = chosen.iter().enumerate().all(|(a, x)| {
-            chosen[a + 1..]
-                .iter()
-                .all(|y| x.id == y.id || object_gap(x, y) <= SIMULTANEOUS_RANGE)
+            chosen[a + 1..].iter().enumerate().all(|(d, y)| {
+                let b = a + 1 + d;
+                if x.id == y.id {
+                    !(bare[a] && bare[b])
+                } else {
+                    object_gap(x, y) <= SIMULTANEOUS_RANGE
+                }
+            })
         });
         if close {
             return Some(chosen.iter().map(|o| o.id).collect());
@@ -226,6 +233,9 @@ mod tests {
         );
         assert!(validate_task(&entry(&[&[("cup*", Touch)], &[("cup", Touch)]]), &scene()).is_ok());
         assert!(validate_task(&entry(&[]), &scene()).is_err());
+        // Two bare `cup`s at once need two cups; the scene has one.
+        let e = validate_task(&entry(&[&[("cup", Touch), ("cup", Touch)]]), &scene()).unwrap_err();
+        assert!(e.to_string().contains("distinct"), "{e}");
     }
 
     #[test]

@@ -76,17 +76,21 @@ impl<'s> MissionEvaluator<'s> {
             *streak = next;
         }
         // Done when every interaction has an object it has held long enough, all at once.
-        let done: Option<Vec<u32>> = self
+        let options: Vec<Vec<u32>> = self
             .streaks
             .iter()
             .map(|s| {
                 s.iter()
                     .filter(|(_, &n)| n >= hold)
-                    .max_by_key(|(id, &n)| (n, std::cmp::Reverse(**id)))
                     .map(|(id, _)| *id)
+                    .collect()
             })
             .collect();
-        if let Some(ids) = done {
+        let bare: Vec<bool> = self.steps[self.step]
+            .iter()
+            .map(|(r, _)| r.index.is_none())
+            .collect();
+        if let Some(ids) = distinct_assignment(&options, &bare) {
             for ((r, _), id) in self.steps[self.step].iter().zip(&ids) {
                 if !r.keep {
                     self.visited.push(*id);
@@ -114,6 +118,30 @@ impl<'s> MissionEvaluator<'s> {
     pub fn matched(&self) -> &[Vec<u32>] {
         &self.matched
     }
+}
+
+/// One object per interaction from its options, where the bare-category (wildcard)
+/// interactions of a step take different objects from each other: "touch a cup and a cup"
+/// means two cups. Depth-first over the (few) options; `None` if no such choice exists.
+fn distinct_assignment(options: &[Vec<u32>], bare: &[bool]) -> Option<Vec<u32>> {
+    fn go(k: usize, options: &[Vec<u32>], bare: &[bool], chosen: &mut Vec<u32>) -> bool {
+        if k == options.len() {
+            return true;
+        }
+        for &id in &options[k] {
+            let taken = bare[k] && (0..k).any(|j| bare[j] && chosen[j] == id);
+            if !taken {
+                chosen.push(id);
+                if go(k + 1, options, bare, chosen) {
+                    return true;
+                }
+                chosen.pop();
+            }
+        }
+        false
+    }
+    let mut chosen = Vec::with_capacity(options.len());
+    go(0, options, bare, &mut chosen).then_some(chosen)
 }
 
 /// The outcome of one episode.

@@ -490,3 +490,27 @@ fn wildcards_skip_visited_objects_unless_starred() {
     );
     assert!(run(&indexed, &repeat(&at_books2, 40)).success);
 }
+
+#[test]
+fn simultaneous_wildcards_need_different_objects() {
+    use InteractionType::*;
+    let mut s = scene();
+    s.objects
+        .push(cube(8, "book stack3", "book stack", [-3.0, 0.5, 0.0], 0.2));
+    let judge = |t: &Task, at: FrameState| {
+        evaluate_episode(t, &s, Criteria::default(), &repeat(&at, 30)).unwrap()
+    };
+    let two = task(&[&[("book stack", Reach), ("book stack", Reach)]]);
+    let r = judge(&two, standing_at(-2.6, 0.25, PI));
+    assert!(r.success, "between stacks 1 and 3 both are reached");
+    assert_eq!(r.matched, vec![vec![5, 8]]);
+    assert!(
+        !judge(&two, standing_at(-2.6, -0.3, PI)).success,
+        "next to one stack only: it cannot count twice"
+    );
+    let same = task(&[&[("book stack1", Reach), ("book stack1", Reach)]]);
+    assert!(
+        judge(&same, standing_at(-2.6, -0.3, PI)).success,
+        "an indexed name may repeat"
+    );
+}
