@@ -6,6 +6,7 @@ use crate::floor::floor_area;
 use crate::generate::ScenePaths;
 use crate::scene_file::load_scene;
 use bibo_core::scene::RoomType;
+use bibo_tasks::difficulty::step_count;
 use bibo_tasks::{load_task_file, InteractionType, TaskKind};
 use std::collections::BTreeMap;
 use std::fmt;
@@ -29,6 +30,10 @@ pub struct Stats {
     pub single_tasks: BTreeMap<InteractionType, usize>,
     /// Tasks per difficulty.
     pub tasks_by_kind: BTreeMap<TaskKind, usize>,
+    /// Composite tasks per length in steps (the paper's step counting).
+    pub composite_lengths: BTreeMap<usize, usize>,
+    /// Fewest, mean and most objects in a scene.
+    pub objects_per_scene: [f32; 3],
 }
 
 /// Reads every scene directory (one holding `scene.json`) under `dir` and counts.
@@ -41,6 +46,7 @@ pub fn scene_stats(dir: &Path) -> Result<Stats> {
     entries.sort();
     let mut s = Stats {
         floor_area: [f32::INFINITY, 0.0, 0.0],
+        objects_per_scene: [f32::INFINITY, 0.0, 0.0],
         ..Stats::default()
     };
     for scene_dir in entries {
@@ -57,12 +63,21 @@ pub fn scene_stats(dir: &Path) -> Result<Stats> {
             s.floor_area[1] + a,
             s.floor_area[2].max(a),
         ];
+        let n = scene.objects.len() as f32;
+        s.objects_per_scene = [
+            s.objects_per_scene[0].min(n),
+            s.objects_per_scene[1] + n,
+            s.objects_per_scene[2].max(n),
+        ];
         for o in &scene.objects {
             *s.categories.entry(o.category.clone()).or_insert(0) += 1;
         }
         if paths.tasks_json.is_file() {
             for t in load_task_file(&paths.tasks_json)?.tasks {
                 *s.tasks_by_kind.entry(t.kind).or_insert(0) += 1;
+                if t.kind != TaskKind::Single {
+                    *s.composite_lengths.entry(step_count(&t.task)).or_insert(0) += 1;
+                }
                 if t.kind == TaskKind::Single {
                     *s.single_tasks.entry(InteractionType::Reach).or_insert(0) += 1;
                     if let Some(i) = t.task.mission.first().and_then(|step| step.first()) {
@@ -76,8 +91,10 @@ pub fn scene_stats(dir: &Path) -> Result<Stats> {
     }
     if s.scenes == 0 {
         s.floor_area = [0.0; 3];
+        s.objects_per_scene = [0.0; 3];
     } else {
         s.floor_area[1] /= s.scenes as f32;
+        s.objects_per_scene[1] /= s.scenes as f32;
     }
     Ok(s)
 }
@@ -92,9 +109,10 @@ impl fmt::Display for Stats {
         let [lo, mean, hi] = self.floor_area;
         writeln!(f, "floor area: {lo:.2} to {hi:.2} m², mean {mean:.2} m²")?;
         let objects: usize = self.categories.values().sum();
+        let [fewest, mean_objects, most] = self.objects_per_scene;
         writeln!(
             f,
-            "objects: {objects} in {} categories",
+            "objects: {objects} in {} categories ({fewest} to {most} per scene, mean {mean_objects:.1})",
             self.categories.len()
         )?;
         for (c, n) in &self.categories {
@@ -119,6 +137,12 @@ impl fmt::Display for Stats {
             writeln!(f, "  {k}: {n}")?;
         }
         writeln!(f, "composite tasks: {composite}")?;
+        let lengths: Vec<String> = self
+            .composite_lengths
+            .iter()
+            .map(|(l, n)| format!("{l}: {n}"))
+            .collect();
+        writeln!(f, "  by length in steps: {}", lengths.join(", "))?;
         for (k, n) in self
             .tasks_by_kind
             .iter()
