@@ -114,6 +114,40 @@ pub fn walls(floor: &[[f32; 2]]) -> Vec<Wall> {
         .collect()
 }
 
+/// One wall as a box in the world frame, for building colliders.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallBox {
+    /// `wall1`, `wall2`, ... in floor-edge order.
+    pub name: String,
+    /// Box centre.
+    pub center: [f32; 3],
+    /// Rotation about +Z, radians; the box's X axis runs along the wall.
+    pub yaw: f32,
+    /// Full extents: length (closing the corners), thickness, height.
+    pub size: [f32; 3],
+}
+
+/// The walls around `floor` as boxes standing just outside it, `height` tall.
+pub fn wall_boxes(floor: &[[f32; 2]], height: f32) -> Vec<WallBox> {
+    walls(floor)
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let (n, d, mid) = (w.inward(), w.direction(), w.at(w.length() / 2.0));
+            WallBox {
+                name: format!("wall{}", i + 1),
+                center: [
+                    mid[0] - n[0] * WALL_THICKNESS / 2.0,
+                    mid[1] - n[1] * WALL_THICKNESS / 2.0,
+                    height / 2.0,
+                ],
+                yaw: d[1].atan2(d[0]),
+                size: [w.length() + 2.0 * WALL_THICKNESS, WALL_THICKNESS, height],
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,6 +182,18 @@ mod tests {
             shapes.contains(&4) && shapes.contains(&6),
             "both rectangles and L-shapes"
         );
+    }
+
+    #[test]
+    fn wall_boxes_stand_outside_the_floor() {
+        let f = [[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]];
+        let b = wall_boxes(&f, 2.8);
+        assert_eq!(b.len(), 4);
+        // The first wall runs along y = 0, its inner face on the floor edge.
+        assert!((b[0].center[1] + WALL_THICKNESS / 2.0).abs() < 1e-6 && b[0].yaw.abs() < 1e-6);
+        assert!((b[0].size[0] - (4.0 + 2.0 * WALL_THICKNESS)).abs() < 1e-6);
+        assert!((b[1].center[0] - (4.0 + WALL_THICKNESS / 2.0)).abs() < 1e-6);
+        assert!((b[1].center[2] - 1.4).abs() < 1e-6);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! way back from such a file to the boxes. Box sizes are full extents, as URDF defines them.
 
 use crate::catalog::DYNAMIC_DENSITY;
-use crate::floor::{walls, WALL_THICKNESS};
+use crate::floor::wall_boxes;
 use bibo_core::scene::{BoxPart, SceneObject};
 use std::path::Path;
 use urdf_rs::{Collision, Geometry, Inertia, Inertial, Link, Mass, Pose, Robot, Vec3, Visual};
@@ -122,25 +122,9 @@ pub fn object_urdf(o: &SceneObject) -> Result<String, String> {
 /// The URDF of the walls around `floor`, in the world frame: one box per floor edge, standing
 /// just outside the floor and long enough to close the corners.
 pub fn walls_urdf(floor: &[[f32; 2]], height: f32) -> Result<String, String> {
-    let boxes = walls(floor)
+    let boxes = wall_boxes(floor, height)
         .iter()
-        .enumerate()
-        .map(|(i, w)| {
-            let n = w.inward();
-            let mid = w.at(w.length() / 2.0);
-            let c = [
-                mid[0] - n[0] * WALL_THICKNESS / 2.0,
-                mid[1] - n[1] * WALL_THICKNESS / 2.0,
-                height / 2.0,
-            ];
-            let d = w.direction();
-            boxed(
-                &format!("wall{}", i + 1),
-                c,
-                d[1].atan2(d[0]),
-                [w.length() + 2.0 * WALL_THICKNESS, WALL_THICKNESS, height],
-            )
-        })
+        .map(|w| boxed(&w.name, w.center, w.yaw, w.size))
         .collect();
     urdf_rs::write_to_string(&robot("walls", boxes, Inertial::default())).map_err(|e| e.to_string())
 }
