@@ -329,12 +329,23 @@ fn loader_names_the_file_and_field_of_each_fault() {
         "{e}"
     );
 
+    std::fs::write(&urdf, "this is not XML <<<").unwrap();
+    let e = load_error(&dir);
+    assert!(
+        e.contains("objects[0].urdf") && e.contains("not a readable URDF"),
+        "{e}"
+    );
+
     std::fs::remove_file(&urdf).unwrap();
     let e = load_error(&dir);
     assert!(
         e.contains("objects[0].urdf") && e.contains("does not exist"),
         "{e}"
     );
+
+    std::fs::remove_file(dir.join("urdf/walls.urdf")).unwrap();
+    let e = load_error(&dir);
+    assert!(e.contains("walls_urdf"), "{e}");
 
     std::fs::remove_dir_all(root).unwrap();
 }
