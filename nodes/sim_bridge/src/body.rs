@@ -85,6 +85,12 @@ const REST_OFFSETS: [[f32; 3]; NUM_JOINTS] = [
 /// Height of the ankle joints above the sole of the foot box.
 pub const ANKLE_HEIGHT: f32 = 0.09;
 
+/// How far the hand box's centre lies beyond the wrist along the forearm, metres.
+pub const HAND_CENTER_BEYOND_WRIST: f32 = 0.08;
+
+/// Half the hand box's length along the forearm, metres.
+pub const HAND_HALF_LENGTH: f32 = 0.08;
+
 /// Pelvis height above the floor when standing straight in the rest pose.
 pub fn standing_pelvis_height() -> f32 {
     -rest_position(Joint::LeftAnkle)[2] + ANKLE_HEIGHT
@@ -145,11 +151,11 @@ const LEFT_UPPER_ARM: &[ShapeSpec] = &[cap("left_upper_arm", [0.0, 0.03, 0.0], [
 const RIGHT_UPPER_ARM: &[ShapeSpec] = &[cap("right_upper_arm", [0.0, -0.03, 0.0], [0.0, -0.23, 0.0], 0.045, 2.0)];
 const LEFT_FOREARM: &[ShapeSpec] = &[
     cap("left_forearm", [0.0, 0.03, 0.0], [0.0, 0.22, 0.0], 0.04, 1.2),
-    cuboid("left_hand", [0.0, 0.33, 0.0], [0.045, 0.08, 0.02], 0.5),
+    cuboid("left_hand", [0.0, 0.25 + HAND_CENTER_BEYOND_WRIST, 0.0], [0.045, HAND_HALF_LENGTH, 0.02], 0.5),
 ];
 const RIGHT_FOREARM: &[ShapeSpec] = &[
     cap("right_forearm", [0.0, -0.03, 0.0], [0.0, -0.22, 0.0], 0.04, 1.2),
-    cuboid("right_hand", [0.0, -0.33, 0.0], [0.045, 0.08, 0.02], 0.5),
+    cuboid("right_hand", [0.0, -0.25 - HAND_CENTER_BEYOND_WRIST, 0.0], [0.045, HAND_HALF_LENGTH, 0.02], 0.5),
 ];
 
 /// The links in multibody order (every parent before its children).

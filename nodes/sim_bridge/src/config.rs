@@ -72,7 +72,7 @@ impl Default for SimConfig {
                 kp: mass * omega * omega,
                 kd: 2.0 * mass * omega,
             },
-            root_angular_assist: Gains { kp: 1500.0, kd: 150.0 },
+            root_angular_assist: Gains { kp: 4000.0, kd: 300.0 },
             dynamic_density: 50.0,
             friction: 0.9,
             fall_height_drop: 0.3,

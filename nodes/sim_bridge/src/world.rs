@@ -284,3 +284,4 @@ fn tilt(joints: &JointPositions) -> f32 {
     up.normalize_or_zero().dot(Vec3::Z).clamp(-1.0, 1.0).acos()
 }
 
+

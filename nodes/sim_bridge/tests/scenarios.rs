@@ -1,0 +1,162 @@
+//! Physical scenarios: standing, walking to a sofa and sitting, a two-hand lift and a hand
+//! reach, each driven by a scripted kinematic reference from `bibo_sim::testing`.
+
+use std::f32::consts::PI;
+
+use bibo_core::skeleton::Joint;
+use bibo_sim::testing::{
+    box_object, empty_room, hand_center_for_tip, reach, sit_down, sofa, stand, transition, turn,
+    walk, Side,
+};
+use bibo_sim::{Feedback, JointPositions, SimConfig, StartPose, World};
+
+fn config_at(position: [f32; 2], yaw: f32) -> SimConfig {
+    SimConfig {
+        start: StartPose { position, yaw },
+        ..SimConfig::default()
+    }
+}
+
+fn run(world: &mut World, motion: &[JointPositions]) -> Vec<Feedback> {
+    motion
+        .iter()
+        .map(|f| world.step_frame(f).expect("step"))
+        .collect()
+}
+
+fn norm(v: [f32; 3]) -> f32 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+#[test]
+fn humanoid_stands_for_10_seconds_without_falling() {
+    let scene = empty_room(6.0, 6.0);
+    let mut world = World::from_scene(&scene, &config_at([0.5, -0.5], 0.7)).unwrap();
+    let reference = stand([0.5, -0.5], 0.7, 200);
+    let feedback = run(&mut world, &reference);
+    let weight = bibo_sim::body::total_mass() * 9.81;
+    for fb in &feedback {
+        assert!(!fb.fallen, "fell at frame {}", fb.frame);
+        assert!((fb.pelvis_height - reference[0][0][2]).abs() < 0.03, "frame {}", fb.frame);
+        assert!(fb.torso_tilt < 0.1, "tilt {} at frame {}", fb.torso_tilt, fb.frame);
+    }
+    // At the end the feet carry the body weight: the root assist is not holding it up.
+    let last = feedback.last().unwrap();
+    let floor_up: f32 = last
+        .contacts
+        .iter()
+        .filter(|c| c.object == "floor")
+        .map(|c| c.force[2])
+        .sum();
+    assert!((floor_up - weight).abs() < 0.05 * weight, "floor {floor_up} N vs weight {weight} N");
+    assert!(last.force_between("left_foot", "floor").is_some());
+    assert!(last.force_between("right_foot", "floor").is_some());
+    let drift = ((last.root.position[0] - 0.5).powi(2) + (last.root.position[1] + 0.5).powi(2)).sqrt();
+    assert!(drift < 0.05, "drifted {drift} m");
+}
+
+#[test]
+fn walking_to_a_sofa_and_sitting_rests_the_hips_on_the_seat() {
+    // The sofa's front faces -X; the agent walks towards it, turns round and sits.
+    let mut scene = empty_room(8.0, 6.0);
+    scene.objects.push(sofa(1, "sofa1", [2.0, 0.0, 0.0], PI));
+    let seat_top = scene.objects[0].part("seat").unwrap().size[2];
+    let mut world = World::from_scene(&scene, &config_at([-0.5, 0.0], 0.0)).unwrap();
+    let mut motion = stand([-0.5, 0.0], 0.0, 5);
+    motion.extend(walk([-0.5, 0.0], [1.3, 0.0], 1.0));
+    motion.extend(turn([1.3, 0.0], 0.0, PI, 30));
+    let seated = sit_down([1.3, 0.0], PI, [1.85, 0.0, seat_top + 0.155], 40);
+    let last = *seated.last().unwrap();
+    motion.extend(seated);
+    let sitting_from = motion.len();
+    motion.extend(std::iter::repeat_n(last, 40));
+    let feedback = run(&mut world, &motion);
+    assert!(feedback.iter().all(|f| !f.fallen), "fell on the way");
+
+    let sofa_front = [-1.0, 0.0];
+    let sitting = |fb: &Feedback| {
+        let hips_on_seat = [Joint::LeftHip, Joint::RightHip].iter().all(|&h| {
+            let p = fb.joints[h as usize];
+            // Seat top area in the world: x in [1.45, 2.15], |y| < 1, hips within 0.1 m above it.
+            (1.45..2.15).contains(&p[0]) && p[1].abs() < 1.0 && (p[2] - seat_top).abs() < 0.1
+        });
+        let upward: f32 = fb
+            .contacts
+            .iter()
+            .filter(|c| c.object == "sofa1" && ["pelvis", "left_thigh", "right_thigh"].contains(&c.part))
+            .map(|c| c.force[2])
+            .sum();
+        let [x, y, z, w] = fb.root.orientation;
+        // The pelvis frame's forward (+X) in the world.
+        let forward = [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)];
+        let facing = forward[0] * sofa_front[0] + forward[1] * sofa_front[1];
+        hips_on_seat && upward > 200.0 && fb.torso_tilt < 0.35 && facing > (PI / 6.0).cos()
+    };
+    let held = feedback[sitting_from..].iter().filter(|fb| sitting(fb)).count();
+    assert!(held >= 30, "sat for {held} of 40 frames; last: {:?}", feedback.last().unwrap());
+}
+
+/// A counter with a light box on it, the agent standing in front facing +X.
+fn counter_scene() -> bibo_core::scene::Scene {
+    let mut scene = empty_room(6.0, 6.0);
+    scene.objects.push(box_object(1, "counter1", [0.85, 0.0, 0.0], 0.0, [0.8, 1.2, 0.95], false));
+    scene.objects.push(box_object(2, "box1", [0.6, 0.0, 0.95], 0.0, [0.3, 0.3, 0.3], true));
+    scene
+}
+
+#[test]
+fn a_two_hand_lift_raises_a_dynamic_box_by_more_than_a_quarter_metre() {
+    let scene = counter_scene();
+    let start = [0.2, 0.0];
+    let mut world = World::from_scene(&scene, &config_at(start, 0.0)).unwrap();
+    let standing = stand(start, 0.0, 1)[0];
+    let grip = |x: f32, y: f32, z: f32| {
+        let left = reach(&standing, Side::Left, [x, y, z], [0.0, 1.0, -1.0]);
+        reach(&left, Side::Right, [x, -y, z], [0.0, -1.0, -1.0])
+    };
+    // Raise the hands clear of the counter, open them beside the box, close onto its sides
+    // (pressing 4 cm in), lift 0.4 m, hold.
+    let raised = grip(0.35, 0.26, 1.3);
+    let open = grip(0.6, 0.26, 1.1);
+    let closed = grip(0.6, 0.15, 1.1);
+    let lifted = grip(0.6, 0.15, 1.5);
+    let mut motion = stand(start, 0.0, 5);
+    motion.extend(transition(&standing, &raised, 15));
+    motion.extend(transition(&raised, &open, 10));
+    motion.extend(transition(&open, &closed, 10));
+    motion.extend(transition(&closed, &lifted, 30));
+    motion.extend(std::iter::repeat_n(lifted, 10));
+    let feedback = run(&mut world, &motion);
+    let start_z = feedback[0].object("box1").unwrap().position[2];
+    let last = feedback.last().unwrap();
+    let rise = last.object("box1").unwrap().position[2] - start_z;
+    assert!(rise > 0.25, "box rose {rise} m; last: {last:?}");
+    assert!(last.held.contains(&"box1".to_string()), "held: {:?}", last.held);
+    assert!(last.force_between("left_hand", "box1").is_some());
+    assert!(last.force_between("right_hand", "box1").is_some());
+    assert!(!last.fallen);
+}
+
+#[test]
+fn a_hand_reach_touches_the_object_with_the_right_hand_under_force() {
+    let mut scene = empty_room(6.0, 6.0);
+    scene.objects.push(box_object(1, "cabinet1", [0.65, -0.3, 0.0], 0.0, [0.3, 0.4, 1.2], false));
+    let mut world = World::from_scene(&scene, &config_at([0.0, 0.0], 0.0)).unwrap();
+    let standing = stand([0.0, 0.0], 0.0, 1)[0];
+    // Fingertips 2 cm into the cabinet's front face (x = 0.5), forearm pointing forward.
+    let hand = hand_center_for_tip([0.52, -0.25, 1.1], [1.0, 0.0, -0.2]);
+    let touching = reach(&standing, Side::Right, hand, [0.0, -1.0, -1.0]);
+    let mut motion = transition(&standing, &touching, 25);
+    motion.extend(std::iter::repeat_n(touching, 15));
+    let feedback = run(&mut world, &motion);
+    let last = feedback.last().unwrap();
+    let force = last
+        .force_between("right_hand", "cabinet1")
+        .unwrap_or_else(|| panic!("no right-hand contact: {:?}", last.contacts));
+    assert!(norm(force) > 5.0, "force {force:?}");
+    // The cabinet pushes the hand back (-X).
+    assert!(force[0] < 0.0, "force {force:?}");
+    assert!(last.force_between("left_hand", "cabinet1").is_none());
+    let wrist = last.joints[Joint::RightWrist as usize];
+    assert!((wrist[0] - 0.5).abs() < 0.25, "wrist {wrist:?}");
+}
