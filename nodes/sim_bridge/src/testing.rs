@@ -361,3 +361,34 @@ pub fn blend(a: &JointPositions, b: &JointPositions, t: f32) -> JointPositions {
 pub fn transition(a: &JointPositions, b: &JointPositions, frames: usize) -> Vec<JointPositions> {
     (1..=frames).map(|k| blend(a, b, smoothstep(k as f32 / frames as f32))).collect()
 }
+
+/// A 12 × 10 m room with `statics` fixed boxes on a grid (leaving a 3 m wide aisle along
+/// y = 0 free for walking) and `dynamics` light boxes resting on the first of them: the
+/// benchmark scene.
+pub fn cluttered_room(statics: usize, dynamics: usize) -> Scene {
+    let mut scene = empty_room(12.0, 10.0);
+    let columns = 10;
+    for i in 0..statics {
+        let (col, row) = (i % columns, i / columns);
+        // Rows alternate on both sides of the aisle.
+        let side = if row % 2 == 0 { 1.0 } else { -1.0 };
+        let y = side * (1.8 + (row / 2) as f32 * 1.1);
+        let x = -5.0 + col as f32 * 1.1;
+        let size = [0.6, 0.5, 0.4 + 0.05 * (i % 7) as f32];
+        scene.objects.push(box_object(i as u32, &format!("crate{i}"), [x, y, 0.0], 0.1 * (i % 5) as f32, size, false));
+    }
+    for k in 0..dynamics {
+        let support = scene.objects[k % statics.max(1)].clone();
+        let top = support.size[2];
+        let p = support.placement.position;
+        scene.objects.push(box_object(
+            (statics + k) as u32,
+            &format!("book{k}"),
+            [p[0], p[1], top],
+            0.0,
+            [0.2, 0.15, 0.05],
+            true,
+        ));
+    }
+    scene
+}

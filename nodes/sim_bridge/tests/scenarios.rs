@@ -160,3 +160,46 @@ fn a_hand_reach_touches_the_object_with_the_right_hand_under_force() {
     let wrist = last.joints[Joint::RightWrist as usize];
     assert!((wrist[0] - 0.5).abs() < 0.25, "wrist {wrist:?}");
 }
+
+#[test]
+fn a_limp_humanoid_collapses_and_the_fall_flag_rises() {
+    // No joint springs and no root assist: nothing holds the body up.
+    let limp = bibo_sim::Gains { kp: 0.0, kd: 1.0 };
+    let config = SimConfig {
+        leg_gains: limp,
+        ankle_gains: limp,
+        spine_gains: limp,
+        head_gains: limp,
+        arm_gains: limp,
+        root_linear_assist: limp,
+        root_angular_assist: limp,
+        ..SimConfig::default()
+    };
+    let mut world = World::from_scene(&empty_room(6.0, 6.0), &config).unwrap();
+    let feedback = run(&mut world, &stand([0.0, 0.0], 0.0, 60));
+    assert!(!feedback[0].fallen);
+    let last = feedback.last().unwrap();
+    assert!(last.fallen, "pelvis {} tilt {}", last.pelvis_height, last.torso_tilt);
+    assert!(last.pelvis_height < 0.6, "pelvis {}", last.pelvis_height);
+}
+
+#[test]
+fn walking_and_turning_along_the_benchmark_aisle_keeps_the_humanoid_up_and_the_books_put() {
+    let scene = bibo_sim::testing::cluttered_room(60, 10);
+    let mut world = World::from_scene(&scene, &config_at([-3.0, 0.0], 0.0)).unwrap();
+    let mut motion = walk([-3.0, 0.0], [3.0, 0.0], 1.0);
+    motion.extend(turn([3.0, 0.0], 0.0, PI, 30));
+    let feedback = run(&mut world, &motion);
+    assert!(feedback.iter().all(|f| !f.fallen));
+    let last = feedback.last().unwrap();
+    assert!((last.root.position[0] - 3.0).abs() < 0.15, "ended at {:?}", last.root.position);
+    assert_eq!(last.objects.len(), 10);
+    for (o, start) in last.objects.iter().zip(&feedback[0].objects) {
+        let moved = norm([
+            o.pose.position[0] - start.pose.position[0],
+            o.pose.position[1] - start.pose.position[1],
+            o.pose.position[2] - start.pose.position[2],
+        ]);
+        assert!(moved < 0.01, "{} moved {moved} m", o.name);
+    }
+}
