@@ -10,7 +10,10 @@ use bibo_sim::{SimConfig, StartPose, World};
 
 fn bench_scene(c: &mut Criterion, name: &str, scene: bibo_core::scene::Scene) {
     let config = SimConfig {
-        start: StartPose { position: [-3.0, 0.0], yaw: 0.0 },
+        start: StartPose {
+            position: [-3.0, 0.0],
+            yaw: 0.0,
+        },
         ..SimConfig::default()
     };
     let mut world = World::from_scene(&scene, &config).expect("benchmark scene builds");

@@ -58,28 +58,28 @@ pub enum Geometry {
 
 /// Rest offset of each joint from its parent joint (world frame, metres, T-pose).
 const REST_OFFSETS: [[f32; 3]; NUM_JOINTS] = [
-    [0.0, 0.0, 0.0],      // pelvis
-    [0.0, 0.07, -0.09],   // left_hip
-    [0.0, -0.07, -0.09],  // right_hip
-    [-0.01, 0.0, 0.11],   // spine1
-    [0.0, 0.01, -0.38],   // left_knee
-    [0.0, -0.01, -0.38],  // right_knee
-    [0.01, 0.0, 0.135],   // spine2
-    [-0.02, 0.0, -0.40],  // left_ankle
-    [-0.02, 0.0, -0.40],  // right_ankle
-    [0.0, 0.0, 0.055],    // spine3
-    [0.13, 0.0, -0.06],   // left_foot (toe)
-    [0.13, 0.0, -0.06],   // right_foot (toe)
-    [-0.01, 0.0, 0.21],   // neck
-    [0.0, 0.08, 0.12],    // left_collar
-    [0.0, -0.08, 0.12],   // right_collar
-    [0.05, 0.0, 0.09],    // head
-    [0.0, 0.11, 0.03],    // left_shoulder
-    [0.0, -0.11, 0.03],   // right_shoulder
-    [0.0, 0.26, 0.0],     // left_elbow
-    [0.0, -0.26, 0.0],    // right_elbow
-    [0.0, 0.25, 0.0],     // left_wrist
-    [0.0, -0.25, 0.0],    // right_wrist
+    [0.0, 0.0, 0.0],     // pelvis
+    [0.0, 0.07, -0.09],  // left_hip
+    [0.0, -0.07, -0.09], // right_hip
+    [-0.01, 0.0, 0.11],  // spine1
+    [0.0, 0.01, -0.38],  // left_knee
+    [0.0, -0.01, -0.38], // right_knee
+    [0.01, 0.0, 0.135],  // spine2
+    [-0.02, 0.0, -0.40], // left_ankle
+    [-0.02, 0.0, -0.40], // right_ankle
+    [0.0, 0.0, 0.055],   // spine3
+    [0.13, 0.0, -0.06],  // left_foot (toe)
+    [0.13, 0.0, -0.06],  // right_foot (toe)
+    [-0.01, 0.0, 0.21],  // neck
+    [0.0, 0.08, 0.12],   // left_collar
+    [0.0, -0.08, 0.12],  // right_collar
+    [0.05, 0.0, 0.09],   // head
+    [0.0, 0.11, 0.03],   // left_shoulder
+    [0.0, -0.11, 0.03],  // right_shoulder
+    [0.0, 0.26, 0.0],    // left_elbow
+    [0.0, -0.26, 0.0],   // right_elbow
+    [0.0, 0.25, 0.0],    // left_wrist
+    [0.0, -0.25, 0.0],   // right_wrist
 ];
 
 /// Height of the ankle joints above the sole of the foot box.
@@ -131,52 +131,241 @@ const fn cuboid(part: &'static str, center: [f32; 3], half: [f32; 3], mass: f32)
 }
 
 // Shapes are written in each link's frame (origin at its joint); bone ends follow REST_OFFSETS.
-const PELVIS: &[ShapeSpec] = &[cap("pelvis", [0.0, 0.075, -0.06], [0.0, -0.075, -0.06], 0.10, 10.0)];
-const LEFT_THIGH: &[ShapeSpec] = &[cap("left_thigh", [0.0, 0.0, -0.05], [0.0, 0.01, -0.33], 0.07, 8.5)];
-const RIGHT_THIGH: &[ShapeSpec] = &[cap("right_thigh", [0.0, 0.0, -0.05], [0.0, -0.01, -0.33], 0.07, 8.5)];
-const LEFT_SHIN: &[ShapeSpec] = &[cap("left_shin", [0.0, 0.0, -0.05], [-0.02, 0.0, -0.34], 0.05, 3.8)];
-const RIGHT_SHIN: &[ShapeSpec] = &[cap("right_shin", [0.0, 0.0, -0.05], [-0.02, 0.0, -0.34], 0.05, 3.8)];
-const LEFT_FOOT: &[ShapeSpec] = &[cuboid("left_foot", [0.05, 0.0, -0.06], [0.11, 0.045, 0.03], 1.2)];
-const RIGHT_FOOT: &[ShapeSpec] = &[cuboid("right_foot", [0.05, 0.0, -0.06], [0.11, 0.045, 0.03], 1.2)];
-const SPINE1: &[ShapeSpec] = &[cap("abdomen", [0.0, 0.05, 0.07], [0.0, -0.05, 0.07], 0.10, 5.0)];
-const SPINE2: &[ShapeSpec] = &[cap("lower_chest", [0.0, 0.06, 0.04], [0.0, -0.06, 0.04], 0.10, 5.0)];
-const CHEST: &[ShapeSpec] = &[cap("chest", [0.0, 0.07, 0.10], [0.0, -0.07, 0.10], 0.11, 9.0)];
+const PELVIS: &[ShapeSpec] = &[cap(
+    "pelvis",
+    [0.0, 0.075, -0.06],
+    [0.0, -0.075, -0.06],
+    0.10,
+    10.0,
+)];
+const LEFT_THIGH: &[ShapeSpec] = &[cap(
+    "left_thigh",
+    [0.0, 0.0, -0.05],
+    [0.0, 0.01, -0.33],
+    0.07,
+    8.5,
+)];
+const RIGHT_THIGH: &[ShapeSpec] = &[cap(
+    "right_thigh",
+    [0.0, 0.0, -0.05],
+    [0.0, -0.01, -0.33],
+    0.07,
+    8.5,
+)];
+const LEFT_SHIN: &[ShapeSpec] = &[cap(
+    "left_shin",
+    [0.0, 0.0, -0.05],
+    [-0.02, 0.0, -0.34],
+    0.05,
+    3.8,
+)];
+const RIGHT_SHIN: &[ShapeSpec] = &[cap(
+    "right_shin",
+    [0.0, 0.0, -0.05],
+    [-0.02, 0.0, -0.34],
+    0.05,
+    3.8,
+)];
+const LEFT_FOOT: &[ShapeSpec] = &[cuboid(
+    "left_foot",
+    [0.05, 0.0, -0.06],
+    [0.11, 0.045, 0.03],
+    1.2,
+)];
+const RIGHT_FOOT: &[ShapeSpec] = &[cuboid(
+    "right_foot",
+    [0.05, 0.0, -0.06],
+    [0.11, 0.045, 0.03],
+    1.2,
+)];
+const SPINE1: &[ShapeSpec] = &[cap(
+    "abdomen",
+    [0.0, 0.05, 0.07],
+    [0.0, -0.05, 0.07],
+    0.10,
+    5.0,
+)];
+const SPINE2: &[ShapeSpec] = &[cap(
+    "lower_chest",
+    [0.0, 0.06, 0.04],
+    [0.0, -0.06, 0.04],
+    0.10,
+    5.0,
+)];
+const CHEST: &[ShapeSpec] = &[cap(
+    "chest",
+    [0.0, 0.07, 0.10],
+    [0.0, -0.07, 0.10],
+    0.11,
+    9.0,
+)];
 const HEAD: &[ShapeSpec] = &[
     cap("neck", [0.0, 0.0, 0.0], [0.02, 0.0, 0.06], 0.05, 1.0),
     cap("head", [0.04, 0.0, 0.09], [0.04, 0.0, 0.14], 0.095, 4.0),
 ];
-const LEFT_COLLAR: &[ShapeSpec] = &[cap("left_collar", [0.0, 0.02, 0.0], [0.0, 0.09, 0.02], 0.05, 1.0)];
-const RIGHT_COLLAR: &[ShapeSpec] = &[cap("right_collar", [0.0, -0.02, 0.0], [0.0, -0.09, 0.02], 0.05, 1.0)];
-const LEFT_UPPER_ARM: &[ShapeSpec] = &[cap("left_upper_arm", [0.0, 0.03, 0.0], [0.0, 0.23, 0.0], 0.045, 2.0)];
-const RIGHT_UPPER_ARM: &[ShapeSpec] = &[cap("right_upper_arm", [0.0, -0.03, 0.0], [0.0, -0.23, 0.0], 0.045, 2.0)];
+const LEFT_COLLAR: &[ShapeSpec] = &[cap(
+    "left_collar",
+    [0.0, 0.02, 0.0],
+    [0.0, 0.09, 0.02],
+    0.05,
+    1.0,
+)];
+const RIGHT_COLLAR: &[ShapeSpec] = &[cap(
+    "right_collar",
+    [0.0, -0.02, 0.0],
+    [0.0, -0.09, 0.02],
+    0.05,
+    1.0,
+)];
+const LEFT_UPPER_ARM: &[ShapeSpec] = &[cap(
+    "left_upper_arm",
+    [0.0, 0.03, 0.0],
+    [0.0, 0.23, 0.0],
+    0.045,
+    2.0,
+)];
+const RIGHT_UPPER_ARM: &[ShapeSpec] = &[cap(
+    "right_upper_arm",
+    [0.0, -0.03, 0.0],
+    [0.0, -0.23, 0.0],
+    0.045,
+    2.0,
+)];
 const LEFT_FOREARM: &[ShapeSpec] = &[
-    cap("left_forearm", [0.0, 0.03, 0.0], [0.0, 0.22, 0.0], 0.04, 1.2),
-    cuboid("left_hand", [0.0, 0.25 + HAND_CENTER_BEYOND_WRIST, 0.0], [0.045, HAND_HALF_LENGTH, 0.02], 0.5),
+    cap(
+        "left_forearm",
+        [0.0, 0.03, 0.0],
+        [0.0, 0.22, 0.0],
+        0.04,
+        1.2,
+    ),
+    cuboid(
+        "left_hand",
+        [0.0, 0.25 + HAND_CENTER_BEYOND_WRIST, 0.0],
+        [0.045, HAND_HALF_LENGTH, 0.02],
+        0.5,
+    ),
 ];
 const RIGHT_FOREARM: &[ShapeSpec] = &[
-    cap("right_forearm", [0.0, -0.03, 0.0], [0.0, -0.22, 0.0], 0.04, 1.2),
-    cuboid("right_hand", [0.0, -0.25 - HAND_CENTER_BEYOND_WRIST, 0.0], [0.045, HAND_HALF_LENGTH, 0.02], 0.5),
+    cap(
+        "right_forearm",
+        [0.0, -0.03, 0.0],
+        [0.0, -0.22, 0.0],
+        0.04,
+        1.2,
+    ),
+    cuboid(
+        "right_hand",
+        [0.0, -0.25 - HAND_CENTER_BEYOND_WRIST, 0.0],
+        [0.045, HAND_HALF_LENGTH, 0.02],
+        0.5,
+    ),
 ];
 
 /// The links in multibody order (every parent before its children).
 pub const LINKS: [LinkSpec; NUM_LINKS] = [
-    LinkSpec { name: "pelvis", joint: Joint::Pelvis, parent: None, shapes: PELVIS },
-    LinkSpec { name: "left_thigh", joint: Joint::LeftHip, parent: Some(0), shapes: LEFT_THIGH },
-    LinkSpec { name: "right_thigh", joint: Joint::RightHip, parent: Some(0), shapes: RIGHT_THIGH },
-    LinkSpec { name: "abdomen", joint: Joint::Spine1, parent: Some(0), shapes: SPINE1 },
-    LinkSpec { name: "left_shin", joint: Joint::LeftKnee, parent: Some(1), shapes: LEFT_SHIN },
-    LinkSpec { name: "right_shin", joint: Joint::RightKnee, parent: Some(2), shapes: RIGHT_SHIN },
-    LinkSpec { name: "lower_chest", joint: Joint::Spine2, parent: Some(3), shapes: SPINE2 },
-    LinkSpec { name: "left_foot", joint: Joint::LeftAnkle, parent: Some(4), shapes: LEFT_FOOT },
-    LinkSpec { name: "right_foot", joint: Joint::RightAnkle, parent: Some(5), shapes: RIGHT_FOOT },
-    LinkSpec { name: "chest", joint: Joint::Spine3, parent: Some(6), shapes: CHEST },
-    LinkSpec { name: "head", joint: Joint::Neck, parent: Some(9), shapes: HEAD },
-    LinkSpec { name: "left_collar", joint: Joint::LeftCollar, parent: Some(9), shapes: LEFT_COLLAR },
-    LinkSpec { name: "right_collar", joint: Joint::RightCollar, parent: Some(9), shapes: RIGHT_COLLAR },
-    LinkSpec { name: "left_upper_arm", joint: Joint::LeftShoulder, parent: Some(11), shapes: LEFT_UPPER_ARM },
-    LinkSpec { name: "right_upper_arm", joint: Joint::RightShoulder, parent: Some(12), shapes: RIGHT_UPPER_ARM },
-    LinkSpec { name: "left_forearm", joint: Joint::LeftElbow, parent: Some(13), shapes: LEFT_FOREARM },
-    LinkSpec { name: "right_forearm", joint: Joint::RightElbow, parent: Some(14), shapes: RIGHT_FOREARM },
+    LinkSpec {
+        name: "pelvis",
+        joint: Joint::Pelvis,
+        parent: None,
+        shapes: PELVIS,
+    },
+    LinkSpec {
+        name: "left_thigh",
+        joint: Joint::LeftHip,
+        parent: Some(0),
+        shapes: LEFT_THIGH,
+    },
+    LinkSpec {
+        name: "right_thigh",
+        joint: Joint::RightHip,
+        parent: Some(0),
+        shapes: RIGHT_THIGH,
+    },
+    LinkSpec {
+        name: "abdomen",
+        joint: Joint::Spine1,
+        parent: Some(0),
+        shapes: SPINE1,
+    },
+    LinkSpec {
+        name: "left_shin",
+        joint: Joint::LeftKnee,
+        parent: Some(1),
+        shapes: LEFT_SHIN,
+    },
+    LinkSpec {
+        name: "right_shin",
+        joint: Joint::RightKnee,
+        parent: Some(2),
+        shapes: RIGHT_SHIN,
+    },
+    LinkSpec {
+        name: "lower_chest",
+        joint: Joint::Spine2,
+        parent: Some(3),
+        shapes: SPINE2,
+    },
+    LinkSpec {
+        name: "left_foot",
+        joint: Joint::LeftAnkle,
+        parent: Some(4),
+        shapes: LEFT_FOOT,
+    },
+    LinkSpec {
+        name: "right_foot",
+        joint: Joint::RightAnkle,
+        parent: Some(5),
+        shapes: RIGHT_FOOT,
+    },
+    LinkSpec {
+        name: "chest",
+        joint: Joint::Spine3,
+        parent: Some(6),
+        shapes: CHEST,
+    },
+    LinkSpec {
+        name: "head",
+        joint: Joint::Neck,
+        parent: Some(9),
+        shapes: HEAD,
+    },
+    LinkSpec {
+        name: "left_collar",
+        joint: Joint::LeftCollar,
+        parent: Some(9),
+        shapes: LEFT_COLLAR,
+    },
+    LinkSpec {
+        name: "right_collar",
+        joint: Joint::RightCollar,
+        parent: Some(9),
+        shapes: RIGHT_COLLAR,
+    },
+    LinkSpec {
+        name: "left_upper_arm",
+        joint: Joint::LeftShoulder,
+        parent: Some(11),
+        shapes: LEFT_UPPER_ARM,
+    },
+    LinkSpec {
+        name: "right_upper_arm",
+        joint: Joint::RightShoulder,
+        parent: Some(12),
+        shapes: RIGHT_UPPER_ARM,
+    },
+    LinkSpec {
+        name: "left_forearm",
+        joint: Joint::LeftElbow,
+        parent: Some(13),
+        shapes: LEFT_FOREARM,
+    },
+    LinkSpec {
+        name: "right_forearm",
+        joint: Joint::RightElbow,
+        parent: Some(14),
+        shapes: RIGHT_FOREARM,
+    },
 ];
 
 /// The link that carries each of the 22 joints (a joint without its own link rides on its
@@ -225,6 +414,9 @@ mod tests {
     fn leaf_joints_ride_on_their_parent_link() {
         assert_eq!(LINKS[link_of_joint(Joint::LeftFoot)].name, "left_foot");
         assert_eq!(LINKS[link_of_joint(Joint::Head)].name, "head");
-        assert_eq!(LINKS[link_of_joint(Joint::RightWrist)].name, "right_forearm");
+        assert_eq!(
+            LINKS[link_of_joint(Joint::RightWrist)].name,
+            "right_forearm"
+        );
     }
 }

@@ -63,16 +63,31 @@ impl Default for SimConfig {
             motion_fps: 20.0,
             substeps: 6,
             solver_iterations: 1,
-            leg_gains: Gains { kp: 900.0, kd: 60.0 },
-            ankle_gains: Gains { kp: 400.0, kd: 20.0 },
-            spine_gains: Gains { kp: 900.0, kd: 60.0 },
+            leg_gains: Gains {
+                kp: 900.0,
+                kd: 60.0,
+            },
+            ankle_gains: Gains {
+                kp: 400.0,
+                kd: 20.0,
+            },
+            spine_gains: Gains {
+                kp: 900.0,
+                kd: 60.0,
+            },
             head_gains: Gains { kp: 150.0, kd: 8.0 },
-            arm_gains: Gains { kp: 250.0, kd: 12.0 },
+            arm_gains: Gains {
+                kp: 250.0,
+                kd: 12.0,
+            },
             root_linear_assist: Gains {
                 kp: mass * omega * omega,
                 kd: 2.0 * mass * omega,
             },
-            root_angular_assist: Gains { kp: 4000.0, kd: 300.0 },
+            root_angular_assist: Gains {
+                kp: 4000.0,
+                kd: 300.0,
+            },
             dynamic_density: 50.0,
             friction: 0.9,
             fall_height_drop: 0.3,

@@ -6,7 +6,9 @@ use thiserror::Error;
 #[derive(Debug, Error, PartialEq)]
 pub enum SimError {
     /// The scene has no floor polygon to stand on.
-    #[error("scene `{scene}` is empty: its floor polygon has {points} points, at least 3 are needed")]
+    #[error(
+        "scene `{scene}` is empty: its floor polygon has {points} points, at least 3 are needed"
+    )]
     EmptyScene {
         /// Scene name.
         scene: String,

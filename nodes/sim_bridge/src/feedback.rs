@@ -69,6 +69,9 @@ impl Feedback {
 
     /// The pose of a dynamic object by name.
     pub fn object(&self, name: &str) -> Option<&BodyPose> {
-        self.objects.iter().find(|o| o.name == name).map(|o| &o.pose)
+        self.objects
+            .iter()
+            .find(|o| o.name == name)
+            .map(|o| &o.pose)
     }
 }

@@ -13,8 +13,8 @@
 
 use rapier3d::math::{Pose, Rot3, Vec3};
 use rapier3d::prelude::{
-    ColliderBuilder, ColliderHandle, Group, InteractionGroups, InteractionTestMode, MultibodyIndex, PhysicsWorld, RigidBodyBuilder,
-    RigidBodyHandle, SphericalJointBuilder,
+    ColliderBuilder, ColliderHandle, Group, InteractionGroups, InteractionTestMode, MultibodyIndex,
+    PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, SphericalJointBuilder,
 };
 
 use crate::body::{rest_offset, Geometry, LINKS, NUM_LINKS};
@@ -129,8 +129,7 @@ impl Humanoid {
             }
             bodies.push(body);
         }
-        let bodies: [RigidBodyHandle; NUM_LINKS] =
-            bodies.try_into().expect("one body per link");
+        let bodies: [RigidBodyHandle; NUM_LINKS] = bodies.try_into().expect("one body per link");
         for (i, link) in LINKS.iter().enumerate().skip(1) {
             let parent = link.parent.expect("non-root links have parents");
             let anchor = Vec3::from_array(rest_offset(link.joint, LINKS[parent].joint));
@@ -233,7 +232,8 @@ impl Humanoid {
             if i == 0 {
                 let shift = target.pose.root - position;
                 for a in 0..3 {
-                    let rest = coords[a] + shift[a] + lead(self.root_linear) * target.root_velocity[a];
+                    let rest =
+                        coords[a] + shift[a] + lead(self.root_linear) * target.root_velocity[a];
                     link.joint.set_spring(a, self.root_linear.kp, rest);
                 }
             }

@@ -11,6 +11,8 @@
 //! (the root assist) pulls it to the reference root position and orientation to keep balance.
 //! See `docs/simulator.md` for the details and measured figures.
 
+#![warn(missing_docs)]
+
 pub mod body;
 pub mod config;
 pub mod error;

@@ -75,7 +75,9 @@ fn rest(j: Joint, from: Joint) -> Vec3 {
 
 /// An orthonormal frame whose Y axis is `lateral` and whose Z axis is `up` made orthogonal to it.
 fn frame_from(lateral: Vec3, up: Vec3, what: &'static str) -> Result<Mat3, SimError> {
-    let y = lateral.try_normalize().ok_or(SimError::DegenerateReference { what })?;
+    let y = lateral
+        .try_normalize()
+        .ok_or(SimError::DegenerateReference { what })?;
     let z = (up - y * up.dot(y))
         .try_normalize()
         .ok_or(SimError::DegenerateReference { what })?;
@@ -234,7 +236,11 @@ mod tests {
         let err = retarget(&frame).unwrap_err();
         assert!(matches!(
             err,
-            SimError::NonFiniteReference { joint: "right_wrist", axis: 1, .. }
+            SimError::NonFiniteReference {
+                joint: "right_wrist",
+                axis: 1,
+                ..
+            }
         ));
     }
 
@@ -244,7 +250,9 @@ mod tests {
         frame[Joint::LeftHip as usize] = frame[Joint::RightHip as usize];
         assert_eq!(
             retarget(&frame).unwrap_err(),
-            SimError::DegenerateReference { what: "pelvis frame" }
+            SimError::DegenerateReference {
+                what: "pelvis frame"
+            }
         );
     }
 }

@@ -3,7 +3,9 @@
 
 use bibo_core::scene::{BoxPart, Scene, SceneObject};
 use rapier3d::math::{Pose, Rot3, Vec3};
-use rapier3d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle};
+use rapier3d::prelude::{
+    ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+};
 
 use crate::config::SimConfig;
 use crate::error::SimError;
@@ -138,13 +140,21 @@ pub(crate) fn build_room(
             (hi[1] - lo[1]) / 2.0 + margin,
             SLAB / 2.0,
         )
-        .translation(Vec3::new((lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, -SLAB / 2.0))
+        .translation(Vec3::new(
+            (lo[0] + hi[0]) / 2.0,
+            (lo[1] + hi[1]) / 2.0,
+            -SLAB / 2.0,
+        ))
         .friction(config.friction)
         .user_data(floor_tag),
         Some(room),
     );
     // Walls stand outside each edge; the polygon's winding says which side is outside.
-    let outward_sign = if polygon_area(&scene.floor) > 0.0 { 1.0 } else { -1.0 };
+    let outward_sign = if polygon_area(&scene.floor) > 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
     let n = scene.floor.len();
     for i in 0..n {
         let (a, b) = (scene.floor[i], scene.floor[(i + 1) % n]);
@@ -154,11 +164,17 @@ pub(crate) fn build_room(
             continue;
         }
         let outward = Vec3::new(dy, -dx, 0.0) / length * outward_sign;
-        let centre = Vec3::new((a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0, scene.wall_height / 2.0)
-            + outward * (SLAB / 2.0);
+        let centre = Vec3::new(
+            (a[0] + b[0]) / 2.0,
+            (a[1] + b[1]) / 2.0,
+            scene.wall_height / 2.0,
+        ) + outward * (SLAB / 2.0);
         world.insert_collider(
             ColliderBuilder::cuboid(length / 2.0 + SLAB, SLAB / 2.0, scene.wall_height / 2.0)
-                .position(Pose::from_parts(centre, Rot3::from_rotation_z(dy.atan2(dx))))
+                .position(Pose::from_parts(
+                    centre,
+                    Rot3::from_rotation_z(dy.atan2(dx)),
+                ))
                 .friction(config.friction)
                 .user_data(wall_tag),
             Some(room),

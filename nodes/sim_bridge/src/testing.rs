@@ -23,7 +23,14 @@ pub fn empty_room(width: f32, depth: f32) -> Scene {
 }
 
 /// A single-box object.
-pub fn box_object(id: u32, name: &str, position: [f32; 3], yaw: f32, size: [f32; 3], dynamic: bool) -> SceneObject {
+pub fn box_object(
+    id: u32,
+    name: &str,
+    position: [f32; 3],
+    yaw: f32,
+    size: [f32; 3],
+    dynamic: bool,
+) -> SceneObject {
     SceneObject {
         id,
         name: name.into(),
@@ -185,7 +192,10 @@ fn walking_local(plan: &Footsteps, travelled: f32, effort: f32) -> Local {
             pose[j as usize] -= crouch;
         }
     }
-    for (leg, hip, right) in [(LEFT_LEG, Joint::LeftHip, false), (RIGHT_LEG, Joint::RightHip, true)] {
+    for (leg, hip, right) in [
+        (LEFT_LEG, Joint::LeftHip, false),
+        (RIGHT_LEG, Joint::RightHip, true),
+    ] {
         let [knee, ankle, toe] = leg;
         let (along, lift) = plan.foot(right, travelled);
         let shift = Vec3::new(along - travelled, 0.0, lift);
@@ -201,7 +211,12 @@ fn walking_local(plan: &Footsteps, travelled: f32, effort: f32) -> Local {
         } else {
             (Joint::RightShoulder, Joint::RightElbow, Joint::RightWrist)
         };
-        rotate_about(&mut pose, shoulder, &[elbow, wrist], Rot3::from_rotation_y(-0.8 * shift.x));
+        rotate_about(
+            &mut pose,
+            shoulder,
+            &[elbow, wrist],
+            Rot3::from_rotation_y(-0.8 * shift.x),
+        );
     }
     pose
 }
@@ -266,12 +281,21 @@ fn bone(pose: &Local, a: Joint, b: Joint) -> f32 {
 /// A squat from standing with the ankles at `feet` (facing `yaw`, back to the seat) down to
 /// sitting with the pelvis joint at `seat_pelvis`: the pelvis moves along a smooth path,
 /// the torso leans forward mid-way, the feet stay put and the knees follow by leg IK.
-pub fn sit_down(feet: [f32; 2], yaw: f32, seat_pelvis: [f32; 3], frames: usize) -> Vec<JointPositions> {
+pub fn sit_down(
+    feet: [f32; 2],
+    yaw: f32,
+    seat_pelvis: [f32; 3],
+    frames: usize,
+) -> Vec<JointPositions> {
     let turn = Rot3::from_rotation_z(yaw);
     let standing = standing_local();
     let pelvis_start = standing[Joint::Pelvis as usize];
     // Seat point in the figure-local frame.
-    let seat_world = Vec3::new(seat_pelvis[0] - feet[0], seat_pelvis[1] - feet[1], seat_pelvis[2]);
+    let seat_world = Vec3::new(
+        seat_pelvis[0] - feet[0],
+        seat_pelvis[1] - feet[1],
+        seat_pelvis[2],
+    );
     let seat_local = turn.inverse() * seat_world;
     let forward_local = Vec3::X;
     (1..=frames)
@@ -281,7 +305,15 @@ pub fn sit_down(feet: [f32; 2], yaw: f32, seat_pelvis: [f32; 3], frames: usize) 
             let pelvis = pelvis_start.lerp(seat_local, s);
             let shift = pelvis - pelvis_start;
             for j in Joint::ALL {
-                if !matches!(j, Joint::LeftKnee | Joint::RightKnee | Joint::LeftAnkle | Joint::RightAnkle | Joint::LeftFoot | Joint::RightFoot) {
+                if !matches!(
+                    j,
+                    Joint::LeftKnee
+                        | Joint::RightKnee
+                        | Joint::LeftAnkle
+                        | Joint::RightAnkle
+                        | Joint::LeftFoot
+                        | Joint::RightFoot
+                ) {
                     pose[j as usize] += shift;
                 }
             }
@@ -293,13 +325,24 @@ pub fn sit_down(feet: [f32; 2], yaw: f32, seat_pelvis: [f32; 3], frames: usize) 
             ] {
                 rotate_about(&mut pose, shoulder, &arm, Rot3::from_rotation_y(-0.9 * s));
             }
-            rotate_about(&mut pose, Joint::Pelvis, &UPPER_BODY, Rot3::from_rotation_y(lean));
+            rotate_about(
+                &mut pose,
+                Joint::Pelvis,
+                &UPPER_BODY,
+                Rot3::from_rotation_y(lean),
+            );
             for (hip, knee, ankle) in [
                 (Joint::LeftHip, Joint::LeftKnee, Joint::LeftAnkle),
                 (Joint::RightHip, Joint::RightKnee, Joint::RightAnkle),
             ] {
                 let (a, b) = (bone(&standing, hip, knee), bone(&standing, knee, ankle));
-                let (k, _) = two_bone_ik(pose[hip as usize], pose[ankle as usize], a, b, forward_local + Vec3::Z * 0.2);
+                let (k, _) = two_bone_ik(
+                    pose[hip as usize],
+                    pose[ankle as usize],
+                    a,
+                    b,
+                    forward_local + Vec3::Z * 0.2,
+                );
                 pose[knee as usize] = k;
             }
             place(&pose, feet, yaw)
@@ -327,7 +370,12 @@ impl Side {
 
 /// Bends one arm by two-bone IK so the centre of its hand box lands on `hand_center`
 /// (the hand extends along the forearm), the elbow bending towards `pole`.
-pub fn reach(frame: &JointPositions, side: Side, hand_center: [f32; 3], pole: [f32; 3]) -> JointPositions {
+pub fn reach(
+    frame: &JointPositions,
+    side: Side,
+    hand_center: [f32; 3],
+    pole: [f32; 3],
+) -> JointPositions {
     let (shoulder, elbow, wrist) = side.joints();
     let mut pose = frame.map(Vec3::from_array);
     let rest = standing_local();
@@ -349,17 +397,24 @@ pub fn reach(frame: &JointPositions, side: Side, hand_center: [f32; 3], pole: [f
 /// The hand-box centre that puts the fingertips (the far end of the hand box) at `tip`
 /// when the forearm points along `direction`.
 pub fn hand_center_for_tip(tip: [f32; 3], direction: [f32; 3]) -> [f32; 3] {
-    (Vec3::from_array(tip) - Vec3::from_array(direction).normalize_or_zero() * HAND_HALF_LENGTH).to_array()
+    (Vec3::from_array(tip) - Vec3::from_array(direction).normalize_or_zero() * HAND_HALF_LENGTH)
+        .to_array()
 }
 
 /// Blends two frames joint by joint (`t` = 0 gives `a`).
 pub fn blend(a: &JointPositions, b: &JointPositions, t: f32) -> JointPositions {
-    std::array::from_fn(|j| Vec3::from_array(a[j]).lerp(Vec3::from_array(b[j]), t).to_array())
+    std::array::from_fn(|j| {
+        Vec3::from_array(a[j])
+            .lerp(Vec3::from_array(b[j]), t)
+            .to_array()
+    })
 }
 
 /// `frames` frames moving smoothly from `a` to `b` (excluding `a`, ending on `b`).
 pub fn transition(a: &JointPositions, b: &JointPositions, frames: usize) -> Vec<JointPositions> {
-    (1..=frames).map(|k| blend(a, b, smoothstep(k as f32 / frames as f32))).collect()
+    (1..=frames)
+        .map(|k| blend(a, b, smoothstep(k as f32 / frames as f32)))
+        .collect()
 }
 
 /// A 12 × 10 m room with `statics` fixed boxes on a grid (leaving a 3 m wide aisle along
@@ -375,7 +430,14 @@ pub fn cluttered_room(statics: usize, dynamics: usize) -> Scene {
         let y = side * (1.8 + (row / 2) as f32 * 1.1);
         let x = -5.0 + col as f32 * 1.1;
         let size = [0.6, 0.5, 0.4 + 0.05 * (i % 7) as f32];
-        scene.objects.push(box_object(i as u32, &format!("crate{i}"), [x, y, 0.0], 0.1 * (i % 5) as f32, size, false));
+        scene.objects.push(box_object(
+            i as u32,
+            &format!("crate{i}"),
+            [x, y, 0.0],
+            0.1 * (i % 5) as f32,
+            size,
+            false,
+        ));
     }
     for k in 0..dynamics {
         let support = scene.objects[k % statics.max(1)].clone();

@@ -178,7 +178,9 @@ impl World {
                     continue;
                 }
                 let force = pair.total_impulse() * (sign / dt);
-                *forces.entry((i, owner.encode() as usize)).or_insert(Vec3::ZERO) += force;
+                *forces
+                    .entry((i, owner.encode() as usize))
+                    .or_insert(Vec3::ZERO) += force;
             }
         }
     }
@@ -217,9 +219,8 @@ impl World {
                 force: (*f / n).to_array(),
             })
             .collect();
-        let hand_touches = |hand: &str, name: &str| {
-            contacts.iter().any(|c| c.part == hand && c.object == name)
-        };
+        let hand_touches =
+            |hand: &str, name: &str| contacts.iter().any(|c| c.part == hand && c.object == name);
         let held = self
             .objects
             .iter()
@@ -283,5 +284,3 @@ fn tilt(joints: &JointPositions) -> f32 {
         - Vec3::from_array(joints[Joint::Pelvis as usize]);
     up.normalize_or_zero().dot(Vec3::Z).clamp(-1.0, 1.0).acos()
 }
-
-

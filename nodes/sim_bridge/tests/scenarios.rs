@@ -37,8 +37,17 @@ fn humanoid_stands_for_10_seconds_without_falling() {
     let weight = bibo_sim::body::total_mass() * 9.81;
     for fb in &feedback {
         assert!(!fb.fallen, "fell at frame {}", fb.frame);
-        assert!((fb.pelvis_height - reference[0][0][2]).abs() < 0.03, "frame {}", fb.frame);
-        assert!(fb.torso_tilt < 0.1, "tilt {} at frame {}", fb.torso_tilt, fb.frame);
+        assert!(
+            (fb.pelvis_height - reference[0][0][2]).abs() < 0.03,
+            "frame {}",
+            fb.frame
+        );
+        assert!(
+            fb.torso_tilt < 0.1,
+            "tilt {} at frame {}",
+            fb.torso_tilt,
+            fb.frame
+        );
     }
     // At the end the feet carry the body weight: the root assist is not holding it up.
     let last = feedback.last().unwrap();
@@ -48,10 +57,14 @@ fn humanoid_stands_for_10_seconds_without_falling() {
         .filter(|c| c.object == "floor")
         .map(|c| c.force[2])
         .sum();
-    assert!((floor_up - weight).abs() < 0.05 * weight, "floor {floor_up} N vs weight {weight} N");
+    assert!(
+        (floor_up - weight).abs() < 0.05 * weight,
+        "floor {floor_up} N vs weight {weight} N"
+    );
     assert!(last.force_between("left_foot", "floor").is_some());
     assert!(last.force_between("right_foot", "floor").is_some());
-    let drift = ((last.root.position[0] - 0.5).powi(2) + (last.root.position[1] + 0.5).powi(2)).sqrt();
+    let drift =
+        ((last.root.position[0] - 0.5).powi(2) + (last.root.position[1] + 0.5).powi(2)).sqrt();
     assert!(drift < 0.05, "drifted {drift} m");
 }
 
@@ -83,7 +96,9 @@ fn walking_to_a_sofa_and_sitting_rests_the_hips_on_the_seat() {
         let upward: f32 = fb
             .contacts
             .iter()
-            .filter(|c| c.object == "sofa1" && ["pelvis", "left_thigh", "right_thigh"].contains(&c.part))
+            .filter(|c| {
+                c.object == "sofa1" && ["pelvis", "left_thigh", "right_thigh"].contains(&c.part)
+            })
             .map(|c| c.force[2])
             .sum();
         let [x, y, z, w] = fb.root.orientation;
@@ -92,15 +107,36 @@ fn walking_to_a_sofa_and_sitting_rests_the_hips_on_the_seat() {
         let facing = forward[0] * sofa_front[0] + forward[1] * sofa_front[1];
         hips_on_seat && upward > 200.0 && fb.torso_tilt < 0.35 && facing > (PI / 6.0).cos()
     };
-    let held = feedback[sitting_from..].iter().filter(|fb| sitting(fb)).count();
-    assert!(held >= 30, "sat for {held} of 40 frames; last: {:?}", feedback.last().unwrap());
+    let held = feedback[sitting_from..]
+        .iter()
+        .filter(|fb| sitting(fb))
+        .count();
+    assert!(
+        held >= 30,
+        "sat for {held} of 40 frames; last: {:?}",
+        feedback.last().unwrap()
+    );
 }
 
 /// A counter with a light box on it, the agent standing in front facing +X.
 fn counter_scene() -> bibo_core::scene::Scene {
     let mut scene = empty_room(6.0, 6.0);
-    scene.objects.push(box_object(1, "counter1", [0.85, 0.0, 0.0], 0.0, [0.8, 1.2, 0.95], false));
-    scene.objects.push(box_object(2, "box1", [0.6, 0.0, 0.95], 0.0, [0.3, 0.3, 0.3], true));
+    scene.objects.push(box_object(
+        1,
+        "counter1",
+        [0.85, 0.0, 0.0],
+        0.0,
+        [0.8, 1.2, 0.95],
+        false,
+    ));
+    scene.objects.push(box_object(
+        2,
+        "box1",
+        [0.6, 0.0, 0.95],
+        0.0,
+        [0.3, 0.3, 0.3],
+        true,
+    ));
     scene
 }
 
@@ -131,7 +167,11 @@ fn a_two_hand_lift_raises_a_dynamic_box_by_more_than_a_quarter_metre() {
     let last = feedback.last().unwrap();
     let rise = last.object("box1").unwrap().position[2] - start_z;
     assert!(rise > 0.25, "box rose {rise} m; last: {last:?}");
-    assert!(last.held.contains(&"box1".to_string()), "held: {:?}", last.held);
+    assert!(
+        last.held.contains(&"box1".to_string()),
+        "held: {:?}",
+        last.held
+    );
     assert!(last.force_between("left_hand", "box1").is_some());
     assert!(last.force_between("right_hand", "box1").is_some());
     assert!(!last.fallen);
@@ -140,7 +180,14 @@ fn a_two_hand_lift_raises_a_dynamic_box_by_more_than_a_quarter_metre() {
 #[test]
 fn a_hand_reach_touches_the_object_with_the_right_hand_under_force() {
     let mut scene = empty_room(6.0, 6.0);
-    scene.objects.push(box_object(1, "cabinet1", [0.65, -0.3, 0.0], 0.0, [0.3, 0.4, 1.2], false));
+    scene.objects.push(box_object(
+        1,
+        "cabinet1",
+        [0.65, -0.3, 0.0],
+        0.0,
+        [0.3, 0.4, 1.2],
+        false,
+    ));
     let mut world = World::from_scene(&scene, &config_at([0.0, 0.0], 0.0)).unwrap();
     let standing = stand([0.0, 0.0], 0.0, 1)[0];
     // Fingertips 2 cm into the cabinet's front face (x = 0.5), forearm pointing forward.
@@ -179,7 +226,11 @@ fn a_limp_humanoid_collapses_and_the_fall_flag_rises() {
     let feedback = run(&mut world, &stand([0.0, 0.0], 0.0, 60));
     assert!(!feedback[0].fallen);
     let last = feedback.last().unwrap();
-    assert!(last.fallen, "pelvis {} tilt {}", last.pelvis_height, last.torso_tilt);
+    assert!(
+        last.fallen,
+        "pelvis {} tilt {}",
+        last.pelvis_height, last.torso_tilt
+    );
     assert!(last.pelvis_height < 0.6, "pelvis {}", last.pelvis_height);
 }
 
@@ -192,7 +243,11 @@ fn walking_and_turning_along_the_benchmark_aisle_keeps_the_humanoid_up_and_the_b
     let feedback = run(&mut world, &motion);
     assert!(feedback.iter().all(|f| !f.fallen));
     let last = feedback.last().unwrap();
-    assert!((last.root.position[0] - 3.0).abs() < 0.15, "ended at {:?}", last.root.position);
+    assert!(
+        (last.root.position[0] - 3.0).abs() < 0.15,
+        "ended at {:?}",
+        last.root.position
+    );
     assert_eq!(last.objects.len(), 10);
     for (o, start) in last.objects.iter().zip(&feedback[0].objects) {
         let moved = norm([
