@@ -53,8 +53,8 @@ pub struct Feedback {
     pub pelvis_height: f32,
     /// Angle between the torso (pelvis → neck) and world up, radians.
     pub torso_tilt: f32,
-    /// Whether the humanoid has fallen: its pelvis is far below the reference's or its
-    /// torso tilts far more than the reference's.
+    /// Whether the humanoid has fallen: its pelvis is far below the (ankle-grounded)
+    /// reference root or its torso tilts far more than the reference's.
     pub fallen: bool,
 }
 

@@ -160,6 +160,22 @@ pub fn retarget(frame: &JointPositions) -> Result<LinkPose, SimError> {
     })
 }
 
+/// Fits link rotations to a frame, then shifts the root vertically so the simulator's lower
+/// ankle is as high as the reference's lower ankle.
+///
+/// Rotations carry over between skeletons but the pelvis height does not: a reference
+/// skeleton with longer legs would otherwise hold our feet in the air (and shorter legs push
+/// them into the floor). Matching the lower ankle keeps feet on the floor standing, walking
+/// and sitting; on our own skeleton the shift is zero.
+pub fn retarget_grounded(frame: &JointPositions) -> Result<LinkPose, SimError> {
+    let mut pose = retarget(frame)?;
+    let ours = joint_positions(&pose);
+    let lower =
+        |f: &JointPositions| f[Joint::LeftAnkle as usize][2].min(f[Joint::RightAnkle as usize][2]);
+    pose.root.z += lower(frame) - lower(&ours);
+    Ok(pose)
+}
+
 /// Forward kinematics on the simulator's skeleton: the 22 joint positions of a link pose.
 pub fn joint_positions(pose: &LinkPose) -> JointPositions {
     let mut out = [[0.0; 3]; NUM_JOINTS];
@@ -227,6 +243,24 @@ mod tests {
                 (Vec3::from_array(fk[b as usize]) - Vec3::from_array(fk[a as usize])).normalize();
             assert!(want.dot(got) > 0.9999, "{a:?}->{b:?}: {want} vs {got}");
         }
+    }
+
+    #[test]
+    fn grounding_puts_our_ankles_at_a_longer_legged_references_ankle_height() {
+        // A reference 15 % taller, scaled about the floor point under the pelvis.
+        let mut frame = rest_frame(Vec3::new(0.0, 0.0, 0.96), 0.0);
+        for p in frame.iter_mut() {
+            *p = [p[0] * 1.15, p[1] * 1.15, p[2] * 1.15];
+        }
+        let pose = retarget_grounded(&frame).unwrap();
+        let ours = joint_positions(&pose);
+        let ankle = Joint::LeftAnkle as usize;
+        assert!((ours[ankle][2] - frame[ankle][2]).abs() < 1e-4);
+        // The pelvis drops by the leg length difference instead of floating.
+        assert!(pose.root.z < frame[Joint::Pelvis as usize][2] - 0.1);
+        // On our own skeleton it changes nothing.
+        let own = rest_frame(Vec3::new(0.3, 0.2, 0.96), 1.0);
+        assert!((retarget_grounded(&own).unwrap().root.z - 0.96).abs() < 1e-5);
     }
 
     #[test]

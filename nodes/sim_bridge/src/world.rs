@@ -15,7 +15,7 @@ use crate::error::SimError;
 use crate::feedback::{BodyPose, Contact, Feedback, ObjectPose};
 use crate::humanoid::{Humanoid, Target};
 use crate::poses::standing_frame;
-use crate::retarget::{retarget, JointPositions, LinkPose};
+use crate::retarget::{retarget_grounded, JointPositions, LinkPose};
 use crate::scene_build::{build_object, build_room, validate_scene, SimObject};
 
 /// Collider user data: what a collider belongs to.
@@ -86,7 +86,7 @@ impl World {
             .map(|(i, o)| build_object(&mut physics, o, config, Owner::Object(i).encode()))
             .collect();
         let start = standing_frame(config.start.position, config.start.yaw);
-        let pose = retarget(&start)?;
+        let pose = retarget_grounded(&start)?;
         let mut next_part = 0;
         let humanoid = Humanoid::spawn(&mut physics, &pose, config, |_| {
             next_part += 1;
@@ -104,7 +104,7 @@ impl World {
 
     /// Moves the humanoid to a reference frame at rest, so the next frames track from there.
     pub fn reset_humanoid(&mut self, frame: &JointPositions) -> Result<(), SimError> {
-        let pose = retarget(frame)?;
+        let pose = retarget_grounded(frame)?;
         self.humanoid.teleport(&mut self.physics, &pose);
         self.previous = (pose, *frame);
         Ok(())
@@ -113,7 +113,7 @@ impl World {
     /// Advances one reference frame (1/fps seconds, `substeps` physics steps), tracking the
     /// reference interpolated from the previous frame to `reference`, and reports the result.
     pub fn step_frame(&mut self, reference: &JointPositions) -> Result<Feedback, SimError> {
-        let next = retarget(reference)?;
+        let next = retarget_grounded(reference)?;
         let from = self.previous.0;
         let n = self.config.substeps;
         let frame_seconds = 1.0 / self.config.motion_fps;
@@ -243,8 +243,8 @@ impl World {
             .collect();
         let pelvis_height = joints[Joint::Pelvis as usize][2];
         let torso_tilt = tilt(&joints);
-        let fallen = reference[Joint::Pelvis as usize][2] - pelvis_height
-            > self.config.fall_height_drop
+        // Compare with the grounded target root, so a longer-legged reference is no fall.
+        let fallen = self.previous.0.root.z - pelvis_height > self.config.fall_height_drop
             || torso_tilt - tilt(reference) > self.config.fall_extra_tilt;
         Ok(Feedback {
             frame: self.frame,

@@ -258,3 +258,38 @@ fn walking_and_turning_along_the_benchmark_aisle_keeps_the_humanoid_up_and_the_b
         assert!(moved < 0.01, "{} moved {moved} m", o.name);
     }
 }
+
+#[test]
+fn a_longer_legged_reference_still_stands_on_the_floor() {
+    // The reference's thighs and shins are 15 % longer than the simulator's (same feet).
+    let scene = empty_room(6.0, 6.0);
+    let mut world = World::from_scene(&scene, &config_at([0.0, 0.0], 0.0)).unwrap();
+    let mut tall = stand([0.0, 0.0], 0.0, 1)[0];
+    let (hip, knee, ankle) = (
+        tall[Joint::LeftHip as usize][2],
+        tall[Joint::LeftKnee as usize][2],
+        tall[Joint::LeftAnkle as usize][2],
+    );
+    let (thigh, shin) = (0.15 * (hip - knee), 0.15 * (knee - ankle));
+    for j in Joint::ALL {
+        tall[j as usize][2] += match j {
+            Joint::LeftAnkle | Joint::RightAnkle | Joint::LeftFoot | Joint::RightFoot => 0.0,
+            Joint::LeftKnee | Joint::RightKnee => shin,
+            _ => thigh + shin,
+        };
+    }
+    let feedback = run(&mut world, &vec![tall; 60]);
+    let last = feedback.last().unwrap();
+    let weight = bibo_sim::body::total_mass() * 9.81;
+    let floor_up: f32 = last
+        .contacts
+        .iter()
+        .filter(|c| c.object == "floor")
+        .map(|c| c.force[2])
+        .sum();
+    assert!(
+        (floor_up - weight).abs() < 0.05 * weight,
+        "floor {floor_up} N"
+    );
+    assert!(feedback.iter().all(|f| !f.fallen));
+}
