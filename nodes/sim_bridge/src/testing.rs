@@ -113,6 +113,15 @@ const UPPER_BODY: [Joint; 13] = [
     Joint::RightWrist,
 ];
 
+/// Moves the pelvis, hips and upper body by `shift`, leaving knees, ankles and toes in place.
+fn move_all_but_legs(pose: &mut Local, shift: Vec3) {
+    for j in Joint::ALL {
+        if !LEFT_LEG.contains(&j) && !RIGHT_LEG.contains(&j) {
+            pose[j as usize] += shift;
+        }
+    }
+}
+
 fn smoothstep(t: f32) -> f32 {
     let t = t.clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
@@ -186,12 +195,7 @@ impl Footsteps {
 fn walking_local(plan: &Footsteps, travelled: f32, effort: f32) -> Local {
     let standing = standing_local();
     let mut pose = standing;
-    let crouch = Vec3::new(0.0, 0.0, WALK_CROUCH * effort);
-    for j in Joint::ALL {
-        if !LEFT_LEG.contains(&j) && !RIGHT_LEG.contains(&j) {
-            pose[j as usize] -= crouch;
-        }
-    }
+    move_all_but_legs(&mut pose, Vec3::new(0.0, 0.0, -WALK_CROUCH * effort));
     for (leg, hip, right) in [
         (LEFT_LEG, Joint::LeftHip, false),
         (RIGHT_LEG, Joint::RightHip, true),
@@ -304,19 +308,7 @@ pub fn sit_down(
             let mut pose = standing;
             let pelvis = pelvis_start.lerp(seat_local, s);
             let shift = pelvis - pelvis_start;
-            for j in Joint::ALL {
-                if !matches!(
-                    j,
-                    Joint::LeftKnee
-                        | Joint::RightKnee
-                        | Joint::LeftAnkle
-                        | Joint::RightAnkle
-                        | Joint::LeftFoot
-                        | Joint::RightFoot
-                ) {
-                    pose[j as usize] += shift;
-                }
-            }
+            move_all_but_legs(&mut pose, shift);
             let lean = 0.5 * (std::f32::consts::PI * s).sin();
             // Arms swing forward so the hands come to rest on the lap, not on the seat.
             for (shoulder, arm) in [

@@ -240,3 +240,27 @@ fn a_sampled_start_pose_is_where_the_world_puts_the_humanoid() {
     let p = fb.joints[Joint::Pelvis as usize];
     assert!((p[0] - start.position[0]).abs() < 0.02 && (p[1] - start.position[1]).abs() < 0.02);
 }
+
+#[test]
+fn reset_humanoid_teleports_it_to_a_frame_at_rest() {
+    let scene = empty_room(6.0, 6.0);
+    let mut world = World::from_scene(&scene, &SimConfig::default()).unwrap();
+    let there = stand([1.5, -1.0], 2.0, 1)[0];
+    world.reset_humanoid(&there).unwrap();
+    let fb = world.step_frame(&there).unwrap();
+    for j in [
+        Joint::Pelvis,
+        Joint::Head,
+        Joint::LeftWrist,
+        Joint::RightFoot,
+    ] {
+        let (got, want) = (fb.joints[j as usize], there[j as usize]);
+        let error =
+            ((got[0] - want[0]).powi(2) + (got[1] - want[1]).powi(2) + (got[2] - want[2]).powi(2))
+                .sqrt();
+        assert!(error < 0.02, "{j:?}: {got:?} vs {want:?}");
+    }
+    let mut bad = there;
+    bad[0][0] = f32::INFINITY;
+    assert!(world.reset_humanoid(&bad).is_err());
+}
