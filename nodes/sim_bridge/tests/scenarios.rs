@@ -293,3 +293,31 @@ fn a_longer_legged_reference_still_stands_on_the_floor() {
     );
     assert!(feedback.iter().all(|f| !f.fallen));
 }
+
+/// Mean and worst distance between executed and reference joints over a run.
+fn tracking_error(reference: &[JointPositions], feedback: &[Feedback]) -> (f32, f32) {
+    let mut sum = 0.0;
+    let mut worst: f32 = 0.0;
+    let mut count = 0;
+    for (r, f) in reference.iter().zip(feedback) {
+        for (a, b) in r.iter().zip(&f.joints) {
+            let e = norm([a[0] - b[0], a[1] - b[1], a[2] - b[2]]);
+            sum += e;
+            worst = worst.max(e);
+            count += 1;
+        }
+    }
+    (sum / count as f32, worst)
+}
+
+#[test]
+fn walking_tracks_the_reference_joints_closely() {
+    let scene = empty_room(8.0, 6.0);
+    let mut world = World::from_scene(&scene, &config_at([-2.0, 0.0], 0.0)).unwrap();
+    let motion = walk([-2.0, 0.0], [2.0, 0.0], 1.0);
+    let feedback = run(&mut world, &motion);
+    let (mean, worst) = tracking_error(&motion, &feedback);
+    println!("walking tracking error: mean {mean:.4} m, worst {worst:.4} m");
+    assert!(mean < 0.05, "mean error {mean} m");
+    assert!(worst < 0.2, "worst error {worst} m");
+}
