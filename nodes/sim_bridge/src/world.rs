@@ -19,7 +19,7 @@ use crate::retarget::{retarget_grounded, JointPositions, LinkPose};
 use crate::scene_build::{build_object, build_room, validate_scene, SimObject};
 
 /// Collider user data: what a collider belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Owner {
     Floor,
     Wall,
@@ -57,8 +57,8 @@ pub struct World {
     config: SimConfig,
     humanoid: Humanoid,
     objects: Vec<SimObject>,
-    /// The last reference frame tracked (its link pose and raw joints).
-    previous: (LinkPose, JointPositions),
+    /// The link pose of the last reference frame tracked.
+    previous: LinkPose,
     frame: u64,
 }
 
@@ -97,7 +97,7 @@ impl World {
             config: config.clone(),
             humanoid,
             objects,
-            previous: (pose, start),
+            previous: pose,
             frame: 0,
         })
     }
@@ -106,7 +106,7 @@ impl World {
     pub fn reset_humanoid(&mut self, frame: &JointPositions) -> Result<(), SimError> {
         let pose = retarget_grounded(frame)?;
         self.humanoid.teleport(&mut self.physics, &pose);
-        self.previous = (pose, *frame);
+        self.previous = pose;
         Ok(())
     }
 
@@ -114,10 +114,10 @@ impl World {
     /// reference interpolated from the previous frame to `reference`, and reports the result.
     pub fn step_frame(&mut self, reference: &JointPositions) -> Result<Feedback, SimError> {
         let next = retarget_grounded(reference)?;
-        let from = self.previous.0;
+        let from = self.previous;
         let n = self.config.substeps;
         let frame_seconds = 1.0 / self.config.motion_fps;
-        let mut forces: BTreeMap<(usize, usize), Vec3> = BTreeMap::new();
+        let mut forces: BTreeMap<(usize, Owner), Vec3> = BTreeMap::new();
         for s in 1..=n {
             let at = from.lerp(&next, s as f32 / n as f32);
             let target = Target::between(&from, &next, frame_seconds, at);
@@ -125,7 +125,7 @@ impl World {
             self.physics.step();
             self.accumulate_contacts(&mut forces);
         }
-        self.previous = (next, *reference);
+        self.previous = next;
         let feedback = self.feedback(&forces, reference)?;
         self.frame += 1;
         Ok(feedback)
@@ -159,7 +159,7 @@ impl World {
 
     /// Adds this substep's contact forces on each humanoid collider, keyed by
     /// (humanoid collider index, other collider's owner code).
-    fn accumulate_contacts(&self, forces: &mut BTreeMap<(usize, usize), Vec3>) {
+    fn accumulate_contacts(&self, forces: &mut BTreeMap<(usize, Owner), Vec3>) {
         let dt = self.physics.integration_parameters.dt;
         for (i, part) in self.humanoid.colliders.iter().enumerate() {
             for pair in self.physics.narrow_phase.contact_pairs_with(part.handle) {
@@ -178,9 +178,7 @@ impl World {
                     continue;
                 }
                 let force = pair.total_impulse() * (sign / dt);
-                *forces
-                    .entry((i, owner.encode() as usize))
-                    .or_insert(Vec3::ZERO) += force;
+                *forces.entry((i, owner)).or_insert(Vec3::ZERO) += force;
             }
         }
     }
@@ -202,7 +200,7 @@ impl World {
 
     fn feedback(
         &self,
-        forces: &BTreeMap<(usize, usize), Vec3>,
+        forces: &BTreeMap<(usize, Owner), Vec3>,
         reference: &JointPositions,
     ) -> Result<Feedback, SimError> {
         let poses = self.humanoid.link_poses(&self.physics);
@@ -213,9 +211,9 @@ impl World {
         let n = self.config.substeps as f32;
         let contacts: Vec<Contact> = forces
             .iter()
-            .map(|(&(i, code), f)| Contact {
+            .map(|(&(i, owner), f)| Contact {
                 part: self.humanoid.colliders[i].part,
-                object: self.owner_name(Owner::decode(code as u128)),
+                object: self.owner_name(owner),
                 force: (*f / n).to_array(),
             })
             .collect();
@@ -244,7 +242,7 @@ impl World {
         let pelvis_height = joints[Joint::Pelvis as usize][2];
         let torso_tilt = tilt(&joints);
         // Compare with the grounded target root, so a longer-legged reference is no fall.
-        let fallen = self.previous.0.root.z - pelvis_height > self.config.fall_height_drop
+        let fallen = self.previous.root.z - pelvis_height > self.config.fall_height_drop
             || torso_tilt - tilt(reference) > self.config.fall_extra_tilt;
         Ok(Feedback {
             frame: self.frame,
