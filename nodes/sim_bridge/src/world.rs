@@ -131,6 +131,15 @@ impl World {
         Ok(feedback)
     }
 
+    /// Steps a chunk of reference frames in order, returning one feedback per frame. The
+    /// whole chunk is checked first, so a bad frame anywhere rejects it before anything moves.
+    pub fn step_motion(&mut self, motion: &[JointPositions]) -> Result<Vec<Feedback>, SimError> {
+        for frame in motion {
+            retarget_grounded(frame)?;
+        }
+        motion.iter().map(|frame| self.step_frame(frame)).collect()
+    }
+
     /// The simulator configuration in use.
     pub fn config(&self) -> &SimConfig {
         &self.config

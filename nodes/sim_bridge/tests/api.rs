@@ -264,3 +264,20 @@ fn reset_humanoid_teleports_it_to_a_frame_at_rest() {
     bad[0][0] = f32::INFINITY;
     assert!(world.reset_humanoid(&bad).is_err());
 }
+
+#[test]
+fn a_motion_chunk_with_one_bad_frame_is_rejected_before_any_frame_runs() {
+    let scene = empty_room(4.0, 4.0);
+    let mut world = World::from_scene(&scene, &SimConfig::default()).unwrap();
+    let mut chunk = stand([0.0, 0.0], 0.0, 40);
+    chunk[30][Joint::Head as usize][0] = f32::NAN;
+    let err = world.step_motion(&chunk).unwrap_err();
+    assert!(err.to_string().contains("head"), "{err}");
+    chunk[30] = chunk[29];
+    let feedback = world.step_motion(&chunk).unwrap();
+    assert_eq!(feedback.len(), 40);
+    assert_eq!(
+        feedback[0].frame, 0,
+        "the rejected chunk must not have advanced the world"
+    );
+}
