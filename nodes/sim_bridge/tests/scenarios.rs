@@ -321,3 +321,42 @@ fn walking_tracks_the_reference_joints_closely() {
     assert!(mean < 0.05, "mean error {mean} m");
     assert!(worst < 0.2, "worst error {worst} m");
 }
+
+#[test]
+fn one_hand_touching_a_box_that_rests_on_the_counter_does_not_hold_it() {
+    let scene = counter_scene();
+    let start = [0.2, 0.0];
+    let mut world = World::from_scene(&scene, &config_at(start, 0.0)).unwrap();
+    let standing = stand(start, 0.0, 1)[0];
+    // The right hand comes down onto the box's top and rests there, pressing lightly.
+    let above = reach(
+        &standing,
+        Side::Right,
+        [0.6, -0.02, 1.35],
+        [0.0, -1.0, -1.0],
+    );
+    let on_top = reach(
+        &standing,
+        Side::Right,
+        [0.6, -0.02, 1.24],
+        [0.0, -1.0, -1.0],
+    );
+    let mut motion = transition(&standing, &above, 20);
+    motion.extend(transition(&above, &on_top, 10));
+    motion.extend(std::iter::repeat_n(on_top, 10));
+    let feedback = run(&mut world, &motion);
+    let touching: Vec<&Feedback> = feedback
+        .iter()
+        .filter(|f| f.force_between("right_hand", "box1").is_some())
+        .collect();
+    assert!(
+        touching.len() >= 5,
+        "the hand touched the box in {} frames",
+        touching.len()
+    );
+    assert!(
+        touching.iter().all(|f| f.held.is_empty()),
+        "{:?}",
+        touching.last().unwrap().held
+    );
+}
