@@ -1,77 +1,12 @@
-//! Scripted scenes and kinematic reference motion for tests, benchmarks and demos: a stand
-//! pose, a linear walk with leg swing, a squat onto a seat and arm reaches by two-bone IK.
-//! These are hand-built references, not generated motion.
+//! Kinematic reference motion on the simulator's skeleton: stand, a straight walk with
+//! planted footsteps, turning in place, a squat onto a seat and arm reaches by two-bone IK.
 
-use bibo_core::scene::{BoxPart, Placement, RoomType, Scene, SceneObject};
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 use rapier3d::math::{Rot3, Vec3};
 
 use crate::body::{HAND_CENTER_BEYOND_WRIST, HAND_HALF_LENGTH};
 use crate::poses::standing_frame;
 use crate::retarget::JointPositions;
-
-/// A rectangular room `width × depth` metres centred on the origin, with no objects.
-pub fn empty_room(width: f32, depth: f32) -> Scene {
-    let (hx, hy) = (width / 2.0, depth / 2.0);
-    Scene {
-        name: "test_room".into(),
-        room_type: RoomType::LivingRoom,
-        floor: vec![[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]],
-        wall_height: 2.5,
-        objects: Vec::new(),
-    }
-}
-
-/// A single-box object.
-pub fn box_object(
-    id: u32,
-    name: &str,
-    position: [f32; 3],
-    yaw: f32,
-    size: [f32; 3],
-    dynamic: bool,
-) -> SceneObject {
-    SceneObject {
-        id,
-        name: name.into(),
-        category: name.trim_end_matches(|c: char| c.is_ascii_digit()).into(),
-        placement: Placement { position, yaw },
-        size,
-        parts: vec![BoxPart {
-            name: "body".into(),
-            center: [0.0, 0.0, size[2] / 2.0],
-            size,
-        }],
-        dynamic,
-        parent: None,
-    }
-}
-
-/// A static sofa facing `yaw` (its front, the seat side, is +X of its frame): a seat box
-/// 0.45 m high and a backrest behind it.
-pub fn sofa(id: u32, name: &str, position: [f32; 3], yaw: f32) -> SceneObject {
-    SceneObject {
-        id,
-        name: name.into(),
-        category: "sofa".into(),
-        placement: Placement { position, yaw },
-        size: [0.9, 2.0, 0.9],
-        parts: vec![
-            BoxPart {
-                name: "seat".into(),
-                center: [0.1, 0.0, 0.225],
-                size: [0.7, 2.0, 0.45],
-            },
-            BoxPart {
-                name: "backrest".into(),
-                center: [-0.35, 0.0, 0.45],
-                size: [0.2, 2.0, 0.9],
-            },
-        ],
-        dynamic: false,
-        parent: None,
-    }
-}
 
 /// The joint positions, in a figure-local frame (facing +X, pelvis above the origin).
 type Local = [Vec3; NUM_JOINTS];
@@ -132,55 +67,86 @@ pub fn stand(xy: [f32; 2], yaw: f32, frames: usize) -> Vec<JointPositions> {
     vec![standing_frame(xy, yaw); frames]
 }
 
-/// Longest step (one foot passing the other), metres.
-const MAX_STEP: f32 = 0.5;
+/// Longest half step (how far one foot lands ahead of the other), metres.
+const MAX_STEP: f32 = 0.4;
 
-/// Fraction of its share of the path during which a foot swings (the rest is double support).
-const SWING: f32 = 0.8;
+/// How far the pelvis passes a planted foot on either side, as a fraction of the half step
+/// (over 1/2, so both feet are down for a while between swings).
+const STANCE_REACH: f32 = 0.625;
 
 /// Peak height a swinging foot is lifted, metres.
 const FOOT_LIFT: f32 = 0.1;
 
-/// How much the pelvis lowers while walking (slightly bent knees), metres.
-const WALK_CROUCH: f32 = 0.04;
+/// How much the pelvis lowers while walking (bent knees let a planted foot reach further
+/// behind), metres.
+const WALK_CROUCH: f32 = 0.06;
 
-/// A footstep plan along a straight path of `distance` metres: the right foot steps first,
-/// feet leapfrog by equal steps, and the last step brings the trailing foot alongside.
-/// Step `i` happens while the pelvis covers the middle of the `i`-th of `count` equal
-/// shares of the path, so a planted foot never slides.
+/// One foot's move from one plant to the next while the pelvis covers `start..end` of the path.
+struct Step {
+    right: bool,
+    from: f32,
+    to: f32,
+    start: f32,
+    end: f32,
+}
+
+/// A footstep plan along a straight path of `distance` metres. Both feet start side by side
+/// at 0; the right foot makes a half step, then the feet leapfrog, each planted foot staying
+/// put while the pelvis passes from `STANCE_REACH` half steps behind it to as far ahead, and
+/// the last step brings the trailing foot alongside at the goal.
 struct Footsteps {
-    distance: f32,
-    count: usize,
+    steps: Vec<Step>,
 }
 
 impl Footsteps {
     fn new(distance: f32) -> Footsteps {
-        let count = (distance / MAX_STEP).ceil() as usize + 1;
-        Footsteps { distance, count }
-    }
-
-    /// Where step `i` puts its foot along the path.
-    fn target(&self, i: usize) -> f32 {
-        let step = self.distance / (self.count - 1) as f32;
-        ((i + 1) as f32 * step).min(self.distance)
+        let halves = (distance / MAX_STEP).ceil().max(1.0) as usize;
+        let h = distance / halves as f32;
+        let reach = STANCE_REACH * h;
+        let mut steps = vec![Step {
+            right: true,
+            from: 0.0,
+            to: h,
+            start: 0.0,
+            end: h / 2.0,
+        }];
+        for j in 2..=halves {
+            let (from, to) = ((j - 2) as f32 * h, j as f32 * h);
+            steps.push(Step {
+                right: j % 2 == 1,
+                from,
+                to,
+                start: from + reach,
+                end: to - reach,
+            });
+        }
+        // The foot that did not make the last leap comes alongside.
+        let trailing_right = halves % 2 == 0;
+        steps.push(Step {
+            right: trailing_right,
+            from: (halves - 1) as f32 * h,
+            to: distance,
+            start: distance - h / 2.0,
+            end: distance,
+        });
+        Footsteps { steps }
     }
 
     /// Position along the path and lift of a foot when the pelvis has `travelled` metres.
     fn foot(&self, right: bool, travelled: f32) -> (f32, f32) {
-        let share = self.distance / self.count as f32;
         let mut at = 0.0;
-        for i in (if right { 0 } else { 1 }..self.count).step_by(2) {
-            let start = (i as f32 + (1.0 - SWING) / 2.0) * share;
-            let end = start + SWING * share;
-            let target = self.target(i);
-            if travelled >= end {
-                at = target;
-            } else if travelled > start {
-                let progress = (travelled - start) / (end - start);
+        for step in self.steps.iter().filter(|s| s.right == right) {
+            if travelled >= step.end {
+                at = step.to;
+            } else if travelled > step.start {
+                let progress = (travelled - step.start) / (step.end - step.start);
                 // The lift follows linear progress, the forward move a smoothstep: the foot
                 // leaves the floor before it moves forward, so a lagging tracker does not drag it.
                 let lift = FOOT_LIFT * (std::f32::consts::PI * progress).sin();
-                return (at + (target - at) * smoothstep(progress), lift);
+                return (
+                    step.from + (step.to - step.from) * smoothstep(progress),
+                    lift,
+                );
             } else {
                 break;
             }
@@ -409,40 +375,126 @@ pub fn transition(a: &JointPositions, b: &JointPositions, frames: usize) -> Vec<
         .collect()
 }
 
-/// A 12 × 10 m room with `statics` fixed boxes on a grid (leaving a 3 m wide aisle along
-/// y = 0 free for walking) and `dynamics` light boxes resting on the first of them: the
-/// benchmark scene.
-pub fn cluttered_room(statics: usize, dynamics: usize) -> Scene {
-    let mut scene = empty_room(12.0, 10.0);
-    let columns = 10;
-    for i in 0..statics {
-        let (col, row) = (i % columns, i / columns);
-        // Rows alternate on both sides of the aisle.
-        let side = if row % 2 == 0 { 1.0 } else { -1.0 };
-        let y = side * (1.8 + (row / 2) as f32 * 1.1);
-        let x = -5.0 + col as f32 * 1.1;
-        let size = [0.6, 0.5, 0.4 + 0.05 * (i % 7) as f32];
-        scene.objects.push(box_object(
-            i as u32,
-            &format!("crate{i}"),
-            [x, y, 0.0],
-            0.1 * (i % 5) as f32,
-            size,
-            false,
-        ));
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::ANKLE_HEIGHT;
+
+    fn v(p: [f32; 3]) -> Vec3 {
+        Vec3::from_array(p)
     }
-    for k in 0..dynamics {
-        let support = scene.objects[k % statics.max(1)].clone();
-        let top = support.size[2];
-        let p = support.placement.position;
-        scene.objects.push(box_object(
-            (statics + k) as u32,
-            &format!("book{k}"),
-            [p[0], p[1], top],
-            0.0,
-            [0.2, 0.15, 0.05],
-            true,
-        ));
+
+    #[test]
+    fn planted_feet_do_not_slide_during_a_walk() {
+        // Regression: a sine leg swing let the stance foot slide 0.3 m per step.
+        let motion = walk([0.0, 0.0], [3.0, 1.0], 1.0);
+        for pair in motion.windows(2) {
+            for ankle in [Joint::LeftAnkle, Joint::RightAnkle] {
+                let (a, b) = (v(pair[0][ankle as usize]), v(pair[1][ankle as usize]));
+                let planted =
+                    (a.z - ANKLE_HEIGHT).abs() < 1e-4 && (b.z - ANKLE_HEIGHT).abs() < 1e-4;
+                if planted {
+                    assert!(
+                        (b - a).length() < 2e-3,
+                        "{ankle:?} slid {} m",
+                        (b - a).length()
+                    );
+                }
+            }
+        }
+        // It ends standing at the goal with both feet down.
+        let last = motion.last().unwrap();
+        let pelvis = v(last[Joint::Pelvis as usize]);
+        assert!(
+            (pelvis.x - 3.0).abs() < 0.05 && (pelvis.y - 1.0).abs() < 0.05,
+            "{pelvis}"
+        );
+        for ankle in [Joint::LeftAnkle, Joint::RightAnkle] {
+            assert!((last[ankle as usize][2] - ANKLE_HEIGHT).abs() < 1e-3);
+        }
     }
-    scene
+
+    #[test]
+    fn walk_keeps_one_foot_down_and_lifts_the_other() {
+        let motion = walk([0.0, 0.0], [2.0, 0.0], 1.0);
+        let mut lifted = 0;
+        for f in &motion {
+            let (l, r) = (
+                f[Joint::LeftAnkle as usize][2],
+                f[Joint::RightAnkle as usize][2],
+            );
+            assert!(
+                l.min(r) < ANKLE_HEIGHT + 1e-3,
+                "both feet in the air: {l} {r} pelvis {:?} L {:?} R {:?}",
+                f[0],
+                f[Joint::LeftAnkle as usize],
+                f[Joint::RightAnkle as usize]
+            );
+            if l.max(r) > ANKLE_HEIGHT + 0.05 {
+                lifted += 1;
+            }
+        }
+        assert!(lifted > 5, "feet lifted in only {lifted} frames");
+    }
+
+    #[test]
+    fn two_bone_ik_keeps_bone_lengths_and_reaches_reachable_targets() {
+        let root = Vec3::new(0.0, 0.2, 1.4);
+        let target = Vec3::new(0.35, 0.3, 1.1);
+        let (mid, end) = two_bone_ik(root, target, 0.26, 0.25, Vec3::new(0.0, 0.0, -1.0));
+        assert!(((mid - root).length() - 0.26).abs() < 1e-4);
+        assert!(((end - mid).length() - 0.25).abs() < 1e-4);
+        assert!((end - target).length() < 1e-4);
+        // The elbow bends towards the pole (down), not up.
+        assert!(mid.z < (root.z + target.z) / 2.0);
+        // Out of reach: straight towards the target, lengths kept.
+        let far = Vec3::new(2.0, 0.2, 1.4);
+        let (mid, end) = two_bone_ik(root, far, 0.26, 0.25, Vec3::Z);
+        assert!(((end - root).length() - 0.51).abs() < 1e-3);
+        assert!((end - root).normalize().dot((far - root).normalize()) > 0.9999);
+        assert!(((mid - root).length() - 0.26).abs() < 1e-4);
+    }
+
+    #[test]
+    fn reach_puts_the_hand_centre_on_the_target() {
+        let standing = stand([0.0, 0.0], 0.0, 1)[0];
+        let target = [0.4, -0.2, 1.1];
+        let frame = reach(&standing, Side::Right, target, [0.0, -1.0, -1.0]);
+        let (e, w) = (
+            v(frame[Joint::RightElbow as usize]),
+            v(frame[Joint::RightWrist as usize]),
+        );
+        let hand = w + (w - e).normalize() * HAND_CENTER_BEYOND_WRIST;
+        assert!((hand - v(target)).length() < 5e-3, "hand at {hand}");
+        // The other arm is untouched.
+        assert_eq!(
+            frame[Joint::LeftWrist as usize],
+            standing[Joint::LeftWrist as usize]
+        );
+    }
+
+    #[test]
+    fn sit_down_ends_on_the_seat_point_with_the_feet_in_place() {
+        let motion = sit_down([1.0, 0.5], 0.3, [0.6, 0.4, 0.6], 30);
+        let (first, last) = (stand([1.0, 0.5], 0.3, 1)[0], motion.last().unwrap());
+        assert!((v(last[Joint::Pelvis as usize]) - Vec3::new(0.6, 0.4, 0.6)).length() < 1e-4);
+        for j in [
+            Joint::LeftAnkle,
+            Joint::RightAnkle,
+            Joint::LeftFoot,
+            Joint::RightFoot,
+        ] {
+            assert!(
+                (v(last[j as usize]) - v(first[j as usize])).length() < 1e-4,
+                "{j:?} moved"
+            );
+        }
+        // Thigh and shin keep their lengths through the squat.
+        let thigh = |f: &JointPositions| {
+            (v(f[Joint::LeftKnee as usize]) - v(f[Joint::LeftHip as usize])).length()
+        };
+        for f in &motion {
+            assert!((thigh(f) - thigh(&first)).abs() < 1e-3);
+        }
+    }
 }
