@@ -1,0 +1,143 @@
+//! Per-dimension feature mean and standard deviation (`Mean.npy`, `Std.npy`).
+//!
+//! [`MeanStd::from_features`] follows HumanML3D's `cal_mean_variance`: the plain per-column
+//! mean, and a standard deviation that is replaced, within each feature group of
+//! [`layout::STD_GROUPS`], by the group's average. Giving every column of a group one scale
+//! keeps the groups' relative geometry (e.g. the ric positions) undistorted by the
+//! normalisation. No extra weighting factor is applied (HumanML3D divides by 1.0).
+
+use std::path::Path;
+
+use crate::features::{layout, Features, FEATURE_DIM};
+use crate::npy::{read_floats, write_f32, NpyError};
+
+/// Why normalisation statistics are unusable.
+#[derive(Debug, thiserror::Error)]
+pub enum NormalizationError {
+    /// Reading or writing a file failed.
+    #[error(transparent)]
+    Npy(#[from] NpyError),
+    /// A file does not hold [`FEATURE_DIM`] values.
+    #[error("{path}: expected {FEATURE_DIM} values, found {found}")]
+    Length {
+        /// The file.
+        path: String,
+        /// How many values it holds.
+        found: usize,
+    },
+    /// A standard deviation is zero, negative or not finite.
+    #[error("{source_name}: standard deviation of column {column} is {value}, must be positive")]
+    BadStd {
+        /// Where the statistics came from.
+        source_name: String,
+        /// The offending column.
+        column: usize,
+        /// Its value.
+        value: f32,
+    },
+    /// No feature rows were given.
+    #[error("cannot compute statistics of zero feature rows")]
+    Empty,
+}
+
+/// Mean and standard deviation of each feature column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeanStd {
+    /// Per-column mean.
+    pub mean: Vec<f32>,
+    /// Per-column standard deviation (group-averaged when computed here).
+    pub std: Vec<f32>,
+}
+
+impl MeanStd {
+    /// Computes HumanML3D-style statistics over all rows of all clips.
+    pub fn from_features<'a>(
+        clips: impl IntoIterator<Item = &'a Features>,
+    ) -> Result<MeanStd, NormalizationError> {
+        let mut sum = vec![0.0f64; FEATURE_DIM];
+        let mut sum_sq = vec![0.0f64; FEATURE_DIM];
+        let mut n = 0usize;
+        for clip in clips {
+            for t in 0..clip.rows() {
+                for (c, &v) in clip.row(t).iter().enumerate() {
+                    sum[c] += v as f64;
+                    sum_sq[c] += (v as f64) * (v as f64);
+                }
+                n += 1;
+            }
+        }
+        if n == 0 {
+            return Err(NormalizationError::Empty);
+        }
+        let mean: Vec<f64> = sum.iter().map(|s| s / n as f64).collect();
+        let mut std: Vec<f64> = (0..FEATURE_DIM)
+            .map(|c| (sum_sq[c] / n as f64 - mean[c] * mean[c]).max(0.0).sqrt())
+            .collect();
+        for group in layout::STD_GROUPS {
+            let avg = std[group.clone()].iter().sum::<f64>() / group.len() as f64;
+            std[group].iter_mut().for_each(|s| *s = avg);
+        }
+        let stats = MeanStd {
+            mean: mean.iter().map(|&m| m as f32).collect(),
+            std: std.iter().map(|&s| s as f32).collect(),
+        };
+        stats.validate("computed statistics")?;
+        Ok(stats)
+    }
+
+    /// Reads `Mean.npy` and `Std.npy` (float32 or float64, 263 values each).
+    pub fn read(mean_path: &Path, std_path: &Path) -> Result<MeanStd, NormalizationError> {
+        let load = |path: &Path| -> Result<Vec<f32>, NormalizationError> {
+            let arr = read_floats(path)?;
+            if arr.data.len() != FEATURE_DIM {
+                return Err(NormalizationError::Length {
+                    path: path.display().to_string(),
+                    found: arr.data.len(),
+                });
+            }
+            Ok(arr.data)
+        };
+        let stats = MeanStd {
+            mean: load(mean_path)?,
+            std: load(std_path)?,
+        };
+        stats.validate(&std_path.display().to_string())?;
+        Ok(stats)
+    }
+
+    /// Writes the statistics as 1-D float32 `.npy` files.
+    pub fn write(&self, mean_path: &Path, std_path: &Path) -> Result<(), NormalizationError> {
+        write_f32(mean_path, &[FEATURE_DIM as u64], &self.mean)?;
+        write_f32(std_path, &[FEATURE_DIM as u64], &self.std)?;
+        Ok(())
+    }
+
+    /// `(x − mean) / std`, in place.
+    pub fn normalize(&self, features: &mut Features) {
+        for t in 0..features.rows() {
+            for (c, v) in features.row_mut(t).iter_mut().enumerate() {
+                *v = (*v - self.mean[c]) / self.std[c];
+            }
+        }
+    }
+
+    /// `x · std + mean`, in place.
+    pub fn denormalize(&self, features: &mut Features) {
+        for t in 0..features.rows() {
+            for (c, v) in features.row_mut(t).iter_mut().enumerate() {
+                *v = *v * self.std[c] + self.mean[c];
+            }
+        }
+    }
+
+    fn validate(&self, source_name: &str) -> Result<(), NormalizationError> {
+        match self.std.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
+            Some(column) => Err(NormalizationError::BadStd {
+                source_name: source_name.to_string(),
+                column,
+                value: self.std[column],
+            }),
+            None => Ok(()),
+        }
+    }
+}
