@@ -13,4 +13,8 @@ pub use codec::{encode, recover_from_ric, CodecError, CodecMode, Encoded};
 pub use features::{Features, Pose, FEATURE_DIM, FPS};
 pub use normalization::MeanStd;
 pub mod controls;
+pub mod corpus;
 pub mod humanml3d;
+pub mod metrics;
+pub mod render;
+pub mod track;

@@ -40,6 +40,47 @@ pub enum NormalizationError {
     Empty,
 }
 
+/// Running per-column sums of feature rows, for statistics over many clips without holding
+/// them all; adding in a fixed order gives bit-identical results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Moments {
+    sum: Vec<f64>,
+    sum_sq: Vec<f64>,
+    rows: usize,
+}
+
+impl Default for Moments {
+    fn default() -> Moments {
+        Moments {
+            sum: vec![0.0; FEATURE_DIM],
+            sum_sq: vec![0.0; FEATURE_DIM],
+            rows: 0,
+        }
+    }
+}
+
+impl Moments {
+    /// Adds every row of `features`.
+    pub fn add(&mut self, features: &Features) {
+        for t in 0..features.rows() {
+            for (c, &v) in features.row(t).iter().enumerate() {
+                self.sum[c] += v as f64;
+                self.sum_sq[c] += (v as f64) * (v as f64);
+            }
+            self.rows += 1;
+        }
+    }
+
+    /// Adds another accumulator's sums.
+    pub fn merge(&mut self, other: &Moments) {
+        for c in 0..FEATURE_DIM {
+            self.sum[c] += other.sum[c];
+            self.sum_sq[c] += other.sum_sq[c];
+        }
+        self.rows += other.rows;
+    }
+}
+
 /// Mean and standard deviation of each feature column.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeanStd {
@@ -54,18 +95,16 @@ impl MeanStd {
     pub fn from_features<'a>(
         clips: impl IntoIterator<Item = &'a Features>,
     ) -> Result<MeanStd, NormalizationError> {
-        let mut sum = vec![0.0f64; FEATURE_DIM];
-        let mut sum_sq = vec![0.0f64; FEATURE_DIM];
-        let mut n = 0usize;
+        let mut moments = Moments::default();
         for clip in clips {
-            for t in 0..clip.rows() {
-                for (c, &v) in clip.row(t).iter().enumerate() {
-                    sum[c] += v as f64;
-                    sum_sq[c] += (v as f64) * (v as f64);
-                }
-                n += 1;
-            }
+            moments.add(clip);
         }
+        MeanStd::from_moments(&moments)
+    }
+
+    /// Computes HumanML3D-style statistics from accumulated moments.
+    pub fn from_moments(moments: &Moments) -> Result<MeanStd, NormalizationError> {
+        let (sum, sum_sq, n) = (&moments.sum, &moments.sum_sq, moments.rows);
         if n == 0 {
             return Err(NormalizationError::Empty);
         }
