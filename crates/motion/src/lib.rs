@@ -12,6 +12,7 @@ pub mod quat;
 pub use codec::{encode, recover_from_ric, CodecError, CodecMode, Encoded};
 pub use features::{Features, Pose, FEATURE_DIM, FPS};
 pub use normalization::MeanStd;
+pub mod bvh;
 pub mod controls;
 pub mod corpus;
 pub mod humanml3d;
