@@ -42,7 +42,9 @@ pub struct Features {
 impl Features {
     /// Wraps row-major data; `None` unless its length is a multiple of [`FEATURE_DIM`].
     pub fn from_flat(data: Vec<f32>) -> Option<Features> {
-        (data.len() % FEATURE_DIM == 0).then_some(Features { data })
+        data.len()
+            .is_multiple_of(FEATURE_DIM)
+            .then_some(Features { data })
     }
 
     /// Number of rows.

@@ -263,7 +263,7 @@ impl Phrase {
                     format!("raises the {h} arm and points {towards}"),
                     format!("points {towards}"),
                     format!("gestures {towards} with the {h} arm"),
-                    format!("extends the {h} index arm to point {towards}"),
+                    format!("extends the {h} arm to point {towards}"),
                 ]
             }
             Phrase::RaiseHands { hands } => {

@@ -9,7 +9,7 @@
 use crate::quat::{add, lerp, sub, V3};
 use crate::track::ease;
 
-use super::body::{body_to_world, Body};
+use super::body::{body_to_world, world_to_body, Body};
 
 /// A ground point (y = 0) and heading of the body at one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,7 +48,7 @@ impl Gait {
         let step_period = 1.0 / (2.55 + 0.1 * v.min(4.0));
         Gait {
             step_period,
-            swing: 1.3 * step_period,
+            swing: 1.4 * step_period,
             clearance: 0.14,
         }
     }
@@ -76,6 +76,9 @@ struct Swing {
     yaw_from: f64,
     yaw_to: f64,
     clearance: f64,
+    /// The swing's ends in the body frame of the path at its start and end times.
+    rel_from: V3,
+    rel_to: V3,
 }
 
 /// Toe-out of each foot (radians), left then right.
@@ -110,6 +113,16 @@ pub fn plan_feet(
 ) -> FootPlan {
     let n = path.len();
     let at = |t: f64| path[((t * fps).round() as usize).min(n - 1)];
+    // The path between frames, for body-relative swing paths.
+    let at_exact = |t: f64| {
+        let x = (t * fps).clamp(0.0, (n - 1) as f64);
+        let (i, u) = (x.floor() as usize, x.fract());
+        let (a, b) = (path[i], path[(i + 1).min(n - 1)]);
+        Anchor {
+            ground: lerp(a.ground, b.ground, u),
+            yaw: a.yaw + (b.yaw - a.yaw) * u,
+        }
+    };
     // Windows of motion, merged across short pauses.
     let mut windows: Vec<(usize, usize)> = Vec::new();
     for f in 1..n {
@@ -144,7 +157,10 @@ pub fn plan_feet(
                     break;
                 }
             } else {
+                let (a0, a1) = (at_exact(t), at_exact(t + g.swing));
                 swings[foot].push(Swing {
+                    rel_from: world_to_body(a0.ground, a0.yaw, pos[foot].0),
+                    rel_to: world_to_body(a1.ground, a1.yaw, target.0),
                     start: t,
                     end: t + g.swing,
                     from: pos[foot].0,
@@ -183,7 +199,16 @@ pub fn plan_feet(
                     // The foot lifts before it travels and lands after: no sliding at
                     // ground level.
                     let h = ease((u - 0.12) / 0.76);
-                    p = lerp(s.from, s.to, h);
+                    // Mid-swing the foot follows the body (a fast body would otherwise
+                    // leave a world-space swing far behind); at lift-off and touch-down it
+                    // is exactly where it stood.
+                    let a = at_exact(t);
+                    let carried = add(
+                        a.ground,
+                        body_to_world(a.yaw, lerp(s.rel_from, s.rel_to, h)),
+                    );
+                    let follow = (std::f64::consts::PI * u).sin().powi(2);
+                    p = lerp(lerp(s.from, s.to, h), carried, follow);
                     p[1] += s.clearance * (std::f64::consts::PI * u).sin();
                     y = s.yaw_from + (s.yaw_to - s.yaw_from) * h;
                     pitch[foot] = -0.25 * (std::f64::consts::PI * u).sin().powi(2);

@@ -176,7 +176,7 @@ fn build(kind: Kind, s: &mut Script, body: &Body, rng: &mut Rng, t0: f64) -> (f6
         }
         Kind::Run => {
             let d = rng.range(2.5, 5.0);
-            one(run(s, rng, t0, d))
+            one(run(s, body, rng, t0, d))
         }
         Kind::TurnInPlace => {
             let angle = rng.range(1.2, PI) * rng.sign();

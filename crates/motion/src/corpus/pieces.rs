@@ -222,9 +222,10 @@ pub fn step_away(
     (t0 + duration, phrase)
 }
 
-/// Running forward.
-pub fn run(s: &mut Script, rng: &mut Rng, t0: f64, duration: f64) -> (f64, Phrase) {
-    let v = rng.range(2.0, 3.4);
+/// Running forward (speed scaled with leg length, so short bodies take no longer strides
+/// than their legs allow).
+pub fn run(s: &mut Script, body: &Body, rng: &mut Rng, t0: f64, duration: f64) -> (f64, Phrase) {
+    let v = rng.range(1.8, 3.0) * body.leg() / 0.81;
     set_gait(s, t0, Gait::run(v), rng.below(2));
     let ramp = 1.0;
     drive(
@@ -249,7 +250,7 @@ pub fn run(s: &mut Script, rng: &mut Rng, t0: f64, duration: f64) -> (f64, Phras
             0.0,
         ]
     });
-    (t0 + duration, Phrase::Run { fast: v > 2.8 })
+    (t0 + duration, Phrase::Run { fast: v > 2.6 })
 }
 
 /// Turning in place by `angle` radians (positive: to the left).
