@@ -33,9 +33,10 @@
 //!   looks only backwards and does not change any feature value), so appending or changing
 //!   frames `≥ t + 2` leaves rows `0..=t` bit-identical.
 //!
-//! Not reproduced: HumanML3D's `uniform_skeleton` retargeting of every subject to one
-//! reference body (it needs that body's offsets from the dataset); feed positions that are
-//! already on the body you want.
+//! HumanML3D first rebuilds every subject on one reference body (`uniform_skeleton`);
+//! [`encode`] does not, so that motion keeps its own proportions. For features comparable
+//! with HumanML3D's, pass the frames through
+//! [`crate::uniform_skeleton::uniform_skeleton`] with the dataset's reference pose first.
 
 use bibo_core::skeleton::{KINEMATIC_CHAIN, NUM_JOINTS};
 

@@ -88,3 +88,42 @@ pub fn control_labels(joints: &[Pose], key_frames: &[usize]) -> Option<ControlLa
         key_joints,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stick pose at `x, z` facing yaw `yaw` (0 = +Z): hips and shoulders across it.
+    fn pose_at(x: f32, z: f32, yaw: f32) -> Pose {
+        let mut p = [[x, 0.9, z]; 22];
+        // Left is (cos yaw, 0, −sin yaw) for facing (sin yaw, 0, cos yaw).
+        let (lx, lz) = (yaw.cos(), -yaw.sin());
+        for (j, w) in [(1usize, 0.1f32), (2, -0.1), (16, 0.18), (17, -0.18)] {
+            p[j] = [x + lx * w, 1.0, z + lz * w];
+        }
+        p
+    }
+
+    #[test]
+    fn labels_follow_the_motion() {
+        // 2 s walking 1 m/s along +X while facing +X (yaw π/2).
+        let frames: Vec<Pose> = (0..41)
+            .map(|t| pose_at(t as f32 / 20.0, 0.0, std::f32::consts::FRAC_PI_2))
+            .collect();
+        let labels = control_labels(&frames, &[10, 99]).unwrap();
+        assert!(
+            (labels.mean_speed - 1.0).abs() < 1e-4,
+            "{}",
+            labels.mean_speed
+        );
+        assert!((labels.final_root[0] - 2.0).abs() < 1e-5);
+        assert!((labels.final_facing[0] - 1.0).abs() < 1e-5 && labels.final_facing[1].abs() < 1e-5);
+        let frames_sampled: Vec<usize> = labels.key_joints.iter().map(|k| k.frame).collect();
+        assert_eq!(
+            frames_sampled.len(),
+            2 * KEY_JOINTS.len(),
+            "frame 99 is past the end"
+        );
+        assert!(frames_sampled.contains(&10) && frames_sampled.contains(&40));
+    }
+}

@@ -19,3 +19,4 @@ pub mod humanml3d;
 pub mod metrics;
 pub mod render;
 pub mod track;
+pub mod uniform_skeleton;

@@ -180,3 +180,47 @@ impl MeanStd {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn std_is_averaged_within_each_feature_group() {
+        // Column c of row t is (c + 1)·t: per-column std grows with c, so averaging shows.
+        let rows = 10;
+        let data = (0..rows * FEATURE_DIM)
+            .map(|i| ((i % FEATURE_DIM + 1) * (i / FEATURE_DIM)) as f32)
+            .collect();
+        let feats = Features::from_flat(data).unwrap();
+        let stats = MeanStd::from_features([&feats]).unwrap();
+        let t_std = (0..rows).map(|t| t as f64).collect::<Vec<_>>();
+        let mean_t = t_std.iter().sum::<f64>() / rows as f64;
+        let sd_t = (t_std.iter().map(|t| (t - mean_t).powi(2)).sum::<f64>() / rows as f64).sqrt();
+        for group in layout::STD_GROUPS {
+            let avg_c = group.clone().map(|c| c as f64 + 1.0).sum::<f64>() / group.len() as f64;
+            for c in group {
+                assert!(
+                    (stats.std[c] as f64 - avg_c * sd_t).abs() < 1e-3 * (1.0 + avg_c * sd_t),
+                    "column {c}"
+                );
+            }
+        }
+        assert!((stats.mean[5] as f64 - 6.0 * mean_t).abs() < 1e-4);
+        let mut round = feats.clone();
+        stats.normalize(&mut round);
+        stats.denormalize(&mut round);
+        assert!(round
+            .as_flat()
+            .iter()
+            .zip(feats.as_flat())
+            .all(|(a, b)| (a - b).abs() < 1e-3));
+    }
+
+    #[test]
+    fn zero_std_is_rejected_naming_the_column() {
+        let feats = Features::from_flat(vec![1.0; 3 * FEATURE_DIM]).unwrap();
+        let err = MeanStd::from_features([&feats]).unwrap_err().to_string();
+        assert!(err.contains("column 0"), "{err}");
+    }
+}
