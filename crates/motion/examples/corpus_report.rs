@@ -7,7 +7,7 @@ use std::path::Path;
 
 use bibo_motion::bvh::{load_bvh, BvhOptions};
 use bibo_motion::corpus::{generate_clip, GeneratedClip, Kind};
-use bibo_motion::metrics::{measure, MotionStats};
+use bibo_motion::metrics::{measure, posture, MotionStats, PostureStats};
 use bibo_motion::render::write_filmstrip;
 use bibo_motion::Pose;
 
@@ -23,6 +23,18 @@ fn row(name: &str, s: &MotionStats) {
         s.p95_joint_accel,
         s.max_bone_spread,
         s.mean_root_speed
+    );
+}
+
+fn posture_row(name: &str, s: &PostureStats) {
+    println!(
+        "| {name} | {} | {:.3} | {:.3} | {:.0} | {:.0} | {} |",
+        s.grounded_frames,
+        s.mean_com_outside,
+        s.p95_com_outside,
+        s.max_knee_flexion,
+        s.max_elbow_flexion,
+        s.backward_knee_frames
     );
 }
 
@@ -62,6 +74,24 @@ fn main() {
                 }
             }
             Err(e) => eprintln!("{e}"),
+        }
+    }
+
+    println!("\n| motion | grounded frames | mean COM outside support (m) | p95 | max knee flexion (°) | max elbow flexion (°) | backward-knee frames |");
+    println!("|---|---|---|---|---|---|---|");
+    let mut by_kind: BTreeMap<Kind, Vec<&[Pose]>> = BTreeMap::new();
+    for c in &clips {
+        by_kind.entry(c.kind).or_default().push(c.joints.as_slice());
+    }
+    for (kind, group) in &by_kind {
+        posture_row(&format!("{kind:?}"), &posture(group));
+    }
+    for name in ["01_01.bvh", "01_03.bvh"] {
+        if let Ok(clip) = load_bvh(
+            &Path::new("/usr/share/assimp/models/BVH").join(name),
+            &BvhOptions::default(),
+        ) {
+            posture_row(&format!("CMU {name}"), &posture(&[&clip.frames]));
         }
     }
 

@@ -135,3 +135,207 @@ pub fn measure(clips: &[&[Pose]]) -> MotionStats {
         },
     }
 }
+
+/// Balance and joint-range figures of one or more clips.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PostureStats {
+    /// Frames with at least one grounded foot.
+    pub grounded_frames: usize,
+    /// Mean horizontal distance of the centre of mass (mean of the joints) outside the
+    /// support polygon of the grounded feet (0 when inside).
+    pub mean_com_outside: f32,
+    /// 95th percentile of that distance.
+    pub p95_com_outside: f32,
+    /// Largest knee flexion (degrees, 0 = straight).
+    pub max_knee_flexion: f32,
+    /// Largest elbow flexion (degrees).
+    pub max_elbow_flexion: f32,
+    /// Frames where a bent knee points backwards (against its foot's direction).
+    pub backward_knee_frames: usize,
+}
+
+type P2 = [f32; 2];
+
+fn cross2(o: P2, a: P2, b: P2) -> f32 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+/// Convex hull (counter-clockwise) of a few points, by the monotone chain.
+fn hull(mut pts: Vec<P2>) -> Vec<P2> {
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    pts.dedup();
+    if pts.len() < 3 {
+        return pts;
+    }
+    let mut out: Vec<P2> = Vec::new();
+    for pass in 0..2 {
+        let start = out.len();
+        let iter: Box<dyn Iterator<Item = &P2>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
+        for &p in iter {
+            while out.len() >= start + 2 && cross2(out[out.len() - 2], out[out.len() - 1], p) <= 0.0
+            {
+                out.pop();
+            }
+            out.push(p);
+        }
+        out.pop();
+    }
+    out
+}
+
+fn segment_distance(p: P2, a: P2, b: P2) -> f32 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((p[0] - a[0] - t * dx).powi(2) + (p[1] - a[1] - t * dy).powi(2)).sqrt()
+}
+
+/// Distance of `p` outside the convex polygon `poly` (0 inside).
+fn outside_distance(p: P2, poly: &[P2]) -> f32 {
+    match poly.len() {
+        0 => f32::INFINITY,
+        1 => ((p[0] - poly[0][0]).powi(2) + (p[1] - poly[0][1]).powi(2)).sqrt(),
+        n => {
+            let inside = n >= 3 && (0..n).all(|i| cross2(poly[i], poly[(i + 1) % n], p) >= 0.0);
+            if inside {
+                0.0
+            } else {
+                (0..n)
+                    .map(|i| segment_distance(p, poly[i], poly[(i + 1) % n]))
+                    .fold(f32::INFINITY, f32::min)
+            }
+        }
+    }
+}
+
+fn flexion(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> f32 {
+    let u = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let v = [c[0] - b[0], c[1] - b[1], c[2] - b[2]];
+    let cos = (u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) / (dist(a, b) * dist(c, b)).max(1e-9);
+    180.0 - cos.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// Measures balance over the grounded feet and the knee/elbow ranges of `clips`.
+pub fn posture(clips: &[&[Pose]]) -> PostureStats {
+    let legs = [
+        (
+            Joint::LeftHip,
+            Joint::LeftKnee,
+            Joint::LeftAnkle,
+            Joint::LeftFoot,
+        ),
+        (
+            Joint::RightHip,
+            Joint::RightKnee,
+            Joint::RightAnkle,
+            Joint::RightFoot,
+        ),
+    ];
+    let arms = [
+        (Joint::LeftShoulder, Joint::LeftElbow, Joint::LeftWrist),
+        (Joint::RightShoulder, Joint::RightElbow, Joint::RightWrist),
+    ];
+    let mut outside = Vec::new();
+    let (mut knee_max, mut elbow_max, mut backward) = (0.0f32, 0.0f32, 0usize);
+    for clip in clips {
+        let floor = clip
+            .iter()
+            .flat_map(|p| p.iter().map(|v| v[1]))
+            .fold(f32::INFINITY, f32::min);
+        for pose in clip.iter() {
+            let mut support = Vec::new();
+            for &(hip, knee, ankle, toe) in &legs {
+                let (h, k, a, t) = (
+                    pose[hip as usize],
+                    pose[knee as usize],
+                    pose[ankle as usize],
+                    pose[toe as usize],
+                );
+                let bend = flexion(h, k, a);
+                knee_max = knee_max.max(bend);
+                // The knee's offset from the hip–ankle line, against the foot's direction.
+                let along = [a[0] - h[0], a[1] - h[1], a[2] - h[2]];
+                let l2 =
+                    (along[0] * along[0] + along[1] * along[1] + along[2] * along[2]).max(1e-9);
+                let s = ((k[0] - h[0]) * along[0]
+                    + (k[1] - h[1]) * along[1]
+                    + (k[2] - h[2]) * along[2])
+                    / l2;
+                let off = [k[0] - h[0] - s * along[0], k[2] - h[2] - s * along[2]];
+                let foot = [t[0] - a[0], t[2] - a[2]];
+                if bend > 15.0 && off[0] * foot[0] + off[1] * foot[1] < -0.01 {
+                    backward += 1;
+                }
+                if t[1] - floor < CONTACT_HEIGHT {
+                    support.push([a[0], a[2]]);
+                    support.push([t[0], t[2]]);
+                }
+            }
+            for &(s, e, w) in &arms {
+                elbow_max = elbow_max.max(flexion(
+                    pose[s as usize],
+                    pose[e as usize],
+                    pose[w as usize],
+                ));
+            }
+            if !support.is_empty() {
+                let n = NUM_JOINTS as f32;
+                let com = [
+                    pose.iter().map(|v| v[0]).sum::<f32>() / n,
+                    pose.iter().map(|v| v[2]).sum::<f32>() / n,
+                ];
+                outside.push(outside_distance(com, &hull(support)));
+            }
+        }
+    }
+    let grounded_frames = outside.len();
+    let mean = if outside.is_empty() {
+        0.0
+    } else {
+        outside.iter().sum::<f32>() / outside.len() as f32
+    };
+    PostureStats {
+        grounded_frames,
+        mean_com_outside: mean,
+        p95_com_outside: percentile(&mut outside, 0.95),
+        max_knee_flexion: knee_max,
+        max_elbow_flexion: elbow_max,
+        backward_knee_frames: backward,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_outside_a_square_support() {
+        let square = hull(vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+            [0.5, 0.5],
+        ]);
+        assert_eq!(square.len(), 4);
+        assert_eq!(outside_distance([0.5, 0.5], &square), 0.0);
+        assert!((outside_distance([1.5, 0.5], &square) - 0.5).abs() < 1e-6);
+        assert!(
+            (outside_distance([0.5, 0.0], &hull(vec![[0.0, 1.0], [1.0, 1.0]])) - 1.0).abs() < 1e-6
+        );
+    }
+
+    #[test]
+    fn flexion_of_straight_and_right_angles() {
+        assert!(flexion([0.0, 1.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.0]).abs() < 1e-3);
+        assert!((flexion([0.0, 1.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.5, 0.5]) - 90.0).abs() < 1e-3);
+    }
+}

@@ -5,7 +5,7 @@ use std::fs;
 
 use bibo_motion::corpus::{generate_clip, generate_corpus, CorpusOptions, Kind};
 use bibo_motion::humanml3d::{HumanMl3d, Split, MAX_CLIP_FRAMES, MIN_CLIP_FRAMES};
-use bibo_motion::metrics::measure;
+use bibo_motion::metrics::{measure, posture};
 
 /// The first clip of every kind for seed 3.
 fn one_of_each() -> Vec<bibo_motion::corpus::GeneratedClip> {
@@ -57,6 +57,42 @@ fn every_kind_is_plausible_human_motion() {
             .fold(f32::INFINITY, f32::min);
         assert!(floor > -0.01 && floor < 0.05, "{kind:?}: floor at {floor}");
         assert!(clip.captions.len() >= 5, "{kind:?}: {:?}", clip.captions);
+        let post = posture(&[&clip.joints]);
+        assert_eq!(
+            post.backward_knee_frames, 0,
+            "{kind:?}: a knee bends backwards"
+        );
+        assert!(
+            post.max_knee_flexion < 150.0,
+            "{kind:?}: knee flexed {}°",
+            post.max_knee_flexion
+        );
+        assert!(
+            post.max_elbow_flexion < 150.0,
+            "{kind:?}: elbow flexed {}°",
+            post.max_elbow_flexion
+        );
+        // Standing in place, the centre of mass stays over the feet (seated and moving
+        // kinds are supported by the seat or balance dynamically).
+        let standing = [
+            Kind::Idle,
+            Kind::Reach,
+            Kind::PickUp,
+            Kind::Wave,
+            Kind::Point,
+            Kind::RaiseHands,
+            Kind::Squat,
+            Kind::Jump,
+            Kind::Kick,
+            Kind::Punch,
+        ];
+        if standing.contains(&kind) {
+            assert!(
+                post.p95_com_outside < 0.08,
+                "{kind:?}: COM {} m off the support",
+                post.p95_com_outside
+            );
+        }
         // Every clip starts from a standing prefix: the first 10 frames barely move.
         let still = measure(&[&clip.joints[..10]]);
         assert!(

@@ -183,13 +183,33 @@ impl Script {
                         reach * angle.sin() + bend * 0.1,
                     ],
                 );
-                let swing = add(sh[side], hang);
                 let target = add(a.ground, body_to_world(a.yaw, self.wrist_target[side][f]));
-                spec.wrists[side] = lerp(swing, target, self.wrist_weight[side][f]);
+                let forward = body_to_world(spec.yaw, [0.0, 0.0, 1.0]);
+                spec.wrists[side] = add(
+                    sh[side],
+                    arc_blend(
+                        hang,
+                        sub(target, sh[side]),
+                        self.wrist_weight[side][f],
+                        forward,
+                    ),
+                );
             }
         }
         specs.iter().map(|s| solve(body, s)).collect()
     }
+}
+
+/// Blends two shoulder-to-wrist vectors by direction and length separately, so a hand
+/// moving from hanging to overhead sweeps round in front of the body instead of folding
+/// the arm through the shoulder.
+fn arc_blend(from: V3, to: V3, w: f64, forward: V3) -> V3 {
+    use crate::quat::{dot, norm, normalize, scale};
+    let (d0, d1) = (normalize(from), normalize(to));
+    let opposition = 0.5 * (1.0 - dot(d0, d1));
+    let bulge = scale(forward, opposition * (std::f64::consts::PI * w).sin());
+    let dir = normalize(add(lerp(d0, d1, w), bulge));
+    scale(dir, norm(from) + (norm(to) - norm(from)) * w)
 }
 
 /// Lateral shift of the pelvis towards the supporting feet (centre of mass over support),
