@@ -300,9 +300,10 @@ fn chain_ik(p: &[V3; NUM_JOINTS], root: Quat) -> [Quat; NUM_JOINTS] {
 /// non-negative dot product.
 fn fix_quaternion_signs(quats: &mut [[Quat; NUM_JOINTS]]) {
     for t in 1..quats.len() {
-        for j in 0..NUM_JOINTS {
-            if qdot(quats[t][j], quats[t - 1][j]) < 0.0 {
-                quats[t][j] = quats[t][j].map(|c| -c);
+        let (done, rest) = quats.split_at_mut(t);
+        for (q, prev) in rest[0].iter_mut().zip(&done[t - 1]) {
+            if qdot(*q, *prev) < 0.0 {
+                *q = q.map(|c| -c);
             }
         }
     }
@@ -344,11 +345,11 @@ pub fn recover_from_ric(features: &Features) -> Vec<Pose> {
             let inv = qinv(rot[t]);
             let mut pose = [[0.0f32; 3]; NUM_JOINTS];
             pose[0] = root[t].map(|c| c as f32);
-            for j in 1..NUM_JOINTS {
+            for (j, slot) in pose.iter_mut().enumerate().skip(1) {
                 let c = layout::RIC.start + (j - 1) * 3;
                 let local = [row[c] as f64, row[c + 1] as f64, row[c + 2] as f64];
                 let v = qrot(inv, local);
-                pose[j] = [
+                *slot = [
                     (v[0] + root[t][0]) as f32,
                     v[1] as f32,
                     (v[2] + root[t][2]) as f32,

@@ -75,17 +75,14 @@ pub fn measure(clips: &[&[Pose]]) -> MotionStats {
                     }
                 }
             }
-            for j in 0..NUM_JOINTS {
-                speeds.push(dist(w[0][j], w[1][j]) / dt);
-            }
+            speeds.extend(w[0].iter().zip(&w[1]).map(|(a, b)| dist(*a, *b) / dt));
             let (a, b) = (w[0][0], w[1][0]);
             root_path += ((b[0] - a[0]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
             root_time += dt;
         }
         for w in clip.windows(3) {
-            for j in 0..NUM_JOINTS {
-                let acc =
-                    [0, 1, 2].map(|c| (w[2][j][c] - 2.0 * w[1][j][c] + w[0][j][c]) / (dt * dt));
+            for ((a, b), c) in w[0].iter().zip(&w[1]).zip(&w[2]) {
+                let acc = [0, 1, 2].map(|k| (c[k] - 2.0 * b[k] + a[k]) / (dt * dt));
                 accels.push((acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]).sqrt());
             }
         }
