@@ -159,7 +159,12 @@ impl Script {
                 }
             })
             .collect();
-        keep_legs_reachable(body, &mut specs);
+        // Planted and scripted feet must be reached; a swinging foot may fall short of its
+        // path (the IK stretches towards it) rather than drag the pelvis down.
+        let bearing: Vec<[bool; 2]> = (0..n)
+            .map(|f| [0, 1].map(|side| feet.planted[f][side] || self.ankle_weight[side][f] > 0.0))
+            .collect();
+        keep_legs_reachable(body, &mut specs, &bearing);
         for (f, spec) in specs.iter_mut().enumerate() {
             let a = self.anchor[f];
             let sh = shoulders(body, spec);
@@ -258,17 +263,18 @@ fn gaussian_blur3(x: &[V3], sigma: f64) -> Vec<V3> {
         .collect()
 }
 
-/// Lowers the pelvis where a leg could not reach its ankle target, smoothly: the allowed
+/// Lowers the pelvis where a bearing leg could not reach its ankle target, smoothly: the allowed
 /// height (the scripted one, capped by reach) is eroded over ±3 frames and then blurred over
 /// the same radius, so the result is smooth and never exceeds the allowed height.
-fn keep_legs_reachable(body: &Body, specs: &mut [PoseSpec]) {
+fn keep_legs_reachable(body: &Body, specs: &mut [PoseSpec], bearing: &[[bool; 2]]) {
     let reach = 0.985 * body.leg();
     let allowed: Vec<f64> = specs
         .iter()
-        .map(|s| {
+        .zip(bearing)
+        .map(|(s, bearing)| {
             let hips = super::body::hips(body, s);
             let mut y = s.pelvis[1];
-            for side in 0..2 {
+            for side in (0..2).filter(|&side| bearing[side]) {
                 let d = sub(s.ankles[side], hips[side]);
                 let horizontal = (d[0] * d[0] + d[2] * d[2]).sqrt();
                 if horizontal < reach {
