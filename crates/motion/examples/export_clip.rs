@@ -12,10 +12,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let clip = generate_clip(args[1].parse()?, args[2].parse()?, 5);
     std::fs::create_dir_all(out)?;
     let flat: Vec<f32> = clip.joints.iter().flatten().flatten().copied().collect();
-    write_f32(&out.join("joints.npy"), &[clip.joints.len() as u64, 22, 3], &flat)?;
-    for (name, mode) in [("dataset", CodecMode::DatasetExact), ("causal", CodecMode::Causal { floor_height: 0.0 })] {
+    write_f32(
+        &out.join("joints.npy"),
+        &[clip.joints.len() as u64, 22, 3],
+        &flat,
+    )?;
+    for (name, mode) in [
+        ("dataset", CodecMode::DatasetExact),
+        ("causal", CodecMode::Causal { floor_height: 0.0 }),
+    ] {
         let enc = encode(&clip.joints, mode)?;
-        write_f32(&out.join(format!("features_{name}.npy")), &[enc.features.rows() as u64, FEATURE_DIM as u64], enc.features.as_flat())?;
+        write_f32(
+            &out.join(format!("features_{name}.npy")),
+            &[enc.features.rows() as u64, FEATURE_DIM as u64],
+            enc.features.as_flat(),
+        )?;
     }
     println!("{:?}: {} frames", clip.kind, clip.joints.len());
     Ok(())

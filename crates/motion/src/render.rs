@@ -141,3 +141,29 @@ fn disc(img: &mut RgbImage, c: (f32, f32), r: f32, colour: Rgb<u8>) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_standing_figure_is_drawn_in_its_panel() {
+        let mut pose = [[0.0f32; 3]; NUM_JOINTS];
+        for (j, p) in pose.iter_mut().enumerate() {
+            // A vertical line of joints from the floor to 1.6 m.
+            *p = [0.0, 1.6 * j as f32 / (NUM_JOINTS - 1) as f32, 0.0];
+        }
+        let img = filmstrip(&[pose, pose], &[0, 1, 7], 0.0);
+        assert_eq!((img.width(), img.height()), (2 * PANEL_W, PANEL_H));
+        let dark = |x0: u32, x1: u32| {
+            (x0..x1)
+                .flat_map(|x| (0..PANEL_H).map(move |y| (x, y)))
+                .filter(|&(x, y)| img.get_pixel(x, y).0.iter().all(|&c| c < 100))
+                .count()
+        };
+        // Both panels hold a figure, drawn around the panel centre.
+        assert!(dark(PANEL_W / 2 - 10, PANEL_W / 2 + 10) > 100);
+        assert!(dark(PANEL_W + PANEL_W / 2 - 10, PANEL_W + PANEL_W / 2 + 10) > 100);
+        assert_eq!(dark(0, 20), 0);
+    }
+}

@@ -187,3 +187,67 @@ fn corpus_is_byte_identical_per_seed_and_loads_back() {
     assert_eq!(loaded, 12);
     fs::remove_dir_all(&base).unwrap();
 }
+
+#[test]
+fn captions_name_the_direction_the_motion_went() {
+    use bibo_motion::controls::control_labels;
+    let mut checked = 0;
+    for i in 0..400 {
+        let clip = generate_clip(21, i, 5);
+        let labels = control_labels(&clip.joints, &[]).unwrap();
+        let text = clip.captions.join(" ");
+        let (left, right) = (text.contains("left"), text.contains("right"));
+        // Left is +X in the HumanML3D frame of a body starting to face +Z.
+        match clip.kind {
+            Kind::TurnInPlace => {
+                assert!(left != right, "{text}");
+                assert_eq!(
+                    labels.final_facing[0] > 0.0,
+                    left,
+                    "{text}: facing {:?}",
+                    labels.final_facing
+                );
+            }
+            Kind::WalkSideways => {
+                assert_eq!(
+                    labels.final_root[0] > 0.2,
+                    left,
+                    "{text}: ends at {:?}",
+                    labels.final_root
+                );
+                assert_eq!(
+                    labels.final_root[0] < -0.2,
+                    right,
+                    "{text}: ends at {:?}",
+                    labels.final_root
+                );
+            }
+            Kind::WalkBackward => assert!(
+                labels.final_root[2] < -0.3,
+                "{text}: {:?}",
+                labels.final_root
+            ),
+            Kind::Run => assert!(
+                labels.final_root[2] > 2.0,
+                "{text}: {:?}",
+                labels.final_root
+            ),
+            Kind::Walk => {
+                let [x, _, z] = labels.final_root;
+                if left || right {
+                    // Curves stay under a full circle, so they end on their side.
+                    assert_eq!(x > 0.0, left, "{text}: ends at {:?}", labels.final_root);
+                } else {
+                    assert!(
+                        z > 0.5 && x.abs() < 0.2 * z,
+                        "{text}: ends at {:?}",
+                        labels.final_root
+                    );
+                }
+            }
+            _ => continue,
+        }
+        checked += 1;
+    }
+    assert!(checked > 30, "only {checked} clips checked");
+}

@@ -228,3 +228,57 @@ pub fn plan_feet(
     }
     plan
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::corpus::rng::Rng;
+
+    #[test]
+    fn planted_feet_do_not_move_and_steps_alternate() {
+        let body = Body::sample(&mut Rng::new(1, 1));
+        let fps = 20.0;
+        // Stand 1 s, walk 3 s forward at 1 m/s, stand 2 s.
+        let path: Vec<Anchor> = (0..120)
+            .map(|f| {
+                let t = (f as f64 / fps - 1.0).clamp(0.0, 3.0);
+                Anchor {
+                    ground: [0.0, 0.0, t],
+                    yaw: 0.0,
+                }
+            })
+            .collect();
+        let gait = vec![Gait::walk(1.0); path.len()];
+        let plan = plan_feet(&body, &path, &gait, &vec![0; path.len()], fps);
+        let mut swings = Vec::new();
+        for f in 1..path.len() {
+            for foot in 0..2 {
+                if plan.planted[f][foot] && plan.planted[f - 1][foot] {
+                    assert_eq!(
+                        plan.ankles[f][foot],
+                        plan.ankles[f - 1][foot],
+                        "frame {f} foot {foot} slid"
+                    );
+                }
+                if plan.planted[f - 1][foot] && !plan.planted[f][foot] {
+                    swings.push(foot);
+                }
+            }
+        }
+        assert!(swings.len() >= 6, "{swings:?}");
+        assert!(
+            swings.windows(2).all(|w| w[0] != w[1]),
+            "steps alternate: {swings:?}"
+        );
+        // Both feet end beside the final root position, planted.
+        let last = plan.ankles.last().unwrap();
+        for (foot, ankle) in last.iter().enumerate() {
+            assert!(plan.planted.last().unwrap()[foot]);
+            assert!(
+                (ankle[2] - 3.0).abs() < 0.1,
+                "foot {foot} ends at z {}",
+                ankle[2]
+            );
+        }
+    }
+}
