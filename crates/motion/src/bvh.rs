@@ -1,18 +1,19 @@
 //! BVH motion capture (CMU, Mixamo-style and Biovision-style rigs) retargeted onto the
 //! 22-joint HumanML3D skeleton at 20 fps.
 //!
-//! Parsing is done by `bvh_anim`. Forward kinematics applies each joint's rotation
+//! Parsing is done by [`crate::bvh_parse`]. Forward kinematics applies each joint's rotation
 //! channels in the order the file lists them (`Zrotation Yrotation Xrotation` gives
 //! `Rz·Ry·Rx`), the root's position channels add to its offset. The motion is resampled to
 //! 20 fps by interpolating channel values (rotations the short way round), so bones stay
 //! rigid. Each of the 22 joints is taken from a source joint of the rig, or from a point
 //! part-way along one rigid source bone ([`Source::Between`]); positions are scaled to
-//! metres and turned into the HumanML3D frame (Y up).
+//! metres and turned into the HumanML3D frame (Y up). The unit is detected from the rest
+//! pose's leg length (the rig's usual unit, centimetres, inches or metres) unless given.
 
 use std::path::{Path, PathBuf};
 
+use crate::bvh_parse::{parse, BvhJoint, Channel};
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
-use bvh_anim::ChannelType;
 
 use crate::features::{Pose, FPS};
 use crate::quat::{add, axis_angle, lerp, qmul, qrot, Quat, IDENTITY, V3};
@@ -147,7 +148,7 @@ pub enum UpAxis {
 /// Options of [`load_bvh`].
 #[derive(Debug, Clone, Copy)]
 pub struct BvhOptions {
-    /// Metres per file unit; `None` takes the rig's.
+    /// Metres per file unit; `None` detects it from the rest pose (see [`load_bvh`]).
     pub metres_per_unit: Option<f64>,
     /// The file's up axis.
     pub up: UpAxis,
@@ -191,13 +192,11 @@ pub enum BvhError {
         /// A joint the closest rig needs.
         missing: String,
     },
-    /// The file has no frames or a zero frame time.
-    #[error("{path}: no motion to resample ({frames} frames, frame time {frame_time} s)")]
+    /// The file has no motion frames.
+    #[error("{path}: no motion frames (frame time {frame_time} s)")]
     NoMotion {
         /// The file.
         path: PathBuf,
-        /// Frames in the file.
-        frames: usize,
         /// Its frame time.
         frame_time: f64,
     },
@@ -214,49 +213,25 @@ pub struct Retargeted {
     pub frames: Vec<Pose>,
 }
 
-struct RigJoint {
-    name: String,
-    parent: Option<usize>,
-    offset: V3,
-    end_site: Option<V3>,
-    channels: Vec<(ChannelType, usize)>,
-}
-
 /// Reads a BVH file and retargets it to the 22 joints at 20 fps.
 pub fn load_bvh(path: &Path, opts: &BvhOptions) -> Result<Retargeted, BvhError> {
     let bytes = std::fs::read(path).map_err(|source| BvhError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let bvh = bvh_anim::from_bytes(&bytes).map_err(|e| BvhError::Parse {
+    let text = String::from_utf8_lossy(&bytes);
+    let bvh = parse(&text).map_err(|reason| BvhError::Parse {
         path: path.to_path_buf(),
-        reason: e.to_string(),
+        reason,
     })?;
-    let joints: Vec<RigJoint> = bvh
-        .joints()
-        .map(|j| {
-            let name = j.data().name().to_string();
-            // Mixamo exports prefix every name with `mixamorig:`.
-            let name = name.rsplit(':').next().unwrap_or(&name).to_string();
-            let o = j.data().offset();
-            RigJoint {
-                name,
-                parent: j.data().parent_index(),
-                offset: [o.x as f64, o.y as f64, o.z as f64],
-                end_site: j
-                    .data()
-                    .end_site()
-                    .map(|e| [e.x as f64, e.y as f64, e.z as f64]),
-                channels: j
-                    .data()
-                    .channels()
-                    .iter()
-                    .map(|c| (c.channel_type(), c.motion_index()))
-                    .collect(),
-            }
-        })
+    // Mixamo exports prefix every name with `mixamorig:`; match on the bare name.
+    let bare: Vec<&str> = bvh
+        .joints
+        .iter()
+        .map(|j| j.name.rsplit(':').next().unwrap_or(&j.name))
         .collect();
-    let index_of = |name: &str| joints.iter().position(|j| j.name == name);
+    let joints = &bvh.joints;
+    let index_of = |name: &str| bare.iter().position(|n| *n == name);
     let mut missing = String::new();
     let mut chosen = None;
     for rig in RIGS {
@@ -281,16 +256,18 @@ pub fn load_bvh(path: &Path, opts: &BvhOptions) -> Result<Retargeted, BvhError> 
         path: path.to_path_buf(),
         missing,
     })?;
-    let frame_time = bvh.frame_time().as_secs_f64();
-    let frames: Vec<Vec<f32>> = bvh.frames().map(|f| f.as_slice().to_vec()).collect();
-    if frames.is_empty() || frame_time <= 0.0 {
+    let frame_time = bvh.frame_time;
+    let frames = &bvh.frames;
+    if frames.is_empty() {
         return Err(BvhError::NoMotion {
             path: path.to_path_buf(),
-            frames: frames.len(),
             frame_time,
         });
     }
-    let scale = opts.metres_per_unit.unwrap_or(rig.metres_per_unit);
+    let scale = match opts.metres_per_unit {
+        Some(scale) => scale,
+        None => detect_unit(rig, joints, &index_of),
+    };
     let duration = (frames.len() - 1) as f64 * frame_time;
     let out_frames = (duration * FPS as f64).floor() as usize + 1;
     let mut out = Vec::with_capacity(out_frames);
@@ -307,11 +284,11 @@ pub fn load_bvh(path: &Path, opts: &BvhOptions) -> Result<Retargeted, BvhError> 
             .map(|(&va, &vb)| {
                 // Angles interpolate the short way round; positions never jump by 180 units
                 // between frames, so the same rule is harmless for them.
-                let d = ((vb - va) as f64 + 180.0).rem_euclid(360.0) - 180.0;
-                va as f64 + d * t
+                let d = (vb - va + 180.0).rem_euclid(360.0) - 180.0;
+                va + d * t
             })
             .collect();
-        let (pos, rot) = forward_kinematics(&joints, &values);
+        let (pos, rot) = forward_kinematics(joints, &values);
         let point = |name: &str| pos[index_of(name).expect("rig checked")];
         let mut pose = [[0.0f32; 3]; NUM_JOINTS];
         for (j, source) in rig.sources.iter().enumerate() {
@@ -341,8 +318,43 @@ pub fn load_bvh(path: &Path, opts: &BvhOptions) -> Result<Retargeted, BvhError> 
     })
 }
 
+/// Length units BVH files come in: the rig's own, centimetres, inches, metres.
+const UNIT_CANDIDATES: [f64; 3] = [0.01, 0.0254, 1.0];
+
+/// A typical adult hip-to-ankle length (m), to tell the file's unit from its rest pose.
+const TYPICAL_LEG: f64 = 0.85;
+
+/// Picks the unit (the rig's first, then [`UNIT_CANDIDATES`]) that makes the rest pose's
+/// left leg (hip → knee → ankle) closest to a typical adult's, on a log scale. Rigs of one
+/// name come in different units (Biovision-style files in inches or centimetres), and
+/// the candidates are a factor of 2.2 or more apart, so a human leg picks one reliably.
+fn detect_unit(rig: &Rig, joints: &[BvhJoint], index_of: &dyn Fn(&str) -> Option<usize>) -> f64 {
+    let values = vec![0.0; joints.iter().map(|j| j.channels.len()).sum::<usize>()];
+    let (rest, _) = forward_kinematics(joints, &values);
+    let at = |k: usize| match rig.sources[k] {
+        J(a) | TowardsEndSite(a, _) => index_of(a).map(|i| rest[i]),
+        Between(a, b, f) => Some(lerp(rest[index_of(a)?], rest[index_of(b)?], f)),
+    };
+    let (Some(hip), Some(knee), Some(ankle)) = (
+        at(Joint::LeftHip as usize),
+        at(Joint::LeftKnee as usize),
+        at(Joint::LeftAnkle as usize),
+    ) else {
+        return rig.metres_per_unit;
+    };
+    let leg = crate::quat::norm(crate::quat::sub(knee, hip))
+        + crate::quat::norm(crate::quat::sub(ankle, knee));
+    std::iter::once(rig.metres_per_unit)
+        .chain(UNIT_CANDIDATES)
+        .min_by(|a, b| {
+            let miss = |u: f64| (leg * u / TYPICAL_LEG).ln().abs();
+            miss(*a).total_cmp(&miss(*b))
+        })
+        .unwrap_or(rig.metres_per_unit)
+}
+
 /// Global joint positions and rotations of the rig for one frame of channel values.
-fn forward_kinematics(joints: &[RigJoint], values: &[f64]) -> (Vec<V3>, Vec<Quat>) {
+fn forward_kinematics(joints: &[BvhJoint], values: &[f64]) -> (Vec<V3>, Vec<Quat>) {
     let mut pos = vec![[0.0; 3]; joints.len()];
     let mut rot = vec![IDENTITY; joints.len()];
     for (i, j) in joints.iter().enumerate() {
@@ -351,18 +363,18 @@ fn forward_kinematics(joints: &[RigJoint], values: &[f64]) -> (Vec<V3>, Vec<Quat
         for &(ty, idx) in &j.channels {
             let v = values[idx];
             match ty {
-                ChannelType::RotationX => {
+                Channel::RotationX => {
                     local = qmul(local, axis_angle([1.0, 0.0, 0.0], v.to_radians()))
                 }
-                ChannelType::RotationY => {
+                Channel::RotationY => {
                     local = qmul(local, axis_angle([0.0, 1.0, 0.0], v.to_radians()))
                 }
-                ChannelType::RotationZ => {
+                Channel::RotationZ => {
                     local = qmul(local, axis_angle([0.0, 0.0, 1.0], v.to_radians()))
                 }
-                ChannelType::PositionX => translation[0] = v,
-                ChannelType::PositionY => translation[1] = v,
-                ChannelType::PositionZ => translation[2] = v,
+                Channel::PositionX => translation[0] = v,
+                Channel::PositionY => translation[1] = v,
+                Channel::PositionZ => translation[2] = v,
             }
         }
         match j.parent {

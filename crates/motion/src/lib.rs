@@ -5,6 +5,7 @@
 #![warn(missing_docs)]
 
 pub mod bvh;
+pub mod bvh_parse;
 pub mod codec;
 pub mod controls;
 pub mod corpus;
