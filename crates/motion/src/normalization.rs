@@ -71,6 +71,11 @@ impl Moments {
         }
     }
 
+    /// Rows added so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
     /// Adds another accumulator's sums.
     pub fn merge(&mut self, other: &Moments) {
         for c in 0..FEATURE_DIM {

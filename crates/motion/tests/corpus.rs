@@ -251,3 +251,34 @@ fn captions_name_the_direction_the_motion_went() {
     }
     assert!(checked > 30, "only {checked} clips checked");
 }
+
+#[test]
+fn tiny_corpora_write_statistics_and_an_empty_one_is_an_error() {
+    let base = std::env::temp_dir().join(format!("bibo_corpus_tiny_{}", std::process::id()));
+    for clips in 1..=3 {
+        let out = base.join(clips.to_string());
+        let opts = CorpusOptions {
+            clips,
+            seed: 1,
+            threads: 2,
+            captions_per_clip: 5,
+        };
+        let report = generate_corpus(&opts, &out).unwrap();
+        assert_eq!(report.clips, clips);
+        assert!(
+            HumanMl3d::open(&out).is_ok(),
+            "{clips} clips: Mean/Std readable"
+        );
+    }
+    let empty = CorpusOptions {
+        clips: 0,
+        seed: 1,
+        threads: 1,
+        captions_per_clip: 5,
+    };
+    let err = generate_corpus(&empty, &base.join("0"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("zero feature rows"), "{err}");
+    fs::remove_dir_all(&base).unwrap();
+}

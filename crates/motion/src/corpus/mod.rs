@@ -122,22 +122,31 @@ pub struct GeneratedClip {
     pub key_frames: Vec<usize>,
 }
 
+/// Tries at fitting a clip's pieces into the longest clip length.
+const MAX_ATTEMPTS: usize = 64;
+
 /// Generates clip `index` of the corpus for `seed`.
 pub fn generate_clip(seed: u64, index: u64, captions_per_clip: usize) -> GeneratedClip {
     let mut rng = Rng::new(seed, index);
     let body = Body::sample(&mut rng);
     let kind = Kind::sample(&mut rng);
     let max_t = MAX_CLIP_FRAMES as f64 / FPS as f64;
-    // Re-sample durations until the script fits in the longest clip.
-    let (mut script, phrases, end) = loop {
+    // Re-sample durations until the script fits in the longest clip; after a bounded
+    // number of tries the shortest attempt is kept and cut at the longest clip length.
+    let mut best: Option<(Script, Vec<Phrase>, f64)> = None;
+    for _ in 0..MAX_ATTEMPTS {
         let mut s = Script::standing(MAX_CLIP_FRAMES + 1, 0.0);
         let prefix = rng.range(0.5, 1.0);
         let (end, phrases) = build(kind, &mut s, &body, &mut rng, prefix);
         let end = end + rng.range(0.3, 0.8);
-        if end <= max_t {
-            break (s, phrases, end);
+        if best.as_ref().is_none_or(|b| end < b.2) {
+            best = Some((s, phrases, end));
         }
-    };
+        if end <= max_t {
+            break;
+        }
+    }
+    let (mut script, phrases, end) = best.expect("at least one attempt");
     let frames = ((end * FPS as f64).round() as usize).clamp(MIN_CLIP_FRAMES, MAX_CLIP_FRAMES) + 1;
     script.truncate(frames);
     let joints = script.evaluate(&body);
@@ -352,10 +361,8 @@ fn write_clip(
     let id = format!("{index:06}");
     writer.write_motion(&id, &joints, &encoded.features, &captions, Some(&controls))?;
     let mut moments = Moments::default();
+    moments.add(&encoded.features);
     let split = split_of(opts.seed, index as u64);
-    if split == Split::Train {
-        moments.add(&encoded.features);
-    }
     Ok(Written {
         kind: clip.kind,
         rows: encoded.features.rows(),
@@ -365,7 +372,8 @@ fn write_clip(
 }
 
 /// Generates `opts.clips` clips into `out` in the HumanML3D directory format (with
-/// `controls/<id>.json` and `Mean.npy`/`Std.npy` over the train split).
+/// `controls/<id>.json` and `Mean.npy`/`Std.npy` over the train split). Zero clips is an
+/// error (there are no statistics to write).
 pub fn generate_corpus(opts: &CorpusOptions, out: &Path) -> Result<CorpusReport, CorpusError> {
     let writer = DatasetWriter::create(out)?;
     let threads = opts.threads.clamp(1, 64);
@@ -395,7 +403,7 @@ pub fn generate_corpus(opts: &CorpusOptions, out: &Path) -> Result<CorpusReport,
         kinds: BTreeMap::new(),
         splits: [0; 3],
     };
-    let mut moments = Moments::default();
+    let (mut train_moments, mut all_moments) = (Moments::default(), Moments::default());
     let mut ids: [Vec<String>; 3] = Default::default();
     for (i, r) in results.into_iter().enumerate() {
         let w = r.expect("every index was generated")?;
@@ -409,11 +417,21 @@ pub fn generate_corpus(opts: &CorpusOptions, out: &Path) -> Result<CorpusReport,
         };
         report.splits[s] += 1;
         ids[s].push(format!("{i:06}"));
-        moments.merge(&w.moments);
+        if w.split == Split::Train {
+            train_moments.merge(&w.moments);
+        }
+        all_moments.merge(&w.moments);
     }
     writer.write_split(Split::Train, &ids[0])?;
     writer.write_split(Split::Val, &ids[1])?;
     writer.write_split(Split::Test, &ids[2])?;
-    writer.write_stats(&MeanStd::from_moments(&moments)?)?;
+    // Statistics over the train split, as HumanML3D; a tiny corpus with no train clip
+    // falls back to all clips.
+    let moments = if train_moments.rows() > 0 {
+        &train_moments
+    } else {
+        &all_moments
+    };
+    writer.write_stats(&MeanStd::from_moments(moments)?)?;
     Ok(report)
 }
