@@ -4,7 +4,8 @@
 //! mean, and a standard deviation that is replaced, within each feature group of
 //! [`layout::STD_GROUPS`], by the group's average. Giving every column of a group one scale
 //! keeps the groups' relative geometry (e.g. the ric positions) undistorted by the
-//! normalisation. No extra weighting factor is applied (HumanML3D divides by 1.0).
+//! normalisation. No extra weighting factor is applied (HumanML3D divides by 1.0). A group
+//! whose values never vary gets a standard deviation of 1 (HumanML3D would divide by zero).
 
 use std::path::Path;
 
@@ -119,6 +120,9 @@ impl MeanStd {
             .collect();
         for group in layout::STD_GROUPS {
             let avg = std[group.clone()].iter().sum::<f64>() / group.len() as f64;
+            // A group that never varies (e.g. no turning in a tiny corpus) is left unscaled
+            // rather than divided by zero.
+            let avg = if avg > 0.0 { avg } else { 1.0 };
             std[group].iter_mut().for_each(|s| *s = avg);
         }
         let stats = MeanStd {
@@ -223,9 +227,19 @@ mod tests {
     }
 
     #[test]
-    fn zero_std_is_rejected_naming_the_column() {
+    fn constant_groups_get_unit_std_and_bad_files_are_rejected() {
         let feats = Features::from_flat(vec![1.0; 3 * FEATURE_DIM]).unwrap();
-        let err = MeanStd::from_features([&feats]).unwrap_err().to_string();
-        assert!(err.contains("column 0"), "{err}");
+        let stats = MeanStd::from_features([&feats]).unwrap();
+        assert!(stats.std.iter().all(|&s| s == 1.0));
+        assert!(stats.mean.iter().all(|&m| m == 1.0));
+        let dir = std::env::temp_dir().join(format!("bibo_stats_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (mean, std) = (dir.join("Mean.npy"), dir.join("Std.npy"));
+        let mut zero = stats.clone();
+        zero.std[7] = 0.0;
+        zero.write(&mean, &std).unwrap();
+        let err = MeanStd::read(&mean, &std).unwrap_err().to_string();
+        assert!(err.contains("Std.npy") && err.contains("column 7"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
