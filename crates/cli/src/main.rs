@@ -51,6 +51,28 @@ enum Command {
     /// Record, play and inspect rosbag2 (MCAP) bags.
     #[command(subcommand)]
     Bag(BagCommand),
+    /// Motion data: the procedural training corpus.
+    #[command(subcommand)]
+    Motion(MotionCommand),
+}
+
+#[derive(Subcommand)]
+enum MotionCommand {
+    /// Synthesise the procedural motion corpus in the HumanML3D directory format.
+    Corpus {
+        /// Number of clips.
+        #[arg(long, default_value_t = 2000)]
+        clips: usize,
+        /// Random seed; the same seed gives byte-identical output.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Captions per clip.
+        #[arg(long, default_value_t = 5)]
+        captions: usize,
+    },
 }
 
 #[derive(Subcommand)]
@@ -281,6 +303,18 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 }
                 TopicCommand::Types { name } => topic::types(name.as_deref())?,
             }
+            Ok(0)
+        }
+        Command::Motion(MotionCommand::Corpus { clips, seed, out, captions }) => {
+            let opts = bibo_motion::CorpusOptions {
+                clips,
+                seed,
+                captions_per_clip: captions,
+                ..Default::default()
+            };
+            let report = bibo_motion::generate_corpus(&opts, &out)?;
+            println!("{}", serde_json::to_string_pretty(&report)?);
+            eprintln!("wrote {} clips ({} frames) to {}", report.clips, report.frames, out.display());
             Ok(0)
         }
         Command::Bag(cmd) => match cmd {
