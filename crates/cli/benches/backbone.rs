@@ -16,7 +16,9 @@ fn cdr_codec(c: &mut Criterion) {
     let bytes = cdr::encode(&chunk);
     let mut g = c.benchmark_group("cdr");
     g.throughput(Throughput::Bytes(bytes.len() as u64));
-    g.bench_function("encode_motion_chunk_40_frames", |b| b.iter(|| cdr::encode(black_box(&chunk))));
+    g.bench_function("encode_motion_chunk_40_frames", |b| {
+        b.iter(|| cdr::encode(black_box(&chunk)))
+    });
     g.bench_function("decode_motion_chunk_40_frames", |b| {
         b.iter(|| cdr::decode::<MotionChunk>(black_box(&bytes)).unwrap())
     });
@@ -27,8 +29,12 @@ fn cdr_codec(c: &mut Criterion) {
 fn spawn_echo<T: RosMessage>(shutdown: Shutdown) {
     std::thread::spawn(move || {
         let mut node = BiboNode::new("bench_echo", &NodeArgs::default(), shutdown.clone()).unwrap();
-        let mut ping = node.subscription_on::<T>("/bench/ping", QosKind::Reliable).unwrap();
-        let pong = node.publisher_on::<T>("/bench/pong", QosKind::Reliable).unwrap();
+        let mut ping = node
+            .subscription_on::<T>("/bench/ping", QosKind::Reliable)
+            .unwrap();
+        let pong = node
+            .publisher_on::<T>("/bench/pong", QosKind::Reliable)
+            .unwrap();
         let mut waits = WaitSet::new().unwrap();
         waits.add(&mut ping).unwrap();
         while !shutdown.requested() {
@@ -44,8 +50,12 @@ fn round_trip<T: RosMessage>(c: &mut Criterion, name: &str, msg: T) {
     let shutdown = Shutdown::new();
     spawn_echo::<T>(shutdown.clone());
     let mut node = BiboNode::new("bench_client", &NodeArgs::default(), shutdown.clone()).unwrap();
-    let ping = node.publisher_on::<T>("/bench/ping", QosKind::Reliable).unwrap();
-    let mut pong = node.subscription_on::<T>("/bench/pong", QosKind::Reliable).unwrap();
+    let ping = node
+        .publisher_on::<T>("/bench/ping", QosKind::Reliable)
+        .unwrap();
+    let mut pong = node
+        .subscription_on::<T>("/bench/pong", QosKind::Reliable)
+        .unwrap();
     let mut waits = WaitSet::new().unwrap();
     waits.add(&mut pong).unwrap();
     // Warm the path until a message makes it round.
@@ -77,8 +87,18 @@ fn round_trip<T: RosMessage>(c: &mut Criterion, name: &str, msg: T) {
 fn dds_round_trip(c: &mut Criterion) {
     // A domain of its own, on loopback (the runtime's default).
     std::env::set_var("ROS_DOMAIN_ID", "151");
-    round_trip(c, "dds_round_trip/std_msgs_string", std_msgs::String { data: "have a rest".into() });
-    round_trip(c, "dds_round_trip/motion_chunk_40_frames", samples::motion_chunk(40));
+    round_trip(
+        c,
+        "dds_round_trip/std_msgs_string",
+        std_msgs::String {
+            data: "have a rest".into(),
+        },
+    );
+    round_trip(
+        c,
+        "dds_round_trip/motion_chunk_40_frames",
+        samples::motion_chunk(40),
+    );
 }
 
 criterion_group! {

@@ -305,7 +305,12 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             }
             Ok(0)
         }
-        Command::Motion(MotionCommand::Corpus { clips, seed, out, captions }) => {
+        Command::Motion(MotionCommand::Corpus {
+            clips,
+            seed,
+            out,
+            captions,
+        }) => {
             let opts = bibo_motion::CorpusOptions {
                 clips,
                 seed,
@@ -314,7 +319,12 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             };
             let report = bibo_motion::generate_corpus(&opts, &out)?;
             println!("{}", serde_json::to_string_pretty(&report)?);
-            eprintln!("wrote {} clips ({} frames) to {}", report.clips, report.frames, out.display());
+            eprintln!(
+                "wrote {} clips ({} frames) to {}",
+                report.clips,
+                report.frames,
+                out.display()
+            );
             Ok(0)
         }
         Command::Bag(cmd) => match cmd {

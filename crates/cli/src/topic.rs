@@ -144,8 +144,9 @@ pub fn publish(
             std::thread::sleep(period);
         }
     }
-    // Reliable delivery needs the writer alive until readers have acknowledged.
-    std::thread::sleep(Duration::from_millis(300));
+    // Reliable delivery needs the writer alive until readers have acknowledged, and
+    // ros2-client offers no wait for acknowledgements: linger a second.
+    std::thread::sleep(Duration::from_secs(1));
     Ok(())
 }
 
