@@ -106,7 +106,7 @@ pub fn all() -> Vec<(String, Vec<u8>, serde_json::Value)> {
             id: 3,
             name: "sofa1".into(),
             category: "sofa".into(),
-            pose: pose(2.5, 3.5, -1.5707),
+            pose: pose(2.5, 3.5, -std::f64::consts::FRAC_PI_2),
             size: v(0.9, 2.0, 0.85),
             parts: vec![BoxPart {
                 name: "seat".into(),

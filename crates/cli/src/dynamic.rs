@@ -32,7 +32,7 @@ impl<T: RosMessage> RawSubscription for TypedSubscription<T> {
             .take()
             .map_err(|e| anyhow::anyhow!("reading {}: {e:?}", T::type_name()))?
             .map(|(msg, info)| {
-                let stamp = info.source_timestamp().map(|t| t.to_nanos() as i64);
+                let stamp = info.source_timestamp().map(|t| t.to_nanos());
                 (cdr::encode(&msg), stamp)
             }))
     }

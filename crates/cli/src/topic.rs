@@ -89,7 +89,7 @@ pub fn echo(
         while let Some((bytes, _)) = sub.take()? {
             let value = registry::cdr_to_yaml(type_name, &bytes)?;
             match format {
-                EchoFormat::Yaml => print!("{}---\n", serde_yaml::to_string(&value)?),
+                EchoFormat::Yaml => println!("{}---", serde_yaml::to_string(&value)?),
                 EchoFormat::Json => println!("{}", serde_json::to_string(&value)?),
             }
             seen += 1;

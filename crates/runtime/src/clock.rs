@@ -10,7 +10,7 @@ pub enum Clock {
     /// System time.
     Wall,
     /// The newest `/clock` sample; zero until the first arrives, as in ROS 2.
-    Sim(Mutex<SimTime>),
+    Sim(Box<Mutex<SimTime>>),
 }
 
 /// State of a simulated clock.
@@ -22,10 +22,10 @@ pub struct SimTime {
 impl Clock {
     /// A simulated clock reading `/clock` from this subscription.
     pub fn sim(sub: Subscription<ClockMsg>) -> Clock {
-        Clock::Sim(Mutex::new(SimTime {
+        Clock::Sim(Box::new(Mutex::new(SimTime {
             sub,
             latest: Time::default(),
-        }))
+        })))
     }
 
     /// The current time.
