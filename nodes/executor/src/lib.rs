@@ -1,0 +1,25 @@
+//! BiBo's motion diffusion executor model (paper section 3.3, appendix D): a causal
+//! transformer VAE between motion frames and latent tokens, a skip-transformer denoiser
+//! conditioned on executed-motion latents, a caption token and a control token, DDPM
+//! training, and DDIM sampling with classifier-free guidance. Works on plain
+//! (B, T, feature_dim) tensors of normalised HumanML3D-style features.
+
+pub mod causal;
+pub mod checkpoint;
+pub mod config;
+pub mod control;
+pub mod denoiser;
+pub mod diffusion;
+pub mod error;
+pub mod layers;
+pub mod model;
+pub mod params;
+pub mod rng;
+pub mod train;
+pub mod vae;
+
+pub use config::{ExecutorConfig, ModelConfig, TrainConfig};
+pub use control::ControlInput;
+pub use error::{ExecutorError, Result};
+pub use model::{ExecutorModel, GenerationRequest};
+pub use train::{DenoiserBatch, StepReport, Trainer};
