@@ -3,7 +3,7 @@
 //! `softmax_last_dim` and `LayerNorm::forward` have no backward pass).
 
 use candle_core::{DType, Device, Module, Tensor, D};
-use candle_nn::{linear, Linear, VarBuilder};
+use candle_nn::{linear, linear_no_bias, Linear, VarBuilder};
 
 use crate::config::TransformerConfig;
 use crate::Result;
@@ -50,7 +50,9 @@ impl Attention {
     pub fn new(hidden: usize, heads: usize, vb: VarBuilder) -> Result<Self> {
         Ok(Self {
             q: linear(hidden, hidden, vb.pp("q"))?,
-            k: linear(hidden, hidden, vb.pp("k"))?,
+            // A key bias only adds a per-query constant to the scores, which the softmax
+            // cancels: it would never get a gradient.
+            k: linear_no_bias(hidden, hidden, vb.pp("k"))?,
             v: linear(hidden, hidden, vb.pp("v"))?,
             out: linear(hidden, hidden, vb.pp("out"))?,
             heads,
