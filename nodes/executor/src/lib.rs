@@ -17,6 +17,7 @@ pub mod layers;
 pub mod model;
 pub mod params;
 pub mod rng;
+pub mod text;
 pub mod train;
 pub mod vae;
 
