@@ -1,0 +1,14 @@
+//! The IK node (paper D.5): generated motion's arms are refined towards the planner's
+//! wrist targets with a FABRIK variant on the shoulder–elbow–wrist chain, blended in and
+//! out smoothly, before the simulator tracks the motion.
+//!
+//! - [`fabrik`]: the solver on one chain.
+//! - [`refine`]: applying it to a motion chunk's frames, arm by arm, with blending.
+//! - [`node`]: the ROS 2 wiring, `/motion/raw` → `/motion/reference`.
+
+pub mod fabrik;
+pub mod node;
+pub mod refine;
+
+pub use fabrik::{solve, ArmChain, FabrikParams, Solution};
+pub use refine::{Arm, RefineError, RefineParams, Refiner};

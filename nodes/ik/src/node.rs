@@ -1,0 +1,70 @@
+//! The `ik` node: `/motion/raw` (executor) → IK refinement → `/motion/reference` (simulator).
+
+use crate::fabrik::FabrikParams;
+use crate::refine::{RefineParams, Refiner};
+use bibo_msgs::{topics, MotionChunk};
+use bibo_runtime::wait::WaitSet;
+use bibo_runtime::BiboNode;
+use serde::Deserialize;
+use std::time::Duration;
+
+/// The node's parameters (`config/ik.yaml`).
+#[derive(Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct IkParams {
+    max_iterations: usize,
+    tolerance: f32,
+    hand_offset: f32,
+    blend_frames: u32,
+}
+
+impl Default for IkParams {
+    fn default() -> Self {
+        let f = FabrikParams::default();
+        IkParams {
+            max_iterations: f.max_iterations,
+            tolerance: f.tolerance,
+            hand_offset: f.hand_offset,
+            blend_frames: RefineParams::default().blend_frames,
+        }
+    }
+}
+
+/// Refines every incoming chunk and republishes it; a malformed chunk is logged and dropped.
+pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
+    let p: IkParams = node.params()?;
+    let mut refiner = Refiner::new(RefineParams {
+        fabrik: FabrikParams {
+            max_iterations: p.max_iterations,
+            tolerance: p.tolerance,
+            hand_offset: p.hand_offset,
+        },
+        blend_frames: p.blend_frames,
+    });
+    let mut raw = node.subscription::<MotionChunk>(&topics::MOTION_RAW)?;
+    let reference = node.publisher::<MotionChunk>(&topics::MOTION_REFERENCE)?;
+    let mut waits = WaitSet::new()?;
+    waits.add(&mut raw)?;
+    tracing::info!(
+        "{} ready: {} -> {}",
+        node.fqn(),
+        topics::MOTION_RAW.name,
+        topics::MOTION_REFERENCE.name
+    );
+    while !node.shutdown().requested() {
+        waits.wait(Duration::from_millis(100))?;
+        while let Some((chunk, _)) = raw.take().map_err(|e| anyhow::anyhow!("{e:?}"))? {
+            match refiner.refine(&chunk) {
+                Ok(refined) => reference.publish(refined).map_err(|e| {
+                    anyhow::anyhow!("publishing {}: {e:?}", topics::MOTION_REFERENCE.name)
+                })?,
+                Err(e) => tracing::error!(
+                    "dropping chunk at frame {} on {}: {e}",
+                    chunk.start_frame,
+                    topics::MOTION_RAW.name
+                ),
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,175 @@
+//! IK refinement of a motion chunk: only arms with an active wrist target, and only when
+//! the command asks for IK, are changed; each arm blends in and out over a few frames so
+//! switching IK on or off never makes the hand jump.
+
+use crate::fabrik::{self, ArmChain, FabrikParams};
+use bibo_core::skeleton::{Joint, JOINT_NAMES};
+use bibo_msgs::MotionChunk;
+use std::collections::BTreeMap;
+
+/// The two arms and their chains in the 22-joint skeleton.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Arm {
+    /// Left shoulder, elbow, wrist.
+    Left = 0,
+    /// Right shoulder, elbow, wrist.
+    Right = 1,
+}
+
+impl Arm {
+    const BOTH: [Arm; 2] = [Arm::Left, Arm::Right];
+
+    /// Shoulder, elbow and wrist joint indices.
+    pub fn joints(self) -> [usize; 3] {
+        match self {
+            Arm::Left => [
+                Joint::LeftShoulder as usize,
+                Joint::LeftElbow as usize,
+                Joint::LeftWrist as usize,
+            ],
+            Arm::Right => [
+                Joint::RightShoulder as usize,
+                Joint::RightElbow as usize,
+                Joint::RightWrist as usize,
+            ],
+        }
+    }
+}
+
+/// Refinement settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefineParams {
+    /// The solver's settings.
+    pub fabrik: FabrikParams,
+    /// Frames over which IK blends in or out (at 20 fps, 6 frames = 0.3 s).
+    pub blend_frames: u32,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        RefineParams {
+            fabrik: FabrikParams::default(),
+            blend_frames: 6,
+        }
+    }
+}
+
+/// A chunk that cannot be refined.
+#[derive(Debug, thiserror::Error)]
+pub enum RefineError {
+    /// The chunk itself is malformed.
+    #[error("motion chunk {0}")]
+    Chunk(String),
+    /// A joint target is unusable.
+    #[error("joint_targets[{index}]: {why}")]
+    Target {
+        /// Index in `joint_targets`.
+        index: usize,
+        /// What is wrong.
+        why: String,
+    },
+}
+
+/// Refines chunk after chunk, remembering each arm's blend weight per frame so that
+/// overlapping chunks (which replace a not-yet-executed tail) continue the same blend.
+#[derive(Debug, Default)]
+pub struct Refiner {
+    params: RefineParams,
+    weights: BTreeMap<u32, [f32; 2]>,
+    last_target: [Option<[f32; 3]>; 2],
+}
+
+impl Refiner {
+    /// A refiner with no history.
+    pub fn new(params: RefineParams) -> Refiner {
+        Refiner {
+            params,
+            ..Default::default()
+        }
+    }
+
+    /// The chunk with its arms refined towards the targets it carries.
+    pub fn refine(&mut self, chunk: &MotionChunk) -> Result<MotionChunk, RefineError> {
+        chunk.validate().map_err(RefineError::Chunk)?;
+        if chunk.joint_names.iter().map(String::as_str).ne(JOINT_NAMES) {
+            return Err(RefineError::Chunk(
+                "joint_names must be the 22 HumanML3D joints in order".into(),
+            ));
+        }
+        let mut targets = [None, None];
+        for (index, t) in chunk.joint_targets.iter().enumerate() {
+            let arm = match t.joint as usize {
+                j if j == Joint::LeftWrist as usize => Arm::Left,
+                j if j == Joint::RightWrist as usize => Arm::Right,
+                _ => continue,
+            };
+            let p = t.position.to_f32();
+            if !p.iter().all(|v| v.is_finite()) {
+                return Err(RefineError::Target {
+                    index,
+                    why: format!("position {p:?} is not finite"),
+                });
+            }
+            targets[arm as usize] = Some(p);
+        }
+        for arm in Arm::BOTH {
+            if let Some(t) = targets[arm as usize] {
+                self.last_target[arm as usize] = Some(t);
+            }
+        }
+        let step = 1.0 / self.params.blend_frames.max(1) as f32;
+        let mut out = chunk.clone();
+        for i in 0..chunk.num_frames as usize {
+            let frame = chunk.start_frame + i as u32;
+            let before = frame
+                .checked_sub(1)
+                .and_then(|f| self.weights.get(&f).copied())
+                .unwrap_or([0.0; 2]);
+            let mut now = [0.0; 2];
+            for arm in Arm::BOTH {
+                let a = arm as usize;
+                let active = chunk.use_ik && targets[a].is_some();
+                now[a] = if active {
+                    (before[a] + step).min(1.0)
+                } else {
+                    (before[a] - step).max(0.0)
+                };
+                if now[a] > 0.0 {
+                    if let Some(target) = self.last_target[a] {
+                        let stride = JOINT_NAMES.len() * 3;
+                        blend_arm(
+                            &mut out.positions[i * stride..(i + 1) * stride],
+                            arm,
+                            target,
+                            now[a],
+                            &self.params.fabrik,
+                        );
+                    }
+                }
+            }
+            self.weights.insert(frame, now);
+        }
+        // History older than a few chunks can no longer be overlapped.
+        let keep_from = chunk.start_frame.saturating_sub(400);
+        self.weights = self.weights.split_off(&keep_from);
+        Ok(out)
+    }
+}
+
+/// Moves one arm of one frame `weight` of the way to its IK solution.
+fn blend_arm(frame: &mut [f32], arm: Arm, target: [f32; 3], weight: f32, p: &FabrikParams) {
+    let get = |j: usize| [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]];
+    let [s, e, w] = arm.joints();
+    let chain = ArmChain {
+        shoulder: get(s),
+        elbow: get(e),
+        wrist: get(w),
+    };
+    let solved = fabrik::solve(chain, target, p).chain;
+    for (j, to) in [(e, solved.elbow), (w, solved.wrist)] {
+        for k in 0..3 {
+            let from = frame[j * 3 + k];
+            frame[j * 3 + k] = from + (to[k] - from) * weight;
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! IK refinement of motion chunks: targets met, untouched arms and frames left alone,
+//! smooth blending in and out across chunks, and clear errors for bad chunks.
+
+use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
+use bibo_ik::{RefineParams, Refiner};
+use bibo_msgs::geometry_msgs::Point;
+use bibo_msgs::{JointTarget, MotionChunk};
+
+const STRIDE: usize = NUM_JOINTS * 3;
+
+fn standing_chunk(start: u32, frames: u32, target: Option<[f32; 3]>, use_ik: bool) -> MotionChunk {
+    let pose = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
+    MotionChunk {
+        start_frame: start,
+        fps: 20.0,
+        joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+        num_frames: frames,
+        positions: (0..frames)
+            .flat_map(|_| pose.iter().flatten().copied().collect::<Vec<_>>())
+            .collect(),
+        joint_targets: target
+            .map(|p| JointTarget {
+                joint: Joint::RightWrist as u8,
+                position: Point::from_f32(p),
+                exert_force: true,
+                object: "lamp1".into(),
+            })
+            .into_iter()
+            .collect(),
+        use_ik,
+        ..Default::default()
+    }
+}
+
+fn joint(chunk: &MotionChunk, frame: usize, j: Joint) -> [f32; 3] {
+    let o = frame * STRIDE + j as usize * 3;
+    [
+        chunk.positions[o],
+        chunk.positions[o + 1],
+        chunk.positions[o + 2],
+    ]
+}
+
+fn dist(a: [f32; 3], b: [f32; 3]) -> f32 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// A point in front of the right shoulder, within reach.
+fn reachable_target() -> [f32; 3] {
+    let pose = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
+    let s = pose[Joint::RightShoulder as usize];
+    [s[0] + 0.35, s[1], s[2] - 0.2]
+}
+
+#[test]
+fn wrist_reaches_its_target_after_blending_and_nothing_else_moves() {
+    let input = standing_chunk(0, 40, Some(reachable_target()), true);
+    let out = Refiner::new(RefineParams::default())
+        .refine(&input)
+        .unwrap();
+    let blend = RefineParams::default().blend_frames as usize;
+    for f in blend..40 {
+        assert!(
+            dist(joint(&out, f, Joint::RightWrist), reachable_target()) <= 1e-3,
+            "frame {f}"
+        );
+    }
+    for f in 0..40 {
+        for j in Joint::ALL {
+            if j != Joint::RightWrist && j != Joint::RightElbow {
+                assert_eq!(
+                    joint(&out, f, j),
+                    joint(&input, f, j),
+                    "{j:?} moved at frame {f}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn without_the_ik_flag_the_chunk_is_unchanged() {
+    let input = standing_chunk(0, 20, Some(reachable_target()), false);
+    let out = Refiner::new(RefineParams::default())
+        .refine(&input)
+        .unwrap();
+    assert_eq!(out.positions, input.positions);
+}
+
+#[test]
+fn ik_blends_in_and_then_out_across_chunks_without_jumps() {
+    let mut refiner = Refiner::new(RefineParams::default());
+    let on = refiner
+        .refine(&standing_chunk(0, 20, Some(reachable_target()), true))
+        .unwrap();
+    // The next chunk overlaps the last 5 frames and drops the target: IK blends out.
+    let off = refiner.refine(&standing_chunk(15, 20, None, true)).unwrap();
+    let rest = joint(&standing_chunk(0, 1, None, false), 0, Joint::RightWrist);
+    let offsets: Vec<f32> = (0..15)
+        .map(|f| dist(joint(&on, f, Joint::RightWrist), rest))
+        .chain((0..20).map(|f| dist(joint(&off, f, Joint::RightWrist), rest)))
+        .collect();
+    let full = dist(reachable_target(), rest);
+    let blend = RefineParams::default().blend_frames as f32;
+    for w in offsets.windows(2) {
+        assert!((w[1] - w[0]).abs() <= full / blend + 1e-3, "jump {w:?}");
+    }
+    assert!(
+        offsets[..6].windows(2).all(|w| w[1] > w[0]),
+        "not blending in: {offsets:?}"
+    );
+    assert!(offsets[14] > 0.99 * full);
+    assert!(
+        offsets.last().unwrap().abs() < 1e-6,
+        "not blended out: {offsets:?}"
+    );
+}
+
+#[test]
+fn malformed_chunks_and_targets_are_errors() {
+    let mut r = Refiner::new(RefineParams::default());
+    let mut short = standing_chunk(0, 4, None, true);
+    short.positions.pop();
+    assert!(r
+        .refine(&short)
+        .unwrap_err()
+        .to_string()
+        .contains("positions"));
+    let mut nan = standing_chunk(0, 4, Some([f32::NAN, 0.0, 1.0]), true);
+    nan.use_ik = true;
+    assert!(r
+        .refine(&nan)
+        .unwrap_err()
+        .to_string()
+        .contains("joint_targets[0]"));
+    let mut names = standing_chunk(0, 4, None, true);
+    names.joint_names.swap(0, 1);
+    assert!(r
+        .refine(&names)
+        .unwrap_err()
+        .to_string()
+        .contains("joint_names"));
+}
