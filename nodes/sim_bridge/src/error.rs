@@ -77,13 +77,13 @@ pub enum SimError {
         /// The offending value.
         value: f32,
     },
-    /// No start pose could be found on the floor away from objects.
-    #[error("scene `{scene}`: no free start pose found after {attempts} samples")]
+    /// No walkable floor point is `padding` metres clear of the walls and objects.
+    #[error("scene `{scene}`: no walkable start point {padding} m clear of walls and objects")]
     NoFreeStartPose {
         /// Scene name.
         scene: String,
-        /// How many samples were tried.
-        attempts: usize,
+        /// The clearance asked for, metres.
+        padding: f32,
     },
     /// The physics state became non-finite (the solver diverged).
     #[error("physics diverged at frame {frame}: the humanoid state is not finite")]

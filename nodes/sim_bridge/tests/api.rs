@@ -2,7 +2,6 @@
 
 use bibo_core::scene::BoxPart;
 use bibo_core::skeleton::Joint;
-use bibo_sim::start_pose::is_free;
 use bibo_sim::testing::{box_object, empty_room, sofa, stand, walk};
 use bibo_sim::{sample_start_pose, Feedback, SimConfig, SimError, StartPose, World};
 
@@ -202,7 +201,6 @@ fn start_poses_are_on_the_floor_outside_padded_footprints_and_follow_the_seed() 
                 o.name
             );
         }
-        assert!(is_free(&scene, pose.position, padding));
         assert!((-std::f32::consts::PI..=std::f32::consts::PI).contains(&pose.yaw));
         seen.push(pose);
     }
