@@ -19,6 +19,8 @@ pub struct Contact {
     pub part: &'static str,
     /// What it touches: an object's name, `floor` or `wall`.
     pub object: String,
+    /// Where: the impulse-weighted mean contact point over the frame, world frame, metres.
+    pub point: [f32; 3],
     /// Force on the body part, newtons, world frame, averaged over the frame's substeps.
     pub force: [f32; 3],
 }

@@ -51,6 +51,28 @@ impl Owner {
     }
 }
 
+/// One (body part, thing touched) pair's contacts summed over a frame's substeps.
+#[derive(Debug, Clone, Copy, Default)]
+struct ContactSum {
+    /// Sum of the substeps' forces on the body part.
+    force: Vec3,
+    /// Sum of contact points times their weights.
+    point_sum: Vec3,
+    /// Sum of the weights.
+    weight: f32,
+}
+
+impl ContactSum {
+    /// The weighted mean contact point.
+    fn point(&self) -> Vec3 {
+        if self.weight > 0.0 {
+            self.point_sum / self.weight
+        } else {
+            Vec3::ZERO
+        }
+    }
+}
+
 /// A scene in rapier with the physics humanoid in it.
 pub struct World {
     physics: PhysicsWorld,
@@ -117,7 +139,7 @@ impl World {
         let from = self.previous;
         let n = self.config.substeps;
         let frame_seconds = 1.0 / self.config.motion_fps;
-        let mut forces: BTreeMap<(usize, Owner), Vec3> = BTreeMap::new();
+        let mut forces: BTreeMap<(usize, Owner), ContactSum> = BTreeMap::new();
         for s in 1..=n {
             let at = from.lerp(&next, s as f32 / n as f32);
             let target = Target::between(&from, &next, frame_seconds, at);
@@ -166,9 +188,9 @@ impl World {
         }
     }
 
-    /// Adds this substep's contact forces on each humanoid collider, keyed by
-    /// (humanoid collider index, other collider's owner code).
-    fn accumulate_contacts(&self, forces: &mut BTreeMap<(usize, Owner), Vec3>) {
+    /// Adds this substep's contact forces and impulse-weighted contact points on each
+    /// humanoid collider, keyed by (humanoid collider index, other collider's owner code).
+    fn accumulate_contacts(&self, sums: &mut BTreeMap<(usize, Owner), ContactSum>) {
         let dt = self.physics.integration_parameters.dt;
         for (i, part) in self.humanoid.colliders.iter().enumerate() {
             for pair in self.physics.narrow_phase.contact_pairs_with(part.handle) {
@@ -186,8 +208,23 @@ impl World {
                 if matches!(owner, Owner::Humanoid(_)) {
                     continue;
                 }
-                let force = pair.total_impulse() * (sign / dt);
-                *forces.entry((i, owner)).or_insert(Vec3::ZERO) += force;
+                let sum = sums.entry((i, owner)).or_default();
+                sum.force += pair.total_impulse() * (sign / dt);
+                for m in pair.solver_manifolds() {
+                    let n = m.data.solver_contacts.len();
+                    if n == 0 {
+                        continue;
+                    }
+                    // Weighted by impulse, so the point is where the force acts; the floor
+                    // keeps a touching-but-unloaded contact from having no point at all.
+                    let impulse: f32 = m.points.iter().map(|p| p.data.impulse).sum();
+                    let w = impulse.max(f32::EPSILON) / n as f32;
+                    for c in &m.data.solver_contacts {
+                        let (p1, p2) = m.data.solver_contact_world_points(c, &self.physics.bodies);
+                        sum.point_sum += (p1 + p2) * (0.5 * w);
+                        sum.weight += w;
+                    }
+                }
             }
         }
     }
@@ -209,7 +246,7 @@ impl World {
 
     fn feedback(
         &self,
-        forces: &BTreeMap<(usize, Owner), Vec3>,
+        forces: &BTreeMap<(usize, Owner), ContactSum>,
         reference: &JointPositions,
     ) -> Result<Feedback, SimError> {
         let poses = self.humanoid.link_poses(&self.physics);
@@ -220,10 +257,11 @@ impl World {
         let n = self.config.substeps as f32;
         let contacts: Vec<Contact> = forces
             .iter()
-            .map(|(&(i, owner), f)| Contact {
+            .map(|(&(i, owner), sum)| Contact {
                 part: self.humanoid.colliders[i].part,
                 object: self.owner_name(owner),
-                force: (*f / n).to_array(),
+                point: sum.point().to_array(),
+                force: (sum.force / n).to_array(),
             })
             .collect();
         let hand_touches =
