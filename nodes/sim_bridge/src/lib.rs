@@ -10,14 +10,22 @@
 //! joint follows its target with an implicit-spring PD, and a virtual spring on the pelvis
 //! (the root assist) pulls it to the reference root position and orientation to keep balance.
 //! See `docs/simulator.md` for the details and measured figures.
+//!
+//! The ROS 2 node is [`node::run`] (`bibo node sim_bridge`, or the `sim_bridge` binary): it
+//! feeds numbered reference frames through a [`bridge::Bridge`] and maps the results to
+//! `bibo_msgs` with [`convert`] and [`markers`].
 
 #![warn(missing_docs)]
 
 pub mod body;
+pub mod bridge;
 pub mod config;
+pub mod convert;
 pub mod error;
 pub mod feedback;
 mod humanoid;
+pub mod markers;
+pub mod node;
 pub mod poses;
 pub mod retarget;
 mod scene_build;

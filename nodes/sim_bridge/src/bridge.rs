@@ -1,0 +1,216 @@
+//! The sim_bridge's stepping logic without DDS: a [`World`] fed by numbered reference
+//! frames. Frame 0 is the standing start; a chunk's frames are numbered from its
+//! `start_frame`, and a chunk overlapping frames not yet executed replaces them from its
+//! start on (the executor re-plans the tail).
+
+use std::collections::VecDeque;
+
+use bibo_core::scene::Scene;
+use bibo_msgs::MotionChunk;
+
+use crate::convert::{chunk_frames, ChunkError};
+use crate::error::SimError;
+use crate::feedback::Feedback;
+use crate::poses::standing_frame;
+use crate::retarget::{retarget_grounded, JointPositions};
+use crate::{SimConfig, World};
+
+/// What a chunk did to the queue of reference frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Accepted {
+    /// Frames queued from the chunk.
+    pub queued: usize,
+    /// Frames of the chunk dropped because they were executed already.
+    pub stale: usize,
+    /// Queued frames the chunk replaced.
+    pub replaced: usize,
+}
+
+/// A world plus the reference frames waiting to be executed.
+pub struct Bridge {
+    world: World,
+    /// Index of the next frame to execute.
+    next_frame: u64,
+    /// Reference frames `next_frame`, `next_frame + 1`, ... not yet executed.
+    pending: VecDeque<JointPositions>,
+    /// The reference of the last executed frame: held when no motion arrives in real time.
+    last_reference: JointPositions,
+    initial: Feedback,
+}
+
+impl Bridge {
+    /// Builds the world and executes frame 0, the standing start pose.
+    pub fn new(scene: &Scene, config: &SimConfig) -> Result<Bridge, SimError> {
+        let mut world = World::from_scene(scene, config)?;
+        let stand = standing_frame(config.start.position, config.start.yaw);
+        let initial = world.step_frame(&stand)?;
+        Ok(Bridge {
+            world,
+            next_frame: 1,
+            pending: VecDeque::new(),
+            last_reference: stand,
+            initial,
+        })
+    }
+
+    /// The feedback of frame 0 (standing at the start pose).
+    pub fn initial_feedback(&self) -> &Feedback {
+        &self.initial
+    }
+
+    /// The simulator configuration in use.
+    pub fn config(&self) -> &SimConfig {
+        self.world.config()
+    }
+
+    /// Index of the next frame to execute.
+    pub fn next_frame(&self) -> u64 {
+        self.next_frame
+    }
+
+    /// Number of reference frames waiting.
+    pub fn pending(&self) -> usize {
+        self.pending.len()
+    }
+
+    /// Checks a chunk and queues its frames that are not executed yet. Nothing is queued
+    /// when any frame is malformed or when the chunk would leave a gap after the queue.
+    pub fn accept(&mut self, chunk: &MotionChunk) -> Result<Accepted, ChunkError> {
+        let frames = chunk_frames(chunk, self.world.config().motion_fps)?;
+        for (i, frame) in frames.iter().enumerate() {
+            retarget_grounded(frame)
+                .map_err(|e| ChunkError::new(format!("positions (frame {i})"), e.to_string()))?;
+        }
+        let start = chunk.start_frame as u64;
+        let queue_end = self.next_frame + self.pending.len() as u64;
+        if start > queue_end {
+            return Err(ChunkError::new(
+                "start_frame",
+                format!(
+                    "{start} leaves a gap: frames up to {} are executed or queued",
+                    queue_end - 1
+                ),
+            ));
+        }
+        let stale = (self.next_frame.saturating_sub(start) as usize).min(frames.len());
+        let keep = start.saturating_sub(self.next_frame) as usize;
+        let replaced = self.pending.len() - keep.min(self.pending.len());
+        self.pending.truncate(keep);
+        self.pending.extend(frames[stale..].iter().copied());
+        Ok(Accepted {
+            queued: frames.len() - stale,
+            stale,
+            replaced,
+        })
+    }
+
+    /// Executes the next queued frame; `None` when nothing is queued (lockstep waits).
+    pub fn step_queued(&mut self) -> Option<Result<Feedback, SimError>> {
+        let reference = self.pending.pop_front()?;
+        Some(self.step(reference))
+    }
+
+    /// Executes the next queued frame, or holds the last reference pose when none is
+    /// queued (real time: the clock does not wait for motion).
+    pub fn step_or_hold(&mut self) -> Result<Feedback, SimError> {
+        let reference = self.pending.pop_front().unwrap_or(self.last_reference);
+        self.step(reference)
+    }
+
+    fn step(&mut self, reference: JointPositions) -> Result<Feedback, SimError> {
+        let feedback = self.world.step_frame(&reference)?;
+        debug_assert_eq!(feedback.frame, self.next_frame);
+        self.last_reference = reference;
+        self.next_frame += 1;
+        Ok(feedback)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::convert::motion_chunk;
+    use crate::testing::{empty_room, stand};
+    use bibo_core::skeleton::Joint;
+
+    fn bridge() -> Bridge {
+        Bridge::new(&empty_room(6.0, 5.0), &SimConfig::default()).unwrap()
+    }
+
+    fn frames(n: usize, x: f32) -> Vec<JointPositions> {
+        stand([x, 0.0], 0.0, n)
+    }
+
+    #[test]
+    fn frame_zero_stands_and_queued_frames_follow_in_order() {
+        let mut b = bridge();
+        assert_eq!(b.initial_feedback().frame, 0);
+        assert!(b.step_queued().is_none(), "lockstep must not advance without motion");
+        let got = b.accept(&motion_chunk(1, 20.0, &frames(3, 0.0))).unwrap();
+        assert_eq!(
+            got,
+            Accepted {
+                queued: 3,
+                stale: 0,
+                replaced: 0
+            }
+        );
+        let numbers: Vec<u64> = std::iter::from_fn(|| b.step_queued())
+            .map(|r| r.unwrap().frame)
+            .collect();
+        assert_eq!(numbers, [1, 2, 3]);
+        assert_eq!(b.next_frame(), 4);
+    }
+
+    #[test]
+    fn an_overlapping_chunk_replaces_the_unexecuted_tail() {
+        let mut b = bridge();
+        b.accept(&motion_chunk(1, 20.0, &frames(6, 0.0))).unwrap();
+        b.step_queued().unwrap().unwrap(); // frame 1
+        b.step_queued().unwrap().unwrap(); // frame 2
+        // Frames 2..5 of the new chunk: 2 is executed already, 3..5 replace the old 3..6.
+        let got = b.accept(&motion_chunk(2, 20.0, &frames(4, 0.05))).unwrap();
+        assert_eq!(
+            got,
+            Accepted {
+                queued: 3,
+                stale: 1,
+                replaced: 4
+            }
+        );
+        assert_eq!(b.pending(), 3);
+        let fb = std::iter::from_fn(|| b.step_queued()).last().unwrap().unwrap();
+        assert_eq!(fb.frame, 5);
+    }
+
+    #[test]
+    fn a_chunk_leaving_a_gap_or_holding_a_nan_is_refused_and_queues_nothing() {
+        let mut b = bridge();
+        let err = b.accept(&motion_chunk(3, 20.0, &frames(2, 0.0))).unwrap_err();
+        assert_eq!(err.field, "start_frame");
+        let mut bad = frames(3, 0.0);
+        bad[2][Joint::LeftKnee as usize][1] = f32::NAN;
+        let err = b.accept(&motion_chunk(1, 20.0, &bad)).unwrap_err();
+        assert_eq!(err.field, "positions");
+        assert_eq!(b.pending(), 0);
+        // The bridge still takes good motion afterwards.
+        b.accept(&motion_chunk(1, 20.0, &frames(1, 0.0))).unwrap();
+        assert_eq!(b.step_queued().unwrap().unwrap().frame, 1);
+    }
+
+    #[test]
+    fn real_time_holds_the_last_reference_when_no_motion_arrives() {
+        let mut b = bridge();
+        b.accept(&motion_chunk(1, 20.0, &stand([0.1, 0.0], 0.0, 1))).unwrap();
+        let mut last = None;
+        for _ in 0..20 {
+            last = Some(b.step_or_hold().unwrap());
+        }
+        let fb = last.unwrap();
+        assert_eq!(fb.frame, 20);
+        assert!(!fb.fallen);
+        // Held at the last reference (x = 0.1), not pulled back to the start.
+        let pelvis = fb.joints[Joint::Pelvis as usize];
+        assert!((pelvis[0] - 0.1).abs() < 0.03, "{pelvis:?}");
+    }
+}

@@ -1,0 +1,229 @@
+//! The `sim_bridge` ROS 2 node: loads a scene directory, publishes `/scene`, executes the
+//! reference frames of `/motion/reference` and publishes `/feedback`, `/clock` and
+//! `/markers`. The stepping itself lives in [`crate::bridge`]; this is the wiring.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use bibo_core::scene::Scene;
+use bibo_msgs::rosgraph_msgs::Clock;
+use bibo_msgs::visualization_msgs::MarkerArray;
+use bibo_msgs::{topics, MotionChunk, RosMessage, SceneDescription, SimFeedback};
+use bibo_runtime::wait::WaitSet;
+use bibo_runtime::BiboNode;
+use ros2_client::Publisher;
+use serde::Deserialize;
+
+use crate::bridge::Bridge;
+use crate::convert::{frame_time, scene_description, sim_feedback};
+use crate::feedback::Feedback;
+use crate::markers::{scene_markers, skeleton_marker};
+use crate::{sample_start_pose, SimConfig};
+
+/// How simulated time advances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Only as far as reference frames have arrived: deterministic, faster than real time.
+    Lockstep,
+    /// 20 frames per wall-clock second, holding the last reference pose when none is queued.
+    Realtime,
+}
+
+/// The node's parameters (`config/sim_bridge.yaml`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimBridgeParams {
+    /// The scene directory to load (holding `scene.json` and its URDFs).
+    pub scene_dir: String,
+    /// Seed of the start pose on the walkable floor.
+    pub start_seed: u64,
+    /// Clearance of the start point from walls and objects, metres.
+    pub start_padding: f32,
+    /// `lockstep` or `realtime`.
+    pub mode: Mode,
+    /// Physics substeps per 20 fps frame.
+    pub substeps: usize,
+    /// Solver iterations per substep.
+    pub solver_iterations: usize,
+    /// Friction coefficient of every collider.
+    pub friction: f32,
+    /// Density of dynamic objects, kg/m³.
+    pub dynamic_density: f32,
+    /// Fall flag: pelvis this far below the reference's, metres.
+    pub fall_height_drop: f32,
+    /// Fall flag: torso tilted this much more than the reference's, radians.
+    pub fall_extra_tilt: f32,
+}
+
+impl Default for SimBridgeParams {
+    fn default() -> Self {
+        let sim = SimConfig::default();
+        SimBridgeParams {
+            scene_dir: String::new(),
+            start_seed: 0,
+            start_padding: 0.3,
+            mode: Mode::Lockstep,
+            substeps: sim.substeps,
+            solver_iterations: sim.solver_iterations,
+            friction: sim.friction,
+            dynamic_density: sim.dynamic_density,
+            fall_height_drop: sim.fall_height_drop,
+            fall_extra_tilt: sim.fall_extra_tilt,
+        }
+    }
+}
+
+impl SimBridgeParams {
+    /// Loads the scene, samples the start pose and builds the world with frame 0 executed.
+    pub fn build(&self) -> anyhow::Result<(Scene, Bridge)> {
+        if self.scene_dir.is_empty() {
+            anyhow::bail!("parameter scene_dir is not set (e.g. -p scene_dir:=scenes/livingroom_0000)");
+        }
+        let dir = PathBuf::from(&self.scene_dir);
+        let scene = bibo_scene::load_scene(&dir)
+            .with_context(|| format!("parameter scene_dir: loading {}", dir.display()))?;
+        let start = sample_start_pose(&scene, self.start_seed, self.start_padding)?;
+        let config = SimConfig {
+            substeps: self.substeps,
+            solver_iterations: self.solver_iterations,
+            friction: self.friction,
+            dynamic_density: self.dynamic_density,
+            fall_height_drop: self.fall_height_drop,
+            fall_extra_tilt: self.fall_extra_tilt,
+            start,
+            ..SimConfig::default()
+        };
+        let bridge = Bridge::new(&scene, &config)?;
+        Ok((scene, bridge))
+    }
+}
+
+/// How often the scene boxes are re-sent on `/markers` (best effort, so a viewer that joins
+/// late or drops one gets them again).
+const SCENE_MARKER_PERIOD: Duration = Duration::from_secs(1);
+
+/// The node's publishers.
+struct Outputs {
+    scene: Publisher<SceneDescription>,
+    feedback: Publisher<SimFeedback>,
+    clock: Publisher<Clock>,
+    markers: Publisher<MarkerArray>,
+}
+
+fn publish<T: RosMessage>(p: &Publisher<T>, msg: T) -> anyhow::Result<()> {
+    p.publish(msg)
+        .map_err(|e| anyhow::anyhow!("publishing {}: {e:?}", T::type_name()))
+}
+
+impl Outputs {
+    fn new(node: &mut BiboNode) -> anyhow::Result<Outputs> {
+        Ok(Outputs {
+            scene: node.publisher(&topics::SCENE)?,
+            feedback: node.publisher(&topics::FEEDBACK)?,
+            clock: node.publisher(&topics::CLOCK)?,
+            markers: node.publisher(&topics::MARKERS)?,
+        })
+    }
+
+    /// Publishes one executed frame: feedback, the clock at the frame's time, the skeleton.
+    fn frame(&self, fb: &Feedback, fps: f32) -> anyhow::Result<()> {
+        let stamp = frame_time(fb.frame, fps);
+        publish(&self.feedback, sim_feedback(fb, stamp.clone()))?;
+        publish(&self.clock, Clock {
+            clock: stamp.clone(),
+        })?;
+        publish(&self.markers, skeleton_marker(&fb.joints, stamp))
+    }
+}
+
+/// Runs the node until shutdown.
+pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
+    let params: SimBridgeParams = node.params()?;
+    let (scene, mut bridge) = params.build()?;
+    let fps = bridge.config().motion_fps;
+    let out = Outputs::new(&mut node)?;
+    let mut motion = node.subscription::<MotionChunk>(&topics::MOTION_REFERENCE)?;
+    let mut waits = WaitSet::new()?;
+    waits.add(&mut motion)?;
+
+    publish(&out.scene, scene_description(&scene, frame_time(0, fps)))?;
+    out.frame(bridge.initial_feedback(), fps)?;
+    tracing::info!(
+        "{} ready: scene {} ({} objects), {:?} mode, start at {:?}",
+        node.fqn(),
+        scene.name,
+        scene.objects.len(),
+        params.mode,
+        bridge.config().start
+    );
+
+    let frame_period = Duration::from_secs_f64(1.0 / fps as f64);
+    let mut next_tick = Instant::now() + frame_period;
+    let mut next_scene_markers = Instant::now();
+    let mut motion_seen = false;
+    let mut feedback_readers = 0;
+    while !node.shutdown().requested() {
+        let timeout = match params.mode {
+            Mode::Lockstep => Duration::from_millis(100),
+            Mode::Realtime => next_tick.saturating_duration_since(Instant::now()),
+        };
+        waits.wait(timeout.min(Duration::from_millis(100)))?;
+        while let Some((chunk, _)) = motion
+            .take()
+            .map_err(|e| anyhow::anyhow!("reading {}: {e:?}", topics::MOTION_REFERENCE.name))?
+        {
+            match bridge.accept(&chunk) {
+                Ok(a) => {
+                    motion_seen = true;
+                    tracing::debug!(
+                        "chunk of command {} from frame {}: {} queued, {} stale, {} replaced",
+                        chunk.command_id,
+                        chunk.start_frame,
+                        a.queued,
+                        a.stale,
+                        a.replaced
+                    );
+                }
+                Err(e) => tracing::error!(
+                    "rejected {} chunk (command {}, start_frame {}): {e}",
+                    topics::MOTION_REFERENCE.name,
+                    chunk.command_id,
+                    chunk.start_frame
+                ),
+            }
+        }
+        match params.mode {
+            Mode::Lockstep => {
+                while let Some(fb) = bridge.step_queued() {
+                    out.frame(&fb?, fps)?;
+                }
+            }
+            Mode::Realtime => {
+                let now = Instant::now();
+                if now >= next_tick {
+                    out.frame(&bridge.step_or_hold()?, fps)?;
+                    // Keep the 20 fps grid; after a stall, start again from now.
+                    next_tick += frame_period;
+                    if next_tick < now {
+                        next_tick = now + frame_period;
+                    }
+                }
+            }
+        }
+        // Until motion arrives, every new /feedback reader gets frame 0 (volatile QoS does
+        // not replay it), so an executor started after the simulator can begin.
+        let readers = out.feedback.get_subscription_count(node.ros_node_ref());
+        if !motion_seen && params.mode == Mode::Lockstep && readers > feedback_readers {
+            out.frame(bridge.initial_feedback(), fps)?;
+        }
+        feedback_readers = readers;
+        if Instant::now() >= next_scene_markers {
+            let stamp = frame_time(bridge.next_frame() - 1, fps);
+            publish(&out.markers, scene_markers(&scene, stamp))?;
+            next_scene_markers += SCENE_MARKER_PERIOD;
+        }
+    }
+    Ok(())
+}
