@@ -1,8 +1,9 @@
-//! The `bibo` command line as a library: launch, topic and bag tools, the node registry.
+//! The `bibo` command line as a library: launch, topic, bag and scene tools, the node registry.
 
 pub mod bag;
 pub mod demo;
 pub mod dynamic;
 pub mod launch;
 pub mod nodes;
+pub mod scene;
 pub mod topic;

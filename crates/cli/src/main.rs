@@ -51,6 +51,9 @@ enum Command {
     /// Record, play and inspect rosbag2 (MCAP) bags.
     #[command(subcommand)]
     Bag(BagCommand),
+    /// Generate, describe and check the procedural scene dataset.
+    #[command(subcommand)]
+    Scene(bibo::scene::SceneCommand),
 }
 
 #[derive(Subcommand)]
@@ -174,6 +177,7 @@ fn secs(s: f64, what: &str) -> anyhow::Result<Duration> {
 fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
+        Command::Scene(cmd) => bibo::scene::run(cmd),
         Command::Launch {
             file,
             args,

@@ -16,12 +16,20 @@ pub struct NodeEntry {
 }
 
 /// Every node bibo can run.
-pub const NODES: &[NodeEntry] = &[NodeEntry {
-    exec: "relay",
-    default_name: "relay",
-    about: "demo: acknowledges each /instruction on /agent_status and /status_text",
-    run: crate::demo::run_relay,
-}];
+pub const NODES: &[NodeEntry] = &[
+    NodeEntry {
+        exec: "relay",
+        default_name: "relay",
+        about: "demo: acknowledges each /instruction on /agent_status and /status_text",
+        run: crate::demo::run_relay,
+    },
+    NodeEntry {
+        exec: "sim_bridge",
+        default_name: "sim_bridge",
+        about: "rapier simulator: /motion/reference -> /feedback, /clock, /scene, /markers",
+        run: bibo_sim::node::run,
+    },
+];
 
 /// Looks a node up by its executable name.
 pub fn find(exec: &str) -> Option<NodeEntry> {
