@@ -46,7 +46,9 @@ pub fn run(cmd: SceneCommand) -> anyhow::Result<i32> {
             out,
         } => {
             if !(0.0..=1.0).contains(&living_room_share) {
-                anyhow::bail!("--living-room-share must be between 0 and 1, got {living_room_share}");
+                anyhow::bail!(
+                    "--living-room-share must be between 0 and 1, got {living_room_share}"
+                );
             }
             let opts = GenOptions {
                 count,
@@ -61,7 +63,10 @@ pub fn run(cmd: SceneCommand) -> anyhow::Result<i32> {
         SceneCommand::Stats { dir } => {
             let stats = scene_stats(&dir)?;
             if stats.scenes == 0 {
-                anyhow::bail!("{}: holds no scene directory (none with a scene.json)", dir.display());
+                anyhow::bail!(
+                    "{}: holds no scene directory (none with a scene.json)",
+                    dir.display()
+                );
             }
             print!("{stats}");
             Ok(0)
@@ -78,7 +83,11 @@ pub fn run(cmd: SceneCommand) -> anyhow::Result<i32> {
                     }
                 }
             }
-            println!("{} of {} scene(s) passed", scenes.len() - failures, scenes.len());
+            println!(
+                "{} of {} scene(s) passed",
+                scenes.len() - failures,
+                scenes.len()
+            );
             Ok(i32::from(failures > 0))
         }
     }
@@ -89,8 +98,8 @@ fn scene_dirs(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     if dir.join("scene.json").is_file() {
         return Ok(vec![dir.to_path_buf()]);
     }
-    let entries =
-        std::fs::read_dir(dir).with_context(|| format!("{}: cannot read directory", dir.display()))?;
+    let entries = std::fs::read_dir(dir)
+        .with_context(|| format!("{}: cannot read directory", dir.display()))?;
     let mut found: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.join("scene.json").is_file())

@@ -18,7 +18,8 @@ struct TempDir(PathBuf);
 
 impl TempDir {
     fn new(name: &str) -> TempDir {
-        let dir = std::env::temp_dir().join(format!("bibo_scene_cli_{}_{name}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("bibo_scene_cli_{}_{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         TempDir(dir)
@@ -33,7 +34,15 @@ impl Drop for TempDir {
 
 fn generate(out: &Path, count: usize) {
     let out_arg = out.to_str().unwrap();
-    let r = bibo_scene(&["gen", "--count", &count.to_string(), "--seed", "5", "--out", out_arg]);
+    let r = bibo_scene(&[
+        "gen",
+        "--count",
+        &count.to_string(),
+        "--seed",
+        "5",
+        "--out",
+        out_arg,
+    ]);
     assert!(r.status.success(), "{}", text(&r));
 }
 
@@ -57,7 +66,10 @@ fn gen_then_stats_and_check_describe_the_generated_scenes() {
     let stats = bibo_scene(&["stats", tmp.0.to_str().unwrap()]);
     assert!(stats.status.success(), "{}", text(&stats));
     let out = String::from_utf8_lossy(&stats.stdout);
-    assert!(out.contains("scenes: 2 (1 living rooms, 1 bedrooms)"), "{out}");
+    assert!(
+        out.contains("scenes: 2 (1 living rooms, 1 bedrooms)"),
+        "{out}"
+    );
 
     let check = bibo_scene(&["check", tmp.0.to_str().unwrap()]);
     assert!(check.status.success(), "{}", text(&check));
@@ -93,14 +105,24 @@ fn broken_scene_and_task_files_give_one_error_line_naming_the_file() {
     std::fs::write(dirs[0].join("scene.json"), "{ \"version\": 1, ").unwrap();
     let errors = check_fails(&tmp.0);
     assert_eq!(errors.len(), 1, "{errors:?}");
-    assert!(errors[0].contains(&dirs[0].join("scene.json").display().to_string()), "{errors:?}");
+    assert!(
+        errors[0].contains(&dirs[0].join("scene.json").display().to_string()),
+        "{errors:?}"
+    );
 
     // The second scene's tasks name an object that is not in it.
     let tasks = dirs[1].join("tasks.json");
     let text_before = std::fs::read_to_string(&tasks).unwrap();
     let value: serde_json::Value = serde_json::from_str(&text_before).unwrap();
-    let object = value["tasks"][0]["mission"][0][0]["object"].as_str().unwrap().to_string();
-    std::fs::write(&tasks, text_before.replace(&format!("\"{object}\""), "\"unicorn[0]\"")).unwrap();
+    let object = value["tasks"][0]["mission"][0][0]["object"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    std::fs::write(
+        &tasks,
+        text_before.replace(&format!("\"{object}\""), "\"unicorn[0]\""),
+    )
+    .unwrap();
     let errors = check_fails(&dirs[1]);
     assert_eq!(errors.len(), 1, "{errors:?}");
     assert!(errors[0].contains("tasks.json"), "{errors:?}");

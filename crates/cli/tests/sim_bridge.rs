@@ -24,7 +24,8 @@ struct TestScene {
 
 impl TestScene {
     fn new(name: &str) -> TestScene {
-        let root = std::env::temp_dir().join(format!("bibo_sim_bridge_{}_{name}", std::process::id()));
+        let root =
+            std::env::temp_dir().join(format!("bibo_sim_bridge_{}_{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         let opts = GenOptions {
             count: 1,
@@ -63,16 +64,26 @@ fn start_node(d: u16, scene: &TestScene, extra: &[&str]) -> Proc {
 /// `bibo topic echo TOPIC` printing JSON, for up to `count` messages or `timeout_s`.
 fn echo(d: u16, topic: &str, count: usize, timeout_s: u32) -> Proc {
     let mut c = bibo(d);
-    c.args(["topic", "echo", topic, "--format", "json"])
-        .args(["-n", &count.to_string(), "--timeout", &timeout_s.to_string()]);
+    c.args(["topic", "echo", topic, "--format", "json"]).args([
+        "-n",
+        &count.to_string(),
+        "--timeout",
+        &timeout_s.to_string(),
+    ]);
     Proc::spawn(c)
 }
 
 /// Publishes one message given as YAML on `/motion/reference`.
 fn publish_chunk(d: u16, yaml: &str) {
     let mut c = bibo(d);
-    c.args(["topic", "pub", "/motion/reference", "bibo_msgs/msg/MotionChunk", yaml])
-        .args(["--wait-matched", "10"]);
+    c.args([
+        "topic",
+        "pub",
+        "/motion/reference",
+        "bibo_msgs/msg/MotionChunk",
+        yaml,
+    ])
+    .args(["--wait-matched", "10"]);
     let out = run(c, LONG);
     assert!(out.status.success(), "pub failed: {}", text(&out));
 }
@@ -99,7 +110,17 @@ fn late_joiners_get_the_scene_and_lockstep_executes_exactly_the_frames_sent() {
 
     // A late subscriber still gets the transient-local scene.
     let mut c = bibo(d);
-    c.args(["topic", "echo", "/scene", "-n", "1", "--format", "json", "--timeout", "30"]);
+    c.args([
+        "topic",
+        "echo",
+        "/scene",
+        "-n",
+        "1",
+        "--format",
+        "json",
+        "--timeout",
+        "30",
+    ]);
     let out = run(c, LONG);
     assert!(out.status.success(), "{}", text(&out));
     let msg: Value = serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).unwrap();
@@ -133,8 +154,12 @@ fn late_joiners_get_the_scene_and_lockstep_executes_exactly_the_frames_sent() {
             .sum();
         assert!(up > 200.0, "{ankle:?}: {up} N up from the floor; {last}");
     }
-    let point_z = last["contacts"][0]["point"]["z"].as_f64().unwrap();
-    assert!(point_z.abs() < 0.05, "a floor contact point at z = {point_z}");
+    for c in last["contacts"].as_array().unwrap() {
+        let z = c["point"]["z"].as_f64().unwrap();
+        if c["object"] == "floor" {
+            assert!(z.abs() < 0.05, "a floor contact point at z = {z}: {c}");
+        }
+    }
 }
 
 #[test]
@@ -150,7 +175,10 @@ fn malformed_chunks_are_rejected_by_field_and_the_node_keeps_running() {
     short.positions.truncate(100);
     publish_chunk(d, &serde_json::to_string(&short).unwrap());
     let line = node.wait_for("rejected", LONG);
-    assert!(line.contains("ERROR") && line.contains("positions has 100 values"), "{line}");
+    assert!(
+        line.contains("ERROR") && line.contains("positions has 100 values"),
+        "{line}"
+    );
 
     // JSON has no NaN; YAML writes it as .nan.
     let mut nan = good.clone();
@@ -176,7 +204,17 @@ fn real_time_mode_advances_the_clock_at_20_fps_without_motion() {
     let started = Instant::now();
     let _node = start_node(d, &scene, &["-p", "mode:=realtime"]);
     let mut c = bibo(d);
-    c.args(["topic", "echo", "/feedback", "-n", "20", "--format", "json", "--timeout", "30"]);
+    c.args([
+        "topic",
+        "echo",
+        "/feedback",
+        "-n",
+        "20",
+        "--format",
+        "json",
+        "--timeout",
+        "30",
+    ]);
     let out = run(c, LONG);
     let elapsed = started.elapsed().as_secs_f64();
     assert!(out.status.success(), "{}", text(&out));
@@ -189,12 +227,18 @@ fn real_time_mode_advances_the_clock_at_20_fps_without_motion() {
     assert!(frames.windows(2).all(|w| w[1] == w[0] + 1), "{frames:?}");
     // Paced by the wall clock: no more frames than 20 per second since the node started.
     let last = *frames.last().unwrap() as f64;
-    assert!(last <= 20.0 * elapsed + 2.0, "frame {last} after {elapsed:.2} s");
+    assert!(
+        last <= 20.0 * elapsed + 2.0,
+        "frame {last} after {elapsed:.2} s"
+    );
     for m in &msgs {
         let s = &m["header"]["stamp"];
         let t = s["sec"].as_f64().unwrap() + s["nanosec"].as_f64().unwrap() * 1e-9;
         let f = m["frame"].as_f64().unwrap();
         assert!((t - f / 20.0).abs() < 1e-6, "frame {f} stamped {t}");
-        assert_eq!(m["fallen"], false, "holding the standing pose must not fall");
+        assert_eq!(
+            m["fallen"], false,
+            "holding the standing pose must not fall"
+        );
     }
 }

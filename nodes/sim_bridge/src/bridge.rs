@@ -145,7 +145,10 @@ mod tests {
     fn frame_zero_stands_and_queued_frames_follow_in_order() {
         let mut b = bridge();
         assert_eq!(b.initial_feedback().frame, 0);
-        assert!(b.step_queued().is_none(), "lockstep must not advance without motion");
+        assert!(
+            b.step_queued().is_none(),
+            "lockstep must not advance without motion"
+        );
         let got = b.accept(&motion_chunk(1, 20.0, &frames(3, 0.0))).unwrap();
         assert_eq!(
             got,
@@ -163,12 +166,32 @@ mod tests {
     }
 
     #[test]
+    fn foot_contact_points_lie_on_the_floor_under_the_feet() {
+        let b = bridge();
+        let fb = b.initial_feedback();
+        for (part, ankle) in [
+            ("left_foot", Joint::LeftAnkle),
+            ("right_foot", Joint::RightAnkle),
+        ] {
+            let c = fb
+                .contacts
+                .iter()
+                .find(|c| c.part == part && c.object == "floor")
+                .unwrap_or_else(|| panic!("{part} does not touch the floor: {:?}", fb.contacts));
+            let a = fb.joints[ankle as usize];
+            assert!(c.point[2].abs() < 0.02, "{part}: {:?}", c.point);
+            let dx = (c.point[0] - a[0]).hypot(c.point[1] - a[1]);
+            assert!(dx < 0.15, "{part}: point {:?}, ankle {a:?}", c.point);
+        }
+    }
+
+    #[test]
     fn an_overlapping_chunk_replaces_the_unexecuted_tail() {
         let mut b = bridge();
         b.accept(&motion_chunk(1, 20.0, &frames(6, 0.0))).unwrap();
         b.step_queued().unwrap().unwrap(); // frame 1
         b.step_queued().unwrap().unwrap(); // frame 2
-        // Frames 2..5 of the new chunk: 2 is executed already, 3..5 replace the old 3..6.
+                                           // Frames 2..5 of the new chunk: 2 is executed already, 3..5 replace the old 3..6.
         let got = b.accept(&motion_chunk(2, 20.0, &frames(4, 0.05))).unwrap();
         assert_eq!(
             got,
@@ -179,14 +202,19 @@ mod tests {
             }
         );
         assert_eq!(b.pending(), 3);
-        let fb = std::iter::from_fn(|| b.step_queued()).last().unwrap().unwrap();
+        let fb = std::iter::from_fn(|| b.step_queued())
+            .last()
+            .unwrap()
+            .unwrap();
         assert_eq!(fb.frame, 5);
     }
 
     #[test]
     fn a_chunk_leaving_a_gap_or_holding_a_nan_is_refused_and_queues_nothing() {
         let mut b = bridge();
-        let err = b.accept(&motion_chunk(3, 20.0, &frames(2, 0.0))).unwrap_err();
+        let err = b
+            .accept(&motion_chunk(3, 20.0, &frames(2, 0.0)))
+            .unwrap_err();
         assert_eq!(err.field, "start_frame");
         let mut bad = frames(3, 0.0);
         bad[2][Joint::LeftKnee as usize][1] = f32::NAN;
@@ -201,7 +229,8 @@ mod tests {
     #[test]
     fn real_time_holds_the_last_reference_when_no_motion_arrives() {
         let mut b = bridge();
-        b.accept(&motion_chunk(1, 20.0, &stand([0.1, 0.0], 0.0, 1))).unwrap();
+        b.accept(&motion_chunk(1, 20.0, &stand([0.1, 0.0], 0.0, 1)))
+            .unwrap();
         let mut last = None;
         for _ in 0..20 {
             last = Some(b.step_or_hold().unwrap());

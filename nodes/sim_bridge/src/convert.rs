@@ -46,13 +46,20 @@ pub fn frame_time(frame: u64, fps: f32) -> Time {
 pub fn chunk_frames(chunk: &MotionChunk, fps: f32) -> Result<Vec<JointPositions>, ChunkError> {
     let order = joint_order(&chunk.joint_names)?;
     chunk.validate().map_err(|m| {
-        let field = if m.starts_with("fps") { "fps" } else { "positions" };
+        let field = if m.starts_with("fps") {
+            "fps"
+        } else {
+            "positions"
+        };
         ChunkError::new(field, m)
     })?;
     if (chunk.fps - fps).abs() > 1e-3 {
         return Err(ChunkError::new(
             "fps",
-            format!("{} fps, but the simulator runs reference motion at {fps} fps", chunk.fps),
+            format!(
+                "{} fps, but the simulator runs reference motion at {fps} fps",
+                chunk.fps
+            ),
         ));
     }
     let stride = chunk.joint_names.len() * 3;
@@ -74,7 +81,10 @@ fn joint_order(names: &[String]) -> Result<Vec<usize>, ChunkError> {
     if names.len() != NUM_JOINTS {
         return Err(ChunkError::new(
             "joint_names",
-            format!("{} names, expected the {NUM_JOINTS} HumanML3D joints", names.len()),
+            format!(
+                "{} names, expected the {NUM_JOINTS} HumanML3D joints",
+                names.len()
+            ),
         ));
     }
     let mut seen = [false; NUM_JOINTS];
@@ -83,7 +93,10 @@ fn joint_order(names: &[String]) -> Result<Vec<usize>, ChunkError> {
         .enumerate()
         .map(|(i, name)| {
             let j = JOINT_NAMES.iter().position(|n| n == name).ok_or_else(|| {
-                ChunkError::new(format!("joint_names[{i}]"), format!("unknown joint `{name}`"))
+                ChunkError::new(
+                    format!("joint_names[{i}]"),
+                    format!("unknown joint `{name}`"),
+                )
             })?;
             if std::mem::replace(&mut seen[j], true) {
                 return Err(ChunkError::new(
@@ -242,7 +255,10 @@ mod tests {
 
     #[test]
     fn a_chunk_round_trips_and_joint_names_may_come_in_any_order() {
-        let frames = vec![standing_frame([1.0, 2.0], 0.3), standing_frame([1.1, 2.0], 0.3)];
+        let frames = vec![
+            standing_frame([1.0, 2.0], 0.3),
+            standing_frame([1.1, 2.0], 0.3),
+        ];
         let chunk = motion_chunk(5, 20.0, &frames);
         assert_eq!(chunk_frames(&chunk, 20.0).unwrap(), frames);
 

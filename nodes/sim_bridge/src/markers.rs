@@ -40,7 +40,14 @@ const SKELETON_COLOR: ColorRGBA = ColorRGBA {
     a: 1.0,
 };
 
-fn cube(id: i32, stamp: &Time, center: [f32; 3], yaw: f32, size: [f32; 3], color: &ColorRGBA) -> Marker {
+fn cube(
+    id: i32,
+    stamp: &Time,
+    center: [f32; 3],
+    yaw: f32,
+    size: [f32; 3],
+    color: &ColorRGBA,
+) -> Marker {
     Marker {
         header: Header::world(stamp.clone()),
         ns: SCENE_NS.into(),
@@ -62,13 +69,21 @@ fn cube(id: i32, stamp: &Time, center: [f32; 3], yaw: f32, size: [f32; 3], color
 pub fn scene_markers(scene: &Scene, stamp: Time) -> MarkerArray {
     let mut markers = Vec::new();
     for o in &scene.objects {
-        let color = if o.dynamic { &DYNAMIC_COLOR } else { &STATIC_COLOR };
+        let color = if o.dynamic {
+            &DYNAMIC_COLOR
+        } else {
+            &STATIC_COLOR
+        };
         let whole = [bibo_core::scene::BoxPart {
             name: o.name.clone(),
             center: [0.0, 0.0, o.size[2] / 2.0],
             size: o.size,
         }];
-        let parts = if o.parts.is_empty() { &whole[..] } else { &o.parts[..] };
+        let parts = if o.parts.is_empty() {
+            &whole[..]
+        } else {
+            &o.parts[..]
+        };
         for p in parts {
             let id = markers.len() as i32;
             let center = o.placement.to_world(p.center);
@@ -133,15 +148,23 @@ mod tests {
     #[test]
     fn scene_markers_hold_a_cube_per_part_and_per_wall_at_the_placement() {
         let mut scene = empty_room(4.0, 3.0);
-        scene
-            .objects
-            .push(box_object(1, "box1", [1.0, 0.5, 0.0], 0.0, [0.4, 0.4, 0.2], true));
+        scene.objects.push(box_object(
+            1,
+            "box1",
+            [1.0, 0.5, 0.0],
+            0.0,
+            [0.4, 0.4, 0.2],
+            true,
+        ));
         let markers = scene_markers(&scene, Time::default()).markers;
         let parts = scene.objects[0].parts.len().max(1);
         assert_eq!(markers.len(), parts + 4);
         let c = markers[0].pose.position.to_f32();
         let expected = [1.0, 0.5, 0.1];
-        assert!(c.iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-6), "{c:?}");
+        assert!(
+            c.iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-6),
+            "{c:?}"
+        );
         assert!(markers.iter().all(|m| m.type_ == Marker::CUBE));
         let ids: Vec<i32> = markers.iter().map(|m| m.id).collect();
         assert_eq!(ids, (0..markers.len() as i32).collect::<Vec<_>>());

@@ -79,7 +79,9 @@ impl SimBridgeParams {
     /// Loads the scene, samples the start pose and builds the world with frame 0 executed.
     pub fn build(&self) -> anyhow::Result<(Scene, Bridge)> {
         if self.scene_dir.is_empty() {
-            anyhow::bail!("parameter scene_dir is not set (e.g. -p scene_dir:=scenes/livingroom_0000)");
+            anyhow::bail!(
+                "parameter scene_dir is not set (e.g. -p scene_dir:=scenes/livingroom_0000)"
+            );
         }
         let dir = PathBuf::from(&self.scene_dir);
         let scene = bibo_scene::load_scene(&dir)
@@ -131,9 +133,12 @@ impl Outputs {
     fn frame(&self, fb: &Feedback, fps: f32) -> anyhow::Result<()> {
         let stamp = frame_time(fb.frame, fps);
         publish(&self.feedback, sim_feedback(fb, stamp.clone()))?;
-        publish(&self.clock, Clock {
-            clock: stamp.clone(),
-        })?;
+        publish(
+            &self.clock,
+            Clock {
+                clock: stamp.clone(),
+            },
+        )?;
         publish(&self.markers, skeleton_marker(&fb.joints, stamp))
     }
 }

@@ -12,11 +12,12 @@ use crate::error::SimError;
 /// with a uniformly random facing.
 pub fn sample_start_pose(scene: &Scene, seed: u64, padding: f32) -> Result<StartPose, SimError> {
     crate::scene_build::validate_scene(scene)?;
-    let position =
-        bibo_scene::sample_start(scene, padding, seed).ok_or_else(|| SimError::NoFreeStartPose {
+    let position = bibo_scene::sample_start(scene, padding, seed).ok_or_else(|| {
+        SimError::NoFreeStartPose {
             scene: scene.name.clone(),
             padding,
-        })?;
+        }
+    })?;
     // A stream of its own, so the facing does not repeat the position's draw.
     let yaw = Rng::derive(seed, 1).range(-std::f32::consts::PI, std::f32::consts::PI);
     Ok(StartPose { position, yaw })
