@@ -56,12 +56,13 @@ pub fn run(cmd: SceneCommand) -> anyhow::Result<i32> {
                 living_room_share,
             };
             let written = generate_scenes(&opts, &out)
-                .with_context(|| format!("generating scenes into {}", out.display()))?;
+                .map_err(|e| anyhow::anyhow!("generating scenes: {e}"))?;
             println!("wrote {} scene(s) into {}", written.len(), out.display());
             Ok(0)
         }
         SceneCommand::Stats { dir } => {
-            let stats = scene_stats(&dir)?;
+            // The error names the file; its Display already holds the cause.
+            let stats = scene_stats(&dir).map_err(|e| anyhow::anyhow!("{e}"))?;
             if stats.scenes == 0 {
                 anyhow::bail!(
                     "{}: holds no scene directory (none with a scene.json)",

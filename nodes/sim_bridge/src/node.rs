@@ -5,7 +5,6 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use anyhow::Context as _;
 use bibo_core::scene::Scene;
 use bibo_msgs::rosgraph_msgs::Clock;
 use bibo_msgs::visualization_msgs::MarkerArray;
@@ -84,8 +83,9 @@ impl SimBridgeParams {
             );
         }
         let dir = PathBuf::from(&self.scene_dir);
+        // The error names the file; its Display already holds the cause.
         let scene = bibo_scene::load_scene(&dir)
-            .with_context(|| format!("parameter scene_dir: loading {}", dir.display()))?;
+            .map_err(|e| anyhow::anyhow!("parameter scene_dir: {e}"))?;
         let start = sample_start_pose(&scene, self.start_seed, self.start_padding)?;
         let config = SimConfig {
             substeps: self.substeps,
@@ -231,4 +231,45 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_params_file_matches_the_defaults() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/sim_bridge.yaml");
+        let text = std::fs::read_to_string(path).unwrap();
+        let file: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+        let section = file["sim_bridge"]["ros__parameters"].clone();
+        let params: SimBridgeParams = serde_yaml::from_value(section).unwrap();
+        assert_eq!(params, SimBridgeParams::default());
+    }
+
+    #[test]
+    fn a_missing_or_unset_scene_dir_is_an_error_naming_the_parameter() {
+        let unset = SimBridgeParams::default()
+            .build()
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(unset.contains("scene_dir is not set"), "{unset}");
+        let missing = SimBridgeParams {
+            scene_dir: "/no/such/scene".into(),
+            ..SimBridgeParams::default()
+        };
+        let err = format!("{:#}", missing.build().err().unwrap());
+        assert!(
+            err.starts_with("parameter scene_dir: /no/such/scene/scene.json"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn mode_is_lockstep_or_realtime() {
+        let mode: Mode = serde_yaml::from_str("realtime").unwrap();
+        assert_eq!(mode, Mode::Realtime);
+        assert!(serde_yaml::from_str::<Mode>("fast").is_err());
+    }
 }
