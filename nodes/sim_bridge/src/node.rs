@@ -11,7 +11,7 @@ use bibo_msgs::visualization_msgs::MarkerArray;
 use bibo_msgs::{topics, MotionChunk, RosMessage, SceneDescription, SimFeedback};
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::BiboNode;
-use ros2_client::Publisher;
+use ros2_client::{Publisher, Subscription};
 use serde::Deserialize;
 
 use crate::bridge::Bridge;
@@ -143,6 +143,42 @@ impl Outputs {
     }
 }
 
+/// Queues every chunk waiting on `/motion/reference`, logging the ones refused; true when
+/// any was accepted. A sample that does not even decode is logged and skipped too, so a
+/// broken publisher cannot stop the simulator.
+fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge) -> bool {
+    let mut accepted = false;
+    loop {
+        let chunk = match motion.take() {
+            Ok(Some((chunk, _))) => chunk,
+            Ok(None) => return accepted,
+            Err(e) => {
+                tracing::error!("unreadable {} sample: {e:?}", topics::MOTION_REFERENCE.name);
+                return accepted;
+            }
+        };
+        match bridge.accept(&chunk) {
+            Ok(a) => {
+                accepted = true;
+                tracing::debug!(
+                    "chunk of command {} from frame {}: {} queued, {} stale, {} replaced",
+                    chunk.command_id,
+                    chunk.start_frame,
+                    a.queued,
+                    a.stale,
+                    a.replaced
+                );
+            }
+            Err(e) => tracing::error!(
+                "rejected {} chunk (command {}, start_frame {}): {e}",
+                topics::MOTION_REFERENCE.name,
+                chunk.command_id,
+                chunk.start_frame
+            ),
+        }
+    }
+}
+
 /// Runs the node until shutdown.
 pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let params: SimBridgeParams = node.params()?;
@@ -175,30 +211,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
             Mode::Realtime => next_tick.saturating_duration_since(Instant::now()),
         };
         waits.wait(timeout.min(Duration::from_millis(100)))?;
-        while let Some((chunk, _)) = motion
-            .take()
-            .map_err(|e| anyhow::anyhow!("reading {}: {e:?}", topics::MOTION_REFERENCE.name))?
-        {
-            match bridge.accept(&chunk) {
-                Ok(a) => {
-                    motion_seen = true;
-                    tracing::debug!(
-                        "chunk of command {} from frame {}: {} queued, {} stale, {} replaced",
-                        chunk.command_id,
-                        chunk.start_frame,
-                        a.queued,
-                        a.stale,
-                        a.replaced
-                    );
-                }
-                Err(e) => tracing::error!(
-                    "rejected {} chunk (command {}, start_frame {}): {e}",
-                    topics::MOTION_REFERENCE.name,
-                    chunk.command_id,
-                    chunk.start_frame
-                ),
-            }
-        }
+        motion_seen |= take_chunks(&motion, &mut bridge);
         match params.mode {
             Mode::Lockstep => {
                 while let Some(fb) = bridge.step_queued() {

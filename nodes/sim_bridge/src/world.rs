@@ -215,8 +215,8 @@ impl World {
                     if n == 0 {
                         continue;
                     }
-                    // Weighted by impulse, so the point is where the force acts; the floor
-                    // keeps a touching-but-unloaded contact from having no point at all.
+                    // Weighted by impulse, so the point is where the force acts; the epsilon
+                    // lower bound still gives a touching but unloaded contact a point.
                     let impulse: f32 = m.points.iter().map(|p| p.data.impulse).sum();
                     let w = impulse.max(f32::EPSILON) / n as f32;
                     for c in &m.data.solver_contacts {
