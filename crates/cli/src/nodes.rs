@@ -29,6 +29,12 @@ pub const NODES: &[NodeEntry] = &[
         about: "FABRIK arm refinement: /motion/raw -> /motion/reference",
         run: bibo_ik::node::run,
     },
+    NodeEntry {
+        exec: "sim_bridge",
+        default_name: "sim_bridge",
+        about: "rapier simulator: /motion/reference -> /feedback, /clock, /scene, /markers",
+        run: bibo_sim::node::run,
+    },
 ];
 
 /// Looks a node up by its executable name.
