@@ -16,6 +16,7 @@
 pub mod body;
 pub mod config;
 pub mod error;
+pub mod evaluation;
 pub mod feedback;
 mod humanoid;
 pub mod poses;

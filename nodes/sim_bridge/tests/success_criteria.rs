@@ -1,0 +1,203 @@
+//! The paper's success criteria (section 4.1) judged on simulated episodes: scripted
+//! references (made here by code) run through the physics, the feedback goes through
+//! `Feedback::to_frame_state` into `bibo_tasks`' evaluator with tasks in the paper's JSON
+//! format and the default (the paper's) thresholds.
+//!
+//! The scene is a generated living room of the default dataset (`bibo_scene`, seed 0), so the
+//! furniture geometry (seat parts, fronts, heights) is the dataset's, not made up for the test.
+
+use std::f32::consts::PI;
+
+use bibo_core::scene::{Scene, SceneObject};
+use bibo_scene::{build_scene, GenOptions};
+use bibo_sim::testing::{reach, sit_down, stand, transition, turn, walk, Side};
+use bibo_sim::{Feedback, JointPositions, SimConfig, StartPose, World};
+use bibo_tasks::success::{evaluate_episode, Criteria, EpisodeReport, FrameState};
+
+/// The default dataset's scene `index` (what `generate_scenes` writes for seed 0).
+fn generated(index: usize) -> Scene {
+    let opts = GenOptions {
+        count: index + 1,
+        seed: 0,
+        living_room_share: 0.5,
+    };
+    build_scene(&opts, index)
+}
+
+fn object<'s>(scene: &'s Scene, name: &str) -> &'s SceneObject {
+    scene
+        .objects
+        .iter()
+        .find(|o| o.name == name)
+        .unwrap_or_else(|| panic!("{} has no {name}", scene.name))
+}
+
+/// A point given in an object's frame (x front, y left), in the world.
+fn world_of(o: &SceneObject, local: [f32; 3]) -> [f32; 3] {
+    let (s, c) = o.placement.yaw.sin_cos();
+    let p = o.placement.position;
+    [
+        p[0] + c * local[0] - s * local[1],
+        p[1] + s * local[0] + c * local[1],
+        p[2] + local[2],
+    ]
+}
+
+fn simulate(scene: &Scene, start: [f32; 2], yaw: f32, motion: &[JointPositions]) -> Vec<Feedback> {
+    let config = SimConfig {
+        start: StartPose {
+            position: start,
+            yaw,
+        },
+        ..SimConfig::default()
+    };
+    let mut world = World::from_scene(scene, &config).expect("scene builds");
+    let feedback = world.step_motion(motion).expect("steps");
+    assert!(feedback.iter().all(|f| !f.fallen), "the humanoid fell");
+    feedback
+}
+
+fn judge(task_json: &str, scene: &Scene, feedback: &[Feedback]) -> EpisodeReport {
+    let task = bibo_tasks::parse_task(task_json).expect("task parses");
+    let frames: Vec<FrameState> = feedback.iter().map(Feedback::to_frame_state).collect();
+    evaluate_episode(&task, scene, Criteria::default(), &frames).expect("task resolves")
+}
+
+/// `livingroom_0003`: sofa1 against the west wall facing +X with coffee table1 0.45 m in front
+/// of it (covering the seat's middle), bookshelf1 on the north wall with trinket2 on its third
+/// board at 1.33 m.
+fn living_room() -> Scene {
+    let scene = generated(3);
+    assert_eq!(scene.name, "livingroom_0003");
+    scene
+}
+
+const SIT_ON_SOFA: &str =
+    r#"{"prompt": "Sit on the sofa", "mission": [[{"object": "sofa1", "type": "sit"}]]}"#;
+
+/// Walks to the free end of sofa1's seat (beside the coffee table), turns round and either
+/// sits down or keeps standing there; `pelvis_above_seat` is where the reference puts the
+/// pelvis joint above the seat top.
+fn sofa_episode(scene: &Scene, sit: bool) -> Vec<Feedback> {
+    let sofa = object(scene, "sofa1");
+    let seat = sofa.part("seat").expect("a generated sofa has a seat");
+    let front_edge = seat.center[0] + seat.size[0] / 2.0;
+    let seat_top = sofa.placement.position[2] + seat.center[2] + seat.size[2] / 2.0;
+    // Beside the coffee table, 0.25 m in from the seat's left end.
+    let lateral = seat.center[1] + seat.size[1] / 2.0 - 0.25;
+    let xy = |x: f32| {
+        let p = world_of(sofa, [x, lateral, 0.0]);
+        [p[0], p[1]]
+    };
+    let (start, feet) = (xy(front_edge + 1.2), xy(front_edge + 0.25));
+    let facing_sofa = sofa.placement.yaw + PI;
+    let mut motion = stand(start, facing_sofa, 5);
+    motion.extend(walk(start, feet, 1.0));
+    motion.extend(turn(feet, facing_sofa, sofa.placement.yaw + 2.0 * PI, 30));
+    let last = if sit {
+        // The pelvis joint where this body's pelvis and thighs rest on a rigid seat.
+        let pelvis = world_of(sofa, [front_edge - 0.3, lateral, 0.0]);
+        let seated = sit_down(
+            feet,
+            sofa.placement.yaw,
+            [pelvis[0], pelvis[1], seat_top + 0.155],
+            40,
+        );
+        let last = *seated.last().unwrap();
+        motion.extend(seated);
+        last
+    } else {
+        *motion.last().unwrap()
+    };
+    motion.extend(std::iter::repeat_n(last, 45));
+    simulate(scene, start, facing_sofa, &motion)
+}
+
+#[test]
+fn standing_in_front_of_the_sofa_without_sitting_fails_sit() {
+    let scene = living_room();
+    let feedback = sofa_episode(&scene, false);
+    let report = judge(SIT_ON_SOFA, &scene, &feedback);
+    assert!(report.reached, "{report:?}");
+    assert!(!report.success, "{report:?}");
+}
+
+#[test]
+fn walking_to_the_sofa_and_sitting_down_satisfies_sit() {
+    let scene = living_room();
+    let feedback = sofa_episode(&scene, true);
+    let report = judge(SIT_ON_SOFA, &scene, &feedback);
+    let last = feedback.last().unwrap();
+    let sofa = object(&scene, "sofa1");
+    let seat = sofa.part("seat").unwrap();
+    let seat_top = seat.center[2] + seat.size[2] / 2.0;
+    println!(
+        "pelvis {:.3} above the seat top, hips {:.3}, contacts {:?}",
+        last.joints[0][2] - seat_top,
+        last.joints[1][2] - seat_top,
+        last.contacts
+    );
+    assert!(report.success, "{report:?}");
+}
+
+const TOUCH_TRINKET_RIGHT: &str = r#"{"prompt": "Touch the trinket on the shelf with your right hand", "mission": [[{"object": "trinket2", "type": "touch", "hand": "right"}]]}"#;
+const TOUCH_TRINKET_LEFT: &str = r#"{"prompt": "Touch the trinket on the shelf with your left hand", "mission": [[{"object": "trinket2", "type": "touch", "hand": "left"}]]}"#;
+
+/// Stands in front of bookshelf1 and lays the right palm on trinket2's top, pressing `press`
+/// metres into it; a negative `press` stops the hand short of it, above and in front.
+fn trinket_episode(scene: &Scene, short_by: f32) -> Vec<Feedback> {
+    let shelf = object(scene, "bookshelf1");
+    let trinket = object(scene, "trinket2");
+    let yaw = shelf.placement.yaw + PI;
+    // 0.3 m in front of the shelf's front face, the right shoulder near the trinket.
+    let front = world_of(shelf, [shelf.size[0] / 2.0 + 0.3, 0.0, 0.0]);
+    let (s, c) = yaw.sin_cos();
+    let t = trinket.placement.position;
+    // Along the facing direction as in front, across it as the trinket, shifted 0.25 m left
+    // so the right arm reaches in diagonally, clear of the shelf's side panel.
+    let along = (front[0] - t[0]) * c + (front[1] - t[1]) * s;
+    let start = [t[0] + along * c - 0.25 * s, t[1] + along * s + 0.25 * c];
+    let standing = stand(start, yaw, 1)[0];
+    let top = t[2] + trinket.size[2];
+    // Palm down on the top, pressing 1 cm in (the hand box is 4 cm thick).
+    let hand = [
+        t[0] - short_by * c,
+        t[1] - short_by * s,
+        top + 0.02 - 0.01 + short_by,
+    ];
+    let above = [hand[0], hand[1], hand[2] + 0.1];
+    // First up in front of the shelf, so the hand comes in over the board, not under it.
+    let in_front = [hand[0] - 0.3 * c, hand[1] - 0.3 * s, hand[2] + 0.1];
+    // The elbow bends up and to the left, so the forearm comes down onto the trinket over
+    // the board's front edge and away from the shelf's side panel.
+    let pole = [-s, c, 1.0];
+    let raised = reach(&standing, Side::Right, in_front, pole);
+    let over = reach(&standing, Side::Right, above, pole);
+    let touching = reach(&standing, Side::Right, hand, pole);
+    let mut motion = transition(&standing, &raised, 25);
+    motion.extend(transition(&raised, &over, 15));
+    motion.extend(transition(&over, &touching, 10));
+    motion.extend(std::iter::repeat_n(touching, 45));
+    simulate(scene, start, yaw, &motion)
+}
+
+#[test]
+fn a_right_hand_reach_onto_the_trinket_satisfies_touch_with_the_right_hand_only() {
+    let scene = living_room();
+    let feedback = trinket_episode(&scene, 0.0);
+    let last = feedback.last().unwrap();
+    println!("contacts {:?}", last.contacts);
+    let right = judge(TOUCH_TRINKET_RIGHT, &scene, &feedback);
+    assert!(right.success, "{right:?}");
+    let left = judge(TOUCH_TRINKET_LEFT, &scene, &feedback);
+    assert!(!left.success, "{left:?}");
+}
+
+#[test]
+fn a_reach_that_stops_short_of_the_trinket_fails_touch() {
+    let scene = living_room();
+    let feedback = trinket_episode(&scene, 0.12);
+    let report = judge(TOUCH_TRINKET_RIGHT, &scene, &feedback);
+    assert!(report.reached, "{report:?}");
+    assert!(!report.success, "{report:?}");
+}
