@@ -5,6 +5,9 @@
 //!
 //! The scene is a generated living room of the default dataset (`bibo_scene`, seed 0), so the
 //! furniture geometry (seat parts, fronts, heights) is the dataset's, not made up for the test.
+//!
+//! Lift is not judged here yet: the dataset's lift targets stand on the floor, and the
+//! scripted references cannot yet bend far enough to grip one (see `docs/simulator.md`).
 
 use std::f32::consts::PI;
 
