@@ -1,6 +1,7 @@
-//! Simulation speed in a generated room: the humanoid standing on a free floor spot of the
-//! first living room of the default dataset (`bibo_scene`, seed 0), one 20 fps frame (six
-//! 120 Hz physics steps) per iteration, every object of the room in the physics world.
+//! Simulation speed in a generated room: the humanoid standing on a free floor spot of
+//! `livingroom_0003` of the default dataset (`bibo_scene`, 100 scenes, seed 0; the room the
+//! success-criteria tests use), one 20 fps frame (six 120 Hz physics steps) per iteration,
+//! every object of the room in the physics world.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -10,11 +11,11 @@ use bibo_sim::{SimConfig, StartPose, World};
 
 fn standing_in_a_generated_living_room(c: &mut Criterion) {
     let opts = GenOptions {
-        count: 1,
+        count: 100,
         seed: 0,
-        living_room_share: 1.0,
+        living_room_share: 0.5,
     };
-    let scene = build_scene(&opts, 0);
+    let scene = build_scene(&opts, 3);
     let position = sample_start(&scene, 0.3, 0).expect("the room has free floor");
     let start = StartPose { position, yaw: 0.0 };
     let config = SimConfig {
