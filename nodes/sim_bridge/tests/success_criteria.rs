@@ -5,15 +5,12 @@
 //!
 //! The scene is a generated living room of the default dataset (`bibo_scene`, seed 0), so the
 //! furniture geometry (seat parts, fronts, heights) is the dataset's, not made up for the test.
-//!
-//! Lift is not judged here yet: the dataset's lift targets stand on the floor, and the
-//! scripted references cannot yet bend far enough to grip one (see `docs/simulator.md`).
 
 use std::f32::consts::PI;
 
 use bibo_core::scene::{Scene, SceneObject};
 use bibo_scene::{build_scene, GenOptions};
-use bibo_sim::testing::{reach, sit_down, stand, transition, turn, walk, Side};
+use bibo_sim::testing::{bend_over, blend, reach, sit_down, stand, transition, turn, walk, Side};
 use bibo_sim::{Feedback, JointPositions, SimConfig, StartPose, World};
 use bibo_tasks::success::{evaluate_episode, Criteria, EpisodeReport, FrameState};
 
@@ -246,6 +243,74 @@ fn a_reach_that_stops_short_of_the_trinket_fails_touch() {
     let scene = living_room();
     let feedback = trinket_episode(&scene, 0.12);
     let report = judge(TOUCH_TRINKET_RIGHT, &scene, &feedback);
+    assert!(report.reached, "{report:?}");
+    assert!(!report.success, "{report:?}");
+}
+
+const LIFT_PLANT: &str = r#"{"prompt": "Pick up the plant by the wall", "mission": [[{"object": "large plant container1", "type": "lift"}]]}"#;
+
+/// Stands in front of large plant container1, bends over, squeezes its plant box between
+/// the hands (4 cm in from each side), then raises the hands by `rise` while straightening
+/// up the fraction `straighten` (0: stay bent, 1: stand) of the way.
+fn plant_lift_episode(scene: &Scene, rise: f32, straighten: f32) -> Vec<Feedback> {
+    let plant = object(scene, "large plant container1");
+    let body = plant
+        .part("plant")
+        .expect("a large plant container has a plant part");
+    let centre = world_of(plant, [0.0, 0.0, body.center[2]]);
+    // Face the plant from its front (+X of its frame), the ankles 0.55 m from its centre.
+    let yaw = plant.placement.yaw + PI;
+    let (s, c) = yaw.sin_cos();
+    let feet = [centre[0] - 0.55 * c, centre[1] - 0.55 * s];
+    let standing = stand(feet, yaw, 1)[0];
+    let bent = bend_over(feet, yaw, [feet[0] - 0.2 * c, feet[1] - 0.2 * s, 0.7], 0.9);
+    let side = body.size[1] / 2.0;
+    let (left, right) = ([-s, c, 0.0], [s, -c, 0.0]);
+    let grip = |frame: &JointPositions, out: f32, lift: f32| {
+        let at = |dir: [f32; 3]| {
+            [
+                centre[0] + dir[0] * (side + out),
+                centre[1] + dir[1] * (side + out),
+                centre[2] + lift,
+            ]
+        };
+        let l = reach(frame, Side::Left, at(left), [left[0], left[1], -1.0]);
+        reach(&l, Side::Right, at(right), [right[0], right[1], -1.0])
+    };
+    let open = grip(&bent, 0.1, 0.0);
+    let closed = grip(&bent, -0.04, 0.0);
+    let lifted = grip(&blend(&bent, &standing, straighten), -0.04, rise);
+    let mut motion = transition(&standing, &open, 30);
+    motion.extend(transition(&open, &closed, 10));
+    motion.extend(transition(&closed, &lifted, 30));
+    motion.extend(std::iter::repeat_n(lifted, 40));
+    simulate(scene, feet, yaw, &motion)
+}
+
+fn plant_height(feedback: &Feedback) -> f32 {
+    feedback
+        .object("large plant container1")
+        .expect("the plant is dynamic")
+        .position[2]
+}
+
+#[test]
+fn a_two_hand_lift_raises_the_plant_by_more_than_a_quarter_metre_and_satisfies_lift() {
+    let scene = living_room();
+    let feedback = plant_lift_episode(&scene, 0.45, 1.0);
+    let risen = plant_height(feedback.last().unwrap()) - plant_height(&feedback[0]);
+    assert!(risen > 0.25, "rose {risen} m");
+    let report = judge(LIFT_PLANT, &scene, &feedback);
+    assert!(report.success, "{report:?}");
+}
+
+#[test]
+fn lifting_the_plant_only_a_tenth_of_a_metre_fails_lift() {
+    let scene = living_room();
+    let feedback = plant_lift_episode(&scene, 0.05, 0.22);
+    let risen = plant_height(feedback.last().unwrap()) - plant_height(&feedback[0]);
+    assert!((0.08..0.15).contains(&risen), "rose {risen} m");
+    let report = judge(LIFT_PLANT, &scene, &feedback);
     assert!(report.reached, "{report:?}");
     assert!(!report.success, "{report:?}");
 }

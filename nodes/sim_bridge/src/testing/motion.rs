@@ -257,55 +257,68 @@ pub fn sit_down(
     seat_pelvis: [f32; 3],
     frames: usize,
 ) -> Vec<JointPositions> {
-    let turn = Rot3::from_rotation_z(yaw);
-    let standing = standing_local();
-    let pelvis_start = standing[Joint::Pelvis as usize];
-    // Seat point in the figure-local frame.
-    let seat_world = Vec3::new(
-        seat_pelvis[0] - feet[0],
-        seat_pelvis[1] - feet[1],
-        seat_pelvis[2],
-    );
-    let seat_local = turn.inverse() * seat_world;
-    let forward_local = Vec3::X;
     (1..=frames)
         .map(|k| {
             let s = smoothstep(k as f32 / frames as f32);
-            let mut pose = standing;
-            let pelvis = pelvis_start.lerp(seat_local, s);
-            let shift = pelvis - pelvis_start;
-            move_all_but_legs(&mut pose, shift);
-            let lean = 0.5 * (std::f32::consts::PI * s).sin();
-            // Arms swing forward so the hands come to rest on the lap, not on the seat.
-            for (shoulder, arm) in [
-                (Joint::LeftShoulder, [Joint::LeftElbow, Joint::LeftWrist]),
-                (Joint::RightShoulder, [Joint::RightElbow, Joint::RightWrist]),
-            ] {
-                rotate_about(&mut pose, shoulder, &arm, Rot3::from_rotation_y(-0.9 * s));
-            }
-            rotate_about(
-                &mut pose,
-                Joint::Pelvis,
-                &UPPER_BODY,
-                Rot3::from_rotation_y(lean),
-            );
-            for (hip, knee, ankle) in [
-                (Joint::LeftHip, Joint::LeftKnee, Joint::LeftAnkle),
-                (Joint::RightHip, Joint::RightKnee, Joint::RightAnkle),
-            ] {
-                let (a, b) = (bone(&standing, hip, knee), bone(&standing, knee, ankle));
-                let (k, _) = two_bone_ik(
-                    pose[hip as usize],
-                    pose[ankle as usize],
-                    a,
-                    b,
-                    forward_local + Vec3::Z * 0.2,
-                );
-                pose[knee as usize] = k;
-            }
-            place(&pose, feet, yaw)
+            squat_pose(
+                feet,
+                yaw,
+                seat_pelvis,
+                s,
+                0.5 * (std::f32::consts::PI * s).sin(),
+            )
         })
         .collect()
+}
+
+/// A standing-to-squatting pose `s` (0–1) of the way from standing to the pelvis joint at
+/// `pelvis`, the upper body leaning `lean` radians forward about the pelvis, the arms swung
+/// forward by `0.9·s` rad, the feet at `feet` and the knees by leg IK.
+fn squat_pose(feet: [f32; 2], yaw: f32, pelvis: [f32; 3], s: f32, lean: f32) -> JointPositions {
+    let turn = Rot3::from_rotation_z(yaw);
+    let standing = standing_local();
+    let pelvis_start = standing[Joint::Pelvis as usize];
+    // The pelvis target in the figure-local frame.
+    let target_local =
+        turn.inverse() * Vec3::new(pelvis[0] - feet[0], pelvis[1] - feet[1], pelvis[2]);
+    let mut pose = standing;
+    let shift = pelvis_start.lerp(target_local, s) - pelvis_start;
+    move_all_but_legs(&mut pose, shift);
+    // Arms swing forward so the hands come to rest on the lap, not on the seat.
+    for (shoulder, arm) in [
+        (Joint::LeftShoulder, [Joint::LeftElbow, Joint::LeftWrist]),
+        (Joint::RightShoulder, [Joint::RightElbow, Joint::RightWrist]),
+    ] {
+        rotate_about(&mut pose, shoulder, &arm, Rot3::from_rotation_y(-0.9 * s));
+    }
+    rotate_about(
+        &mut pose,
+        Joint::Pelvis,
+        &UPPER_BODY,
+        Rot3::from_rotation_y(lean),
+    );
+    for (hip, knee, ankle) in [
+        (Joint::LeftHip, Joint::LeftKnee, Joint::LeftAnkle),
+        (Joint::RightHip, Joint::RightKnee, Joint::RightAnkle),
+    ] {
+        let (a, b) = (bone(&standing, hip, knee), bone(&standing, knee, ankle));
+        let (k, _) = two_bone_ik(
+            pose[hip as usize],
+            pose[ankle as usize],
+            a,
+            b,
+            Vec3::X + Vec3::Z * 0.2,
+        );
+        pose[knee as usize] = k;
+    }
+    place(&pose, feet, yaw)
+}
+
+/// A bent-over pose for picking something up: the feet at `feet` facing `yaw`, the pelvis
+/// joint at `pelvis` (behind and below standing), the upper body leaning `lean` radians
+/// forward, the knees by leg IK.
+pub fn bend_over(feet: [f32; 2], yaw: f32, pelvis: [f32; 3], lean: f32) -> JointPositions {
+    squat_pose(feet, yaw, pelvis, 1.0, lean)
 }
 
 /// Which hand.
