@@ -14,10 +14,10 @@ use bibo_sim::testing::{bend_over, blend, reach, sit_down, stand, transition, tu
 use bibo_sim::{Feedback, JointPositions, SimConfig, StartPose, World};
 use bibo_tasks::success::{evaluate_episode, Criteria, EpisodeReport, FrameState};
 
-/// The default dataset's scene `index` (what `generate_scenes` writes for seed 0).
+/// The default dataset's scene `index` (what `generate_scenes` writes for 100 scenes, seed 0).
 fn generated(index: usize) -> Scene {
     let opts = GenOptions {
-        count: index + 1,
+        count: 100,
         seed: 0,
         living_room_share: 0.5,
     };
