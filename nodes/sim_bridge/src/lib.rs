@@ -22,6 +22,7 @@ pub mod bridge;
 pub mod config;
 pub mod convert;
 pub mod error;
+pub mod evaluation;
 pub mod feedback;
 mod humanoid;
 pub mod markers;
