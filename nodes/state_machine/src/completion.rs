@@ -1,0 +1,68 @@
+//! When an executing action is done (paper C.3), checked once it has run 60 frames.
+
+use bibo_core::scene::Scene;
+use bibo_core::skeleton::Joint;
+
+use crate::action::{locate, InteractionKind, TrackedAction, WorldAction};
+use crate::feedback::AgentFeedback;
+use crate::geometry::{distance3, distance_to_object};
+use crate::params::StateMachineParams;
+
+/// Whether `action` (resolved to `world`) has completed by `feedback.frame`.
+///
+/// - contact: every key joint is under force from its object, within
+///   `contact_target_distance` of its target and `contact_surface_distance` of the surface;
+/// - non-contact: every key joint within `non_contact_distance` of its target;
+/// - distal: executed more than `distal_frames`;
+/// - manipulation: the target object moved more than `manipulation_move_distance` since the
+///   start and lies within `manipulation_hand_distance` of a hand.
+///
+/// A contact or non-contact action without key joints has nothing to check and is done once
+/// the first check comes round.
+pub fn is_complete(
+    action: &TrackedAction,
+    world: &WorldAction,
+    scene: &Scene,
+    feedback: &AgentFeedback,
+    params: &StateMachineParams,
+) -> bool {
+    let executed = action.executed_frames(feedback.frame);
+    if executed < params.completion_check_frames {
+        return false;
+    }
+    let joint = |j: usize| feedback.joints[j];
+    match action.kind {
+        InteractionKind::Distal => executed > params.distal_frames,
+        InteractionKind::NonContact => world
+            .targets
+            .iter()
+            .all(|t| distance3(joint(t.joint), t.position) <= params.non_contact_distance),
+        InteractionKind::Contact => world.targets.iter().all(|t| {
+            let p = joint(t.joint);
+            let object = t.object.as_deref();
+            let near_surface = match object.and_then(|name| locate(scene, feedback, name)) {
+                Some((o, placement)) => {
+                    distance_to_object(o, &placement, p) <= params.contact_surface_distance
+                }
+                None => false,
+            };
+            feedback.force_on(t.joint, object) >= params.contact_min_force
+                && distance3(p, t.position) <= params.contact_target_distance
+                && near_surface
+        }),
+        InteractionKind::Manipulation => {
+            let (Some(name), Some(start)) = (action.target(), action.object_start) else {
+                return false;
+            };
+            let Some((object, placement)) = locate(scene, feedback, name) else {
+                return false;
+            };
+            let moved = distance3(placement.position, start) > params.manipulation_move_distance;
+            let in_hand = [Joint::LeftWrist, Joint::RightWrist].iter().any(|&h| {
+                distance_to_object(object, &placement, joint(h as usize))
+                    <= params.manipulation_hand_distance
+            });
+            moved && in_hand
+        }
+    }
+}

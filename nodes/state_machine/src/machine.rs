@@ -1,0 +1,583 @@
+//! The humanoid agent state machine (paper C.3): keeps the active action commands, turns them
+//! into one executor command per frame, and reports how they are going.
+
+use bibo_core::scene::Scene;
+use bibo_msgs::geometry_msgs::{Point, Vector3};
+use bibo_msgs::{ActionCommand, AgentStatus, ExecutorCommand, JointTarget};
+
+use crate::action::{locate, Progress, TrackedAction, WorldAction, WorldTarget};
+use crate::completion::is_complete;
+use crate::feedback::AgentFeedback;
+use crate::geometry::{
+    angle_between, distance2, distance3, nearest_footprint_point, normalize2, object_center, xy,
+};
+use crate::merge::merge_captions;
+use crate::navigation::{approach_speed, navigation_step};
+use crate::params::StateMachineParams;
+use crate::planner::PathPlanner;
+
+/// The state the agent is in this frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AgentState {
+    /// No active action.
+    Idle,
+    /// Walking or turning towards the newest action's stand location.
+    Navigating,
+    /// At the stand location, executing (or closing in to start).
+    Interacting,
+}
+
+/// What one update produces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Update {
+    /// The state this frame.
+    pub state: AgentState,
+    /// The command for the motion executor (header left for the node to stamp).
+    pub command: ExecutorCommand,
+    /// The status for the planner (header left for the node to stamp).
+    pub status: AgentStatus,
+    /// One line for `/status_text`.
+    pub text: String,
+}
+
+/// A planned path kept between frames.
+#[derive(Debug, Clone)]
+struct CachedPath {
+    goal: [f32; 2],
+    planned_at: u32,
+    waypoints: Vec<[f32; 2]>,
+}
+
+/// The state machine for one scene.
+pub struct StateMachine<P: PathPlanner> {
+    params: StateMachineParams,
+    scene: Scene,
+    planner: P,
+    /// Every action received, oldest first; finished ones stay for the status report.
+    actions: Vec<TrackedAction>,
+    /// Commands rejected on arrival, reported once as failed.
+    rejected: Vec<(String, String)>,
+    path: Option<CachedPath>,
+    last_command: Option<ExecutorCommand>,
+    command_id: u32,
+}
+
+impl<P: PathPlanner> StateMachine<P> {
+    /// A state machine with no actions.
+    pub fn new(scene: Scene, planner: P, params: StateMachineParams) -> Self {
+        StateMachine {
+            params,
+            scene,
+            planner,
+            actions: Vec::new(),
+            rejected: Vec::new(),
+            path: None,
+            last_command: None,
+            command_id: 0,
+        }
+    }
+
+    /// The tracked actions, oldest first.
+    pub fn actions(&self) -> &[TrackedAction] {
+        &self.actions
+    }
+
+    /// Takes a command from the planner: START adds an action (replacing a finished one with
+    /// the same id), STOP ends the named action as done.
+    pub fn handle_command(&mut self, command: ActionCommand) {
+        if command.op == ActionCommand::OP_STOP {
+            if let Some(a) = self
+                .actions
+                .iter_mut()
+                .find(|a| a.id() == command.id && a.is_active())
+            {
+                // Stopped on the planner's request: it ended as the planner wanted.
+                a.progress = Progress::Done {
+                    frames: a.executed_frames(a.received_frame.unwrap_or(0)),
+                };
+            }
+            return;
+        }
+        if command.op != ActionCommand::OP_START {
+            self.rejected
+                .push((command.id.clone(), format!("unknown op {}", command.op)));
+            return;
+        }
+        match TrackedAction::new(command) {
+            Ok(action) => {
+                self.actions.retain(|a| a.id() != action.id());
+                self.actions.push(action);
+            }
+            Err(reason) => self.rejected.push((String::new(), reason)),
+        }
+    }
+
+    /// Advances one feedback frame and returns the executor command and status.
+    pub fn update(&mut self, feedback: &AgentFeedback) -> Update {
+        let frame = feedback.frame;
+        for a in self
+            .actions
+            .iter_mut()
+            .filter(|a| a.received_frame.is_none())
+        {
+            a.received_frame = Some(frame);
+        }
+        if feedback.fallen {
+            self.fail_active(frame, "the humanoid fell");
+        }
+        let worlds = self.resolve_and_check(feedback);
+        let (state, command) = self.command_for(feedback, &worlds);
+        let command = self.number(command);
+        let status = self.status(feedback, state);
+        let text = self.status_text(frame, state, &command);
+        Update {
+            state,
+            command,
+            status,
+            text,
+        }
+    }
+
+    fn fail_active(&mut self, frame: u32, reason: &str) {
+        for a in self.actions.iter_mut().filter(|a| a.is_active()) {
+            a.progress = Progress::Failed {
+                frames: a.executed_frames(frame),
+                reason: reason.to_string(),
+            };
+        }
+    }
+
+    /// Converts every active action to the world, applies timeouts and completion, and
+    /// returns the world form of each action (by index; `None` for finished ones).
+    fn resolve_and_check(&mut self, feedback: &AgentFeedback) -> Vec<Option<WorldAction>> {
+        let frame = feedback.frame;
+        let p = &self.params;
+        self.actions
+            .iter_mut()
+            .map(|a| {
+                if !a.is_active() {
+                    return None;
+                }
+                let world = match a.to_world(&self.scene, feedback) {
+                    Ok(w) => w,
+                    Err(reason) => {
+                        a.progress = Progress::Failed {
+                            frames: a.executed_frames(frame),
+                            reason,
+                        };
+                        return None;
+                    }
+                };
+                if is_complete(a, &world, &self.scene, feedback, p) {
+                    a.progress = Progress::Done {
+                        frames: a.executed_frames(frame),
+                    };
+                    return None;
+                }
+                let age = frame.saturating_sub(a.received_frame.unwrap_or(frame));
+                if age >= p.action_timeout_frames {
+                    a.progress = Progress::Failed {
+                        frames: a.executed_frames(frame),
+                        reason: format!("timed out after {age} frames"),
+                    };
+                    return None;
+                }
+                Some(world)
+            })
+            .collect()
+    }
+
+    fn start(&mut self, index: usize, feedback: &AgentFeedback) {
+        let a = &mut self.actions[index];
+        a.progress = Progress::Executing {
+            since: feedback.frame,
+        };
+        a.object_start = a
+            .target()
+            .and_then(|name| locate(&self.scene, feedback, name))
+            .map(|(_, placement)| placement.position);
+    }
+
+    /// Chooses the state and builds the command.
+    fn command_for(
+        &mut self,
+        feedback: &AgentFeedback,
+        worlds: &[Option<WorldAction>],
+    ) -> (AgentState, ExecutorCommand) {
+        let agent = feedback.position();
+        let facing = feedback.facing();
+        // Actions with nowhere to go start at once.
+        for i in 0..self.actions.len() {
+            if self.actions[i].progress == Progress::Pending
+                && worlds[i].as_ref().is_some_and(|w| w.location.is_none())
+            {
+                self.start(i, feedback);
+            }
+        }
+        let active: Vec<usize> = (0..self.actions.len())
+            .filter(|&i| self.actions[i].is_active())
+            .collect();
+        if active.is_empty() {
+            self.path = None;
+            return (AgentState::Idle, self.idle_command(agent, facing));
+        }
+        let bound = active
+            .iter()
+            .any(|&i| self.actions[i].is_executing() && self.actions[i].binds_agent());
+        let lead = active
+            .iter()
+            .rev()
+            .copied()
+            .find(|&i| worlds[i].as_ref().is_some_and(|w| w.location.is_some()));
+        let Some(lead) = lead.filter(|&i| !bound && self.actions[i].progress == Progress::Pending)
+        else {
+            self.path = None;
+            return (
+                AgentState::Interacting,
+                self.executing_command(feedback, worlds, lead, |_| true),
+            );
+        };
+        let world = worlds[lead].clone().expect("lead action is resolved");
+        let location = xy(world.location.expect("lead action has a location"));
+        let distance = distance2(agent, location);
+        let facing_error = world.facing.map_or(0.0, |f| angle_between(facing, f));
+        let p = &self.params;
+        if distance < p.interaction_distance
+            && facing_error <= p.interaction_facing_deg.to_radians()
+        {
+            self.path = None;
+            let approach = self.approach_location(lead, location, feedback);
+            let error = distance2(agent, approach);
+            if error < self.params.start_position_error {
+                for &i in &active {
+                    if self.actions[i].progress == Progress::Pending {
+                        self.start(i, feedback);
+                    }
+                }
+                return (
+                    AgentState::Interacting,
+                    self.executing_command(feedback, worlds, Some(lead), |_| true),
+                );
+            }
+            let speed = approach_speed(error, &self.params);
+            let caption = self.params.walk_caption.clone();
+            let command = self.moving_command(
+                feedback,
+                worlds,
+                caption,
+                approach,
+                world.facing.unwrap_or(facing),
+                speed,
+            );
+            return (AgentState::Interacting, command);
+        }
+        if distance < p.interaction_distance {
+            // Arrived but facing the wrong way: turn towards the action's facing.
+            self.path = None;
+            let caption = p.turn_caption.clone();
+            let command = self.moving_command(
+                feedback,
+                worlds,
+                caption,
+                agent,
+                world.facing.unwrap_or(facing),
+                0.0,
+            );
+            return (AgentState::Navigating, command);
+        }
+        match self.plan(lead, agent, location, feedback) {
+            Ok(waypoints) => {
+                let step = navigation_step(&waypoints, agent, facing, &self.params)
+                    .expect("a planned path has a goal");
+                let caption = if step.turn_in_place {
+                    &self.params.turn_caption
+                } else {
+                    &self.params.walk_caption
+                }
+                .clone();
+                let command = self.moving_command(
+                    feedback,
+                    worlds,
+                    caption,
+                    step.location,
+                    step.facing,
+                    step.speed,
+                );
+                (AgentState::Navigating, command)
+            }
+            Err(reason) => {
+                self.actions[lead].progress = Progress::Failed {
+                    frames: 0,
+                    reason: format!("no path to the stand location: {reason}"),
+                };
+                self.path = None;
+                (AgentState::Navigating, self.idle_command(agent, facing))
+            }
+        }
+    }
+
+    /// Non-distal actions with a target object close in to `approach_distance` of it.
+    fn approach_location(
+        &self,
+        index: usize,
+        location: [f32; 2],
+        feedback: &AgentFeedback,
+    ) -> [f32; 2] {
+        let action = &self.actions[index];
+        if !action.binds_agent() {
+            return location;
+        }
+        let Some((object, placement)) = action
+            .target()
+            .and_then(|t| locate(&self.scene, feedback, t))
+        else {
+            return location;
+        };
+        let surface = nearest_footprint_point(object, &placement, location);
+        let gap = distance2(surface, location);
+        if gap <= self.params.approach_distance {
+            return location;
+        }
+        let t = self.params.approach_distance / gap;
+        [
+            surface[0] + t * (location[0] - surface[0]),
+            surface[1] + t * (location[1] - surface[1]),
+        ]
+    }
+
+    fn plan(
+        &mut self,
+        lead: usize,
+        agent: [f32; 2],
+        goal: [f32; 2],
+        feedback: &AgentFeedback,
+    ) -> Result<Vec<[f32; 2]>, String> {
+        let frame = feedback.frame;
+        let fresh = self.path.as_ref().is_some_and(|c| {
+            distance2(c.goal, goal) <= self.params.replan_goal_shift
+                && frame.saturating_sub(c.planned_at) < self.params.replan_interval_frames
+        });
+        if !fresh {
+            let stand_direction = self.actions[lead]
+                .target()
+                .and_then(|t| locate(&self.scene, feedback, t))
+                .and_then(|(o, placement)| {
+                    let c = object_center(o, &placement);
+                    normalize2([goal[0] - c[0], goal[1] - c[1]])
+                });
+            let waypoints = self.planner.plan(agent, goal, stand_direction)?;
+            if waypoints.is_empty() {
+                return Err("the planner returned no waypoints".into());
+            }
+            self.path = Some(CachedPath {
+                goal,
+                planned_at: frame,
+                waypoints,
+            });
+        }
+        Ok(self
+            .path
+            .as_ref()
+            .expect("path just planned")
+            .waypoints
+            .clone())
+    }
+
+    fn idle_command(&self, agent: [f32; 2], facing: [f32; 2]) -> ExecutorCommand {
+        ExecutorCommand {
+            caption: self.params.idle_caption.clone(),
+            has_location: true,
+            location: Point::from_f32([agent[0], agent[1], 0.0]),
+            has_facing: true,
+            facing: Vector3::from_f32([facing[0], facing[1], 0.0]),
+            has_speed: true,
+            speed: 0.0,
+            ..Default::default()
+        }
+    }
+
+    /// Walking or turning, merged with the executing actions that may run meanwhile.
+    fn moving_command(
+        &mut self,
+        feedback: &AgentFeedback,
+        worlds: &[Option<WorldAction>],
+        caption: String,
+        location: [f32; 2],
+        facing: [f32; 2],
+        speed: f32,
+    ) -> ExecutorCommand {
+        let concurrent =
+            self.executing_command(feedback, worlds, None, TrackedAction::runs_while_walking);
+        ExecutorCommand {
+            caption: merge_captions([caption.as_str(), concurrent.caption.as_str()]),
+            has_location: true,
+            location: Point::from_f32([location[0], location[1], 0.0]),
+            has_facing: true,
+            facing: Vector3::from_f32([facing[0], facing[1], 0.0]),
+            has_speed: true,
+            speed,
+            ..concurrent
+        }
+    }
+
+    /// The merged command of the executing actions accepted by `include`: merged caption,
+    /// location and facing of `pose_of` (the newest action with a location), all key joints.
+    fn executing_command(
+        &mut self,
+        feedback: &AgentFeedback,
+        worlds: &[Option<WorldAction>],
+        pose_of: Option<usize>,
+        include: impl Fn(&TrackedAction) -> bool,
+    ) -> ExecutorCommand {
+        let chosen: Vec<usize> = (0..self.actions.len())
+            .filter(|&i| self.actions[i].is_executing() && include(&self.actions[i]))
+            .collect();
+        let caption = merge_captions(
+            chosen
+                .iter()
+                .map(|&i| self.actions[i].command.caption.as_str()),
+        );
+        let mut targets: Vec<JointTarget> = Vec::new();
+        let mut use_ik = false;
+        for &i in &chosen {
+            let world = worlds[i].as_ref().expect("executing actions are resolved");
+            use_ik |= self.actions[i].command.use_ik;
+            for (k, t) in world.targets.iter().enumerate() {
+                let position = self.joint_goal(i, k, t, feedback);
+                // Newer actions overwrite an older target of the same joint.
+                targets.retain(|o| o.joint as usize != t.joint);
+                targets.push(JointTarget {
+                    joint: t.joint as u8,
+                    position: Point::from_f32(position),
+                    exert_force: t.exert_force,
+                    object: t.object.clone().unwrap_or_default(),
+                });
+            }
+        }
+        let pose = pose_of.and_then(|i| worlds[i].as_ref());
+        let location = pose.and_then(|w| w.location);
+        let facing = pose.and_then(|w| w.facing);
+        ExecutorCommand {
+            caption,
+            has_location: location.is_some(),
+            location: location.map(Point::from_f32).unwrap_or_default(),
+            has_facing: facing.is_some(),
+            facing: facing
+                .map(|f| Vector3::from_f32([f[0], f[1], 0.0]))
+                .unwrap_or_default(),
+            joint_targets: targets,
+            use_ik,
+            ..Default::default()
+        }
+    }
+
+    /// A force contact targets the surface point until the joint is within
+    /// `force_retarget_distance` of it, then the object's centre (to press on it).
+    fn joint_goal(
+        &mut self,
+        action: usize,
+        k: usize,
+        t: &WorldTarget,
+        feedback: &AgentFeedback,
+    ) -> [f32; 3] {
+        if !t.exert_force {
+            return t.position;
+        }
+        let Some((object, placement)) = t
+            .object
+            .as_deref()
+            .and_then(|o| locate(&self.scene, feedback, o))
+        else {
+            return t.position;
+        };
+        let a = &mut self.actions[action];
+        if !a.pressing[k]
+            && distance3(feedback.joints[t.joint], t.position) < self.params.force_retarget_distance
+        {
+            a.pressing[k] = true;
+        }
+        if a.pressing[k] {
+            object_center(object, &placement)
+        } else {
+            t.position
+        }
+    }
+
+    /// Gives the command its id: a new id whenever its content changes.
+    fn number(&mut self, mut command: ExecutorCommand) -> ExecutorCommand {
+        let same = self.last_command.as_ref().is_some_and(|last| {
+            ExecutorCommand {
+                command_id: command.command_id,
+                ..last.clone()
+            } == command
+        });
+        if !same {
+            self.command_id += 1;
+            self.last_command = Some(command.clone());
+        }
+        command.command_id = self.command_id;
+        command
+    }
+
+    fn status(&mut self, feedback: &AgentFeedback, state: AgentState) -> AgentStatus {
+        let frame = feedback.frame;
+        let fps = self.params.fps;
+        let mut actions: Vec<_> = self.actions.iter().map(|a| a.status(frame, fps)).collect();
+        actions.extend(
+            self.rejected
+                .drain(..)
+                .map(|(id, reason)| bibo_msgs::ActionStatus {
+                    id,
+                    status: bibo_msgs::ActionStatus::FAILED,
+                    reason,
+                    ..Default::default()
+                }),
+        );
+        let last_failed = actions
+            .last()
+            .is_some_and(|a| a.status == bibo_msgs::ActionStatus::FAILED);
+        let state = match state {
+            AgentState::Idle if last_failed => AgentStatus::STATE_FAILED,
+            AgentState::Idle => AgentStatus::STATE_IDLE,
+            AgentState::Navigating => AgentStatus::STATE_NAVIGATING,
+            AgentState::Interacting => AgentStatus::STATE_INTERACTING,
+        };
+        let message = actions
+            .iter()
+            .rev()
+            .find(|a| !a.reason.is_empty())
+            .map(|a| a.reason.clone())
+            .unwrap_or_default();
+        AgentStatus {
+            frame,
+            state,
+            agent_pose: feedback.root_pose.clone(),
+            actions,
+            held_objects: feedback.held_objects.clone(),
+            message,
+            ..Default::default()
+        }
+    }
+
+    fn status_text(&self, frame: u32, state: AgentState, command: &ExecutorCommand) -> String {
+        let state = match state {
+            AgentState::Idle => "idle",
+            AgentState::Navigating => "navigating",
+            AgentState::Interacting => "interacting",
+        };
+        let mut text = format!("frame {frame} {state}: {}", command.caption);
+        for a in self.actions.iter().filter(|a| a.is_active()) {
+            let progress = if a.is_executing() {
+                "executing"
+            } else {
+                "pending"
+            };
+            text.push_str(&format!(
+                " | {} {progress} {:.1} s",
+                a.id(),
+                a.executed_frames(frame) as f32 / self.params.fps
+            ));
+        }
+        text
+    }
+}

@@ -1,0 +1,110 @@
+//! The `state_machine` node: action commands and simulator feedback in, executor commands
+//! and agent status out, one update per feedback frame.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use bibo_msgs::std_msgs::{Header, String as StringMsg};
+use bibo_msgs::{topics, ActionCommand, SimFeedback};
+use bibo_navigator::{Navigator, NavigatorParams};
+use bibo_runtime::wait::WaitSet;
+use bibo_runtime::BiboNode;
+use serde::Deserialize;
+
+use crate::node_params::{rest, take_path};
+use crate::{AgentFeedback, StateMachine, StateMachineParams};
+
+/// Parameters of the node (`config/state_machine.yaml`).
+#[derive(Debug, Deserialize)]
+#[serde(try_from = "serde_yaml::Mapping")]
+pub struct StateMachineNodeParams {
+    /// Directory of the scene the agent is in.
+    pub scene_dir: PathBuf,
+    /// The navigator's params file (`config/navigator.yaml`); defaults when empty.
+    pub navigator_params: PathBuf,
+    /// The decision thresholds (every other parameter).
+    pub machine: StateMachineParams,
+}
+
+impl TryFrom<serde_yaml::Mapping> for StateMachineNodeParams {
+    type Error = String;
+
+    fn try_from(mut map: serde_yaml::Mapping) -> Result<Self, String> {
+        Ok(StateMachineNodeParams {
+            scene_dir: take_path(&mut map, "scene_dir")?,
+            navigator_params: take_path(&mut map, "navigator_params")?,
+            machine: rest(map)?,
+        })
+    }
+}
+
+fn dds<E: std::fmt::Debug>(what: &'static str) -> impl Fn(E) -> anyhow::Error {
+    move |e| anyhow::anyhow!("{what}: {e:?}")
+}
+
+/// Runs the state machine until shutdown.
+pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
+    let params: StateMachineNodeParams = node.params()?;
+    params.machine.validate()?;
+    if params.scene_dir.as_os_str().is_empty() {
+        anyhow::bail!("state_machine: parameter scene_dir is not set (the scene directory)");
+    }
+    let scene = bibo_scene::load_scene(&params.scene_dir).map_err(|e| {
+        anyhow::anyhow!(
+            "state_machine: scene_dir {}: {e}",
+            params.scene_dir.display()
+        )
+    })?;
+    let nav_params = if params.navigator_params.as_os_str().is_empty() {
+        NavigatorParams::default()
+    } else {
+        NavigatorParams::from_ros_params_file(&params.navigator_params)?
+    };
+    let navigator = Navigator::new(&scene, &nav_params)?;
+    let mut machine = StateMachine::new(scene, navigator, params.machine);
+
+    let mut commands = node.subscription::<ActionCommand>(&topics::ACTION_COMMAND)?;
+    let mut feedback = node.subscription::<SimFeedback>(&topics::FEEDBACK)?;
+    let executor = node.publisher(&topics::EXECUTOR_COMMAND)?;
+    let status = node.publisher(&topics::AGENT_STATUS)?;
+    let status_text = node.publisher::<StringMsg>(&topics::STATUS_TEXT)?;
+    let mut waits = WaitSet::new()?;
+    waits.add(&mut commands)?;
+    waits.add(&mut feedback)?;
+    tracing::info!("{} ready", node.fqn());
+    while !node.shutdown().requested() {
+        waits.wait(Duration::from_millis(100))?;
+        while let Some((command, _)) = commands.take().map_err(dds("reading action command"))? {
+            tracing::info!(
+                "action {} op {}: {}",
+                command.id,
+                command.op,
+                command.caption
+            );
+            machine.handle_command(command);
+        }
+        while let Some((msg, _)) = feedback.take().map_err(dds("reading feedback"))? {
+            let frame = match AgentFeedback::from_msg(&msg) {
+                Ok(f) => f,
+                Err(e) => {
+                    tracing::warn!("skipping feedback: {e}");
+                    continue;
+                }
+            };
+            let mut update = machine.update(&frame);
+            let header = Header::world(node.now());
+            update.command.header = header.clone();
+            update.status.header = header;
+            executor
+                .publish(update.command)
+                .map_err(dds("publishing executor command"))?;
+            status
+                .publish(update.status)
+                .map_err(dds("publishing agent status"))?;
+            status_text
+                .publish(StringMsg { data: update.text })
+                .map_err(dds("publishing status text"))?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,169 @@
+//! The state machine's thresholds (paper C.3), read from `config/state_machine.yaml`.
+
+use serde::{Deserialize, Serialize};
+
+/// Every number the state machine decides with. Defaults are the paper's values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StateMachineParams {
+    /// Frame rate of the feedback stream, frames per second (for elapsed seconds).
+    pub fps: f32,
+    /// Enter the Interaction state within this distance of the stand location, metres.
+    pub interaction_distance: f32,
+    /// ... and within this facing error, degrees.
+    pub interaction_facing_deg: f32,
+    /// The navigation waypoint is the first one farther than this from the path start, metres.
+    pub waypoint_min_distance: f32,
+    /// Turn in place when the facing error to the waypoint exceeds this, degrees.
+    pub turn_in_place_deg: f32,
+    /// Walking speed far from the waypoint, m/s.
+    pub walk_speed: f32,
+    /// Beyond this distance to the waypoint the agent walks at `walk_speed`, metres.
+    pub slow_down_distance: f32,
+    /// At this distance to the waypoint the speed has fallen linearly to 0, metres.
+    pub stop_distance: f32,
+    /// Caption of the turn-in-place command.
+    pub turn_caption: String,
+    /// Caption of the walking command.
+    pub walk_caption: String,
+    /// Caption when no action is active.
+    pub idle_caption: String,
+    /// Non-distal actions move the stand location to this distance from the target object, metres.
+    pub approach_distance: f32,
+    /// A non-distal action starts executing once the position error is under this, metres.
+    pub start_position_error: f32,
+    /// A force contact retargets from the surface point to the object centre within this, metres.
+    pub force_retarget_distance: f32,
+    /// Completion is first checked after this many frames of execution.
+    pub completion_check_frames: u32,
+    /// Contact: the joint must be within this of its target, metres.
+    pub contact_target_distance: f32,
+    /// Contact: the joint must be within this of the object's surface, metres.
+    pub contact_surface_distance: f32,
+    /// Contact: the smallest force that counts as "under force", newtons.
+    pub contact_min_force: f32,
+    /// Non-contact: the joint must be within this of its target, metres.
+    pub non_contact_distance: f32,
+    /// Distal actions are done after executing this many frames.
+    pub distal_frames: u32,
+    /// Manipulation: the object must have moved more than this, metres.
+    pub manipulation_move_distance: f32,
+    /// Manipulation: ... while within this of a hand, metres.
+    pub manipulation_hand_distance: f32,
+    /// An action not done this many frames after it arrived has failed.
+    pub action_timeout_frames: u32,
+    /// Replan the path at least this often while navigating, frames.
+    pub replan_interval_frames: u32,
+    /// Replan at once when the goal moves more than this, metres.
+    pub replan_goal_shift: f32,
+}
+
+impl Default for StateMachineParams {
+    fn default() -> Self {
+        StateMachineParams {
+            fps: 20.0,
+            interaction_distance: 0.5,
+            interaction_facing_deg: 45.0,
+            waypoint_min_distance: 0.5,
+            turn_in_place_deg: 45.0,
+            walk_speed: 1.0,
+            slow_down_distance: 1.2,
+            stop_distance: 0.2,
+            turn_caption: "A person is slowly turning around in place.".into(),
+            walk_caption: "A person is walking.".into(),
+            idle_caption: "A person is standing still.".into(),
+            approach_distance: 0.3,
+            start_position_error: 0.2,
+            force_retarget_distance: 0.1,
+            completion_check_frames: 60,
+            contact_target_distance: 0.25,
+            contact_surface_distance: 0.1,
+            contact_min_force: 1.0,
+            non_contact_distance: 0.1,
+            distal_frames: 120,
+            manipulation_move_distance: 0.1,
+            manipulation_hand_distance: 0.1,
+            action_timeout_frames: 1200,
+            replan_interval_frames: 20,
+            replan_goal_shift: 0.1,
+        }
+    }
+}
+
+/// A parameter outside its meaningful range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("state machine parameter `{field}` = {value}: {why}")]
+pub struct ParamsError {
+    /// The field's name.
+    pub field: &'static str,
+    /// Its value, printed.
+    pub value: String,
+    /// What it must be.
+    pub why: &'static str,
+}
+
+impl StateMachineParams {
+    /// Checks ranges, naming the first bad field.
+    pub fn validate(&self) -> Result<(), ParamsError> {
+        let positive = [
+            ("fps", self.fps),
+            ("interaction_distance", self.interaction_distance),
+            ("waypoint_min_distance", self.waypoint_min_distance),
+            ("walk_speed", self.walk_speed),
+            ("approach_distance", self.approach_distance),
+            ("start_position_error", self.start_position_error),
+            ("force_retarget_distance", self.force_retarget_distance),
+            ("contact_target_distance", self.contact_target_distance),
+            ("contact_surface_distance", self.contact_surface_distance),
+            ("non_contact_distance", self.non_contact_distance),
+            (
+                "manipulation_move_distance",
+                self.manipulation_move_distance,
+            ),
+            (
+                "manipulation_hand_distance",
+                self.manipulation_hand_distance,
+            ),
+            ("replan_goal_shift", self.replan_goal_shift),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ParamsError {
+                    field,
+                    value: value.to_string(),
+                    why: "must be a positive number",
+                });
+            }
+        }
+        for (field, value) in [
+            ("interaction_facing_deg", self.interaction_facing_deg),
+            ("turn_in_place_deg", self.turn_in_place_deg),
+        ] {
+            if !(value.is_finite() && (0.0..=180.0).contains(&value)) {
+                return Err(ParamsError {
+                    field,
+                    value: value.to_string(),
+                    why: "must be an angle in [0, 180] degrees",
+                });
+            }
+        }
+        if !(self.stop_distance.is_finite()
+            && self.stop_distance >= 0.0
+            && self.stop_distance < self.slow_down_distance)
+        {
+            return Err(ParamsError {
+                field: "stop_distance",
+                value: self.stop_distance.to_string(),
+                why: "must be non-negative and below slow_down_distance",
+            });
+        }
+        if self.replan_interval_frames == 0 {
+            return Err(ParamsError {
+                field: "replan_interval_frames",
+                value: "0".into(),
+                why: "must be at least 1",
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,870 @@
+//! The state machine driven by scripted feedback: poses, contacts and object motion in, the
+//! executor commands, captions, speeds and action statuses out.
+
+use std::f32::consts::PI;
+
+use bibo_core::scene::{BoxPart, Placement, RoomType, Scene, SceneObject};
+use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
+use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion, Vector3};
+use bibo_msgs::{
+    ActionCommand, ActionStatus, AgentStatus, Contact, ExecutorCommand, JointTarget, ObjectPose,
+    SimFeedback,
+};
+use bibo_navigator::{Navigator, NavigatorParams};
+use bibo_state_machine::{
+    AgentFeedback, AgentState, FeedbackError, StateMachine, StateMachineParams, Update,
+};
+
+const WALK: &str = "A person is walking.";
+const TURN: &str = "A person is slowly turning around in place.";
+
+fn object(
+    id: u32,
+    name: &str,
+    position: [f32; 3],
+    yaw: f32,
+    size: [f32; 3],
+    parts: Vec<BoxPart>,
+    dynamic: bool,
+) -> SceneObject {
+    SceneObject {
+        id,
+        name: name.into(),
+        category: name.trim_end_matches(char::is_numeric).into(),
+        placement: Placement { position, yaw },
+        size,
+        parts,
+        dynamic,
+        parent: None,
+    }
+}
+
+fn part(name: &str, center: [f32; 3], size: [f32; 3]) -> BoxPart {
+    BoxPart {
+        name: name.into(),
+        center,
+        size,
+    }
+}
+
+/// An 8 m × 6 m room: a sofa at +X facing −X, a TV at −X facing +X, a box on the floor.
+fn scene() -> Scene {
+    Scene {
+        name: "test_room".into(),
+        room_type: RoomType::LivingRoom,
+        floor: vec![[-4.0, -3.0], [4.0, -3.0], [4.0, 3.0], [-4.0, 3.0]],
+        wall_height: 2.8,
+        objects: vec![
+            object(
+                1,
+                "sofa1",
+                [3.0, 0.0, 0.0],
+                PI,
+                [0.9, 2.0, 0.9],
+                vec![
+                    part("seat", [0.1, 0.0, 0.22], [0.7, 2.0, 0.44]),
+                    part("backrest", [-0.35, 0.0, 0.6], [0.2, 2.0, 0.6]),
+                ],
+                false,
+            ),
+            object(
+                2,
+                "tv1",
+                [-3.8, 0.0, 0.0],
+                0.0,
+                [0.3, 1.2, 1.2],
+                vec![part("screen", [0.0, 0.0, 0.9], [0.1, 1.2, 0.6])],
+                false,
+            ),
+            object(
+                3,
+                "box1",
+                [-1.0, 2.0, 0.0],
+                0.0,
+                [0.3, 0.3, 0.3],
+                vec![],
+                true,
+            ),
+        ],
+    }
+}
+
+fn machine() -> StateMachine<Navigator> {
+    machine_with(StateMachineParams::default())
+}
+
+fn machine_with(params: StateMachineParams) -> StateMachine<Navigator> {
+    let scene = scene();
+    let nav = Navigator::new(
+        &scene,
+        &NavigatorParams {
+            map_resolution: 160,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    StateMachine::new(scene, nav, params)
+}
+
+/// A standing body with the pelvis over `at`, facing `facing` (radians from +X).
+struct Body {
+    joints: [[f32; 3]; NUM_JOINTS],
+}
+
+impl Body {
+    fn standing(at: [f32; 2], facing: f32) -> Body {
+        let (s, c) = facing.sin_cos();
+        let left = [-s, c];
+        let mut joints = [[at[0], at[1], 0.9]; NUM_JOINTS];
+        let side = |d: f32, z: f32| [at[0] + d * left[0], at[1] + d * left[1], z];
+        joints[Joint::LeftHip as usize] = side(0.1, 0.85);
+        joints[Joint::RightHip as usize] = side(-0.1, 0.85);
+        joints[Joint::LeftShoulder as usize] = side(0.18, 1.4);
+        joints[Joint::RightShoulder as usize] = side(-0.18, 1.4);
+        joints[Joint::LeftWrist as usize] = side(0.25, 0.85);
+        joints[Joint::RightWrist as usize] = side(-0.25, 0.85);
+        Body { joints }
+    }
+
+    fn with(mut self, joint: Joint, p: [f32; 3]) -> Body {
+        self.joints[joint as usize] = p;
+        self
+    }
+}
+
+#[derive(Default)]
+struct World {
+    contacts: Vec<Contact>,
+    objects: Vec<ObjectPose>,
+    fallen: bool,
+}
+
+fn feedback(frame: u32, body: &Body, world: &World) -> AgentFeedback {
+    let msg = SimFeedback {
+        frame,
+        joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+        joint_positions: body.joints.iter().flatten().copied().collect(),
+        root_pose: Pose {
+            position: Point::from_f32(body.joints[0]),
+            orientation: Quaternion::IDENTITY,
+        },
+        contacts: world.contacts.clone(),
+        objects: world.objects.clone(),
+        fallen: world.fallen,
+        ..Default::default()
+    };
+    AgentFeedback::from_msg(&msg).unwrap()
+}
+
+fn force(body: Joint, object: &str, newtons: f32) -> Contact {
+    Contact {
+        body: body as u8,
+        object: object.into(),
+        force: Vector3::from_f32([0.0, 0.0, newtons]),
+        ..Default::default()
+    }
+}
+
+fn start(id: &str, caption: &str, kind: u8, target: &str) -> ActionCommand {
+    ActionCommand {
+        id: id.into(),
+        op: ActionCommand::OP_START,
+        caption: caption.into(),
+        interaction_type: kind,
+        target_object: target.into(),
+        anchor_object: target.into(),
+        ..Default::default()
+    }
+}
+
+fn at(mut c: ActionCommand, location: [f32; 3], facing: [f32; 3]) -> ActionCommand {
+    c.has_location = true;
+    c.location = Point::from_f32(location);
+    c.has_facing = true;
+    c.facing = Vector3::from_f32(facing);
+    c
+}
+
+fn target(mut c: ActionCommand, joint: Joint, p: [f32; 3], exert_force: bool) -> ActionCommand {
+    c.joint_targets.push(JointTarget {
+        joint: joint as u8,
+        position: Point::from_f32(p),
+        exert_force,
+        object: String::new(),
+    });
+    c
+}
+
+/// Sitting on the sofa: stand 0.6 m in front of it (its +X), facing away from it, hips on the seat.
+fn sit() -> ActionCommand {
+    let c = at(
+        start(
+            "sit",
+            "A person sits down on the sofa.",
+            ActionCommand::TYPE_CONTACT,
+            "sofa1",
+        ),
+        [0.6, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+    );
+    target(c, Joint::Pelvis, [0.1, 0.0, 0.5], false)
+}
+
+fn status_of<'a>(u: &'a Update, id: &str) -> &'a ActionStatus {
+    u.status
+        .actions
+        .iter()
+        .find(|a| a.id == id)
+        .unwrap_or_else(|| panic!("no status for {id}: {:?}", u.status))
+}
+
+fn loc(c: &ExecutorCommand) -> [f32; 2] {
+    [c.location.x as f32, c.location.y as f32]
+}
+
+fn near(a: [f32; 2], b: [f32; 2], tol: f32) -> bool {
+    (a[0] - b[0]).hypot(a[1] - b[1]) <= tol
+}
+
+/// World stand location of `sit()`: 0.6 m in front of the sofa (which faces −X).
+const SIT_STAND: [f32; 2] = [2.4, 0.0];
+
+#[test]
+fn far_from_the_goal_and_facing_it_walks_at_full_speed_towards_a_waypoint() {
+    let mut m = machine();
+    m.handle_command(sit());
+    let u = m.update(&feedback(
+        0,
+        &Body::standing([-2.0, 0.0], 0.0),
+        &World::default(),
+    ));
+    assert_eq!(u.state, AgentState::Navigating);
+    assert_eq!(u.command.caption, WALK);
+    assert!(
+        u.command.has_speed && u.command.speed == 1.0,
+        "{:?}",
+        u.command
+    );
+    let w = loc(&u.command);
+    assert!(
+        w[0] > -1.4,
+        "waypoint {w:?} should lie ahead, more than 0.5 m away"
+    );
+    assert!(u.command.facing.x > 0.7, "facing {:?}", u.command.facing);
+    assert!(
+        u.command.joint_targets.is_empty(),
+        "sitting targets are not sent while walking"
+    );
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::PENDING);
+    assert_eq!(u.status.state, AgentStatus::STATE_NAVIGATING);
+}
+
+#[test]
+fn facing_away_from_the_waypoint_turns_in_place() {
+    let mut m = machine();
+    m.handle_command(sit());
+    let u = m.update(&feedback(
+        0,
+        &Body::standing([-2.0, 0.0], PI),
+        &World::default(),
+    ));
+    assert_eq!(u.command.caption, TURN);
+    assert!(
+        near(loc(&u.command), [-2.0, 0.0], 1e-4),
+        "location stays put: {:?}",
+        u.command.location
+    );
+    assert_eq!(u.command.speed, 0.0);
+    assert!(
+        u.command.facing.x > 0.7,
+        "turns towards +X: {:?}",
+        u.command.facing
+    );
+}
+
+#[test]
+fn speed_falls_linearly_near_the_last_waypoint() {
+    let mut m = machine();
+    m.handle_command(sit());
+    // 0.7 m before the stand location: the goal is the waypoint, speed (0.7-0.2)/1.0 = 0.5.
+    let u = m.update(&feedback(
+        0,
+        &Body::standing([SIT_STAND[0] - 0.7, 0.0], 0.0),
+        &World::default(),
+    ));
+    assert_eq!(u.command.caption, WALK);
+    assert!(
+        near(loc(&u.command), SIT_STAND, 0.05),
+        "{:?}",
+        u.command.location
+    );
+    assert!(
+        (u.command.speed - 0.5).abs() < 0.05,
+        "speed {}",
+        u.command.speed
+    );
+}
+
+#[test]
+fn anchor_local_location_and_targets_are_converted_to_the_world() {
+    let mut m = machine();
+    m.handle_command(sit());
+    // At the world stand location, facing −X... the sofa's +X (its front) in the world.
+    let body = Body::standing(SIT_STAND, PI);
+    let u = m.update(&feedback(0, &body, &World::default()));
+    // Within 0.5 m and 45°: Interaction. The stand location is 0.25 m from the seat's front
+    // edge (sofa x 2.55), already inside the 0.3 m approach distance, so it starts at once.
+    assert_eq!(u.state, AgentState::Interacting);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
+    assert_eq!(u.command.caption, "A person sits down on the sofa.");
+    assert!(near(loc(&u.command), SIT_STAND, 1e-4));
+    assert!(
+        (u.command.facing.x + 1.0).abs() < 1e-5,
+        "facing {:?}",
+        u.command.facing
+    );
+    let t = &u.command.joint_targets[0];
+    assert_eq!(t.joint, Joint::Pelvis as u8);
+    assert!(
+        near([t.position.x as f32, t.position.y as f32], [2.9, 0.0], 1e-4),
+        "{:?}",
+        t.position
+    );
+    assert!((t.position.z - 0.5).abs() < 1e-5);
+}
+
+#[test]
+fn non_distal_action_closes_in_to_0_3_m_before_it_starts() {
+    let mut m = machine();
+    // Stand 0.7 m in front of the sofa: 0.35 m from the seat edge, farther than 0.3 m.
+    let c = at(
+        start(
+            "sit",
+            "A person sits down on the sofa.",
+            ActionCommand::TYPE_CONTACT,
+            "sofa1",
+        ),
+        [0.8, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+    );
+    m.handle_command(c);
+    let stand = [2.2, 0.0];
+    let u = m.update(&feedback(0, &Body::standing(stand, PI), &World::default()));
+    assert_eq!(u.state, AgentState::Interacting);
+    // The seat's front edge is at world x = 3 - 0.45 = 2.55; 0.3 m from it is x = 2.25.
+    // The agent is only 0.05 m from there: under 0.2 m, so it starts.
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
+
+    let mut m = machine();
+    let c = at(
+        start(
+            "sit",
+            "A person sits down on the sofa.",
+            ActionCommand::TYPE_CONTACT,
+            "sofa1",
+        ),
+        [1.2, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+    );
+    m.handle_command(c);
+    // Stand at 1.8 (0.75 m from the edge): within 0.5 m of the commanded location 1.8 ...
+    let u = m.update(&feedback(
+        0,
+        &Body::standing([1.8, 0.0], PI),
+        &World::default(),
+    ));
+    // ... so it walks closer to 0.3 m from the sofa before starting.
+    assert_eq!(u.state, AgentState::Interacting);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::PENDING);
+    assert_eq!(u.command.caption, WALK);
+    assert!(
+        near(loc(&u.command), [2.25, 0.0], 1e-3),
+        "{:?}",
+        u.command.location
+    );
+    let u = m.update(&feedback(
+        1,
+        &Body::standing([2.1, 0.0], PI),
+        &World::default(),
+    ));
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
+}
+
+#[test]
+fn arrived_but_facing_wrong_turns_towards_the_action_facing() {
+    let mut m = machine();
+    m.handle_command(sit());
+    let u = m.update(&feedback(
+        0,
+        &Body::standing(SIT_STAND, 0.0),
+        &World::default(),
+    ));
+    assert_eq!(u.command.caption, TURN);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::PENDING);
+    assert!((u.command.facing.x + 1.0).abs() < 1e-5);
+}
+
+/// Executes `sit()` at the stand location for `frames` frames with the given hips and world.
+fn run_sit(m: &mut StateMachine<Navigator>, frames: u32, hips: [f32; 3], world: &World) -> Update {
+    m.handle_command(sit());
+    // Arrive standing (frame 0 starts it), then the hips go where the script says.
+    let mut last = Some(m.update(&feedback(0, &Body::standing(SIT_STAND, PI), world)));
+    for f in 1..=frames {
+        let body = Body::standing(SIT_STAND, PI).with(Joint::Pelvis, hips);
+        last = Some(m.update(&feedback(f, &body, world)));
+    }
+    last.unwrap()
+}
+
+#[test]
+fn contact_is_done_with_force_near_target_and_surface_only_after_60_frames() {
+    let world = World {
+        contacts: vec![force(Joint::Pelvis, "sofa1", 400.0)],
+        ..Default::default()
+    };
+    let hips = [2.9, 0.0, 0.5]; // 0.06 m above the seat top (0.44)
+    let mut m = machine();
+    let u = run_sit(&mut m, 59, hips, &world);
+    assert_eq!(
+        status_of(&u, "sit").status,
+        ActionStatus::EXECUTING,
+        "not checked before 60 frames"
+    );
+    let u = m.update(&feedback(
+        60,
+        &Body::standing(SIT_STAND, PI).with(Joint::Pelvis, hips),
+        &world,
+    ));
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::DONE);
+    assert_eq!(u.state, AgentState::Idle);
+    assert_eq!(u.command.caption, "A person is standing still.");
+}
+
+#[test]
+fn contact_without_force_or_off_the_surface_is_not_done() {
+    let no_force = World::default();
+    let u = run_sit(&mut machine(), 100, [2.9, 0.0, 0.5], &no_force);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
+    // Force, within 0.25 m of the target, but 0.16 m above the seat surface.
+    let world = World {
+        contacts: vec![force(Joint::Pelvis, "sofa1", 400.0)],
+        ..Default::default()
+    };
+    let u = run_sit(&mut machine(), 100, [2.9, 0.0, 0.6], &world);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
+    // Force from another object does not count.
+    let world = World {
+        contacts: vec![force(Joint::Pelvis, "floor", 400.0)],
+        ..Default::default()
+    };
+    let u = run_sit(&mut machine(), 100, [2.9, 0.0, 0.5], &world);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
+}
+
+#[test]
+fn an_action_not_done_in_time_fails_with_a_timeout() {
+    let params = StateMachineParams {
+        action_timeout_frames: 150,
+        ..Default::default()
+    };
+    let mut m = machine_with(params);
+    let u = run_sit(&mut m, 149, [2.9, 0.0, 0.8], &World::default());
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
+    let u = m.update(&feedback(
+        150,
+        &Body::standing(SIT_STAND, PI),
+        &World::default(),
+    ));
+    let s = status_of(&u, "sit");
+    assert_eq!(s.status, ActionStatus::FAILED);
+    assert!(s.reason.contains("timed out"), "{}", s.reason);
+    assert_eq!(u.status.state, AgentStatus::STATE_FAILED);
+}
+
+#[test]
+fn falling_fails_the_active_actions() {
+    let mut m = machine();
+    m.handle_command(sit());
+    let world = World {
+        fallen: true,
+        ..Default::default()
+    };
+    let u = m.update(&feedback(0, &Body::standing([0.0, 0.0], 0.0), &world));
+    let s = status_of(&u, "sit");
+    assert_eq!(s.status, ActionStatus::FAILED);
+    assert!(s.reason.contains("fell"));
+}
+
+/// Touching the box with the right hand, pushing (force), standing in front of it (−Y side).
+fn touch_box() -> ActionCommand {
+    let c = at(
+        start(
+            "touch",
+            "A person touches the box.",
+            ActionCommand::TYPE_CONTACT,
+            "box1",
+        ),
+        [0.0, -0.5, 0.0],
+        [0.0, 1.0, 0.0],
+    );
+    target(c, Joint::RightWrist, [0.0, -0.15, 0.2], true)
+}
+
+#[test]
+fn force_contact_targets_the_surface_then_the_object_centre() {
+    let mut m = machine();
+    m.handle_command(touch_box());
+    let stand = [-1.0, 1.5];
+    let facing = PI / 2.0;
+    let u = m.update(&feedback(
+        0,
+        &Body::standing(stand, facing),
+        &World::default(),
+    ));
+    assert_eq!(status_of(&u, "touch").status, ActionStatus::EXECUTING);
+    let t = &u.command.joint_targets[0];
+    assert!(
+        near(
+            [t.position.x as f32, t.position.y as f32],
+            [-1.0, 1.85],
+            1e-4
+        ),
+        "surface point first: {:?}",
+        t.position
+    );
+    assert!(t.exert_force);
+    // The hand reaches within 0.1 m of the surface point: now the box's centre.
+    let body = Body::standing(stand, facing).with(Joint::RightWrist, [-1.0, 1.8, 0.2]);
+    let u = m.update(&feedback(1, &body, &World::default()));
+    let t = &u.command.joint_targets[0];
+    assert!(
+        near(
+            [t.position.x as f32, t.position.y as f32],
+            [-1.0, 2.0],
+            1e-4
+        ),
+        "centre: {:?}",
+        t.position
+    );
+    assert!((t.position.z - 0.15).abs() < 1e-5);
+    // It keeps pressing towards the centre even when the hand slips back a little.
+    let u = m.update(&feedback(
+        2,
+        &Body::standing(stand, facing),
+        &World::default(),
+    ));
+    assert!((u.command.joint_targets[0].position.y - 2.0).abs() < 1e-4);
+}
+
+#[test]
+fn non_contact_is_done_within_0_1_m_of_the_target_after_60_frames() {
+    let mut m = machine();
+    let c = at(
+        start(
+            "point",
+            "A person points at the box.",
+            ActionCommand::TYPE_NON_CONTACT,
+            "box1",
+        ),
+        [0.0, -0.5, 0.0],
+        [0.0, 1.0, 0.0],
+    );
+    m.handle_command(target(c, Joint::RightWrist, [0.0, -0.3, 0.6], false));
+    let reach = |f: u32, hand: [f32; 3]| {
+        feedback(
+            f,
+            &Body::standing([-1.0, 1.5], PI / 2.0).with(Joint::RightWrist, hand),
+            &World::default(),
+        )
+    };
+    for f in 0..60 {
+        let u = m.update(&reach(f, [-1.0, 1.7, 0.6]));
+        assert_eq!(
+            status_of(&u, "point").status,
+            ActionStatus::EXECUTING,
+            "frame {f}"
+        );
+    }
+    // 0.15 m off: not done.
+    let u = m.update(&reach(60, [-1.0, 1.55, 0.6]));
+    assert_eq!(status_of(&u, "point").status, ActionStatus::EXECUTING);
+    let u = m.update(&reach(61, [-1.0, 1.65, 0.6]));
+    assert_eq!(status_of(&u, "point").status, ActionStatus::DONE);
+    assert_eq!(status_of(&u, "point").elapsed_frames, 61);
+}
+
+#[test]
+fn distal_is_done_after_more_than_120_frames() {
+    let mut m = machine();
+    let c = at(
+        start(
+            "watch",
+            "A person watches TV.",
+            ActionCommand::TYPE_DISTAL,
+            "tv1",
+        ),
+        [2.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+    );
+    m.handle_command(c);
+    let body = Body::standing([-1.8, 0.0], PI);
+    for f in 0..=120 {
+        let u = m.update(&feedback(f, &body, &World::default()));
+        assert_eq!(
+            status_of(&u, "watch").status,
+            ActionStatus::EXECUTING,
+            "frame {f}"
+        );
+        assert_eq!(u.state, AgentState::Interacting);
+    }
+    let u = m.update(&feedback(121, &body, &World::default()));
+    let s = status_of(&u, "watch");
+    assert_eq!(s.status, ActionStatus::DONE);
+    assert!((s.elapsed_s - 121.0 / 20.0).abs() < 1e-4);
+}
+
+fn box_at(p: [f32; 3]) -> World {
+    World {
+        objects: vec![ObjectPose {
+            name: "box1".into(),
+            pose: Pose {
+                position: Point::from_f32(p),
+                orientation: Quaternion::IDENTITY,
+            },
+        }],
+        ..Default::default()
+    }
+}
+
+#[test]
+fn manipulation_is_done_when_the_object_moved_while_in_hand() {
+    let lift = || {
+        let c = at(
+            start(
+                "lift",
+                "A person lifts the box.",
+                ActionCommand::TYPE_MANIPULATION,
+                "box1",
+            ),
+            [0.0, -0.5, 0.0],
+            [0.0, 1.0, 0.0],
+        );
+        let c = target(c, Joint::LeftWrist, [0.15, 0.0, 0.15], false);
+        target(c, Joint::RightWrist, [-0.15, 0.0, 0.15], false)
+    };
+    let body = |hand_y: f32| {
+        Body::standing([-1.0, 1.5], PI / 2.0).with(Joint::RightWrist, [-1.0, hand_y, 0.6])
+    };
+    // Lifted 0.4 m with the hand at the box's side.
+    let mut m = machine();
+    m.handle_command(lift());
+    for f in 0..60 {
+        m.update(&feedback(f, &body(1.85), &box_at([-1.0, 2.0, 0.0])));
+    }
+    let u = m.update(&feedback(60, &body(1.85), &box_at([-1.0, 2.0, 0.4])));
+    assert_eq!(status_of(&u, "lift").status, ActionStatus::DONE);
+    // Moved as far, but the hands are 0.35 m away: someone else moved it.
+    let mut m = machine();
+    m.handle_command(lift());
+    for f in 0..60 {
+        m.update(&feedback(f, &body(1.5), &box_at([-1.0, 2.0, 0.0])));
+    }
+    let u = m.update(&feedback(60, &body(1.5), &box_at([-1.0, 2.0, 0.4])));
+    assert_eq!(status_of(&u, "lift").status, ActionStatus::EXECUTING);
+    // In hand but barely moved (5 cm).
+    let mut m = machine();
+    m.handle_command(lift());
+    for f in 0..60 {
+        m.update(&feedback(f, &body(1.85), &box_at([-1.0, 2.0, 0.0])));
+    }
+    let u = m.update(&feedback(60, &body(1.85), &box_at([-1.0, 2.0, 0.05])));
+    assert_eq!(status_of(&u, "lift").status, ActionStatus::EXECUTING);
+}
+
+fn wave() -> ActionCommand {
+    let c = start(
+        "wave",
+        "A person waves the right hand.",
+        ActionCommand::TYPE_NON_CONTACT,
+        "",
+    );
+    target(c, Joint::RightWrist, [0.0, 0.0, 1.8], false)
+}
+
+#[test]
+fn concurrent_actions_merge_caption_pose_of_the_newest_and_all_joint_targets() {
+    let mut m = machine();
+    m.handle_command(sit());
+    let body = Body::standing(SIT_STAND, PI);
+    m.update(&feedback(0, &body, &World::default()));
+    m.handle_command(wave());
+    let u = m.update(&feedback(1, &body, &World::default()));
+    assert_eq!(
+        status_of(&u, "wave").status,
+        ActionStatus::EXECUTING,
+        "object-free actions start at once"
+    );
+    assert_eq!(
+        u.command.caption,
+        "A person sits down on the sofa and waves the right hand."
+    );
+    assert!(
+        near(loc(&u.command), SIT_STAND, 1e-4),
+        "location of the newest action with one"
+    );
+    let joints: Vec<u8> = u.command.joint_targets.iter().map(|t| t.joint).collect();
+    assert_eq!(joints, vec![Joint::Pelvis as u8, Joint::RightWrist as u8]);
+}
+
+#[test]
+fn navigation_merges_with_object_free_actions_but_not_with_pending_ones() {
+    let mut m = machine();
+    m.handle_command(wave());
+    m.handle_command(sit());
+    let u = m.update(&feedback(
+        0,
+        &Body::standing([-2.0, 0.0], 0.0),
+        &World::default(),
+    ));
+    assert_eq!(u.state, AgentState::Navigating);
+    assert_eq!(
+        u.command.caption,
+        "A person is walking and waves the right hand."
+    );
+    assert_eq!(u.command.joint_targets.len(), 1);
+    assert_eq!(u.command.joint_targets[0].joint, Joint::RightWrist as u8);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::PENDING);
+}
+
+#[test]
+fn stop_ends_an_action_and_the_agent_goes_idle() {
+    let mut m = machine();
+    m.handle_command(wave());
+    m.update(&feedback(
+        0,
+        &Body::standing([0.0, 0.0], 0.0),
+        &World::default(),
+    ));
+    m.handle_command(ActionCommand {
+        id: "wave".into(),
+        op: ActionCommand::OP_STOP,
+        ..Default::default()
+    });
+    let u = m.update(&feedback(
+        1,
+        &Body::standing([0.0, 0.0], 0.0),
+        &World::default(),
+    ));
+    assert_eq!(status_of(&u, "wave").status, ActionStatus::DONE);
+    assert_eq!(u.state, AgentState::Idle);
+}
+
+#[test]
+fn unknown_anchor_fails_the_action_naming_it() {
+    let mut m = machine();
+    let mut c = sit();
+    c.anchor_object = "sofa9".into();
+    m.handle_command(c);
+    let u = m.update(&feedback(
+        0,
+        &Body::standing([0.0, 0.0], 0.0),
+        &World::default(),
+    ));
+    let s = status_of(&u, "sit");
+    assert_eq!(s.status, ActionStatus::FAILED);
+    assert!(s.reason.contains("sofa9"), "{}", s.reason);
+    assert!(u.status.message.contains("sofa9"));
+}
+
+#[test]
+fn unreachable_stand_location_fails_with_the_planner_reason() {
+    let mut m = machine();
+    let c = at(
+        start(
+            "go",
+            "A person stands outside.",
+            ActionCommand::TYPE_DISTAL,
+            "",
+        ),
+        [9.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+    );
+    m.handle_command(c);
+    let u = m.update(&feedback(
+        0,
+        &Body::standing([0.0, 0.0], 0.0),
+        &World::default(),
+    ));
+    let s = status_of(&u, "go");
+    assert_eq!(s.status, ActionStatus::FAILED);
+    assert!(s.reason.contains("no path"), "{}", s.reason);
+}
+
+#[test]
+fn command_id_changes_only_when_the_command_does() {
+    let mut m = machine();
+    let body = Body::standing([0.0, 0.0], 0.0);
+    let a = m
+        .update(&feedback(0, &body, &World::default()))
+        .command
+        .command_id;
+    let b = m
+        .update(&feedback(1, &body, &World::default()))
+        .command
+        .command_id;
+    assert_eq!(a, b);
+    m.handle_command(wave());
+    let c = m
+        .update(&feedback(2, &body, &World::default()))
+        .command
+        .command_id;
+    assert_eq!(c, a + 1);
+}
+
+#[test]
+fn status_reports_pose_held_objects_and_a_status_line() {
+    let mut m = machine();
+    m.handle_command(wave());
+    let mut fb = feedback(5, &Body::standing([0.5, 0.25], 0.0), &World::default());
+    fb.held_objects = vec!["box1".into()];
+    let u = m.update(&fb);
+    assert_eq!(u.status.frame, 5);
+    assert!((u.status.agent_pose.position.x - 0.5).abs() < 1e-6);
+    assert_eq!(u.status.held_objects, vec!["box1".to_string()]);
+    assert!(
+        u.text
+            .starts_with("frame 5 interacting: A person waves the right hand."),
+        "{}",
+        u.text
+    );
+    assert!(u.text.contains("wave executing"), "{}", u.text);
+}
+
+#[test]
+fn feedback_missing_a_joint_is_an_error_naming_it() {
+    let msg = SimFeedback {
+        joint_names: JOINT_NAMES[..21].iter().map(|s| s.to_string()).collect(),
+        joint_positions: vec![0.0; 63],
+        ..Default::default()
+    };
+    assert_eq!(
+        AgentFeedback::from_msg(&msg),
+        Err(FeedbackError::MissingJoint {
+            frame: 0,
+            joint: "right_wrist"
+        })
+    );
+    let msg = SimFeedback {
+        joint_names: vec!["pelvis".into()],
+        joint_positions: vec![0.0; 2],
+        ..Default::default()
+    };
+    assert!(matches!(
+        AgentFeedback::from_msg(&msg),
+        Err(FeedbackError::Length {
+            values: 2,
+            names: 1,
+            ..
+        })
+    ));
+}
