@@ -16,12 +16,26 @@ pub struct NodeEntry {
 }
 
 /// Every node bibo can run.
-pub const NODES: &[NodeEntry] = &[NodeEntry {
-    exec: "relay",
-    default_name: "relay",
-    about: "demo: acknowledges each /instruction on /agent_status and /status_text",
-    run: crate::demo::run_relay,
-}];
+pub const NODES: &[NodeEntry] = &[
+    NodeEntry {
+        exec: "relay",
+        default_name: "relay",
+        about: "demo: acknowledges each /instruction on /agent_status and /status_text",
+        run: crate::demo::run_relay,
+    },
+    NodeEntry {
+        exec: "state_machine",
+        default_name: "state_machine",
+        about: "agent state machine: /action_command + /feedback -> /executor_command, /agent_status",
+        run: bibo_state_machine::node::run_state_machine,
+    },
+    NodeEntry {
+        exec: "navigator",
+        default_name: "navigator",
+        about: "A* navigator service on /plan_path for the scene in scene_dir",
+        run: bibo_state_machine::service::run_navigator,
+    },
+];
 
 /// Looks a node up by its executable name.
 pub fn find(exec: &str) -> Option<NodeEntry> {

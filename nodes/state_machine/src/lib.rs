@@ -14,6 +14,7 @@ pub mod action;
 pub mod completion;
 pub mod feedback;
 pub mod geometry;
+pub mod gt_planner;
 pub mod machine;
 pub mod merge;
 pub mod navigation;

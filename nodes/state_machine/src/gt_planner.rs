@@ -1,0 +1,289 @@
+//! Ground-truth plans: a task's mission turned into the action commands the instruction
+//! compiler would produce, from the object geometry alone (no VLM).
+//!
+//! Per interaction type, in the target object's frame (+X its front):
+//! - sit: in front of the seat, facing away from it; hips onto the seat;
+//! - touch: in front (or beside) within reach, facing it; the hand on the near face, pushing;
+//! - lift: like touch, both hands on the object's sides (manipulation);
+//! - watch: in front at a viewing distance, facing it (distal, no key joints);
+//! - sleep: beside the bed, facing away from it; pelvis on the mattress, head on the pillow;
+//! - reach: in front (or beside) within reach, facing it (non-contact, no key joints).
+//!
+//! Candidate stand locations are tried in order and the first on free floor of the
+//! navigator's obstacle map is used. Wildcard names follow `bibo_tasks`' object_ref rules;
+//! among the candidates the one nearest to the agent's previous stand location is chosen.
+
+use bibo_core::scene::{BoxPart, Scene, SceneObject};
+use bibo_core::skeleton::Joint;
+use bibo_msgs::geometry_msgs::{Point, Vector3};
+use bibo_msgs::{ActionCommand, JointTarget};
+use bibo_navigator::mapping::ObstacleMap;
+use bibo_tasks::object_ref::ObjectRef;
+use bibo_tasks::{Hand, Interaction, InteractionType, Task};
+
+use crate::geometry::{distance2, xy};
+
+/// Why a task could not be turned into commands.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GtPlanError {
+    /// An object name does not parse.
+    #[error("mission step {step}: object `{object}`: {why}")]
+    BadName {
+        /// Step index.
+        step: usize,
+        /// The name.
+        object: String,
+        /// What is wrong.
+        why: String,
+    },
+    /// No (unvisited) scene object matches the name.
+    #[error("mission step {step}: no object of scene '{scene}' matches `{object}`")]
+    NoMatch {
+        /// Step index.
+        step: usize,
+        /// The name.
+        object: String,
+        /// The scene.
+        scene: String,
+    },
+    /// No candidate stand location lies on free floor.
+    #[error("mission step {step}: nowhere to stand to {kind} `{object}`")]
+    NoStandLocation {
+        /// Step index.
+        step: usize,
+        /// The interaction.
+        kind: InteractionType,
+        /// The object.
+        object: String,
+    },
+    /// The object lacks the part the interaction needs.
+    #[error("mission step {step}: `{object}` has no {part} part to {kind}")]
+    MissingPart {
+        /// Step index.
+        step: usize,
+        /// The object.
+        object: String,
+        /// The part.
+        part: &'static str,
+        /// The interaction.
+        kind: InteractionType,
+    },
+}
+
+/// Distances tried between the object's face and the stand location for touch, lift, reach.
+const REACH_GAPS: [f32; 4] = [0.3, 0.45, 0.6, 0.75];
+/// Viewing distances tried in front of a watched object.
+const WATCH_GAPS: [f32; 4] = [1.5, 2.0, 1.0, 2.5];
+/// Gap between a seat's front edge and the stand location.
+const SEAT_GAPS: [f32; 3] = [0.3, 0.4, 0.5];
+/// Gaps beside a bed.
+const BED_GAPS: [f32; 3] = [0.3, 0.45, 0.6];
+/// Key joints rest this far above the surface they go onto (body thickness).
+const BODY_ABOVE_SURFACE: f32 = 0.1;
+
+/// A stand pose in the object's frame.
+#[derive(Debug, Clone, Copy)]
+struct Stand {
+    location: [f32; 3],
+    facing: [f32; 3],
+}
+
+fn part_box(p: &BoxPart) -> ([f32; 3], [f32; 3]) {
+    (
+        std::array::from_fn(|k| p.center[k] - p.size[k] / 2.0),
+        std::array::from_fn(|k| p.center[k] + p.size[k] / 2.0),
+    )
+}
+
+fn object_box(o: &SceneObject) -> ([f32; 3], [f32; 3]) {
+    let [sx, sy, sz] = o.size;
+    ([-sx / 2.0, -sy / 2.0, 0.0], [sx / 2.0, sy / 2.0, sz])
+}
+
+/// Plans every mission step from the agent's `start`; one list of commands per step.
+pub struct GtPlanner<'a> {
+    scene: &'a Scene,
+    map: &'a ObstacleMap,
+}
+
+impl<'a> GtPlanner<'a> {
+    /// A planner for `scene`, choosing stand locations free on `map`.
+    pub fn new(scene: &'a Scene, map: &'a ObstacleMap) -> Self {
+        GtPlanner { scene, map }
+    }
+
+    /// The action commands of each mission step, ids `"<step>.<k>-<type>-<object>"`.
+    pub fn plan(&self, task: &Task, start: [f32; 2]) -> Result<Vec<Vec<ActionCommand>>, GtPlanError> {
+        let mut visited: Vec<u32> = Vec::new();
+        let mut here = start;
+        let mut steps = Vec::new();
+        for (step, interactions) in task.mission.iter().enumerate() {
+            let mut commands = Vec::new();
+            for (k, interaction) in interactions.iter().enumerate() {
+                let (object, command) = self.resolve(step, interaction, &visited, here)?;
+                let command = ActionCommand { id: format!("{step}.{k}-{}-{}", interaction.kind, object.name), ..command };
+                let reference = ObjectRef::parse(&interaction.object).expect("parsed in resolve");
+                if !reference.keep {
+                    visited.push(object.id);
+                }
+                if command.has_location {
+                    here = xy(object.placement.to_world(command.location.to_f32()));
+                }
+                commands.push(command);
+            }
+            steps.push(commands);
+        }
+        Ok(steps)
+    }
+
+    /// The object a name means (nearest to `here` among those with a stand location) and its command.
+    fn resolve(
+        &self,
+        step: usize,
+        interaction: &Interaction,
+        visited: &[u32],
+        here: [f32; 2],
+    ) -> Result<(&'a SceneObject, ActionCommand), GtPlanError> {
+        let reference = ObjectRef::parse(&interaction.object).map_err(|why| GtPlanError::BadName {
+            step,
+            object: interaction.object.clone(),
+            why,
+        })?;
+        let mut candidates = reference.candidates(self.scene, visited);
+        if candidates.is_empty() {
+            return Err(GtPlanError::NoMatch { step, object: interaction.object.clone(), scene: self.scene.name.clone() });
+        }
+        candidates.sort_by(|a, b| {
+            distance2(xy(a.center()), here).total_cmp(&distance2(xy(b.center()), here))
+        });
+        let mut first_error = None;
+        for object in candidates {
+            match self.command(step, interaction, object) {
+                Ok(c) => return Ok((object, c)),
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_error.expect("at least one candidate was tried"))
+    }
+
+    /// The first stand pose whose location is on free floor.
+    fn first_free(&self, object: &SceneObject, stands: impl IntoIterator<Item = Stand>) -> Option<Stand> {
+        stands.into_iter().find(|s| {
+            let w = object.placement.to_world(s.location);
+            self.map.is_free_at([w[0], w[1]])
+        })
+    }
+
+    /// Stand poses facing the object from each side (front first) at the given gaps.
+    fn around(object: &SceneObject, gaps: &[f32]) -> Vec<Stand> {
+        let (lo, hi) = object_box(object);
+        let sides: [([f32; 2], f32); 4] = [([1.0, 0.0], hi[0]), ([0.0, 1.0], hi[1]), ([0.0, -1.0], -lo[1]), ([-1.0, 0.0], -lo[0])];
+        sides
+            .iter()
+            .flat_map(|&(dir, face)| {
+                gaps.iter().map(move |g| Stand {
+                    location: [dir[0] * (face + g), dir[1] * (face + g), 0.0],
+                    facing: [-dir[0], -dir[1], 0.0],
+                })
+            })
+            .collect()
+    }
+
+    fn command(&self, step: usize, interaction: &Interaction, object: &SceneObject) -> Result<ActionCommand, GtPlanError> {
+        let kind = interaction.kind;
+        let no_stand = || GtPlanError::NoStandLocation { step, kind, object: object.name.clone() };
+        let missing = |part| GtPlanError::MissingPart { step, object: object.name.clone(), part, kind };
+        let category = &object.category;
+        let (interaction_type, caption, stand, targets) = match kind {
+            InteractionType::Sit => {
+                let seat = object.part("seat").ok_or_else(|| missing("seat"))?;
+                let (lo, hi) = part_box(seat);
+                let stands = SEAT_GAPS.map(|g| Stand { location: [hi[0] + g, seat.center[1], 0.0], facing: [1.0, 0.0, 0.0] });
+                let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
+                let hips = [(lo[0] + hi[0]) / 2.0, seat.center[1], hi[2] + BODY_ABOVE_SURFACE];
+                (ActionCommand::TYPE_CONTACT, format!("A person sits down on the {category}."), stand, vec![(Joint::Pelvis, hips, false)])
+            }
+            InteractionType::Sleep => {
+                let mattress = object.part("mattress").ok_or_else(|| missing("mattress"))?;
+                let (_, mhi) = part_box(mattress);
+                let stands = [1.0f32, -1.0].into_iter().flat_map(|side| {
+                    BED_GAPS.map(|g| Stand {
+                        location: [mattress.center[0], side * (object.size[1] / 2.0 + g), 0.0],
+                        facing: [0.0, side, 0.0],
+                    })
+                });
+                let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
+                // The pillow on the agent's side of the bed.
+                let pillow = object
+                    .parts
+                    .iter()
+                    .filter(|p| p.name.ends_with("pillow"))
+                    .min_by(|a, b| (a.center[1] - stand.location[1]).abs().total_cmp(&(b.center[1] - stand.location[1]).abs()))
+                    .ok_or_else(|| missing("pillow"))?;
+                let (_, phi) = part_box(pillow);
+                let pelvis = [mattress.center[0], pillow.center[1], mhi[2] + BODY_ABOVE_SURFACE];
+                let head = [pillow.center[0], pillow.center[1], phi[2] + BODY_ABOVE_SURFACE];
+                let caption = format!("A person lies down on the {category}.");
+                (ActionCommand::TYPE_CONTACT, caption, stand, vec![(Joint::Pelvis, pelvis, false), (Joint::Head, head, false)])
+            }
+            InteractionType::Watch => {
+                let (_, hi) = object_box(object);
+                let stands = WATCH_GAPS.map(|g| Stand { location: [hi[0] + g, 0.0, 0.0], facing: [-1.0, 0.0, 0.0] });
+                let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
+                (ActionCommand::TYPE_DISTAL, format!("A person watches the {category}."), stand, vec![])
+            }
+            InteractionType::Touch | InteractionType::Lift | InteractionType::Reach => {
+                let stand = self.first_free(object, Self::around(object, &REACH_GAPS)).ok_or_else(no_stand)?;
+                let (lo, hi) = object_box(object);
+                let mid = (lo[2] + hi[2]) / 2.0;
+                let toward = [-stand.facing[0], -stand.facing[1]];
+                // The point of the near face at mid height, and the face sides for both hands.
+                let face = [toward[0] * hi[0].max(-lo[0]), toward[1] * hi[1].max(-lo[1]), mid];
+                match kind {
+                    InteractionType::Touch => {
+                        let hand = match interaction.hand {
+                            Some(Hand::Left) => Joint::LeftWrist,
+                            _ => Joint::RightWrist,
+                        };
+                        let caption = format!("A person touches the {category} with the {} hand.", if hand == Joint::LeftWrist { "left" } else { "right" });
+                        (ActionCommand::TYPE_CONTACT, caption, stand, vec![(hand, face, true)])
+                    }
+                    InteractionType::Lift => {
+                        // Facing f, the agent's left is f turned +90°.
+                        let left = [-stand.facing[1], stand.facing[0]];
+                        let half = [hi[0].max(-lo[0]), hi[1].max(-lo[1])];
+                        // `left` is an axis of the object frame: each hand on the face along it.
+                        let side = |s: f32| [s * left[0] * half[0], s * left[1] * half[1], mid];
+                        let caption = format!("A person picks up the {category} with both hands.");
+                        (ActionCommand::TYPE_MANIPULATION, caption, stand, vec![(Joint::LeftWrist, side(1.0), false), (Joint::RightWrist, side(-1.0), false)])
+                    }
+                    _ => (ActionCommand::TYPE_NON_CONTACT, format!("A person walks up to the {category}."), stand, vec![]),
+                }
+            }
+        };
+        Ok(ActionCommand {
+            op: ActionCommand::OP_START,
+            caption,
+            interaction_type,
+            target_object: object.name.clone(),
+            anchor_object: object.name.clone(),
+            has_location: true,
+            location: Point::from_f32(stand.location),
+            has_facing: true,
+            facing: Vector3::from_f32(stand.facing),
+            joint_targets: targets
+                .into_iter()
+                .map(|(joint, p, exert_force)| JointTarget {
+                    joint: joint as u8,
+                    position: Point::from_f32(p),
+                    exert_force,
+                    object: object.name.clone(),
+                })
+                .collect(),
+            use_ik: matches!(kind, InteractionType::Touch | InteractionType::Lift),
+            ..Default::default()
+        })
+    }
+}
