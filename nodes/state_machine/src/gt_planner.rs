@@ -2,7 +2,8 @@
 //! compiler would produce, from the object geometry alone (no VLM).
 //!
 //! Per interaction type, in the target object's frame (+X its front):
-//! - sit: in front of the seat, facing away from it; hips onto the seat;
+//! - sit: in front of the seat (a bed's mattress; beside it when the front is blocked),
+//!   facing away from it; hips onto it;
 //! - touch: in front (or beside) within reach, facing it; the hand on the near face, pushing;
 //! - lift: like touch, both hands on the object's sides (manipulation);
 //! - watch: in front at a viewing distance, facing it (distal, no key joints);
@@ -78,6 +79,8 @@ const WATCH_GAPS: [f32; 4] = [1.5, 2.0, 1.0, 2.5];
 const SEAT_GAPS: [f32; 3] = [0.3, 0.4, 0.5];
 /// Gaps beside a bed.
 const BED_GAPS: [f32; 3] = [0.3, 0.45, 0.6];
+/// How far behind a seat's front edge the hips go.
+const HIPS_FROM_SEAT_EDGE: f32 = 0.25;
 /// Key joints rest this far above the surface they go onto (body thickness).
 const BODY_ABOVE_SURFACE: f32 = 0.1;
 
@@ -100,6 +103,23 @@ fn object_box(o: &SceneObject) -> ([f32; 3], [f32; 3]) {
     ([-sx / 2.0, -sy / 2.0, 0.0], [sx / 2.0, sy / 2.0, sz])
 }
 
+/// The point of `object`'s parts (its bounding box without parts) nearest to `p`, object frame.
+fn nearest_on_parts(object: &SceneObject, p: [f32; 3]) -> [f32; 3] {
+    let boxes: Vec<_> = if object.parts.is_empty() {
+        vec![object_box(object)]
+    } else {
+        object.parts.iter().map(part_box).collect()
+    };
+    boxes
+        .iter()
+        .map(|(lo, hi)| std::array::from_fn(|k| p[k].clamp(lo[k], hi[k])))
+        .min_by(|a: &[f32; 3], b: &[f32; 3]| {
+            let d = |q: &[f32; 3]| (0..3).map(|k| (q[k] - p[k]).powi(2)).sum::<f32>();
+            d(a).total_cmp(&d(b))
+        })
+        .expect("an object has at least its bounding box")
+}
+
 /// Plans every mission step from the agent's `start`; one list of commands per step.
 pub struct GtPlanner<'a> {
     scene: &'a Scene,
@@ -113,7 +133,11 @@ impl<'a> GtPlanner<'a> {
     }
 
     /// The action commands of each mission step, ids `"<step>.<k>-<type>-<object>"`.
-    pub fn plan(&self, task: &Task, start: [f32; 2]) -> Result<Vec<Vec<ActionCommand>>, GtPlanError> {
+    pub fn plan(
+        &self,
+        task: &Task,
+        start: [f32; 2],
+    ) -> Result<Vec<Vec<ActionCommand>>, GtPlanError> {
         let mut visited: Vec<u32> = Vec::new();
         let mut here = start;
         let mut steps = Vec::new();
@@ -121,7 +145,10 @@ impl<'a> GtPlanner<'a> {
             let mut commands = Vec::new();
             for (k, interaction) in interactions.iter().enumerate() {
                 let (object, command) = self.resolve(step, interaction, &visited, here)?;
-                let command = ActionCommand { id: format!("{step}.{k}-{}-{}", interaction.kind, object.name), ..command };
+                let command = ActionCommand {
+                    id: format!("{step}.{k}-{}-{}", interaction.kind, object.name),
+                    ..command
+                };
                 let reference = ObjectRef::parse(&interaction.object).expect("parsed in resolve");
                 if !reference.keep {
                     visited.push(object.id);
@@ -144,14 +171,19 @@ impl<'a> GtPlanner<'a> {
         visited: &[u32],
         here: [f32; 2],
     ) -> Result<(&'a SceneObject, ActionCommand), GtPlanError> {
-        let reference = ObjectRef::parse(&interaction.object).map_err(|why| GtPlanError::BadName {
-            step,
-            object: interaction.object.clone(),
-            why,
-        })?;
+        let reference =
+            ObjectRef::parse(&interaction.object).map_err(|why| GtPlanError::BadName {
+                step,
+                object: interaction.object.clone(),
+                why,
+            })?;
         let mut candidates = reference.candidates(self.scene, visited);
         if candidates.is_empty() {
-            return Err(GtPlanError::NoMatch { step, object: interaction.object.clone(), scene: self.scene.name.clone() });
+            return Err(GtPlanError::NoMatch {
+                step,
+                object: interaction.object.clone(),
+                scene: self.scene.name.clone(),
+            });
         }
         candidates.sort_by(|a, b| {
             distance2(xy(a.center()), here).total_cmp(&distance2(xy(b.center()), here))
@@ -169,7 +201,11 @@ impl<'a> GtPlanner<'a> {
     }
 
     /// The first stand pose whose location is on free floor.
-    fn first_free(&self, object: &SceneObject, stands: impl IntoIterator<Item = Stand>) -> Option<Stand> {
+    fn first_free(
+        &self,
+        object: &SceneObject,
+        stands: impl IntoIterator<Item = Stand>,
+    ) -> Option<Stand> {
         stands.into_iter().find(|s| {
             let w = object.placement.to_world(s.location);
             self.map.is_free_at([w[0], w[1]])
@@ -179,7 +215,12 @@ impl<'a> GtPlanner<'a> {
     /// Stand poses facing the object from each side (front first) at the given gaps.
     fn around(object: &SceneObject, gaps: &[f32]) -> Vec<Stand> {
         let (lo, hi) = object_box(object);
-        let sides: [([f32; 2], f32); 4] = [([1.0, 0.0], hi[0]), ([0.0, 1.0], hi[1]), ([0.0, -1.0], -lo[1]), ([-1.0, 0.0], -lo[0])];
+        let sides: [([f32; 2], f32); 4] = [
+            ([1.0, 0.0], hi[0]),
+            ([0.0, 1.0], hi[1]),
+            ([0.0, -1.0], -lo[1]),
+            ([-1.0, 0.0], -lo[0]),
+        ];
         sides
             .iter()
             .flat_map(|&(dir, face)| {
@@ -191,19 +232,65 @@ impl<'a> GtPlanner<'a> {
             .collect()
     }
 
-    fn command(&self, step: usize, interaction: &Interaction, object: &SceneObject) -> Result<ActionCommand, GtPlanError> {
+    fn command(
+        &self,
+        step: usize,
+        interaction: &Interaction,
+        object: &SceneObject,
+    ) -> Result<ActionCommand, GtPlanError> {
         let kind = interaction.kind;
-        let no_stand = || GtPlanError::NoStandLocation { step, kind, object: object.name.clone() };
-        let missing = |part| GtPlanError::MissingPart { step, object: object.name.clone(), part, kind };
+        let no_stand = || GtPlanError::NoStandLocation {
+            step,
+            kind,
+            object: object.name.clone(),
+        };
+        let missing = |part| GtPlanError::MissingPart {
+            step,
+            object: object.name.clone(),
+            part,
+            kind,
+        };
         let category = &object.category;
         let (interaction_type, caption, stand, targets) = match kind {
             InteractionType::Sit => {
-                let seat = object.part("seat").ok_or_else(|| missing("seat"))?;
+                // As the success criterion: the seat, else the mattress, else the highest part.
+                let seat = object
+                    .part("seat")
+                    .or_else(|| object.part("mattress"))
+                    .or_else(|| {
+                        object
+                            .parts
+                            .iter()
+                            .max_by(|a, b| part_box(a).1[2].total_cmp(&part_box(b).1[2]))
+                    })
+                    .ok_or_else(|| missing("seat"))?;
                 let (lo, hi) = part_box(seat);
-                let stands = SEAT_GAPS.map(|g| Stand { location: [hi[0] + g, seat.center[1], 0.0], facing: [1.0, 0.0, 0.0] });
+                // In front of the seat; when that is blocked (a chair pushed under a desk),
+                // beside it, still facing the seat's front.
+                let front = SEAT_GAPS.map(|g| [hi[0] + g, seat.center[1], 0.0]);
+                let beside = [1.0f32, -1.0].into_iter().flat_map(|side| {
+                    SEAT_GAPS.map(|g| {
+                        [
+                            (lo[0] + hi[0]) / 2.0,
+                            side * (object.size[1] / 2.0 + g),
+                            0.0,
+                        ]
+                    })
+                });
+                let stands = front.into_iter().chain(beside).map(|location| Stand {
+                    location,
+                    facing: [1.0, 0.0, 0.0],
+                });
                 let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
-                let hips = [(lo[0] + hi[0]) / 2.0, seat.center[1], hi[2] + BODY_ABOVE_SURFACE];
-                (ActionCommand::TYPE_CONTACT, format!("A person sits down on the {category}."), stand, vec![(Joint::Pelvis, hips, false)])
+                // Sitting near the front edge (a bed's mattress is deeper than a thigh is long).
+                let hips_x = hi[0] - HIPS_FROM_SEAT_EDGE.min((hi[0] - lo[0]) / 2.0);
+                let hips = [hips_x, seat.center[1], hi[2] + BODY_ABOVE_SURFACE];
+                (
+                    ActionCommand::TYPE_CONTACT,
+                    format!("A person sits down on the {category}."),
+                    stand,
+                    vec![(Joint::Pelvis, hips, false)],
+                )
             }
             InteractionType::Sleep => {
                 let mattress = object.part("mattress").ok_or_else(|| missing("mattress"))?;
@@ -220,46 +307,110 @@ impl<'a> GtPlanner<'a> {
                     .parts
                     .iter()
                     .filter(|p| p.name.ends_with("pillow"))
-                    .min_by(|a, b| (a.center[1] - stand.location[1]).abs().total_cmp(&(b.center[1] - stand.location[1]).abs()))
+                    .min_by(|a, b| {
+                        (a.center[1] - stand.location[1])
+                            .abs()
+                            .total_cmp(&(b.center[1] - stand.location[1]).abs())
+                    })
                     .ok_or_else(|| missing("pillow"))?;
                 let (_, phi) = part_box(pillow);
-                let pelvis = [mattress.center[0], pillow.center[1], mhi[2] + BODY_ABOVE_SURFACE];
-                let head = [pillow.center[0], pillow.center[1], phi[2] + BODY_ABOVE_SURFACE];
+                let pelvis = [
+                    mattress.center[0],
+                    pillow.center[1],
+                    mhi[2] + BODY_ABOVE_SURFACE,
+                ];
+                let head = [
+                    pillow.center[0],
+                    pillow.center[1],
+                    phi[2] + BODY_ABOVE_SURFACE,
+                ];
                 let caption = format!("A person lies down on the {category}.");
-                (ActionCommand::TYPE_CONTACT, caption, stand, vec![(Joint::Pelvis, pelvis, false), (Joint::Head, head, false)])
+                (
+                    ActionCommand::TYPE_CONTACT,
+                    caption,
+                    stand,
+                    vec![(Joint::Pelvis, pelvis, false), (Joint::Head, head, false)],
+                )
             }
             InteractionType::Watch => {
                 let (_, hi) = object_box(object);
-                let stands = WATCH_GAPS.map(|g| Stand { location: [hi[0] + g, 0.0, 0.0], facing: [-1.0, 0.0, 0.0] });
+                let stands = WATCH_GAPS.map(|g| Stand {
+                    location: [hi[0] + g, 0.0, 0.0],
+                    facing: [-1.0, 0.0, 0.0],
+                });
                 let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
-                (ActionCommand::TYPE_DISTAL, format!("A person watches the {category}."), stand, vec![])
+                (
+                    ActionCommand::TYPE_DISTAL,
+                    format!("A person watches the {category}."),
+                    stand,
+                    vec![],
+                )
             }
             InteractionType::Touch | InteractionType::Lift | InteractionType::Reach => {
-                let stand = self.first_free(object, Self::around(object, &REACH_GAPS)).ok_or_else(no_stand)?;
+                let stand = self
+                    .first_free(object, Self::around(object, &REACH_GAPS))
+                    .ok_or_else(no_stand)?;
                 let (lo, hi) = object_box(object);
                 let mid = (lo[2] + hi[2]) / 2.0;
                 let toward = [-stand.facing[0], -stand.facing[1]];
                 // The point of the near face at mid height, and the face sides for both hands.
-                let face = [toward[0] * hi[0].max(-lo[0]), toward[1] * hi[1].max(-lo[1]), mid];
+                let face = nearest_on_parts(
+                    object,
+                    [
+                        toward[0] * hi[0].max(-lo[0]),
+                        toward[1] * hi[1].max(-lo[1]),
+                        mid,
+                    ],
+                );
                 match kind {
                     InteractionType::Touch => {
                         let hand = match interaction.hand {
                             Some(Hand::Left) => Joint::LeftWrist,
                             _ => Joint::RightWrist,
                         };
-                        let caption = format!("A person touches the {category} with the {} hand.", if hand == Joint::LeftWrist { "left" } else { "right" });
-                        (ActionCommand::TYPE_CONTACT, caption, stand, vec![(hand, face, true)])
+                        let caption = format!(
+                            "A person touches the {category} with the {} hand.",
+                            if hand == Joint::LeftWrist {
+                                "left"
+                            } else {
+                                "right"
+                            }
+                        );
+                        (
+                            ActionCommand::TYPE_CONTACT,
+                            caption,
+                            stand,
+                            vec![(hand, face, true)],
+                        )
                     }
                     InteractionType::Lift => {
                         // Facing f, the agent's left is f turned +90°.
                         let left = [-stand.facing[1], stand.facing[0]];
                         let half = [hi[0].max(-lo[0]), hi[1].max(-lo[1])];
                         // `left` is an axis of the object frame: each hand on the face along it.
-                        let side = |s: f32| [s * left[0] * half[0], s * left[1] * half[1], mid];
+                        let side = |s: f32| {
+                            nearest_on_parts(
+                                object,
+                                [s * left[0] * half[0], s * left[1] * half[1], mid],
+                            )
+                        };
                         let caption = format!("A person picks up the {category} with both hands.");
-                        (ActionCommand::TYPE_MANIPULATION, caption, stand, vec![(Joint::LeftWrist, side(1.0), false), (Joint::RightWrist, side(-1.0), false)])
+                        (
+                            ActionCommand::TYPE_MANIPULATION,
+                            caption,
+                            stand,
+                            vec![
+                                (Joint::LeftWrist, side(1.0), false),
+                                (Joint::RightWrist, side(-1.0), false),
+                            ],
+                        )
                     }
-                    _ => (ActionCommand::TYPE_NON_CONTACT, format!("A person walks up to the {category}."), stand, vec![]),
+                    _ => (
+                        ActionCommand::TYPE_NON_CONTACT,
+                        format!("A person walks up to the {category}."),
+                        stand,
+                        vec![],
+                    ),
                 }
             }
         };

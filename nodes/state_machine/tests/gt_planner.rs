@@ -1,0 +1,261 @@
+//! Ground-truth plans on generated scenes: stand locations are walkable and reachable, key
+//! joints land on the right parts, wildcards follow the object_ref rules.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use bibo_core::scene::{Scene, SceneObject};
+use bibo_core::skeleton::Joint;
+use bibo_msgs::ActionCommand;
+use bibo_navigator::{Navigator, NavigatorParams};
+use bibo_scene::{generate_scenes, GenOptions, WalkMap};
+use bibo_state_machine::geometry::{angle_between, distance_to_object, xy};
+use bibo_state_machine::gt_planner::{GtPlanError, GtPlanner};
+use bibo_tasks::{load_task_file, parse_task, InteractionType, TaskFile};
+
+struct Fixture {
+    scene: Scene,
+    tasks: TaskFile,
+    navigator: Navigator,
+}
+
+fn fixtures(tag: &str, count: usize) -> (PathBuf, Vec<Fixture>) {
+    let out = std::env::temp_dir().join(format!("bibo_gt_planner_{tag}_{}", std::process::id()));
+    let scenes = generate_scenes(
+        &GenOptions {
+            count,
+            seed: 11,
+            living_room_share: 0.5,
+        },
+        &out,
+    )
+    .unwrap();
+    let fixtures = scenes
+        .iter()
+        .map(|paths| {
+            let scene = bibo_scene::load_scene(&paths.dir).unwrap();
+            let tasks = load_task_file(&paths.tasks_json).unwrap();
+            let navigator = Navigator::new(
+                &scene,
+                &NavigatorParams {
+                    map_resolution: 256,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            Fixture {
+                scene,
+                tasks,
+                navigator,
+            }
+        })
+        .collect();
+    (out, fixtures)
+}
+
+fn world(o: &SceneObject, p: [f32; 3]) -> [f32; 3] {
+    o.placement.to_world(p)
+}
+
+fn target(c: &ActionCommand, joint: Joint) -> [f32; 3] {
+    c.joint_targets
+        .iter()
+        .find(|t| t.joint == joint as u8)
+        .unwrap_or_else(|| panic!("{} lacks {joint:?}", c.id))
+        .position
+        .to_f32()
+}
+
+/// Whether a point of `o`'s frame lies over a part named `*name_suffix` (inside its floor
+/// footprint) and above its top.
+fn over_part(o: &SceneObject, name_suffix: &str, local: [f32; 3]) -> bool {
+    o.parts
+        .iter()
+        .filter(|part| part.name.ends_with(name_suffix))
+        .any(|part| {
+            (0..2).all(|k| (local[k] - part.center[k]).abs() <= part.size[k] / 2.0 + 1e-4)
+                && local[2] >= part.center[2] + part.size[2] / 2.0
+        })
+}
+
+fn kind_of(c: &ActionCommand) -> InteractionType {
+    let name = c.id.split('-').nth(1).unwrap();
+    InteractionType::from_name(name).unwrap()
+}
+
+#[test]
+fn every_generated_task_plans_to_walkable_stand_locations_with_targets_on_the_right_parts() {
+    let (out, fixtures) = fixtures("all", 4);
+    let mut seen: HashMap<InteractionType, usize> = HashMap::new();
+    for f in &fixtures {
+        let start = WalkMap::new(&f.scene, 0.2).unwrap().sample(3).unwrap();
+        let planner = GtPlanner::new(&f.scene, f.navigator.map());
+        for entry in &f.tasks.tasks {
+            let steps = planner
+                .plan(&entry.task, start)
+                .unwrap_or_else(|e| panic!("{} {}: {e}", f.scene.name, entry.id));
+            assert_eq!(steps.len(), entry.task.mission.len());
+            for c in steps.iter().flatten() {
+                let o = f.scene.object(&c.target_object).unwrap();
+                let kind = kind_of(c);
+                *seen.entry(kind).or_default() += 1;
+                let ctx = format!("{} {} {}", f.scene.name, entry.id, c.id);
+                // Walkable: free on the map, and the navigator reaches it without moving it.
+                let stand = xy(world(o, c.location.to_f32()));
+                assert!(
+                    f.navigator.map().is_free_at(stand),
+                    "{ctx}: stand {stand:?} not free"
+                );
+                let path = f
+                    .navigator
+                    .plan(start, stand, None)
+                    .unwrap_or_else(|e| panic!("{ctx}: {e}"));
+                assert!(!path.goal_moved, "{ctx}");
+                let facing = xy(bibo_state_machine::geometry::rotate_to_world(
+                    &o.placement,
+                    c.facing.to_f32(),
+                ));
+                let to_object = [o.center()[0] - stand[0], o.center()[1] - stand[1]];
+                match kind {
+                    InteractionType::Sit => {
+                        let support = if o.part("seat").is_some() {
+                            "seat"
+                        } else {
+                            "mattress"
+                        };
+                        assert!(
+                            over_part(o, support, target(c, Joint::Pelvis)),
+                            "{ctx}: hips not over the {support}"
+                        );
+                        let front = xy(bibo_state_machine::geometry::rotate_to_world(
+                            &o.placement,
+                            [1.0, 0.0, 0.0],
+                        ));
+                        assert!(
+                            angle_between(facing, front) < 1e-3,
+                            "{ctx}: faces the seat's front"
+                        );
+                    }
+                    InteractionType::Sleep => {
+                        assert!(
+                            over_part(o, "mattress", target(c, Joint::Pelvis)),
+                            "{ctx}: pelvis not on the mattress"
+                        );
+                        assert!(
+                            over_part(o, "pillow", target(c, Joint::Head)),
+                            "{ctx}: head not on a pillow"
+                        );
+                    }
+                    InteractionType::Touch => {
+                        let t = c
+                            .joint_targets
+                            .iter()
+                            .find(|t| t.exert_force)
+                            .expect("a pushing hand");
+                        assert!(
+                            distance_to_object(o, &o.placement, world(o, t.position.to_f32()))
+                                < 0.05,
+                            "{ctx}: hand off the object"
+                        );
+                        assert!(
+                            angle_between(facing, to_object) < 0.6,
+                            "{ctx}: not facing the object"
+                        );
+                    }
+                    InteractionType::Lift => {
+                        let (l, r) = (
+                            world(o, target(c, Joint::LeftWrist)),
+                            world(o, target(c, Joint::RightWrist)),
+                        );
+                        for h in [l, r] {
+                            assert!(
+                                distance_to_object(o, &o.placement, h) < 0.05,
+                                "{ctx}: hand off the object"
+                            );
+                        }
+                        let c3 = o.center();
+                        let (dl, dr) = ([l[0] - c3[0], l[1] - c3[1]], [r[0] - c3[0], r[1] - c3[1]]);
+                        assert!(
+                            dl[0] * dr[0] + dl[1] * dr[1] < 0.0,
+                            "{ctx}: hands on the same side"
+                        );
+                        assert_eq!(c.interaction_type, ActionCommand::TYPE_MANIPULATION);
+                    }
+                    InteractionType::Watch => {
+                        assert!(
+                            o.placement.to_local([stand[0], stand[1], 0.0])[0] > o.size[0] / 2.0,
+                            "{ctx}: not in front"
+                        );
+                        assert!(
+                            angle_between(facing, to_object) < 0.6,
+                            "{ctx}: not facing it"
+                        );
+                        assert_eq!(c.interaction_type, ActionCommand::TYPE_DISTAL);
+                    }
+                    InteractionType::Reach => assert!(c.joint_targets.is_empty()),
+                }
+            }
+        }
+    }
+    for kind in [
+        InteractionType::Sit,
+        InteractionType::Watch,
+        InteractionType::Touch,
+    ] {
+        assert!(
+            seen.get(&kind).copied().unwrap_or(0) > 0,
+            "no {kind} command was checked: {seen:?}"
+        );
+    }
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
+fn wildcards_use_each_object_once_unless_starred() {
+    let (out, fixtures) = fixtures("wild", 2);
+    // A category with two instances and a free spot in front of each.
+    let (f, category) = fixtures
+        .iter()
+        .find_map(|f| {
+            let mut counts: HashMap<&str, usize> = HashMap::new();
+            for o in f.scene.objects.iter().filter(|o| o.parent.is_none()) {
+                *counts.entry(o.category.as_str()).or_default() += 1;
+            }
+            counts
+                .into_iter()
+                .filter(|&(_, n)| n >= 2)
+                .map(|(c, _)| c.to_string())
+                .min()
+                .map(|c| (f, c))
+        })
+        .expect("a generated scene with two objects of one category");
+    let start = WalkMap::new(&f.scene, 0.2).unwrap().sample(5).unwrap();
+    let planner = GtPlanner::new(&f.scene, f.navigator.map());
+    let task = |a: &str, b: &str| {
+        parse_task(&format!(r#"{{"prompt": "x", "mission": [[{{"object": "{a}", "type": "reach"}}], [{{"object": "{b}", "type": "reach"}}]]}}"#)).unwrap()
+    };
+    let objects = |t| -> Vec<String> {
+        planner
+            .plan(&t, start)
+            .unwrap()
+            .iter()
+            .flatten()
+            .map(|c| c.target_object.clone())
+            .collect()
+    };
+    let plain = objects(task(&category, &category));
+    assert_ne!(
+        plain[0], plain[1],
+        "a bare category means an unvisited object"
+    );
+    let starred = objects(task(&format!("{category}*"), &category));
+    assert_eq!(starred[0], starred[1], "`*` keeps the object available");
+    let missing = planner
+        .plan(&task("spaceship", "spaceship"), start)
+        .unwrap_err();
+    assert!(
+        matches!(missing, GtPlanError::NoMatch { step: 0, .. }),
+        "{missing}"
+    );
+    std::fs::remove_dir_all(out).ok();
+}
