@@ -35,6 +35,12 @@ pub const NODES: &[NodeEntry] = &[
         about: "A* navigator service on /plan_path for the scene in scene_dir",
         run: bibo_state_machine::service::run_navigator,
     },
+    NodeEntry {
+        exec: "gt_planner",
+        default_name: "gt_planner",
+        about: "ground-truth planner: a task's mission as /action_command, step by step on /agent_status",
+        run: bibo_state_machine::gt_node::run_gt_planner,
+    },
 ];
 
 /// Looks a node up by its executable name.

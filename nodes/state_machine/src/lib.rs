@@ -6,7 +6,11 @@
 //! retargeting), checks completion and timeouts, and returns one [`ExecutorCommand`](bibo_msgs::ExecutorCommand)
 //! and an [`AgentStatus`](bibo_msgs::AgentStatus).
 //!
-//! Nodes: [`node::run_state_machine`] and the navigator service [`service::run_navigator`].
+//! Ground truth: [`gt_planner::GtPlanner`] turns a task's mission into action commands and
+//! [`mission::MissionRunner`] releases them step by step.
+//!
+//! Nodes: [`node::run_state_machine`], the navigator service [`service::run_navigator`] and
+//! [`gt_node::run_gt_planner`].
 
 #![warn(missing_docs)]
 
@@ -14,9 +18,11 @@ pub mod action;
 pub mod completion;
 pub mod feedback;
 pub mod geometry;
+pub mod gt_node;
 pub mod gt_planner;
 pub mod machine;
 pub mod merge;
+pub mod mission;
 pub mod navigation;
 pub mod params;
 pub mod planner;

@@ -41,3 +41,19 @@ fn out_of_range_parameter_is_named() {
     };
     assert_eq!(p.validate().unwrap_err().field, "turn_in_place_deg");
 }
+
+#[test]
+fn gt_planner_config_parses() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../config/gt_planner.yaml"
+    ))
+    .unwrap();
+    let file: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+    let params: bibo_state_machine::gt_node::GtNodeParams =
+        serde_yaml::from_value(file["gt_planner"]["ros__parameters"].clone()).unwrap();
+    assert_eq!(
+        params.navigator_params.to_str(),
+        Some("config/navigator.yaml")
+    );
+}

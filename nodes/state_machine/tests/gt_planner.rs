@@ -259,3 +259,41 @@ fn wildcards_use_each_object_once_unless_starred() {
     );
     std::fs::remove_dir_all(out).ok();
 }
+
+#[test]
+fn task_files_are_read_and_tasks_found_by_id_or_prompt() {
+    let (out, _) = fixtures("files", 1);
+    let dir = std::fs::read_dir(&out)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let tasks = bibo_state_machine::gt_node::read_tasks(&dir.join("tasks.json")).unwrap();
+    assert!(!tasks.is_empty());
+    let (id, task) = &tasks[tasks.len() - 1];
+    let by_id = bibo_state_machine::gt_node::find_task(&tasks, &format!(" {id} ")).unwrap();
+    assert_eq!(&by_id.1, task);
+    let by_prompt =
+        bibo_state_machine::gt_node::find_task(&tasks, &task.prompt.to_uppercase()).unwrap();
+    assert_eq!(&by_prompt.1.prompt, &task.prompt);
+    assert!(bibo_state_machine::gt_node::find_task(&tasks, "no such task").is_none());
+    // A file with one task, and a malformed one named in the error.
+    let single = out.join("single.json");
+    std::fs::write(
+        &single,
+        r#"{"prompt": "sit", "mission": [[{"object": "sofa", "type": "sit"}]]}"#,
+    )
+    .unwrap();
+    assert_eq!(
+        bibo_state_machine::gt_node::read_tasks(&single).unwrap()[0].0,
+        "task"
+    );
+    let bad = out.join("bad.json");
+    std::fs::write(&bad, "{not json").unwrap();
+    let err = bibo_state_machine::gt_node::read_tasks(&bad)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("bad.json"), "{err}");
+    std::fs::remove_dir_all(out).ok();
+}

@@ -1,0 +1,146 @@
+//! The `gt_planner` node: publishes a task's ground-truth action commands on
+//! `/action_command`, one mission step at a time as `/agent_status` reports them done.
+//!
+//! The task comes from `task_file` (a scene's `tasks.json` with `task_id`, or a file holding one
+//! task), or from an `/instruction` naming a task of `task_file` by id or by prompt.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use bibo_msgs::std_msgs::{Header, String as StringMsg};
+use bibo_msgs::{topics, ActionCommand, AgentStatus};
+use bibo_navigator::{Navigator, NavigatorParams};
+use bibo_runtime::wait::WaitSet;
+use bibo_runtime::BiboNode;
+use bibo_tasks::{Task, TaskFile};
+use serde::Deserialize;
+
+use crate::gt_planner::GtPlanner;
+use crate::mission::{MissionRunner, MissionState};
+
+/// Parameters of the node (`config/gt_planner.yaml`).
+#[derive(Debug, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GtNodeParams {
+    /// Directory of the scene.
+    pub scene_dir: PathBuf,
+    /// A task file: a scene's `tasks.json`, or a JSON file holding one task.
+    pub task_file: PathBuf,
+    /// Which task of a `tasks.json` to run at start; empty to wait for an `/instruction`.
+    pub task_id: String,
+    /// The navigator's params file; defaults when empty.
+    pub navigator_params: PathBuf,
+}
+
+/// The tasks a task file offers, with their ids (a single-task file gives id "task").
+pub fn read_tasks(path: &std::path::Path) -> anyhow::Result<Vec<(String, Task)>> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("task_file {}: {e}", path.display()))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("task_file {}: {e}", path.display()))?;
+    if value.get("tasks").is_some() {
+        let file: TaskFile = bibo_tasks::load_task_file(path)?;
+        return Ok(file.tasks.into_iter().map(|e| (e.id, e.task)).collect());
+    }
+    let task = bibo_tasks::parse_task(&text)
+        .map_err(|e| anyhow::anyhow!("task_file {}: {e}", path.display()))?;
+    Ok(vec![("task".into(), task)])
+}
+
+/// The task an instruction names: by id, else by prompt (case and surrounding space ignored).
+pub fn find_task<'t>(tasks: &'t [(String, Task)], text: &str) -> Option<&'t (String, Task)> {
+    let text = text.trim();
+    tasks.iter().find(|(id, _)| id == text).or_else(|| {
+        tasks
+            .iter()
+            .find(|(_, t)| t.prompt.trim().eq_ignore_ascii_case(text))
+    })
+}
+
+/// Runs the node until shutdown.
+pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
+    let params: GtNodeParams = node.params()?;
+    if params.scene_dir.as_os_str().is_empty() || params.task_file.as_os_str().is_empty() {
+        anyhow::bail!("gt_planner: parameters scene_dir and task_file must be set");
+    }
+    let scene = bibo_scene::load_scene(&params.scene_dir).map_err(|e| {
+        anyhow::anyhow!("gt_planner: scene_dir {}: {e}", params.scene_dir.display())
+    })?;
+    let tasks = read_tasks(&params.task_file)?;
+    let nav_params = if params.navigator_params.as_os_str().is_empty() {
+        NavigatorParams::default()
+    } else {
+        NavigatorParams::from_ros_params_file(&params.navigator_params)?
+    };
+    let navigator = Navigator::new(&scene, &nav_params)?;
+    let planner = GtPlanner::new(&scene, navigator.map());
+
+    let mut instructions = node.subscription::<StringMsg>(&topics::INSTRUCTION)?;
+    let mut statuses = node.subscription::<AgentStatus>(&topics::AGENT_STATUS)?;
+    let commands = node.publisher::<ActionCommand>(&topics::ACTION_COMMAND)?;
+    let mut waits = WaitSet::new()?;
+    waits.add(&mut instructions)?;
+    waits.add(&mut statuses)?;
+
+    let mut agent = [0.0f32, 0.0];
+    let mut wanted: Option<String> = (!params.task_id.is_empty()).then(|| params.task_id.clone());
+    let mut run: Option<MissionRunner> = None;
+    let publish = |node: &BiboNode, list: Vec<ActionCommand>| -> anyhow::Result<()> {
+        for mut c in list {
+            c.header = Header::world(node.now());
+            tracing::info!("action {}: {}", c.id, c.caption);
+            commands
+                .publish(c)
+                .map_err(|e| anyhow::anyhow!("publishing action command: {e:?}"))?;
+        }
+        Ok(())
+    };
+    tracing::info!("{} ready with {} task(s)", node.fqn(), tasks.len());
+    while !node.shutdown().requested() {
+        waits.wait(Duration::from_millis(100))?;
+        while let Some((msg, _)) = instructions.take().map_err(|e| anyhow::anyhow!("{e:?}"))? {
+            wanted = Some(msg.data);
+        }
+        let mut latest = None;
+        while let Some((status, _)) = statuses.take().map_err(|e| anyhow::anyhow!("{e:?}"))? {
+            agent = [
+                status.agent_pose.position.x as f32,
+                status.agent_pose.position.y as f32,
+            ];
+            latest = Some(status);
+        }
+        if let Some(text) = wanted.take() {
+            match find_task(&tasks, &text) {
+                None => tracing::warn!(
+                    "no task of {} is named {text:?}",
+                    params.task_file.display()
+                ),
+                Some((id, task)) => match planner.plan(task, agent) {
+                    Ok(steps) => {
+                        tracing::info!("running task {id}: {} step(s)", steps.len());
+                        let runner = MissionRunner::new(steps);
+                        publish(&node, runner.begin())?;
+                        run = Some(runner);
+                    }
+                    Err(e) => tracing::error!("task {id}: {e}"),
+                },
+            }
+        }
+        if let (Some(runner), Some(status)) = (run.as_mut(), latest) {
+            let next = runner.on_status(&status);
+            publish(&node, next)?;
+            match runner.state() {
+                MissionState::Finished => {
+                    tracing::info!("mission finished");
+                    run = None;
+                }
+                MissionState::Failed(id, reason) => {
+                    tracing::warn!("mission stopped: action {id} failed: {reason}");
+                    run = None;
+                }
+                MissionState::Running(_) => {}
+            }
+        }
+    }
+    Ok(())
+}
