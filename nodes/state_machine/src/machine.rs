@@ -12,7 +12,7 @@ use crate::geometry::{
     angle_between, distance2, distance3, nearest_footprint_point, normalize2, object_center, xy,
 };
 use crate::merge::merge_captions;
-use crate::navigation::{approach_speed, navigation_step};
+use crate::navigation::navigation_step;
 use crate::params::StateMachineParams;
 use crate::planner::PathPlanner;
 
@@ -259,7 +259,8 @@ impl<P: PathPlanner> StateMachine<P> {
                     self.executing_command(feedback, worlds, Some(lead), |_| true),
                 );
             }
-            let speed = approach_speed(error, &self.params);
+            // No speed limit here: the navigation ramp reaches 0 at 0.2 m, exactly where the
+            // action would start, so a ramped approach would never arrive.
             let caption = self.params.walk_caption.clone();
             let command = self.moving_command(
                 feedback,
@@ -267,7 +268,7 @@ impl<P: PathPlanner> StateMachine<P> {
                 caption,
                 approach,
                 world.facing.unwrap_or(facing),
-                speed,
+                None,
             );
             return (AgentState::Interacting, command);
         }
@@ -281,7 +282,7 @@ impl<P: PathPlanner> StateMachine<P> {
                 caption,
                 agent,
                 world.facing.unwrap_or(facing),
-                0.0,
+                Some(0.0),
             );
             return (AgentState::Navigating, command);
         }
@@ -301,7 +302,7 @@ impl<P: PathPlanner> StateMachine<P> {
                     caption,
                     step.location,
                     step.facing,
-                    step.speed,
+                    Some(step.speed),
                 );
                 (AgentState::Navigating, command)
             }
@@ -404,7 +405,7 @@ impl<P: PathPlanner> StateMachine<P> {
         caption: String,
         location: [f32; 2],
         facing: [f32; 2],
-        speed: f32,
+        speed: Option<f32>,
     ) -> ExecutorCommand {
         let concurrent =
             self.executing_command(feedback, worlds, None, TrackedAction::runs_while_walking);
@@ -414,8 +415,8 @@ impl<P: PathPlanner> StateMachine<P> {
             location: Point::from_f32([location[0], location[1], 0.0]),
             has_facing: true,
             facing: Vector3::from_f32([facing[0], facing[1], 0.0]),
-            has_speed: true,
-            speed,
+            has_speed: speed.is_some(),
+            speed: speed.unwrap_or_default(),
             ..concurrent
         }
     }
