@@ -207,12 +207,17 @@ impl<P: PathPlanner> StateMachine<P> {
         let agent = feedback.position();
         let facing = feedback.facing();
         // Actions with nowhere to go start at once.
-        for i in 0..self.actions.len() {
-            if self.actions[i].progress == Progress::Pending
-                && worlds[i].as_ref().is_some_and(|w| w.location.is_none())
-            {
-                self.start(i, feedback);
-            }
+        let placeless: Vec<usize> = worlds
+            .iter()
+            .enumerate()
+            .filter(|(i, w)| {
+                self.actions[*i].progress == Progress::Pending
+                    && w.as_ref().is_some_and(|w| w.location.is_none())
+            })
+            .map(|(i, _)| i)
+            .collect();
+        for i in placeless {
+            self.start(i, feedback);
         }
         let active: Vec<usize> = (0..self.actions.len())
             .filter(|&i| self.actions[i].is_active())

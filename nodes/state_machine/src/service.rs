@@ -42,12 +42,10 @@ impl TryFrom<serde_yaml::Mapping> for NavigatorNodeParams {
 pub fn answer(navigator: &Navigator, request: &Request) -> Response {
     let start = [request.start.x as f32, request.start.y as f32];
     let goal = [request.goal.x as f32, request.goal.y as f32];
-    let direction = request.has_stand_direction.then(|| {
-        [
-            request.stand_direction.x as f32,
-            request.stand_direction.y as f32,
-        ]
-    });
+    let direction = request.has_stand_direction.then_some([
+        request.stand_direction.x as f32,
+        request.stand_direction.y as f32,
+    ]);
     match navigator.plan(start, goal, direction) {
         Ok(path) => Response {
             success: true,
