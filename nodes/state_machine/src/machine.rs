@@ -82,7 +82,7 @@ impl<P: PathPlanner> StateMachine<P> {
         &self.actions
     }
 
-    /// Takes a command from the planner: START adds an action (replacing a finished one with
+    /// Takes a command from the planner: START adds an action (replacing any earlier one with
     /// the same id), STOP ends the named action as done.
     pub fn handle_command(&mut self, command: ActionCommand) {
         if command.op == ActionCommand::OP_STOP {
