@@ -35,6 +35,24 @@ pub const NODES: &[NodeEntry] = &[
         about: "rapier simulator: /motion/reference -> /feedback, /clock, /scene, /markers",
         run: bibo_sim::node::run,
     },
+    NodeEntry {
+        exec: "state_machine",
+        default_name: "state_machine",
+        about: "agent state machine: /action_command + /feedback -> /executor_command, /agent_status",
+        run: bibo_state_machine::node::run_state_machine,
+    },
+    NodeEntry {
+        exec: "navigator",
+        default_name: "navigator",
+        about: "A* navigator service on /plan_path for the scene in scene_dir",
+        run: bibo_state_machine::service::run_navigator,
+    },
+    NodeEntry {
+        exec: "gt_planner",
+        default_name: "gt_planner",
+        about: "ground-truth planner: a task's mission as /action_command, step by step on /agent_status",
+        run: bibo_state_machine::gt_node::run_gt_planner,
+    },
 ];
 
 /// Looks a node up by its executable name.
