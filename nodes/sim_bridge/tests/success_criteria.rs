@@ -121,10 +121,8 @@ fn standing_in_front_of_the_sofa_without_sitting_fails_sit() {
     assert!(!report.success, "{report:?}");
 }
 
-/// The acceptance case. It fails with the paper's 0.1 m: this body's pelvis joint
-/// rests 0.165 m above a rigid seat (see the next test and `docs/simulator.md`).
+/// The acceptance case: a scripted walk to the sofa and sit-down satisfies sit.
 #[test]
-#[ignore = "the seated pelvis joint rests 0.165 m above the seat top; sit needs 0.1 m"]
 fn walking_to_the_sofa_and_sitting_down_satisfies_sit() {
     let scene = living_room();
     let feedback = sofa_episode(&scene, true);
@@ -132,19 +130,18 @@ fn walking_to_the_sofa_and_sitting_down_satisfies_sit() {
     assert!(report.success, "{report:?}");
 }
 
-/// Pins why sit fails in the simulator: the seat carries the hips from below, the torso
-/// faces the sofa's front and the hip joints rest within 0.1 m of the seat, but the pelvis
-/// joint, 0.09 m above the hip joints (HumanML3D's offset), rests about 0.16 m above the
-/// seat top, held there by the thigh capsules (0.07 m radius) and the pelvis capsule
-/// (0.10 m radius, 0.06 m below the joint).
+/// Regression: sit measured the pelvis root joint, which a seated body holds about 0.16 m
+/// above a rigid seat (0.09 m above the hip joints, HumanML3D's offset, carried by the
+/// thigh capsules of 0.07 m radius), so no physical sit could pass. Sit now measures the
+/// hips, as the paper says; this pins each part of the criterion in the simulator.
 #[test]
-fn seated_on_the_sofa_everything_but_the_pelvis_distance_meets_sit() {
+fn regression_sit_judged_the_pelvis_root_instead_of_the_hips() {
     use bibo_tasks::geometry::{angle, parts_distance, Pose};
     use bibo_tasks::success::criteria::torso_front;
 
     let scene = living_room();
     let feedback = sofa_episode(&scene, true);
-    assert!(!judge(SIT_ON_SOFA, &scene, &feedback).success);
+    assert!(judge(SIT_ON_SOFA, &scene, &feedback).success);
     let sofa = object(&scene, "sofa1");
     let pose = Pose::of_placement(sofa);
     let seat = [sofa.part("seat").unwrap()];

@@ -175,9 +175,15 @@ fn watch(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> bool {
 }
 
 /// Hips on the seat, pushed up by it, torso facing the seat's front.
+///
+/// "Hips" are the two hip joints, as the paper says, not the pelvis root: a seated body's
+/// pelvis joint rests about 0.16 m above a rigid seat (it sits 0.09 m above the hip joints
+/// in the HumanML3D skeleton), while its hip joints rest well within 0.1 m of it.
 fn sit(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> bool {
     let seat = support_parts(o, false);
-    let on_seat = parts_distance(joint(f, Joint::Pelvis), pose, &seat) <= c.near;
+    let on_seat = [Joint::LeftHip, Joint::RightHip]
+        .iter()
+        .all(|&j| parts_distance(joint(f, j), pose, &seat) <= c.near);
     let (force, _) = force_on(f, o, Some(&HIPS));
     let pushed_up = norm(force) >= c.min_force && angle(force, UP) < c.pose_angle;
     let forward = angle(flat(torso_front(f)), flat(pose.rotate([1.0, 0.0, 0.0]))) < c.pose_angle;
