@@ -1,7 +1,7 @@
 //! The runtime every bibo node shares.
 //!
 //! - [`context`]: a DDS participant that honours `ROS_DOMAIN_ID` and stays on loopback
-//!   unless told otherwise (ros2-client's `Context::new()` would use domain 0 and multicast
+//!   unless told otherwise (ros2-client's default context would use domain 0 and multicast
 //!   on the external interface).
 //! - [`args`] and [`params`]: ROS 2 style `--ros-args` (`-p`, `-r`, `--params-file`) and
 //!   params files (`<node>: ros__parameters:`).
