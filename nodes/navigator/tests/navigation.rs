@@ -1,4 +1,4 @@
-//! Behaviour of the navigator on hand-built rooms.
+//! Behaviour of the navigator on hand-built rooms and on rooms from the procedural generator.
 
 mod scenes;
 
@@ -440,4 +440,52 @@ fn navigator_can_be_shared_across_service_threads() {
     for h in handles {
         assert!(h.join().unwrap().unwrap() >= 2);
     }
+}
+
+#[test]
+fn paths_in_generated_rooms_are_free_and_keep_the_padding_from_furniture() {
+    let opts = bibo_scene::GenOptions::default();
+    let (mut planned, mut asked) = (0, 0);
+    for index in 0..6 {
+        let room = bibo_scene::build_scene(&opts, index);
+        let nav = navigator(&room);
+        let cell = nav.map().frame().cell_size;
+        let blocking: Vec<&SceneObject> = room
+            .objects
+            .iter()
+            .filter(|o| {
+                o.parent.is_none()
+                    && o.placement.position[2] < NavigatorParams::default().hanging_min_bottom
+            })
+            .collect();
+        for k in 0..4 {
+            let start = bibo_scene::sample_start(&room, 0.3, k).unwrap();
+            let goal = bibo_scene::sample_start(&room, 0.3, 100 + k).unwrap();
+            asked += 1;
+            let path = match nav.plan(start, goal, None) {
+                Ok(p) => p,
+                // The walk map may hold separate pockets of floor; the planner must say so.
+                Err(NavError::Unreachable { .. }) => continue,
+                Err(e) => panic!("{}: {start:?} -> {goal:?}: {e}", room.name),
+            };
+            planned += 1;
+            for p in samples(&path, 0.01) {
+                assert!(
+                    nav.map().is_free_at(p),
+                    "{}: path point {p:?} is in an obstacle",
+                    room.name
+                );
+            }
+            let clearance = clearance_to(&path, &blocking);
+            assert!(
+                clearance >= 0.1 - cell * 0.75,
+                "{}: clearance {clearance}",
+                room.name
+            );
+        }
+    }
+    assert!(
+        planned * 4 >= asked * 3,
+        "only {planned} of {asked} plans succeeded"
+    );
 }
