@@ -57,6 +57,9 @@ enum Command {
     /// Motion data: the procedural training corpus.
     #[command(subcommand)]
     Motion(MotionCommand),
+    /// Draw the VLM's labelled views of a scene, or an episode video from a bag.
+    #[command(subcommand)]
+    Render(bibo::render::RenderCommand),
 }
 
 #[derive(Subcommand)]
@@ -200,6 +203,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
+        Command::Render(cmd) => bibo::render::run(cmd),
         Command::Launch {
             file,
             args,

@@ -9,6 +9,7 @@
 pub mod birds_eye;
 pub mod camera;
 pub mod draw;
+pub mod episode;
 pub mod grid;
 pub mod labels;
 pub mod palette;

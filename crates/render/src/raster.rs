@@ -4,7 +4,7 @@
 
 use crate::camera::{add, dot, normalize, sub, wide, Camera, NEAR};
 use crate::palette::{category_colour, shade, FLOOR_COLOUR, OUTLINE_DARKEN, WALL_COLOUR};
-use crate::walk::inside_polygon;
+use crate::walk::{inside_polygon, segment_distance};
 use bibo_core::scene::{Placement, Scene, SceneObject};
 use image::{Rgb, RgbImage};
 
@@ -146,24 +146,20 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> View {
         }
         r.end_face();
     }
+    // From inside the room every wall is solid, both faces (an L-shaped room's inner corner
+    // hides what is behind it). From outside, walls whose outer face looks at the camera are
+    // cut away, and what hangs on them goes with them, so the room shows through.
+    let inside = inside_polygon(&scene.floor, [camera.eye[0], camera.eye[1]]);
+    let walls = wall_quads(scene);
+    let cut: Vec<usize> = (0..walls.len())
+        .filter(|&i| !inside && dot(sub(camera.eye, walls[i].0[0]), walls[i].1) <= 0.0)
+        .collect();
     if opts.walls {
-        // From inside the room every wall is solid, both faces (an L-shaped room's inner
-        // corner hides what is behind it). From outside, only the inner faces are drawn, so
-        // the walls nearest the camera vanish and the room shows through.
-        let inside = inside_polygon(&scene.floor, [camera.eye[0], camera.eye[1]]);
-        let h = scene.wall_height as f64;
-        let n = scene.floor.len();
-        for i in 0..n {
-            let (a, b) = (scene.floor[i], scene.floor[(i + 1) % n]);
-            let (a, b) = ([a[0] as f64, a[1] as f64], [b[0] as f64, b[1] as f64]);
-            let inward = normalize([-(b[1] - a[1]), b[0] - a[0], 0.0]);
-            let q = [
-                [a[0], a[1], 0.0],
-                [b[0], b[1], 0.0],
-                [b[0], b[1], h],
-                [a[0], a[1], h],
-            ];
-            r.quad(q, inward, Surface::Wall(i), WALL_COLOUR);
+        for (i, (q, inward)) in walls.iter().enumerate() {
+            if cut.contains(&i) {
+                continue;
+            }
+            r.quad(*q, *inward, Surface::Wall(i), WALL_COLOUR);
             if inside {
                 let back = [q[1], q[0], q[3], q[2]];
                 r.quad(back, inward.map(|v| -v), Surface::Wall(i), WALL_COLOUR);
@@ -172,6 +168,9 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> View {
     }
     for o in &scene.objects {
         if opts.only.as_ref().is_some_and(|only| !only.contains(&o.id)) {
+            continue;
+        }
+        if cut.iter().any(|&i| hangs_on(o, &walls[i].0)) {
             continue;
         }
         let colour = category_colour(&o.category);
@@ -183,6 +182,47 @@ pub fn render(scene: &Scene, camera: &Camera, opts: &RenderOptions) -> View {
     }
     r.finish(opts)
 }
+
+/// Each wall as a quad along its floor edge (counter-clockwise seen from the room) and
+/// its inward normal.
+fn wall_quads(scene: &Scene) -> Vec<([[f64; 3]; 4], [f64; 3])> {
+    let h = scene.wall_height as f64;
+    let n = scene.floor.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (scene.floor[i], scene.floor[(i + 1) % n]);
+            let (a, b) = ([a[0] as f64, a[1] as f64], [b[0] as f64, b[1] as f64]);
+            let inward = normalize([-(b[1] - a[1]), b[0] - a[0], 0.0]);
+            (
+                [
+                    [a[0], a[1], 0.0],
+                    [b[0], b[1], 0.0],
+                    [b[0], b[1], h],
+                    [a[0], a[1], h],
+                ],
+                inward,
+            )
+        })
+        .collect()
+}
+
+/// Whether an object hangs on a wall: it stands on nothing, its bottom is off the floor,
+/// and its centre is within a hand's breadth of the wall.
+fn hangs_on(o: &SceneObject, wall: &[[f64; 3]; 4]) -> bool {
+    let c = o.center();
+    o.parent.is_none()
+        && o.placement.position[2] > HUNG_MIN_HEIGHT
+        && segment_distance(
+            [wall[0][0], wall[0][1]],
+            [wall[1][0], wall[1][1]],
+            [c[0] as f64, c[1] as f64],
+        ) < HUNG_MAX_GAP
+}
+
+/// Lowest bottom of an object hung on a wall, m.
+const HUNG_MIN_HEIGHT: f32 = 0.3;
+/// Farthest a hung object's centre stands from its wall, m.
+const HUNG_MAX_GAP: f64 = 0.3;
 
 /// The world-space bounding-box corners of an object's parts (8 per part).
 pub fn object_corners(o: &SceneObject) -> Vec<[f64; 3]> {

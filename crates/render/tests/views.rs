@@ -475,3 +475,24 @@ fn unknown_objects_are_reported_by_id() {
         Err(RenderError::EmptyFloor)
     ));
 }
+
+#[test]
+fn a_painting_on_a_cut_away_wall_goes_with_it() {
+    let cabinet = object(1, "cabinet", [0.0, 0.0, 0.0], 0.0, [1.0, 1.0, 1.0]);
+    let painting = object(
+        2,
+        "wall painting",
+        [3.97, 0.0, 1.0],
+        std::f32::consts::PI,
+        [0.05, 1.2, 0.8],
+    );
+    let scene = square_room(vec![cabinet, painting]);
+    // Outside beyond the +X wall, the painting on it would stand right in front of the lens.
+    let outside = Camera::look_at([7.0, 0.0, 2.0], [0.0, 0.0, 0.5], 60.0, 200, 150);
+    let v = render(&scene, &outside, &RenderOptions::default());
+    assert_eq!(v.pixel_count(2), 0);
+    assert!(v.pixel_count(1) > 100);
+    // From inside the room it hangs where it is.
+    let inside = Camera::look_at([-3.0, 0.0, 1.5], [4.0, 0.0, 1.2], 60.0, 200, 150);
+    assert!(render(&scene, &inside, &RenderOptions::default()).pixel_count(2) > 100);
+}
