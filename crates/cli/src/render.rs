@@ -252,8 +252,10 @@ fn decode_at<T: serde::de::DeserializeOwned>(m: &RecordedMessage) -> anyhow::Res
 /// What the bag said so far, carried into each frame.
 #[derive(Default)]
 struct FrameState {
-    /// Live markers of namespaces other than the simulator's scene and humanoid.
-    markers: BTreeMap<(String, i32), Marker>,
+    /// Live markers of namespaces other than the simulator's scene and humanoid, with the
+    /// sequence number of their last update.
+    markers: BTreeMap<(String, i32), (u64, Marker)>,
+    updates: u64,
     command: Option<ExecutorCommand>,
     status_text: Option<String>,
     agent: Option<AgentStatus>,
@@ -281,19 +283,20 @@ impl FrameState {
                     self.markers.remove(&(m.ns.clone(), m.id));
                 }
                 _ => {
-                    self.markers.insert((m.ns.clone(), m.id), m);
+                    self.updates += 1;
+                    self.markers.insert((m.ns.clone(), m.id), (self.updates, m));
                 }
             }
         }
     }
 
-    /// The latest line-strip marker's points: the planned path.
+    /// The most recently updated line-strip marker's points: the planned path.
     fn path(&self) -> Vec<[f32; 2]> {
         self.markers
             .values()
-            .filter(|m| m.type_ == Marker::LINE_STRIP)
-            .last()
-            .map(|m| {
+            .filter(|(_, m)| m.type_ == Marker::LINE_STRIP)
+            .max_by_key(|(seq, _)| *seq)
+            .map(|(_, m)| {
                 let o = m.pose.position.to_f32();
                 m.points
                     .iter()
@@ -306,7 +309,7 @@ impl FrameState {
     /// Sphere markers, the commanded location and the key-joint targets.
     fn targets(&self) -> Vec<[f32; 3]> {
         let mut out = Vec::new();
-        for m in self.markers.values() {
+        for (_, m) in self.markers.values() {
             let o = m.pose.position.to_f32();
             match m.type_ {
                 Marker::SPHERE => out.push(o),
@@ -525,4 +528,56 @@ pub fn write_views(scene: &Scene, anchor: Option<&str>, out: &Path) -> anyhow::R
 
 fn name_of(scene: &Scene, id: u32) -> &str {
     scene.object_by_id(id).map_or("?", |o| o.name.as_str())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bibo_msgs::geometry_msgs::Point;
+
+    fn marker(ns: &str, id: i32, type_: i32, action: i32, points: &[[f32; 3]]) -> Marker {
+        Marker {
+            ns: ns.into(),
+            id,
+            type_,
+            action,
+            points: points.iter().map(|p| Point::from_f32(*p)).collect(),
+            ..Marker::default()
+        }
+    }
+
+    #[test]
+    fn markers_give_the_latest_path_and_honour_deletes() {
+        let mut s = FrameState::default();
+        let a = marker(
+            "path",
+            5,
+            Marker::LINE_STRIP,
+            Marker::ADD,
+            &[[0.0; 3], [1.0, 0.0, 0.0]],
+        );
+        let b = marker(
+            "path",
+            1,
+            Marker::LINE_STRIP,
+            Marker::ADD,
+            &[[2.0, 2.0, 0.0], [3.0, 2.0, 0.0]],
+        );
+        let skeleton = marker("humanoid", 0, Marker::LINE_STRIP, Marker::ADD, &[[9.0; 3]]);
+        let target = marker("targets", 0, MARKER_POINTS, Marker::ADD, &[[1.0, 1.0, 0.5]]);
+        s.markers(MarkerArray {
+            markers: vec![a, b, skeleton, target],
+        });
+        // The later update wins, whatever its id; the simulator's own markers are skipped.
+        assert_eq!(s.path(), vec![[2.0, 2.0], [3.0, 2.0]]);
+        assert_eq!(s.targets(), vec![[1.0, 1.0, 0.5]]);
+        s.markers(MarkerArray {
+            markers: vec![marker("path", 1, Marker::LINE_STRIP, MARKER_DELETE, &[])],
+        });
+        assert_eq!(s.path(), vec![[0.0, 0.0], [1.0, 0.0]]);
+        s.markers(MarkerArray {
+            markers: vec![marker("", 0, 0, Marker::DELETEALL, &[])],
+        });
+        assert!(s.path().is_empty() && s.targets().is_empty());
+    }
 }

@@ -1,5 +1,5 @@
 //! Rendering speed on generated rooms: one 512×384 corner view, the whole multi-view set,
-//! the anchor views, the bird's-eye map and the grid view.
+//! the anchor views, the bird's-eye map, the grid view and one episode video frame.
 
 use bibo_render::{
     anchor_views, birds_eye, corner_cameras, grid_view, multi_views, render, BirdsEyeOptions,

@@ -81,6 +81,8 @@ pub struct EpisodeRenderer {
 }
 
 const CAPTION_SCALE: u32 = 1;
+/// The agent's marker in the top view (the skeleton seen from above is small).
+const AGENT: Rgb<u8> = Rgb([240, 140, 20]);
 const CAPTION_LINES: u32 = 2;
 
 impl EpisodeRenderer {
@@ -248,7 +250,8 @@ impl EpisodeRenderer {
             let n = (side[0].hypot(side[1])).max(1e-6);
             let front = [side[1] / n, -side[0] / n];
             let c = t.px([j[0][0] as f64, j[0][1] as f64]);
-            let tip = (c.0 + 14.0 * front[0], c.1 - 14.0 * front[1]);
+            let tip = (c.0 + 16.0 * front[0], c.1 - 16.0 * front[1]);
+            disc(&mut img, c.0, c.1, 6.0, AGENT, BLACK);
             arrow(&mut img, c, tip, 2.0, 5.0, BLACK);
         }
         img
