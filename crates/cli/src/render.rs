@@ -504,11 +504,16 @@ pub fn write_views(scene: &Scene, anchor: Option<&str>, out: &Path) -> anyhow::R
         },
     )?;
     bibo_render::save_png(&distance.image, &out.join("birds_eye_distance.png"))?;
+    // Arrows around the nearest standing point in front, as the facing stage would use.
+    let standing = distance
+        .distance_labels
+        .first()
+        .map_or([front.world[0], front.world[1]], |d| d.world);
     let facing = bibo_render::birds_eye(
         scene,
         &bibo_render::BirdsEyeOptions {
             target: Some(anchor.id),
-            standing: Some([front.world[0], front.world[1]]),
+            standing: Some(standing),
             ..Default::default()
         },
     )?;

@@ -1,6 +1,7 @@
 //! Rendering speed on generated rooms: one 512×384 corner view, the whole multi-view set,
 //! the anchor views, the bird's-eye map, the grid view and one episode video frame.
 
+use bibo_render::episode::{EpisodeFrame, EpisodeOptions, EpisodeRenderer};
 use bibo_render::{
     anchor_views, birds_eye, corner_cameras, grid_view, multi_views, render, BirdsEyeOptions,
     RenderOptions,
@@ -32,6 +33,31 @@ fn views(c: &mut Criterion) {
     });
     c.bench_function("grid_view", |b| {
         b.iter(|| black_box(grid_view(&scene, anchor).unwrap()))
+    });
+    // An episode frame with a moved object (so the corner view is re-rendered), both panels.
+    let frame = EpisodeFrame {
+        object_poses: scene
+            .objects
+            .iter()
+            .filter(|o| o.dynamic)
+            .take(1)
+            .map(|o| {
+                let mut p = o.placement;
+                p.position[2] += 0.05;
+                (o.name.clone(), p)
+            })
+            .collect(),
+        caption: "A person is walking.".into(),
+        ..Default::default()
+    };
+    let episode = EpisodeRenderer::new(
+        &scene,
+        std::slice::from_ref(&frame),
+        &EpisodeOptions::default(),
+    )
+    .unwrap();
+    c.bench_function("episode frame (corner + top, 384 high)", |b| {
+        b.iter(|| black_box(episode.draw(&frame)))
     });
 }
 

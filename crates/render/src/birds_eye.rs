@@ -105,7 +105,8 @@ pub struct BirdsEyeMap {
     pub pixels_per_metre: f64,
     /// World point at the image's left edge (x) and bottom edge (y), m.
     pub origin: [f64; 2],
-    /// Object markers.
+    /// Object markers (floor-standing objects, the target and the anchor; with facing
+    /// arrows, those under the arrows' labels are left out, the target never).
     pub object_labels: Vec<MapLabel>,
     /// Standing points, nearest first.
     pub distance_labels: Vec<DistanceLabel>,
@@ -242,7 +243,14 @@ pub fn birds_eye(scene: &Scene, opts: &BirdsEyeOptions) -> Result<BirdsEyeMap, R
         .collect::<Vec<_>>();
 
     // Objects on the floor get markers; what stands on them would only crowd the map,
-    // except the target and anchor, which are always shown.
+    // except the target and anchor, which are always shown. Markers under the facing
+    // arrows' labels are left out so no two numbers overlap.
+    let arrows_at = opts.standing.map(|s| {
+        (
+            frame.to_pixel(s),
+            arrow_length(ppm) + ARROW_LABEL_GAP + 20.0,
+        )
+    });
     let mut object_labels = Vec::new();
     for o in &scene.objects {
         let keep = o.parent.is_none() || Some(o.id) == opts.target || Some(o.id) == opts.anchor;
@@ -250,11 +258,17 @@ pub fn birds_eye(scene: &Scene, opts: &BirdsEyeOptions) -> Result<BirdsEyeMap, R
             continue;
         };
         let c = o.center();
-        object_labels.push(MapLabel {
-            number,
-            object_id: o.id,
-            pixel: frame.to_pixel([c[0] as f64, c[1] as f64]),
+        let pixel = frame.to_pixel([c[0] as f64, c[1] as f64]);
+        let under_arrows = arrows_at.is_some_and(|(a, r)| {
+            Some(o.id) != opts.target && (pixel.0 - a.0).hypot(pixel.1 - a.1) < r
         });
+        if !under_arrows {
+            object_labels.push(MapLabel {
+                number,
+                object_id: o.id,
+                pixel,
+            });
+        }
     }
     // The target last, so it is drawn on top.
     object_labels.sort_by_key(|l| Some(l.object_id) == opts.target);
@@ -372,7 +386,7 @@ fn facing_arrows(
         (c[1] as f64 - s[1]).atan2(c[0] as f64 - s[0])
     });
     let start = frame.to_pixel(s);
-    let len = (0.6 * frame.ppm).max(34.0);
+    let len = arrow_length(frame.ppm);
     let arrows: Vec<FacingArrow> = (0..FACING_ARROWS)
         .map(|k| {
             let rel = k as f64 * 360.0 / FACING_ARROWS as f64;
@@ -382,7 +396,10 @@ fn facing_arrows(
                 label: k + 1,
                 yaw,
                 relative_deg: rel,
-                pixel: (start.0 + (len + 12.0) * cs, start.1 - (len + 12.0) * sn),
+                pixel: (
+                    start.0 + (len + ARROW_LABEL_GAP) * cs,
+                    start.1 - (len + ARROW_LABEL_GAP) * sn,
+                ),
             }
         })
         .collect();
@@ -405,6 +422,14 @@ fn facing_arrows(
     }
     arrows
 }
+
+/// Length of the facing arrows, pixels: 0.6 m, at least 34 pixels.
+fn arrow_length(ppm: f64) -> f64 {
+    (0.6 * ppm).max(34.0)
+}
+
+/// Distance from an arrow's tip to its label's centre, pixels.
+const ARROW_LABEL_GAP: f64 = 12.0;
 
 fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;

@@ -3,7 +3,7 @@
 
 use crate::camera::{wide, Camera};
 use crate::draw::numbered_disc;
-use crate::labels::{draw_labels, label_positions, object_number};
+use crate::labels::{draw_labels, label_positions, object_number, ObjectLabel};
 use crate::palette::RED;
 use crate::raster::{render, RenderOptions, View};
 use crate::walk::is_free;
@@ -82,16 +82,19 @@ impl LabelledView {
 pub fn labelled_view(scene: &Scene, camera: &Camera) -> LabelledView {
     let view = render(scene, camera, &RenderOptions::default());
     let mut image = view.image.clone();
-    let positions = label_positions(&view);
+    let positions: Vec<(u32, ObjectLabel)> = label_positions(&view)
+        .into_iter()
+        .filter_map(|l| Some((object_number(scene, l.object_id)?, l)))
+        .collect();
     let wanted: Vec<(u32, (u32, u32), u32)> = positions
         .iter()
-        .filter_map(|l| Some((object_number(scene, l.object_id)?, l.pixel, l.clearance)))
+        .map(|(n, l)| (*n, l.pixel, l.clearance))
         .collect();
     let drawn = draw_labels(&mut image, &wanted, 2);
     let labels = positions
         .iter()
         .zip(drawn)
-        .map(|(l, (number, pixel))| ViewLabel {
+        .map(|((_, l), (number, pixel))| ViewLabel {
             number,
             object_id: l.object_id,
             pixel,

@@ -375,6 +375,18 @@ fn the_birds_eye_map_means_what_its_labels_say() {
     assert!((map.facing_yaw(3).unwrap() - (to_sofa + std::f64::consts::FRAC_PI_2)).abs() < 1e-9);
     let five = map.facing_yaw(5).unwrap();
     assert!((five.cos() + to_sofa.cos()).abs() < 1e-9 && (five.sin() + to_sofa.sin()).abs() < 1e-9);
+    // Standing next to the table, its marker would sit among the arrow labels: left out.
+    let near = birds_eye(
+        &scene,
+        &BirdsEyeOptions {
+            target: Some(1),
+            standing: Some([0.0, 0.0]),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let ids: Vec<u32> = near.object_labels.iter().map(|l| l.object_id).collect();
+    assert_eq!(ids, vec![1]);
 }
 
 #[test]
