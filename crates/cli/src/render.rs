@@ -390,6 +390,13 @@ pub fn scene_from_description(d: &SceneDescription) -> Result<Scene, String> {
             d.floor.len()
         ));
     }
+    if let Some(k) = d
+        .floor
+        .iter()
+        .position(|p| !(p.x.is_finite() && p.y.is_finite()))
+    {
+        return Err(format!("floor[{k}] is not finite"));
+    }
     let room_type = match d.room_type {
         SceneDescription::ROOM_LIVING_ROOM => RoomType::LivingRoom,
         SceneDescription::ROOM_BEDROOM => RoomType::Bedroom,
@@ -401,6 +408,13 @@ pub fn scene_from_description(d: &SceneDescription) -> Result<Scene, String> {
         .enumerate()
         .map(|(i, o)| {
             let size = o.size.to_f32();
+            let position = o.pose.position.to_f32();
+            if position.iter().any(|v| !v.is_finite()) {
+                return Err(format!(
+                    "objects[{i}] ({}): position {position:?} is not finite",
+                    o.name
+                ));
+            }
             if size.iter().any(|s| !s.is_finite() || *s < 0.0) {
                 return Err(format!(
                     "objects[{i}] ({}): size {size:?} is not a box",
@@ -412,7 +426,7 @@ pub fn scene_from_description(d: &SceneDescription) -> Result<Scene, String> {
                 name: o.name.clone(),
                 category: o.category.clone(),
                 placement: Placement {
-                    position: o.pose.position.to_f32(),
+                    position,
                     yaw: o.pose.orientation.yaw() as f32,
                 },
                 size,

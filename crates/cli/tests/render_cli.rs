@@ -340,6 +340,26 @@ fn the_scene_message_round_trips_to_the_scene() {
 }
 
 #[test]
+fn a_broken_scene_message_names_its_field() {
+    let mut d = scene_description(&room(), stamp(0));
+    d.floor.truncate(2);
+    assert_eq!(
+        scene_from_description(&d).unwrap_err(),
+        "floor has 2 points, needs at least 3"
+    );
+    let mut d = scene_description(&room(), stamp(0));
+    d.objects[1].pose.position.x = f64::NAN;
+    let e = scene_from_description(&d).unwrap_err();
+    assert!(e.starts_with("objects[1] (storage box1): position"), "{e}");
+    let mut d = scene_description(&room(), stamp(0));
+    d.room_type = 7;
+    assert_eq!(
+        scene_from_description(&d).unwrap_err(),
+        "room_type 7 is not a known room"
+    );
+}
+
+#[test]
 fn views_of_a_generated_scene_are_written() {
     let tmp = TempDir::new("views");
     let scenes = tmp.0.join("scenes");
