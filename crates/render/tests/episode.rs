@@ -195,6 +195,15 @@ fn a_gif_holds_every_frame_and_png_frames_decode() {
     for (d, src) in decoded.iter().zip(&drawn) {
         assert_eq!(d.buffer().dimensions(), src.dimensions());
         assert_eq!(d.delay().numer_denom_ms(), (100, 1));
+        // The palette quantisation keeps the picture: few colours, small error.
+        let err: u64 = d
+            .buffer()
+            .pixels()
+            .zip(src.pixels())
+            .map(|(a, b)| (0..3).map(|k| a.0[k].abs_diff(b.0[k]) as u64).sum::<u64>())
+            .sum();
+        let mean = err as f64 / (3 * src.width() * src.height()) as f64;
+        assert!(mean < 4.0, "mean colour error {mean}");
     }
     let pngs = write_png_frames(drawn.clone(), &dir.join("frames")).unwrap();
     assert_eq!(pngs.len(), 3);
