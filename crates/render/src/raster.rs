@@ -224,15 +224,6 @@ const HUNG_MIN_HEIGHT: f32 = 0.3;
 /// Farthest a hung object's centre stands from its wall, m.
 const HUNG_MAX_GAP: f64 = 0.3;
 
-/// The world-space bounding-box corners of an object's parts (8 per part).
-pub fn object_corners(o: &SceneObject) -> Vec<[f64; 3]> {
-    o.parts
-        .iter()
-        .flat_map(|p| box_faces(&o.placement, p.center, p.size))
-        .flat_map(|(q, _)| q)
-        .collect()
-}
-
 /// The six faces of a box in the world, each as four corners (counter-clockwise seen from
 /// outside) and its outward normal.
 fn box_faces(pl: &Placement, center: [f32; 3], size: [f32; 3]) -> [([[f64; 3]; 4], [f64; 3]); 6] {
