@@ -18,6 +18,7 @@
 //!   the top-left cell (1) to the bottom-right (64).
 //! - [`JointDirection`]: the fixed list of directions of a key joint from its target point.
 
+use serde::{Deserialize, Serialize};
 use std::f32::consts::FRAC_PI_4;
 use std::fmt;
 
@@ -31,7 +32,8 @@ pub const DISTANCE_STEP: f32 = 1.0;
 pub const GRID_SIDE: u8 = 8;
 
 /// A direction marker around the anchor, 1–8 (see the module docs for the order).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(transparent)]
 pub struct DirectionLabel(u8);
 
 impl DirectionLabel {
@@ -114,7 +116,8 @@ pub fn footprint_exit(size_xy: [f32; 2], u: [f32; 2]) -> f32 {
 }
 
 /// A distal stand point along a direction, 1.. (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(transparent)]
 pub struct DistanceLabel(u8);
 
 impl DistanceLabel {
@@ -151,7 +154,8 @@ impl fmt::Display for DistanceLabel {
 }
 
 /// A facing arrow at a stand point, 1–8 (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(transparent)]
 pub struct FacingLabel(u8);
 
 impl FacingLabel {
@@ -195,7 +199,8 @@ impl fmt::Display for FacingLabel {
 }
 
 /// A cell of the 8×8 key-joint grid, 1–64, row-major from the top-left.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(transparent)]
 pub struct GridLabel(u8);
 
 impl GridLabel {
@@ -243,7 +248,8 @@ impl fmt::Display for GridLabel {
 }
 
 /// Direction of a key joint from its target point (paper C.2), as seen in the grid's view.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum JointDirection {
     /// World up.
     Up,
