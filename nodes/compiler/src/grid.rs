@@ -5,27 +5,11 @@
 //! turns any backend's cell back into a point with [`ObjectGrid::cell_point`].
 
 use bibo_core::labels::GridLabel;
-use bibo_core::scene::{BoxPart, SceneObject};
+use bibo_core::scene::SceneObject;
+use bibo_state_machine::geometry::{local_boxes, nearest_on_boxes as nearest_on};
 
 /// Depression of the view, as the renderer's cameras (30° down).
 const DEPRESSION: f32 = std::f32::consts::FRAC_PI_6;
-
-/// An object's boxes in its own frame: its parts, or its bounding box when it has none.
-pub fn local_boxes(object: &SceneObject) -> Vec<([f32; 3], [f32; 3])> {
-    if object.parts.is_empty() {
-        let [sx, sy, sz] = object.size;
-        return vec![([-sx / 2.0, -sy / 2.0, 0.0], [sx / 2.0, sy / 2.0, sz])];
-    }
-    object.parts.iter().map(part_box).collect()
-}
-
-/// A part's corners, low and high.
-pub fn part_box(p: &BoxPart) -> ([f32; 3], [f32; 3]) {
-    (
-        std::array::from_fn(|k| p.center[k] - p.size[k] / 2.0),
-        std::array::from_fn(|k| p.center[k] + p.size[k] / 2.0),
-    )
-}
 
 fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -50,18 +34,6 @@ fn ray_box(o: [f32; 3], d: [f32; 3], (lo, hi): ([f32; 3], [f32; 3])) -> Option<f
         t1 = t1.min(a.max(b));
     }
     (t0 <= t1).then_some(t0)
-}
-
-/// The point of the boxes nearest to `p`.
-fn nearest_on(boxes: &[([f32; 3], [f32; 3])], p: [f32; 3]) -> [f32; 3] {
-    boxes
-        .iter()
-        .map(|(lo, hi)| std::array::from_fn(|k| p[k].clamp(lo[k], hi[k])))
-        .min_by(|a: &[f32; 3], b: &[f32; 3]| {
-            let d = |q: &[f32; 3]| (0..3).map(|k| (q[k] - p[k]).powi(2)).sum::<f32>();
-            d(a).total_cmp(&d(b))
-        })
-        .unwrap_or(p)
 }
 
 /// The grid over one object as seen from a stand point.
@@ -233,7 +205,7 @@ impl<'o> ObjectGrid<'o> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bibo_core::scene::Placement;
+    use bibo_core::scene::{BoxPart, Placement};
 
     /// A 1 m wide, 0.6 m deep sofa-like object: a seat and a back at its rear, turned 90°.
     fn sofa() -> SceneObject {

@@ -1,6 +1,6 @@
 //! Small floor-plane and object-frame geometry the state machine needs.
 
-use bibo_core::scene::{parts_bounds, Placement, SceneObject};
+use bibo_core::scene::{parts_bounds, BoxPart, Placement, SceneObject};
 use bibo_msgs::geometry_msgs::Quaternion;
 
 /// Euclidean distance between two points.
@@ -47,22 +47,38 @@ pub fn rotate_to_world(placement: &Placement, v: [f32; 3]) -> [f32; 3] {
     [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
 }
 
+/// A part's low and high corners, object frame.
+pub fn part_box(p: &BoxPart) -> ([f32; 3], [f32; 3]) {
+    (
+        std::array::from_fn(|k| p.center[k] - p.size[k] / 2.0),
+        std::array::from_fn(|k| p.center[k] + p.size[k] / 2.0),
+    )
+}
+
 /// The object's boxes in its own frame: its parts, or its bounding box when it has none.
-fn local_boxes(object: &SceneObject) -> Vec<([f32; 3], [f32; 3])> {
+pub fn local_boxes(object: &SceneObject) -> Vec<([f32; 3], [f32; 3])> {
     if object.parts.is_empty() {
         let [sx, sy, sz] = object.size;
         return vec![([-sx / 2.0, -sy / 2.0, 0.0], [sx / 2.0, sy / 2.0, sz])];
     }
-    object
-        .parts
+    object.parts.iter().map(part_box).collect()
+}
+
+/// The point of `boxes` nearest to `p` (`p` itself when there are none).
+pub fn nearest_on_boxes(boxes: &[([f32; 3], [f32; 3])], p: [f32; 3]) -> [f32; 3] {
+    boxes
         .iter()
-        .map(|p| {
-            (
-                std::array::from_fn(|k| p.center[k] - p.size[k] / 2.0),
-                std::array::from_fn(|k| p.center[k] + p.size[k] / 2.0),
-            )
+        .map(|(lo, hi)| std::array::from_fn(|k| p[k].clamp(lo[k], hi[k])))
+        .min_by(|a: &[f32; 3], b: &[f32; 3]| {
+            let d = |q: &[f32; 3]| (0..3).map(|k| (q[k] - p[k]).powi(2)).sum::<f32>();
+            d(a).total_cmp(&d(b))
         })
-        .collect()
+        .unwrap_or(p)
+}
+
+/// The point of `object`'s parts (its bounding box without parts) nearest to `p`, object frame.
+pub fn nearest_on_parts(object: &SceneObject, p: [f32; 3]) -> [f32; 3] {
+    nearest_on_boxes(&local_boxes(object), p)
 }
 
 /// Distance from a world point to the surface of `object` placed at `placement` (0 inside).
@@ -105,7 +121,6 @@ pub fn object_center(object: &SceneObject, placement: &Placement) -> [f32; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bibo_core::scene::BoxPart;
 
     fn table() -> SceneObject {
         SceneObject {

@@ -22,7 +22,7 @@ use bibo_navigator::mapping::ObstacleMap;
 use bibo_tasks::object_ref::ObjectRef;
 use bibo_tasks::{Hand, Interaction, InteractionType, Task};
 
-use crate::geometry::{distance2, xy};
+use crate::geometry::{distance2, nearest_on_parts, part_box, xy};
 
 /// Why a task could not be turned into commands.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -91,33 +91,109 @@ struct Stand {
     facing: [f32; 3],
 }
 
-fn part_box(p: &BoxPart) -> ([f32; 3], [f32; 3]) {
-    (
-        std::array::from_fn(|k| p.center[k] - p.size[k] / 2.0),
-        std::array::from_fn(|k| p.center[k] + p.size[k] / 2.0),
-    )
-}
-
 fn object_box(o: &SceneObject) -> ([f32; 3], [f32; 3]) {
     let [sx, sy, sz] = o.size;
     ([-sx / 2.0, -sy / 2.0, 0.0], [sx / 2.0, sy / 2.0, sz])
 }
 
-/// The point of `object`'s parts (its bounding box without parts) nearest to `p`, object frame.
-fn nearest_on_parts(object: &SceneObject, p: [f32; 3]) -> [f32; 3] {
-    let boxes: Vec<_> = if object.parts.is_empty() {
-        vec![object_box(object)]
-    } else {
-        object.parts.iter().map(part_box).collect()
-    };
-    boxes
-        .iter()
-        .map(|(lo, hi)| std::array::from_fn(|k| p[k].clamp(lo[k], hi[k])))
-        .min_by(|a: &[f32; 3], b: &[f32; 3]| {
-            let d = |q: &[f32; 3]| (0..3).map(|k| (q[k] - p[k]).powi(2)).sum::<f32>();
-            d(a).total_cmp(&d(b))
+/// The part a person sits on, as the success criterion: the seat, else the mattress, else
+/// the highest part.
+pub fn seat_part(object: &SceneObject) -> Option<&BoxPart> {
+    object
+        .part("seat")
+        .or_else(|| object.part("mattress"))
+        .or_else(|| {
+            object
+                .parts
+                .iter()
+                .max_by(|a, b| part_box(a).1[2].total_cmp(&part_box(b).1[2]))
         })
-        .expect("an object has at least its bounding box")
+}
+
+/// The wrist a touch uses: the left when asked for, else the right.
+pub fn touch_hand(hand: Option<Hand>) -> Joint {
+    match hand {
+        Some(Hand::Left) => Joint::LeftWrist,
+        _ => Joint::RightWrist,
+    }
+}
+
+/// The key-joint targets of `kind` with `object` for an agent standing at `location` facing
+/// `facing` (both in the object's frame): `(joint, point in the object frame, exert force)`.
+/// Errs with the name of the part the object lacks.
+///
+/// - sit: hips near the seat's front edge, just above it;
+/// - sleep: pelvis on the mattress, head on the pillow on the agent's side;
+/// - touch: the hand on the near face at mid height, pushing;
+/// - lift: both hands on the sides left and right of the agent;
+/// - watch, reach: none.
+pub fn key_joint_targets(
+    kind: InteractionType,
+    hand: Option<Hand>,
+    object: &SceneObject,
+    location: [f32; 3],
+    facing: [f32; 3],
+) -> Result<Vec<(Joint, [f32; 3], bool)>, &'static str> {
+    Ok(match kind {
+        InteractionType::Sit => {
+            let seat = seat_part(object).ok_or("seat")?;
+            let (lo, hi) = part_box(seat);
+            // Sitting near the front edge (a bed's mattress is deeper than a thigh is long).
+            let hips_x = hi[0] - HIPS_FROM_SEAT_EDGE.min((hi[0] - lo[0]) / 2.0);
+            let hips = [hips_x, seat.center[1], hi[2] + BODY_ABOVE_SURFACE];
+            vec![(Joint::Pelvis, hips, false)]
+        }
+        InteractionType::Sleep => {
+            let mattress = object.part("mattress").ok_or("mattress")?;
+            let (_, mhi) = part_box(mattress);
+            // The pillow on the agent's side of the bed.
+            let pillow = object
+                .parts
+                .iter()
+                .filter(|p| p.name.ends_with("pillow"))
+                .min_by(|a, b| {
+                    (a.center[1] - location[1])
+                        .abs()
+                        .total_cmp(&(b.center[1] - location[1]).abs())
+                })
+                .ok_or("pillow")?;
+            let (_, phi) = part_box(pillow);
+            let pelvis = [
+                mattress.center[0],
+                pillow.center[1],
+                mhi[2] + BODY_ABOVE_SURFACE,
+            ];
+            let head = [
+                pillow.center[0],
+                pillow.center[1],
+                phi[2] + BODY_ABOVE_SURFACE,
+            ];
+            vec![(Joint::Pelvis, pelvis, false), (Joint::Head, head, false)]
+        }
+        InteractionType::Touch | InteractionType::Lift => {
+            let (lo, hi) = object_box(object);
+            let mid = (lo[2] + hi[2]) / 2.0;
+            let half = [hi[0].max(-lo[0]), hi[1].max(-lo[1])];
+            if kind == InteractionType::Touch {
+                // The point of the near face at mid height.
+                let toward = [-facing[0], -facing[1]];
+                let face =
+                    nearest_on_parts(object, [toward[0] * half[0], toward[1] * half[1], mid]);
+                vec![(touch_hand(hand), face, true)]
+            } else {
+                // Facing f, the agent's left is f turned +90°; each hand on the face along it.
+                let left = [-facing[1], facing[0]];
+                let side = |s: f32| {
+                    nearest_on_parts(object, [s * left[0] * half[0], s * left[1] * half[1], mid])
+                };
+                vec![
+                    (Joint::LeftWrist, side(1.0), false),
+                    (Joint::RightWrist, side(-1.0), false),
+                ]
+            }
+        }
+        InteractionType::Watch | InteractionType::Reach => Vec::new(),
+    })
 }
 
 /// Plans every mission step from the agent's `start`; one list of commands per step.
@@ -251,23 +327,13 @@ impl<'a> GtPlanner<'a> {
             kind,
         };
         let category = &object.category;
-        let (interaction_type, caption, stand, targets) = match kind {
+        let (interaction_type, caption, stand) = match kind {
             InteractionType::Sit => {
-                // As the success criterion: the seat, else the mattress, else the highest part.
-                let seat = object
-                    .part("seat")
-                    .or_else(|| object.part("mattress"))
-                    .or_else(|| {
-                        object
-                            .parts
-                            .iter()
-                            .max_by(|a, b| part_box(a).1[2].total_cmp(&part_box(b).1[2]))
-                    })
-                    .ok_or_else(|| missing("seat"))?;
-                let (lo, hi) = part_box(seat);
+                let (lo, hi) = part_box(seat_part(object).ok_or_else(|| missing("seat"))?);
+                let seat_y = (lo[1] + hi[1]) / 2.0;
                 // In front of the seat; when that is blocked (a chair pushed under a desk),
                 // beside it, still facing the seat's front.
-                let front = SEAT_GAPS.map(|g| [hi[0] + g, seat.center[1], 0.0]);
+                let front = SEAT_GAPS.map(|g| [hi[0] + g, seat_y, 0.0]);
                 let beside = [1.0f32, -1.0].into_iter().flat_map(|side| {
                     SEAT_GAPS.map(|g| {
                         [
@@ -282,19 +348,14 @@ impl<'a> GtPlanner<'a> {
                     facing: [1.0, 0.0, 0.0],
                 });
                 let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
-                // Sitting near the front edge (a bed's mattress is deeper than a thigh is long).
-                let hips_x = hi[0] - HIPS_FROM_SEAT_EDGE.min((hi[0] - lo[0]) / 2.0);
-                let hips = [hips_x, seat.center[1], hi[2] + BODY_ABOVE_SURFACE];
                 (
                     ActionCommand::TYPE_CONTACT,
                     format!("A person sits down on the {category}."),
                     stand,
-                    vec![(Joint::Pelvis, hips, false)],
                 )
             }
             InteractionType::Sleep => {
                 let mattress = object.part("mattress").ok_or_else(|| missing("mattress"))?;
-                let (_, mhi) = part_box(mattress);
                 let stands = [1.0f32, -1.0].into_iter().flat_map(|side| {
                     BED_GAPS.map(|g| Stand {
                         location: [mattress.center[0], side * (object.size[1] / 2.0 + g), 0.0],
@@ -302,35 +363,8 @@ impl<'a> GtPlanner<'a> {
                     })
                 });
                 let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
-                // The pillow on the agent's side of the bed.
-                let pillow = object
-                    .parts
-                    .iter()
-                    .filter(|p| p.name.ends_with("pillow"))
-                    .min_by(|a, b| {
-                        (a.center[1] - stand.location[1])
-                            .abs()
-                            .total_cmp(&(b.center[1] - stand.location[1]).abs())
-                    })
-                    .ok_or_else(|| missing("pillow"))?;
-                let (_, phi) = part_box(pillow);
-                let pelvis = [
-                    mattress.center[0],
-                    pillow.center[1],
-                    mhi[2] + BODY_ABOVE_SURFACE,
-                ];
-                let head = [
-                    pillow.center[0],
-                    pillow.center[1],
-                    phi[2] + BODY_ABOVE_SURFACE,
-                ];
                 let caption = format!("A person lies down on the {category}.");
-                (
-                    ActionCommand::TYPE_CONTACT,
-                    caption,
-                    stand,
-                    vec![(Joint::Pelvis, pelvis, false), (Joint::Head, head, false)],
-                )
+                (ActionCommand::TYPE_CONTACT, caption, stand)
             }
             InteractionType::Watch => {
                 let (_, hi) = object_box(object);
@@ -343,77 +377,39 @@ impl<'a> GtPlanner<'a> {
                     ActionCommand::TYPE_DISTAL,
                     format!("A person watches the {category}."),
                     stand,
-                    vec![],
                 )
             }
             InteractionType::Touch | InteractionType::Lift | InteractionType::Reach => {
                 let stand = self
                     .first_free(object, Self::around(object, &REACH_GAPS))
                     .ok_or_else(no_stand)?;
-                let (lo, hi) = object_box(object);
-                let mid = (lo[2] + hi[2]) / 2.0;
-                let toward = [-stand.facing[0], -stand.facing[1]];
-                // The point of the near face at mid height, and the face sides for both hands.
-                let face = nearest_on_parts(
-                    object,
-                    [
-                        toward[0] * hi[0].max(-lo[0]),
-                        toward[1] * hi[1].max(-lo[1]),
-                        mid,
-                    ],
-                );
-                match kind {
-                    InteractionType::Touch => {
-                        let hand = match interaction.hand {
-                            Some(Hand::Left) => Joint::LeftWrist,
-                            _ => Joint::RightWrist,
-                        };
-                        let caption = format!(
+                let (interaction_type, caption) = match kind {
+                    InteractionType::Touch => (
+                        ActionCommand::TYPE_CONTACT,
+                        format!(
                             "A person touches the {category} with the {} hand.",
-                            if hand == Joint::LeftWrist {
+                            if touch_hand(interaction.hand) == Joint::LeftWrist {
                                 "left"
                             } else {
                                 "right"
                             }
-                        );
-                        (
-                            ActionCommand::TYPE_CONTACT,
-                            caption,
-                            stand,
-                            vec![(hand, face, true)],
-                        )
-                    }
-                    InteractionType::Lift => {
-                        // Facing f, the agent's left is f turned +90°.
-                        let left = [-stand.facing[1], stand.facing[0]];
-                        let half = [hi[0].max(-lo[0]), hi[1].max(-lo[1])];
-                        // `left` is an axis of the object frame: each hand on the face along it.
-                        let side = |s: f32| {
-                            nearest_on_parts(
-                                object,
-                                [s * left[0] * half[0], s * left[1] * half[1], mid],
-                            )
-                        };
-                        let caption = format!("A person picks up the {category} with both hands.");
-                        (
-                            ActionCommand::TYPE_MANIPULATION,
-                            caption,
-                            stand,
-                            vec![
-                                (Joint::LeftWrist, side(1.0), false),
-                                (Joint::RightWrist, side(-1.0), false),
-                            ],
-                        )
-                    }
+                        ),
+                    ),
+                    InteractionType::Lift => (
+                        ActionCommand::TYPE_MANIPULATION,
+                        format!("A person picks up the {category} with both hands."),
+                    ),
                     _ => (
                         ActionCommand::TYPE_NON_CONTACT,
                         format!("A person walks up to the {category}."),
-                        stand,
-                        vec![],
                     ),
-                }
+                };
+                (interaction_type, caption, stand)
             }
         };
+        let targets =
+            key_joint_targets(kind, interaction.hand, object, stand.location, stand.facing)
+                .map_err(missing)?;
         Ok(ActionCommand {
             op: ActionCommand::OP_START,
             caption,
