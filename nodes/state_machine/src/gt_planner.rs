@@ -118,6 +118,9 @@ pub fn touch_hand(hand: Option<Hand>) -> Joint {
     }
 }
 
+/// A key joint, its target point in the object frame, and whether it pushes on the object.
+pub type KeyJointTarget = (Joint, [f32; 3], bool);
+
 /// The key-joint targets of `kind` with `object` for an agent standing at `location` facing
 /// `facing` (both in the object's frame): `(joint, point in the object frame, exert force)`.
 /// Errs with the name of the part the object lacks.
@@ -133,7 +136,7 @@ pub fn key_joint_targets(
     object: &SceneObject,
     location: [f32; 3],
     facing: [f32; 3],
-) -> Result<Vec<(Joint, [f32; 3], bool)>, &'static str> {
+) -> Result<Vec<KeyJointTarget>, &'static str> {
     Ok(match kind {
         InteractionType::Sit => {
             let seat = seat_part(object).ok_or("seat")?;
