@@ -78,6 +78,10 @@ pub enum StageError {
     /// The backend could not be asked (transport, server or configuration failure).
     #[error("backend: {0}")]
     Backend(String),
+    /// The backend declines: the query cannot be carried out in this scene (an object the
+    /// scene lacks, nothing it understands). Not asked again.
+    #[error("cannot be done: {0}")]
+    Refused(String),
 }
 
 /// A rollback's explanation, kept in the conversation so later answers can avoid it
@@ -172,8 +176,10 @@ pub struct PlanQuery {
     pub ctx: StageContext,
     /// Stage 1's clear instructions.
     pub refined: Vec<String>,
-    /// Earlier rounds' answers of this instruction, oldest first.
+    /// Earlier rounds' accepted answers for this instruction, oldest first.
     pub history: Vec<PlanAnswer>,
+    /// Actions already stopped, with how they ended (done or failed), oldest first.
+    pub finished: Vec<ActionReport>,
 }
 
 /// Stage 2's answer.
@@ -348,6 +354,8 @@ pub struct Attributes {
 pub struct DirectionQuery {
     /// Scene, instruction, agent, notes.
     pub ctx: StageContext,
+    /// The action being planned (stage 2's text).
+    pub action: String,
     /// Motion caption, merged with the ongoing actions' when concurrent.
     pub caption: String,
     /// The anchor object's name; labels are around it.
@@ -367,6 +375,8 @@ pub struct DirectionQuery {
 pub struct DistanceQuery {
     /// Scene, instruction, agent, notes.
     pub ctx: StageContext,
+    /// The action being planned (stage 2's text).
+    pub action: String,
     /// Motion caption (merged).
     pub caption: String,
     /// The anchor object's name.
@@ -384,6 +394,8 @@ pub struct DistanceQuery {
 pub struct FacingQuery {
     /// Scene, instruction, agent, notes.
     pub ctx: StageContext,
+    /// The action being planned (stage 2's text).
+    pub action: String,
     /// Motion caption (merged).
     pub caption: String,
     /// The anchor object's name; arrow 1 points at its centre.
@@ -411,6 +423,8 @@ pub enum JointMode {
 pub struct JointQuery {
     /// Scene, instruction, agent, notes.
     pub ctx: StageContext,
+    /// The action being planned (stage 2's text).
+    pub action: String,
     /// Motion caption (merged).
     pub caption: String,
     /// The object the joint acts on; the grid is over it.

@@ -9,5 +9,6 @@
 
 pub mod backend;
 pub mod grid;
+pub mod offline;
 
 pub use backend::{Backend, Stage, StageError};

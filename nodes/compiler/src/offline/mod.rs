@@ -1,0 +1,336 @@
+//! The offline planner: a rule-based [`Backend`] so the compiler runs without a VLM.
+//!
+//! - refinement: [`parse::parse_instruction`] reads the instruction against a lexicon of
+//!   verbs, wishes and nouns ([`lexicon`]) and the scene's object names;
+//! - next action: starts the clear instructions in order, a step's simultaneous ones together,
+//!   stops a step's actions once all are done, stops a failed one and then gives up, and
+//!   follows a reflection note's "stop" fix;
+//! - attributes: by interaction (sit, sleep, touch: contact; lift: manipulation; watch:
+//!   distal; reach: non-contact) with the ground-truth planner's key joints and captions;
+//! - pose: direction labels by preference per interaction (seats from the front, beds from
+//!   the side, others nearest the agent), a viewing distance near 1.5 m, facing the anchor
+//!   (away from it to sit or lie down); while other actions go on, the label nearest the
+//!   agent's pose;
+//! - key joints: the ground-truth planner's target point
+//!   ([`bibo_state_machine::gt_planner::key_joint_targets`]), answered as the grid cell whose
+//!   back-projected point lies nearest to it.
+
+pub mod lexicon;
+pub mod parse;
+
+use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel, GridLabel, JointDirection};
+use bibo_core::scene::{Scene, SceneObject};
+use bibo_state_machine::gt_planner::key_joint_targets;
+use bibo_tasks::{Hand, InteractionType};
+
+use crate::backend::{
+    AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, FacingQuery,
+    InteractionKind, JointAnswer, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery,
+    Progress, RefineAnswer, RefineQuery, Roles, StageError,
+};
+use crate::grid::ObjectGrid;
+use parse::{parse_clear, parse_instruction, Clause};
+
+/// The rule-based backend.
+#[derive(Debug, Default, Clone)]
+pub struct OfflinePlanner;
+
+/// The interaction type, key joints and IK flag of an interaction.
+pub fn interaction_attributes(
+    kind: InteractionType,
+    hand: Option<Hand>,
+) -> (InteractionKind, Vec<KeyJoint>, bool) {
+    use InteractionType::*;
+    match kind {
+        Sit => (InteractionKind::Contact, vec![KeyJoint::Pelvis], false),
+        Sleep => (
+            InteractionKind::Contact,
+            vec![KeyJoint::Pelvis, KeyJoint::Head],
+            false,
+        ),
+        Touch => {
+            let hand = match hand {
+                Some(Hand::Left) => KeyJoint::LeftHand,
+                _ => KeyJoint::RightHand,
+            };
+            (InteractionKind::Contact, vec![hand], true)
+        }
+        Lift => (
+            InteractionKind::Manipulation,
+            vec![KeyJoint::LeftHand, KeyJoint::RightHand],
+            true,
+        ),
+        Watch => (InteractionKind::Distal, vec![], false),
+        Reach => (InteractionKind::NonContact, vec![], false),
+    }
+}
+
+/// The motion caption of an interaction with an object of `category`.
+pub fn caption(kind: InteractionType, hand: Option<Hand>, category: &str) -> String {
+    use InteractionType::*;
+    match kind {
+        Sit => format!("A person sits down on the {category}."),
+        Sleep => format!("A person lies down on the {category}."),
+        Watch => format!("A person watches the {category}."),
+        Touch => format!(
+            "A person touches the {category} with the {} hand.",
+            if hand == Some(Hand::Left) {
+                "left"
+            } else {
+                "right"
+            }
+        ),
+        Lift => format!("A person picks up the {category} with both hands."),
+        Reach => format!("A person walks up to the {category}."),
+    }
+}
+
+fn refused(e: String) -> StageError {
+    StageError::Refused(e)
+}
+
+fn object<'s>(scene: &'s Scene, name: &str) -> Result<&'s SceneObject, StageError> {
+    scene
+        .object(name)
+        .ok_or_else(|| refused(format!("no object `{name}` in scene '{}'", scene.name)))
+}
+
+fn world_point(o: &SceneObject, p: [f32; 2]) -> [f32; 2] {
+    let w = o.placement.to_world([p[0], p[1], 0.0]);
+    [w[0], w[1]]
+}
+
+fn distance(a: [f32; 2], b: [f32; 2]) -> f32 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Direction labels in order of preference for an interaction (seats from the front, beds
+/// from the side, screens from the front); `None`: nearest to the agent.
+fn direction_preference(kind: InteractionType) -> Option<[u8; 8]> {
+    match kind {
+        InteractionType::Sit | InteractionType::Watch => Some([1, 2, 8, 3, 7, 4, 6, 5]),
+        InteractionType::Sleep => Some([3, 7, 2, 4, 6, 8, 1, 5]),
+        _ => None,
+    }
+}
+
+impl OfflinePlanner {
+    fn clause(scene: &Scene, action: &str) -> Result<Clause, StageError> {
+        parse_clear(action, scene).map_err(refused)
+    }
+}
+
+impl Backend for OfflinePlanner {
+    fn name(&self) -> &str {
+        "offline"
+    }
+
+    fn refine(&mut self, query: &RefineQuery) -> Result<RefineAnswer, StageError> {
+        let ctx = &query.ctx;
+        let steps =
+            parse_instruction(&ctx.instruction, &ctx.scene, ctx.agent.position).map_err(refused)?;
+        Ok(RefineAnswer {
+            instructions: steps
+                .iter()
+                .flatten()
+                .map(|c| c.clear_text(&ctx.scene))
+                .collect(),
+        })
+    }
+
+    fn next_action(&mut self, query: &PlanQuery) -> Result<PlanAnswer, StageError> {
+        let ctx = &query.ctx;
+        let current = &ctx.agent.actions;
+        if query.finished.iter().any(|a| a.progress == Progress::Failed) {
+            // Gave up: the pipeline reports the failure.
+            return Ok(PlanAnswer::Skip);
+        }
+        // A reflection's fix that stops a current action.
+        if let Some(note) = ctx.notes.last() {
+            for fix in &note.fixes {
+                if let Some(a) = current
+                    .iter()
+                    .find(|a| fix == &format!("stop \"{}\"", a.action))
+                {
+                    return Ok(PlanAnswer::Stop(a.action.clone()));
+                }
+            }
+        }
+        if let Some(a) = current.iter().find(|a| a.progress == Progress::Failed) {
+            return Ok(PlanAnswer::Stop(a.action.clone()));
+        }
+        // Which step each clear instruction belongs to, from the instruction's structure.
+        let sizes: Vec<usize> =
+            parse_instruction(&ctx.instruction, &ctx.scene, ctx.agent.position)
+                .map(|steps| steps.iter().map(Vec::len).collect())
+                .unwrap_or_default();
+        let step_of: Vec<usize> = if sizes.iter().sum::<usize>() == query.refined.len() {
+            sizes
+                .iter()
+                .enumerate()
+                .flat_map(|(s, &n)| std::iter::repeat_n(s, n))
+                .collect()
+        } else {
+            (0..query.refined.len()).collect()
+        };
+        let started = query
+            .history
+            .iter()
+            .filter(|a| matches!(a, PlanAnswer::Start(_)))
+            .count();
+        let next = query.refined.get(started);
+        if current.is_empty() {
+            return Ok(next.map_or(PlanAnswer::Skip, |n| PlanAnswer::Start(n.clone())));
+        }
+        if let Some(n) = next {
+            if started > 0 && step_of[started] == step_of[started - 1] {
+                return Ok(PlanAnswer::Start(n.clone()));
+            }
+        }
+        if current.iter().all(|a| a.progress == Progress::Done) {
+            return Ok(PlanAnswer::Stop(current[0].action.clone()));
+        }
+        Ok(PlanAnswer::Skip)
+    }
+
+    fn attributes(&mut self, query: &AttributeQuery) -> Vec<Result<Attributes, StageError>> {
+        let answer = (|| {
+            let scene = &query.ctx.scene;
+            let c = Self::clause(scene, &query.action)?;
+            let o = object(scene, &c.object)?;
+            let (interaction, key_joints, use_ik) = interaction_attributes(c.kind, c.hand);
+            Ok(Attributes {
+                caption: caption(c.kind, c.hand, &o.category),
+                roles: Roles {
+                    target: Some(c.object.clone()),
+                    by: vec![],
+                    at: vec![],
+                },
+                interaction,
+                key_joints,
+                use_ik,
+            })
+        })();
+        vec![answer; query.instances.max(1)]
+    }
+
+    fn direction(&mut self, query: &DirectionQuery) -> Result<DirectionLabel, StageError> {
+        let scene = &query.ctx.scene;
+        let anchor = object(scene, &query.anchor)?;
+        let kind = Self::clause(scene, &query.action)?.kind;
+        let size = [anchor.size[0], anchor.size[1]];
+        let agent = query.ctx.agent.position;
+        let nearest_agent = || {
+            query.available.iter().copied().min_by(|a, b| {
+                let d = |l: DirectionLabel| distance(world_point(anchor, l.stand_point(size)), agent);
+                d(*a).total_cmp(&d(*b))
+            })
+        };
+        // Other actions go on (e.g. seated): stay where the agent is.
+        let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
+        let chosen = match direction_preference(kind) {
+            Some(order) if !ongoing => order
+                .iter()
+                .filter_map(|&n| DirectionLabel::new(n))
+                .find(|l| query.available.contains(l)),
+            _ => nearest_agent(),
+        };
+        chosen.ok_or_else(|| refused(format!("nowhere free to stand around {}", anchor.name)))
+    }
+
+    fn distance(&mut self, query: &DistanceQuery) -> Result<DistanceLabel, StageError> {
+        // A viewing distance near 1.5 m, the nearer one on a tie.
+        query
+            .available
+            .iter()
+            .copied()
+            .min_by(|a, b| {
+                let d = |l: DistanceLabel| ((l.gap() - 1.5).abs(), l.gap());
+                d(*a).partial_cmp(&d(*b)).expect("finite gaps")
+            })
+            .ok_or_else(|| refused(format!("no free viewing spot along {}", query.direction)))
+    }
+
+    fn facing(&mut self, query: &FacingQuery) -> Result<FacingLabel, StageError> {
+        let scene = &query.ctx.scene;
+        let anchor = object(scene, &query.anchor)?;
+        let kind = Self::clause(scene, &query.action)?.kind;
+        let centre = anchor.center();
+        let towards = [centre[0], centre[1]];
+        let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
+        if ongoing {
+            let f = query.ctx.agent.facing;
+            return Ok(FacingLabel::all()
+                .max_by(|a, b| {
+                    let d = |l: FacingLabel| {
+                        let v = l.facing(query.stand, towards);
+                        v[0] * f[0] + v[1] * f[1]
+                    };
+                    d(*a).total_cmp(&d(*b))
+                })
+                .unwrap_or(FacingLabel::TOWARDS));
+        }
+        Ok(match kind {
+            InteractionType::Sit | InteractionType::Sleep => FacingLabel::AWAY,
+            _ => FacingLabel::TOWARDS,
+        })
+    }
+
+    fn key_joint(&mut self, query: &JointQuery) -> Result<JointAnswer, StageError> {
+        let scene = &query.ctx.scene;
+        let c = Self::clause(scene, &query.action)?;
+        let o = object(scene, &query.object)?;
+        let local = o
+            .placement
+            .to_local([query.stand[0], query.stand[1], 0.0]);
+        let facing = {
+            // World facing into the object's frame: rotate by -yaw.
+            let (s, co) = (-o.placement.yaw).sin_cos();
+            let f = query.facing;
+            [co * f[0] - s * f[1], s * f[0] + co * f[1], 0.0]
+        };
+        let targets = key_joint_targets(c.kind, c.hand, o, local, facing)
+            .map_err(|part| refused(format!("{} has no {part}", o.name)))?;
+        let joint = query.joint.joint();
+        let (_, point, exert_force) = targets
+            .into_iter()
+            .find(|(j, _, _)| *j == joint)
+            .ok_or_else(|| {
+                refused(format!(
+                    "no {} target to {} {}",
+                    query.joint.name(),
+                    c.kind,
+                    o.name
+                ))
+            })?;
+        let wanted = o.placement.to_world(point);
+        let grid = ObjectGrid::new(o, query.stand);
+        let gap = |l: GridLabel| {
+            let p = grid.cell_point(l);
+            (0..3).map(|k| (p[k] - wanted[k]).powi(2)).sum::<f32>()
+        };
+        let cell = (1..=64)
+            .filter_map(GridLabel::new)
+            .min_by(|a, b| gap(*a).total_cmp(&gap(*b)))
+            .expect("the grid has cells");
+        let part = o
+            .parts
+            .iter()
+            .min_by(|a, b| {
+                let d = |p: &bibo_core::scene::BoxPart| {
+                    (0..3).map(|k| (p.center[k] - point[k]).powi(2)).sum::<f32>()
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .map_or_else(|| o.category.clone(), |p| p.name.clone());
+        let full = query.mode == JointMode::Full;
+        Ok(JointAnswer {
+            target_point: part,
+            cell,
+            direction: full.then_some(JointDirection::SurfaceNormal),
+            distance: full.then(|| gap(cell).sqrt()),
+            exert_force,
+            surface_point: None,
+        })
+    }
+}
