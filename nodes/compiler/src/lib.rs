@@ -7,8 +7,14 @@
 
 #![warn(missing_docs)]
 
+pub mod accuracy;
 pub mod backend;
+pub mod conflict;
 pub mod grid;
 pub mod offline;
+pub mod pipeline;
+pub mod vote;
 
 pub use backend::{Backend, Stage, StageError};
+pub use offline::OfflinePlanner;
+pub use pipeline::{CompilerState, Pipeline, PipelineParams, StepOutcome, Trigger};

@@ -95,6 +95,18 @@ fn object<'s>(scene: &'s Scene, name: &str) -> Result<&'s SceneObject, StageErro
         .ok_or_else(|| refused(format!("no object `{name}` in scene '{}'", scene.name)))
 }
 
+/// The furniture a raised object stands on (its scene parent), where the agent stands to
+/// reach it: a book is taken *at* the shelf.
+fn support(scene: &Scene, o: &SceneObject) -> Option<String> {
+    const RAISED: f32 = 0.05;
+    if o.placement.position[2] < RAISED {
+        return None;
+    }
+    o.parent
+        .and_then(|id| scene.object_by_id(id))
+        .map(|p| p.name.clone())
+}
+
 fn world_point(o: &SceneObject, p: [f32; 2]) -> [f32; 2] {
     let w = o.placement.to_world([p[0], p[1], 0.0]);
     [w[0], w[1]]
@@ -204,7 +216,7 @@ impl Backend for OfflinePlanner {
                 roles: Roles {
                     target: Some(c.object.clone()),
                     by: vec![],
-                    at: vec![],
+                    at: support(scene, o).into_iter().collect(),
                 },
                 interaction,
                 key_joints,
@@ -220,20 +232,27 @@ impl Backend for OfflinePlanner {
         let kind = Self::clause(scene, &query.action)?.kind;
         let size = [anchor.size[0], anchor.size[1]];
         let agent = query.ctx.agent.position;
-        let nearest_agent = || {
+        let nearest = |to: [f32; 2]| {
             query.available.iter().copied().min_by(|a, b| {
-                let d = |l: DirectionLabel| distance(world_point(anchor, l.stand_point(size)), agent);
+                let d = |l: DirectionLabel| distance(world_point(anchor, l.stand_point(size)), to);
                 d(*a).total_cmp(&d(*b))
             })
         };
+        // At a support (a shelf): the side nearest the target on it.
+        let target = query
+            .target
+            .as_deref()
+            .and_then(|t| scene.object(t))
+            .map(|t| [t.placement.position[0], t.placement.position[1]]);
         // Other actions go on (e.g. seated): stay where the agent is.
         let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
         let chosen = match direction_preference(kind) {
-            Some(order) if !ongoing => order
+            _ if ongoing => nearest(agent),
+            Some(order) => order
                 .iter()
                 .filter_map(|&n| DirectionLabel::new(n))
                 .find(|l| query.available.contains(l)),
-            _ => nearest_agent(),
+            None => nearest(target.unwrap_or(agent)),
         };
         chosen.ok_or_else(|| refused(format!("nowhere free to stand around {}", anchor.name)))
     }
