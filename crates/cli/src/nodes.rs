@@ -53,6 +53,12 @@ pub const NODES: &[NodeEntry] = &[
         about: "ground-truth planner: a task's mission as /action_command, step by step on /agent_status",
         run: bibo_state_machine::gt_node::run_gt_planner,
     },
+    NodeEntry {
+        exec: "compiler",
+        default_name: "compiler",
+        about: "instruction compiler: /instruction + /agent_status -> /action_command (offline planner or VLM)",
+        run: bibo_compiler::node::run_compiler,
+    },
 ];
 
 /// Looks a node up by its executable name.

@@ -374,7 +374,10 @@ mod tests {
     fn facing_one_looks_at_the_anchor_five_away_three_keeps_it_right() {
         let stand = [2.0, 0.0];
         let anchor = [0.0, 0.0];
-        assert!(close(FacingLabel::TOWARDS.facing(stand, anchor), [-1.0, 0.0]));
+        assert!(close(
+            FacingLabel::TOWARDS.facing(stand, anchor),
+            [-1.0, 0.0]
+        ));
         assert!(close(FacingLabel::AWAY.facing(stand, anchor), [1.0, 0.0]));
         // Facing -X then turned 90° counter-clockwise: facing -Y, the anchor on the right.
         assert!(close(FacingLabel(3).facing(stand, anchor), [0.0, -1.0]));

@@ -19,13 +19,15 @@
 use std::sync::Arc;
 
 use bibo_core::scene::{Scene, SceneObject};
+use bibo_core::skeleton::Joint;
 use bibo_msgs::geometry_msgs::{Point as PointMsg, Pose, Quaternion};
 use bibo_msgs::{ActionCommand, ActionStatus, AgentStatus};
 use bibo_navigator::mapping::ObstacleMap;
 use bibo_navigator::NavigatorParams;
-use bibo_state_machine::geometry::{angle_between, distance2, nearest_footprint_point, rotate_to_world};
+use bibo_state_machine::geometry::{
+    angle_between, distance2, nearest_footprint_point, rotate_to_world,
+};
 use bibo_tasks::{Interaction, InteractionType, ObjectRef, Task};
-use bibo_core::skeleton::Joint;
 
 use crate::backend::Backend;
 use crate::pipeline::{CompilerState, Pipeline, PipelineParams};
@@ -70,6 +72,8 @@ impl Tally {
 /// One task's result.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct TaskResult {
+    /// The scene's name.
+    pub scene: String,
     /// The prompt.
     pub prompt: String,
     /// Counts.
@@ -180,7 +184,12 @@ pub fn evaluate_task(
     task: &Task,
     start: [f32; 2],
 ) -> TaskResult {
-    let mut pipeline = Pipeline::new(backend, scene.clone(), map.clone(), PipelineParams::default());
+    let mut pipeline = Pipeline::new(
+        backend,
+        scene.clone(),
+        map.clone(),
+        PipelineParams::default(),
+    );
     let mut started: Vec<ActionCommand> = Vec::new();
     let mut at = start;
     let initial = status_with_done(0, &[], start);
@@ -189,7 +198,11 @@ pub fn evaluate_task(
     let mut frame = 0;
     for _ in 0..MAX_STEPS {
         let Some(step) = outcome.take() else { break };
-        for c in step.commands.into_iter().filter(|c| c.op == ActionCommand::OP_START) {
+        for c in step
+            .commands
+            .into_iter()
+            .filter(|c| c.op == ActionCommand::OP_START)
+        {
             if let Some(anchor) = scene.object(&c.anchor_object) {
                 let w = anchor.placement.to_world(c.location.to_f32());
                 at = [w[0], w[1]];
@@ -232,6 +245,7 @@ pub fn evaluate_task(
             && tally.poses == tally.interactions,
     );
     TaskResult {
+        scene: scene.name.clone(),
         prompt: task.prompt.clone(),
         tally,
         failure,

@@ -27,11 +27,8 @@ pub fn conflict(scene: &Scene, ongoing: &Attributes, new: &Attributes) -> Option
     };
     let non_distal = |a: &Attributes| a.interaction != InteractionKind::Distal;
     if non_distal(ongoing) && non_distal(new) {
-        if let Some((d, a, b)) = gap(
-            ongoing.roles.target.as_deref(),
-            new.roles.target.as_deref(),
-        )
-        .filter(|(d, _, _)| *d > MAX_APART)
+        if let Some((d, a, b)) = gap(ongoing.roles.target.as_deref(), new.roles.target.as_deref())
+            .filter(|(d, _, _)| *d > MAX_APART)
         {
             return Some(format!("{a} and {b} are located too far apart ({d:.1} m)"));
         }

@@ -146,9 +146,7 @@ impl<'o> ObjectGrid<'o> {
 
     /// The world point on the object's surface a cell means.
     pub fn cell_point(&self, label: GridLabel) -> [f32; 3] {
-        self.object
-            .placement
-            .to_world(self.local_cell_point(label))
+        self.object.placement.to_world(self.local_cell_point(label))
     }
 
     /// The outward unit normal of the object's surface at (or nearest to) a world point, and

@@ -11,8 +11,10 @@ pub mod accuracy;
 pub mod backend;
 pub mod conflict;
 pub mod grid;
+pub mod node;
 pub mod offline;
 pub mod pipeline;
+pub mod record;
 pub mod vote;
 
 pub use backend::{Backend, Stage, StageError};

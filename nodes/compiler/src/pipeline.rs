@@ -264,20 +264,30 @@ impl Pipeline {
         self.talk.state.clone().unwrap_or(CompilerState::Idle)
     }
 
-    /// Starts a new instruction (ongoing actions of the previous one are stopped) and plans.
+    /// Starts a new instruction and plans. When it fails before starting anything (nothing
+    /// understood, an object the scene lacks) the previous instruction carries on untouched
+    /// and the outcome has no commands; otherwise the previous one's ongoing actions are
+    /// stopped first.
     pub fn on_instruction(&mut self, text: &str) -> StepOutcome {
-        let mut commands: Vec<ActionCommand> = self
-            .talk
+        let previous = std::mem::replace(
+            &mut self.talk,
+            Conversation {
+                instruction: text.to_string(),
+                state: Some(CompilerState::Running),
+                ..Default::default()
+            },
+        );
+        let mut out = self.plan(Trigger::Instruction, true);
+        if matches!(out.state, CompilerState::Failed(_)) && self.talk.history.is_empty() {
+            self.talk = previous;
+            out.commands.clear();
+            return out;
+        }
+        let mut commands: Vec<ActionCommand> = previous
             .current
-            .drain(..)
+            .iter()
             .map(|p| Self::stop_command(&p.command.id))
             .collect();
-        self.talk = Conversation {
-            instruction: text.to_string(),
-            state: Some(CompilerState::Running),
-            ..Default::default()
-        };
-        let mut out = self.plan(Trigger::Instruction, true);
         commands.append(&mut out.commands);
         out.commands = commands;
         out
@@ -466,7 +476,11 @@ impl Pipeline {
             (true, Some(a)) => CompilerState::Failed(format!(
                 "action \"{}\" failed: {}",
                 a.action,
-                if a.reason.is_empty() { "no reason given" } else { &a.reason }
+                if a.reason.is_empty() {
+                    "no reason given"
+                } else {
+                    &a.reason
+                }
             )),
             (true, None) if !self.talk.history.is_empty() => CompilerState::Finished,
             (true, None) => CompilerState::Failed("the planner started no action".into()),
@@ -536,7 +550,13 @@ impl Pipeline {
             serde_json::json!({ "instances": instances }),
             |b| vote_attributes(b.attributes(&query)),
         )?;
-        for name in attrs.roles.target.iter().chain(&attrs.roles.by).chain(&attrs.roles.at) {
+        for name in attrs
+            .roles
+            .target
+            .iter()
+            .chain(&attrs.roles.by)
+            .chain(&attrs.roles.at)
+        {
             self.object(name, Stage::Attributes, action)?;
         }
         let Some(anchor_name) = attrs.roles.anchor().map(str::to_string) else {
@@ -558,7 +578,10 @@ impl Pipeline {
                     Stage::Attributes,
                     action,
                     reason,
-                    vec![format!("stop \"{}\"", ongoing.action), "try another action".into()],
+                    vec![
+                        format!("stop \"{}\"", ongoing.action),
+                        "try another action".into(),
+                    ],
                 ));
             }
         }
@@ -580,12 +603,14 @@ impl Pipeline {
         let distal = attrs.interaction == InteractionKind::Distal;
         let reachable = |l: DirectionLabel| {
             if distal {
-                DistanceLabel::first(DISTANCE_LABELS).any(|d| self.free(&anchor, d.point(l, size)).is_some())
+                DistanceLabel::first(DISTANCE_LABELS)
+                    .any(|d| self.free(&anchor, d.point(l, size)).is_some())
             } else {
                 self.free(&anchor, l.stand_point(size)).is_some()
             }
         };
-        let available: Vec<DirectionLabel> = DirectionLabel::all().filter(|&l| reachable(l)).collect();
+        let available: Vec<DirectionLabel> =
+            DirectionLabel::all().filter(|&l| reachable(l)).collect();
         if available.is_empty() {
             return Err(Failure::Fatal(format!(
                 "no free floor around {anchor_name} to stand on"
@@ -666,7 +691,8 @@ impl Pipeline {
         )?;
         let centre = anchor.center();
         let facing = facing_label.facing(stand, [centre[0], centre[1]]);
-        let joint_targets = self.key_joints(&ctx, action, &caption, &attrs, &anchor, stand, facing)?;
+        let joint_targets =
+            self.key_joints(&ctx, action, &caption, &attrs, &anchor, stand, facing)?;
         let id = format!("a{}", self.next_id);
         self.next_id += 1;
         let local_facing = to_local_direction(&anchor, facing);
@@ -724,7 +750,10 @@ impl Pipeline {
         let mut targets = Vec::new();
         for &joint in &attrs.key_joints {
             let (world, exert_force) = if small {
-                (object.placement.to_world([0.0, 0.0, object.size[2] / 2.0]), false)
+                (
+                    object.placement.to_world([0.0, 0.0, object.size[2] / 2.0]),
+                    false,
+                )
             } else {
                 let q = JointQuery {
                     ctx: ctx.clone(),
@@ -753,13 +782,20 @@ impl Pipeline {
                         return Err(note(
                             Stage::KeyJoint,
                             action,
-                            format!("the {} target lacks a direction or a distance", joint.name()),
+                            format!(
+                                "the {} target lacks a direction or a distance",
+                                joint.name()
+                            ),
                             vec!["give a direction from the list and a distance in metres".into()],
                         ))
                     }
                     _ => [0.0; 3],
                 };
-                let p = [surface[0] + offset[0], surface[1] + offset[1], surface[2] + offset[2]];
+                let p = [
+                    surface[0] + offset[0],
+                    surface[1] + offset[1],
+                    surface[2] + offset[2],
+                ];
                 (p, a.exert_force)
             };
             let reach = match joint {

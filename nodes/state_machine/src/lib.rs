@@ -32,5 +32,5 @@ pub use machine::{AgentState, StateMachine, Update};
 pub use params::StateMachineParams;
 pub use planner::PathPlanner;
 pub mod node;
-mod node_params;
+pub mod node_params;
 pub mod service;

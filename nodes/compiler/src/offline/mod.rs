@@ -25,8 +25,8 @@ use bibo_tasks::{Hand, InteractionType};
 
 use crate::backend::{
     AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, FacingQuery,
-    InteractionKind, JointAnswer, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery,
-    Progress, RefineAnswer, RefineQuery, Roles, StageError,
+    InteractionKind, JointAnswer, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery, Progress,
+    RefineAnswer, RefineQuery, Roles, StageError,
 };
 use crate::grid::ObjectGrid;
 use parse::{parse_clear, parse_instruction, Clause};
@@ -126,6 +126,19 @@ fn direction_preference(kind: InteractionType) -> Option<[u8; 8]> {
     }
 }
 
+/// The facing arrow at `stand` (arrow 1 towards `towards`) nearest to the direction `want`.
+fn nearest_facing(stand: [f32; 2], towards: [f32; 2], want: [f32; 2]) -> FacingLabel {
+    FacingLabel::all()
+        .max_by(|a, b| {
+            let d = |l: FacingLabel| {
+                let v = l.facing(stand, towards);
+                v[0] * want[0] + v[1] * want[1]
+            };
+            d(*a).total_cmp(&d(*b))
+        })
+        .unwrap_or(FacingLabel::TOWARDS)
+}
+
 impl OfflinePlanner {
     fn clause(scene: &Scene, action: &str) -> Result<Clause, StageError> {
         parse_clear(action, scene).map_err(refused)
@@ -153,7 +166,11 @@ impl Backend for OfflinePlanner {
     fn next_action(&mut self, query: &PlanQuery) -> Result<PlanAnswer, StageError> {
         let ctx = &query.ctx;
         let current = &ctx.agent.actions;
-        if query.finished.iter().any(|a| a.progress == Progress::Failed) {
+        if query
+            .finished
+            .iter()
+            .any(|a| a.progress == Progress::Failed)
+        {
             // Gave up: the pipeline reports the failure.
             return Ok(PlanAnswer::Skip);
         }
@@ -172,10 +189,9 @@ impl Backend for OfflinePlanner {
             return Ok(PlanAnswer::Stop(a.action.clone()));
         }
         // Which step each clear instruction belongs to, from the instruction's structure.
-        let sizes: Vec<usize> =
-            parse_instruction(&ctx.instruction, &ctx.scene, ctx.agent.position)
-                .map(|steps| steps.iter().map(Vec::len).collect())
-                .unwrap_or_default();
+        let sizes: Vec<usize> = parse_instruction(&ctx.instruction, &ctx.scene, ctx.agent.position)
+            .map(|steps| steps.iter().map(Vec::len).collect())
+            .unwrap_or_default();
         let step_of: Vec<usize> = if sizes.iter().sum::<usize>() == query.refined.len() {
             sizes
                 .iter()
@@ -232,27 +248,36 @@ impl Backend for OfflinePlanner {
         let kind = Self::clause(scene, &query.action)?.kind;
         let size = [anchor.size[0], anchor.size[1]];
         let agent = query.ctx.agent.position;
-        let nearest = |to: [f32; 2]| {
-            query.available.iter().copied().min_by(|a, b| {
-                let d = |l: DirectionLabel| distance(world_point(anchor, l.stand_point(size)), to);
-                d(*a).total_cmp(&d(*b))
-            })
-        };
         // At a support (a shelf): the side nearest the target on it.
         let target = query
             .target
             .as_deref()
             .and_then(|t| scene.object(t))
             .map(|t| [t.placement.position[0], t.placement.position[1]]);
-        // Other actions go on (e.g. seated): stay where the agent is.
-        let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
+        // The label nearest to the points `to` (summed distances).
+        let nearest = |to: &[[f32; 2]]| {
+            query.available.iter().copied().min_by(|a, b| {
+                let d = |l: DirectionLabel| {
+                    let p = world_point(anchor, l.stand_point(size));
+                    to.iter().map(|&q| distance(p, q)).sum::<f32>()
+                };
+                d(*a).total_cmp(&d(*b))
+            })
+        };
+        // Other actions go on (e.g. seated): stay near the agent, and near the target.
+        let ongoing = query
+            .ctx
+            .agent
+            .actions
+            .iter()
+            .any(|a| a.action != query.action);
         let chosen = match direction_preference(kind) {
-            _ if ongoing => nearest(agent),
+            _ if ongoing => nearest(&[agent, target.unwrap_or(world_point(anchor, [0.0, 0.0]))]),
             Some(order) => order
                 .iter()
                 .filter_map(|&n| DirectionLabel::new(n))
                 .find(|l| query.available.contains(l)),
-            None => nearest(target.unwrap_or(agent)),
+            None => nearest(&[target.unwrap_or(agent)]),
         };
         chosen.ok_or_else(|| refused(format!("nowhere free to stand around {}", anchor.name)))
     }
@@ -276,37 +301,38 @@ impl Backend for OfflinePlanner {
         let kind = Self::clause(scene, &query.action)?.kind;
         let centre = anchor.center();
         let towards = [centre[0], centre[1]];
-        let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
+        let ongoing = query
+            .ctx
+            .agent
+            .actions
+            .iter()
+            .any(|a| a.action != query.action);
         if ongoing {
-            let f = query.ctx.agent.facing;
-            return Ok(FacingLabel::all()
-                .max_by(|a, b| {
-                    let d = |l: FacingLabel| {
-                        let v = l.facing(query.stand, towards);
-                        v[0] * f[0] + v[1] * f[1]
-                    };
-                    d(*a).total_cmp(&d(*b))
-                })
-                .unwrap_or(FacingLabel::TOWARDS));
+            return Ok(nearest_facing(query.stand, towards, query.ctx.agent.facing));
         }
-        Ok(match kind {
-            InteractionType::Sit | InteractionType::Sleep => FacingLabel::AWAY,
-            _ => FacingLabel::TOWARDS,
-        })
+        if matches!(kind, InteractionType::Sit | InteractionType::Sleep) {
+            return Ok(FacingLabel::AWAY);
+        }
+        // Facing what is acted on: the target when it differs from the anchor (a book on
+        // a long shelf), else the anchor.
+        let Some(target) = query.target.as_deref().and_then(|t| scene.object(t)) else {
+            return Ok(FacingLabel::TOWARDS);
+        };
+        let t = target.center();
+        let want = [t[0] - query.stand[0], t[1] - query.stand[1]];
+        Ok(nearest_facing(query.stand, towards, want))
     }
 
     fn key_joint(&mut self, query: &JointQuery) -> Result<JointAnswer, StageError> {
         let scene = &query.ctx.scene;
         let c = Self::clause(scene, &query.action)?;
         let o = object(scene, &query.object)?;
-        let local = o
-            .placement
-            .to_local([query.stand[0], query.stand[1], 0.0]);
-        let facing = {
-            // World facing into the object's frame: rotate by -yaw.
-            let (s, co) = (-o.placement.yaw).sin_cos();
-            let f = query.facing;
-            [co * f[0] - s * f[1], s * f[0] + co * f[1], 0.0]
+        let local = o.placement.to_local([query.stand[0], query.stand[1], 0.0]);
+        // Hands go on the faces seen from the stand point, whichever way the body faces
+        // (seated, it may face away from a lamp beside the seat).
+        let facing = match (-local[0]).hypot(-local[1]) {
+            n if n > 1e-4 => [-local[0] / n, -local[1] / n, 0.0],
+            _ => [-1.0, 0.0, 0.0],
         };
         let targets = key_joint_targets(c.kind, c.hand, o, local, facing)
             .map_err(|part| refused(format!("{} has no {part}", o.name)))?;
@@ -337,7 +363,9 @@ impl Backend for OfflinePlanner {
             .iter()
             .min_by(|a, b| {
                 let d = |p: &bibo_core::scene::BoxPart| {
-                    (0..3).map(|k| (p.center[k] - point[k]).powi(2)).sum::<f32>()
+                    (0..3)
+                        .map(|k| (p.center[k] - point[k]).powi(2))
+                        .sum::<f32>()
                 };
                 d(a).total_cmp(&d(b))
             })

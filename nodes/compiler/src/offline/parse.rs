@@ -147,7 +147,10 @@ fn read_clause(text: &str, scene: &Scene) -> Result<Option<Reading>, String> {
     for word in rest.split(|c: char| !c.is_ascii_alphanumeric()) {
         let digits = word.len() - word.trim_end_matches(|c: char| c.is_ascii_digit()).len();
         if digits > 0 && digits < word.len() {
-            return Err(format!("no object of scene '{}' is named `{word}`", scene.name));
+            return Err(format!(
+                "no object of scene '{}' is named `{word}`",
+                scene.name
+            ));
         }
     }
     // A category noun: the longest at the earliest place.
@@ -181,7 +184,11 @@ fn read_clause(text: &str, scene: &Scene) -> Result<Option<Reading>, String> {
     let Some(family) = family else {
         return Err(format!("`{text}` does not say what to {kind}"));
     };
-    if !scene.objects.iter().any(|o| self::family(family, &o.category)) {
+    if !scene
+        .objects
+        .iter()
+        .any(|o| self::family(family, &o.category))
+    {
         return Err(format!("scene '{}' has no {family}", scene.name));
     }
     Ok(Some(Reading {
@@ -411,8 +418,8 @@ mod tests {
         assert_eq!(kinds(&p), vec![vec![(Sleep, "bed1")]]);
         let p = parse_instruction("See what is on television", &s, [0.0, 0.0]).unwrap();
         assert_eq!(kinds(&p), vec![vec![(Watch, "tv1")]]);
-        let p = parse_instruction("I want to relax: sit on sofa1 and enjoy tv1", &s, [0.0; 2])
-            .unwrap();
+        let p =
+            parse_instruction("I want to relax: sit on sofa1 and enjoy tv1", &s, [0.0; 2]).unwrap();
         assert_eq!(kinds(&p), vec![vec![(Sit, "sofa1")], vec![(Watch, "tv1")]]);
         let p = parse_instruction("Switch on the standing lamp", &s, [0.0; 2]).unwrap();
         assert_eq!(kinds(&p), vec![vec![(Touch, "floor lamp1")]]);
