@@ -12,8 +12,8 @@
 //! - [`DistanceLabel`] 1..: distal stand points along a direction, [`FIRST_DISTANCE`] beyond the
 //!   footprint, then [`DISTANCE_STEP`] further per label (0.5 m, 1.5 m, 2.5 m, ...).
 //! - [`FacingLabel`] 1–8: facing arrows at a stand point, 45° steps counter-clockwise from the
-//!   direction towards the anchor: 1 faces it, 3 has it on the right, 5 faces away, 7 has it on
-//!   the left.
+//!   direction towards the target (the anchor when the action has no other target): 1 faces
+//!   it, 3 has it on the right, 5 faces away, 7 has it on the left.
 //! - [`GridLabel`] 1–64: an 8×8 grid over the target object as seen in a view, row-major from
 //!   the top-left cell (1) to the bottom-right (64).
 //! - [`JointDirection`]: the fixed list of directions of a key joint from its target point.
@@ -159,9 +159,9 @@ impl fmt::Display for DistanceLabel {
 pub struct FacingLabel(u8);
 
 impl FacingLabel {
-    /// Facing the anchor.
+    /// Facing the target (or anchor).
     pub const TOWARDS: FacingLabel = FacingLabel(1);
-    /// Facing away from the anchor (e.g. to sit down on it).
+    /// Facing away from the target (e.g. to sit down on it).
     pub const AWAY: FacingLabel = FacingLabel(5);
 
     /// Every label, 1 to 8.

@@ -398,9 +398,10 @@ pub struct FacingQuery {
     pub action: String,
     /// Motion caption (merged).
     pub caption: String,
-    /// The anchor object's name; arrow 1 points at its centre.
+    /// The anchor object's name.
     pub anchor: String,
-    /// The target object's name when it differs from the anchor.
+    /// The target object's name when it differs from the anchor. Arrow 1 points at the
+    /// target's centre when there is one, else at the anchor's.
     pub target: Option<String>,
     /// The interaction type (the bird's-eye view is omitted for non-distal ones).
     pub interaction: InteractionKind,

@@ -689,8 +689,12 @@ impl Pipeline {
             serde_json::json!({ "stand": stand }),
             |b| b.facing(&fq),
         )?;
-        let centre = anchor.center();
-        let facing = facing_label.facing(stand, [centre[0], centre[1]]);
+        let faced = target
+            .as_deref()
+            .and_then(|t| self.scene.object(t))
+            .unwrap_or(&anchor)
+            .center();
+        let facing = facing_label.facing(stand, [faced[0], faced[1]]);
         let joint_targets =
             self.key_joints(&ctx, action, &caption, &attrs, &anchor, stand, facing)?;
         let id = format!("a{}", self.next_id);

@@ -297,30 +297,18 @@ impl Backend for OfflinePlanner {
 
     fn facing(&mut self, query: &FacingQuery) -> Result<FacingLabel, StageError> {
         let scene = &query.ctx.scene;
-        let anchor = object(scene, &query.anchor)?;
         let kind = Self::clause(scene, &query.action)?.kind;
-        let centre = anchor.center();
-        let towards = [centre[0], centre[1]];
-        let ongoing = query
-            .ctx
-            .agent
-            .actions
-            .iter()
-            .any(|a| a.action != query.action);
-        if ongoing {
-            return Ok(nearest_facing(query.stand, towards, query.ctx.agent.facing));
-        }
-        if matches!(kind, InteractionType::Sit | InteractionType::Sleep) {
-            return Ok(FacingLabel::AWAY);
-        }
-        // Facing what is acted on: the target when it differs from the anchor (a book on
-        // a long shelf), else the anchor.
-        let Some(target) = query.target.as_deref().and_then(|t| scene.object(t)) else {
-            return Ok(FacingLabel::TOWARDS);
-        };
-        let t = target.center();
-        let want = [t[0] - query.stand[0], t[1] - query.stand[1]];
-        Ok(nearest_facing(query.stand, towards, want))
+        let faced = query.target.as_deref().unwrap_or(&query.anchor);
+        let centre = object(scene, faced)?.center();
+        let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
+        Ok(if ongoing {
+            // Keep facing as the ongoing action (e.g. seated).
+            nearest_facing(query.stand, [centre[0], centre[1]], query.ctx.agent.facing)
+        } else if matches!(kind, InteractionType::Sit | InteractionType::Sleep) {
+            FacingLabel::AWAY
+        } else {
+            FacingLabel::TOWARDS
+        })
     }
 
     fn key_joint(&mut self, query: &JointQuery) -> Result<JointAnswer, StageError> {
