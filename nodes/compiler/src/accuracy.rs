@@ -27,7 +27,7 @@ use bibo_navigator::NavigatorParams;
 use bibo_state_machine::geometry::{
     angle_between, distance2, nearest_footprint_point, rotate_to_world,
 };
-use bibo_tasks::{Interaction, InteractionType, ObjectRef, Task};
+use bibo_tasks::{Interaction, InteractionType, ObjectRef, Task, TaskEntry, TaskKind};
 
 use crate::backend::Backend;
 use crate::pipeline::{CompilerState, Pipeline, PipelineParams};
@@ -74,6 +74,8 @@ impl Tally {
 pub struct TaskResult {
     /// The scene's name.
     pub scene: String,
+    /// The task's difficulty.
+    pub kind: TaskKind,
     /// The prompt.
     pub prompt: String,
     /// Counts.
@@ -181,9 +183,10 @@ pub fn evaluate_task(
     backend: Box<dyn Backend>,
     scene: &Arc<Scene>,
     map: &ObstacleMap,
-    task: &Task,
+    entry: &TaskEntry,
     start: [f32; 2],
 ) -> TaskResult {
+    let task: &Task = &entry.task;
     let mut pipeline = Pipeline::new(
         backend,
         scene.clone(),
@@ -246,6 +249,7 @@ pub fn evaluate_task(
     );
     TaskResult {
         scene: scene.name.clone(),
+        kind: entry.kind,
         prompt: task.prompt.clone(),
         tally,
         failure,
@@ -277,7 +281,7 @@ pub fn evaluate_generated(
         let tasks = bibo_scene::generate::scene_tasks(&scene, seed);
         let start = bibo_scene::sample_start(&scene, 0.3, seed).unwrap_or([0.0, 0.0]);
         for entry in &tasks.tasks {
-            let r = evaluate_task(backend(), &scene, &map, &entry.task, start);
+            let r = evaluate_task(backend(), &scene, &map, entry, start);
             total.add(&r.tally);
             results.push(r);
         }

@@ -300,7 +300,12 @@ impl Backend for OfflinePlanner {
         let kind = Self::clause(scene, &query.action)?.kind;
         let faced = query.target.as_deref().unwrap_or(&query.anchor);
         let centre = object(scene, faced)?.center();
-        let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
+        let ongoing = query
+            .ctx
+            .agent
+            .actions
+            .iter()
+            .any(|a| a.action != query.action);
         Ok(if ongoing {
             // Keep facing as the ongoing action (e.g. seated).
             nearest_facing(query.stand, [centre[0], centre[1]], query.ctx.agent.facing)

@@ -1,0 +1,347 @@
+//! The pipeline's rules with scripted answers on a small hand-made room: format re-asks,
+//! conflict and implausible-geometry reflections (bounded), small objects grasped at their
+//! centre, and the planning triggers.
+
+use std::sync::Arc;
+
+use bibo_compiler::backend::*;
+use bibo_compiler::{CompilerState, OfflinePlanner, Pipeline, PipelineParams, Trigger};
+use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel};
+use bibo_core::scene::{BoxPart, Placement, RoomType, Scene, SceneObject};
+use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion};
+use bibo_msgs::{ActionCommand, ActionStatus, AgentStatus};
+use bibo_navigator::mapping::ObstacleMap;
+use bibo_navigator::NavigatorParams;
+
+fn object(id: u32, name: &str, category: &str, at: [f32; 3], size: [f32; 3]) -> SceneObject {
+    SceneObject {
+        id,
+        name: name.into(),
+        category: category.into(),
+        placement: Placement {
+            position: at,
+            yaw: 0.0,
+        },
+        size,
+        parts: vec![BoxPart {
+            name: if category == "sofa" { "seat" } else { "body" }.into(),
+            center: [0.0, 0.0, size[2] / 2.0],
+            size,
+        }],
+        dynamic: false,
+        parent: None,
+    }
+}
+
+/// A 10 m room: a sofa in the middle, a floor lamp beside it, a cup on the floor in front,
+/// a desk lamp and a storage box far away.
+fn room() -> Arc<Scene> {
+    Arc::new(Scene {
+        name: "room".into(),
+        room_type: RoomType::LivingRoom,
+        floor: vec![[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]],
+        wall_height: 2.8,
+        objects: vec![
+            object(0, "sofa1", "sofa", [0.0, 0.0, 0.0], [0.9, 2.0, 0.45]),
+            object(
+                1,
+                "floor lamp1",
+                "floor lamp",
+                [0.0, 1.6, 0.0],
+                [0.3, 0.3, 1.6],
+            ),
+            object(2, "cup1", "cup", [1.5, 0.0, 0.0], [0.1, 0.1, 0.12]),
+            object(
+                3,
+                "desk lamp1",
+                "desk lamp",
+                [4.0, 4.0, 0.0],
+                [0.3, 0.3, 0.5],
+            ),
+            object(
+                4,
+                "storage box1",
+                "storage box",
+                [-4.0, -4.0, 0.0],
+                [0.5, 0.4, 0.4],
+            ),
+        ],
+    })
+}
+
+/// The offline planner with some stages scripted.
+#[derive(Default)]
+struct Scripted {
+    offline: OfflinePlanner,
+    /// Next-action answers, in order; the offline planner's after they run out.
+    plan: Vec<PlanAnswer>,
+    /// Direction answers, in order, before the offline planner's.
+    directions: Vec<Result<DirectionLabel, StageError>>,
+    /// A key-joint surface point to answer with, world frame.
+    joint_point: Option<[f32; 3]>,
+    /// Every next-action query's notes, in order.
+    seen_notes: Vec<Vec<ReflectionNote>>,
+    key_joint_calls: usize,
+}
+
+impl Backend for Scripted {
+    fn name(&self) -> &str {
+        "scripted"
+    }
+    fn refine(&mut self, q: &RefineQuery) -> Result<RefineAnswer, StageError> {
+        self.offline.refine(q)
+    }
+    fn next_action(&mut self, q: &PlanQuery) -> Result<PlanAnswer, StageError> {
+        self.seen_notes.push(q.ctx.notes.clone());
+        if self.plan.is_empty() {
+            return self.offline.next_action(q);
+        }
+        Ok(self.plan.remove(0))
+    }
+    fn attributes(&mut self, q: &AttributeQuery) -> Vec<Result<Attributes, StageError>> {
+        self.offline.attributes(q)
+    }
+    fn direction(&mut self, q: &DirectionQuery) -> Result<DirectionLabel, StageError> {
+        if self.directions.is_empty() {
+            return self.offline.direction(q);
+        }
+        self.directions.remove(0)
+    }
+    fn distance(&mut self, q: &DistanceQuery) -> Result<DistanceLabel, StageError> {
+        self.offline.distance(q)
+    }
+    fn facing(&mut self, q: &FacingQuery) -> Result<FacingLabel, StageError> {
+        self.offline.facing(q)
+    }
+    fn key_joint(&mut self, q: &JointQuery) -> Result<JointAnswer, StageError> {
+        self.key_joint_calls += 1;
+        let mut a = self.offline.key_joint(q)?;
+        if let Some(p) = self.joint_point {
+            a.surface_point = Some(p);
+        }
+        Ok(a)
+    }
+}
+
+fn pipeline(backend: Scripted) -> Pipeline {
+    let scene = room();
+    let map = ObstacleMap::build(&scene, &NavigatorParams::default()).unwrap();
+    Pipeline::new(Box::new(backend), scene, map, PipelineParams::default())
+}
+
+fn starts(commands: &[ActionCommand]) -> Vec<&str> {
+    commands
+        .iter()
+        .filter(|c| c.op == ActionCommand::OP_START)
+        .map(|c| c.target_object.as_str())
+        .collect()
+}
+
+fn status(frame: u32, reports: &[(&str, u8)]) -> AgentStatus {
+    AgentStatus {
+        frame,
+        agent_pose: Pose {
+            position: Point {
+                x: 2.0,
+                y: 0.0,
+                z: 0.0,
+            },
+            orientation: Quaternion::IDENTITY,
+        },
+        actions: reports
+            .iter()
+            .map(|(id, s)| ActionStatus {
+                id: id.to_string(),
+                status: *s,
+                ..Default::default()
+            })
+            .collect(),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_sequence_runs_step_by_step_on_the_state_machines_reports() {
+    let mut p = pipeline(Scripted::default());
+    let out = p.on_instruction("Sit on sofa1, then turn on floor lamp1");
+    assert_eq!(out.trigger, Trigger::Instruction);
+    assert_eq!(out.state, CompilerState::Running);
+    assert_eq!(starts(&out.commands), vec!["sofa1"]);
+    let sit = out.commands[0].id.clone();
+    // Executing, fewer than 150 frames on: nothing to do.
+    assert!(p
+        .on_status(&status(10, &[(&sit, ActionStatus::EXECUTING)]))
+        .is_none());
+    // 150 frames after the last plan: a periodic step, which skips.
+    let periodic = p
+        .on_status(&status(160, &[(&sit, ActionStatus::EXECUTING)]))
+        .expect("periodic replanning");
+    assert_eq!(periodic.trigger, Trigger::Period);
+    assert!(periodic.commands.is_empty());
+    // Done: the sit is stopped and the lamp started.
+    let next = p
+        .on_status(&status(170, &[(&sit, ActionStatus::DONE)]))
+        .expect("an action ended");
+    assert_eq!(next.trigger, Trigger::ActionEnded);
+    assert_eq!(next.commands[0].op, ActionCommand::OP_STOP);
+    assert_eq!(next.commands[0].id, sit);
+    assert_eq!(starts(&next.commands), vec!["floor lamp1"]);
+    let lamp = next.commands[1].id.clone();
+    let last = p
+        .on_status(&status(400, &[(&lamp, ActionStatus::DONE)]))
+        .unwrap();
+    assert_eq!(last.state, CompilerState::Finished);
+    assert_eq!(last.commands.len(), 1);
+    assert_eq!(last.commands[0].op, ActionCommand::OP_STOP);
+}
+
+#[test]
+fn a_failed_action_fails_the_instruction_with_its_reason() {
+    let mut p = pipeline(Scripted::default());
+    let out = p.on_instruction("Lift storage box1");
+    let id = out.commands[0].id.clone();
+    let mut failed = status(50, &[(&id, ActionStatus::FAILED)]);
+    failed.actions[0].reason = "the humanoid fell".into();
+    let next = p.on_status(&failed).unwrap();
+    assert_eq!(next.commands.len(), 1, "only the stop: {:?}", next.commands);
+    assert_eq!(
+        next.state,
+        CompilerState::Failed("action \"Pick up storage box1.\" failed: the humanoid fell".into())
+    );
+}
+
+#[test]
+fn a_format_violation_is_asked_again_then_gives_up() {
+    let bad = || Err(StageError::Format("no marker between >>> and <<<".into()));
+    let mut p = pipeline(Scripted {
+        directions: vec![bad()],
+        ..Default::default()
+    });
+    let out = p.on_instruction("Sit on sofa1");
+    assert_eq!(starts(&out.commands), vec!["sofa1"]);
+    let asks = out
+        .log
+        .iter()
+        .filter(|l| l.stage == Stage::Direction)
+        .count();
+    assert_eq!(asks, 2, "asked again once");
+
+    let mut p = pipeline(Scripted {
+        directions: vec![bad(), bad(), bad()],
+        ..Default::default()
+    });
+    let out = p.on_instruction("Sit on sofa1");
+    assert!(out.commands.is_empty());
+    match out.state {
+        CompilerState::Failed(why) => assert!(why.contains("answer format"), "{why}"),
+        s => panic!("{s:?}"),
+    }
+}
+
+#[test]
+fn a_far_concurrent_action_is_rolled_back_with_the_reason_and_a_fix() {
+    let mut p = pipeline(Scripted {
+        plan: vec![
+            PlanAnswer::Start("Sit on sofa1.".into()),
+            PlanAnswer::Start("Turn on desk lamp1.".into()),
+            PlanAnswer::Skip,
+        ],
+        ..Default::default()
+    });
+    let out = p.on_instruction("Sit on sofa1 while you turn on desk lamp1");
+    assert_eq!(
+        starts(&out.commands),
+        vec!["sofa1"],
+        "the lamp was rolled back"
+    );
+    assert_eq!(out.state, CompilerState::Running);
+    let notes = out
+        .log
+        .iter()
+        .filter(|l| l.stage == Stage::NextAction)
+        .last()
+        .unwrap()
+        .query["notes"]
+        .clone();
+    let text = notes.to_string();
+    assert!(text.contains("too far apart"), "{text}");
+    assert!(text.contains("stop \\\"Sit on sofa1.\\\""), "{text}");
+}
+
+#[test]
+fn two_hands_on_one_joint_conflict_and_the_offline_planner_follows_the_fix() {
+    // Touching the lamp while the cup is touched: both need the right hand; the offline
+    // planner answers the note's fix by stopping the cup, then starts the lamp.
+    let mut p = pipeline(Scripted {
+        plan: vec![
+            PlanAnswer::Start("Touch cup1.".into()),
+            PlanAnswer::Start("Touch floor lamp1.".into()),
+        ],
+        ..Default::default()
+    });
+    let out = p.on_instruction("Touch cup1 while you touch floor lamp1");
+    let ops: Vec<(u8, &str)> = out
+        .commands
+        .iter()
+        .map(|c| (c.op, c.target_object.as_str()))
+        .collect();
+    assert_eq!(
+        ops,
+        vec![
+            (ActionCommand::OP_START, "cup1"),
+            (ActionCommand::OP_STOP, ""),
+            (ActionCommand::OP_START, "floor lamp1"),
+        ]
+    );
+    let text = serde_json::to_string(&out.log).unwrap();
+    assert!(text.contains("both use the right_hand"), "{text}");
+}
+
+#[test]
+fn an_unreachable_joint_target_is_reflected_and_the_reflections_are_bounded() {
+    let mut p = pipeline(Scripted {
+        joint_point: Some([3.0, 3.0, 0.5]),
+        ..Default::default()
+    });
+    let out = p.on_instruction("Turn on floor lamp1");
+    assert!(out.commands.is_empty());
+    match &out.state {
+        CompilerState::Failed(why) => {
+            assert!(why.contains("gave up after 3 reflections"), "{why}");
+            assert!(why.contains("beyond reach"), "{why}");
+        }
+        s => panic!("{s:?}"),
+    }
+}
+
+#[test]
+fn a_small_object_is_grasped_at_its_centre_without_asking() {
+    let scripted = Scripted::default();
+    let mut p = pipeline(scripted);
+    let out = p.on_instruction("Touch cup1");
+    let c = &out.commands[0];
+    assert_eq!(c.anchor_object, "cup1");
+    assert_eq!(c.joint_targets.len(), 1);
+    let t = &c.joint_targets[0].position;
+    assert!(
+        t.x.abs() < 1e-5 && t.y.abs() < 1e-5 && (t.z - 0.06).abs() < 1e-5,
+        "{t:?}"
+    );
+    assert!(out.log.iter().all(|l| l.stage != Stage::KeyJoint));
+}
+
+#[test]
+fn an_unplannable_instruction_leaves_the_running_one_alone() {
+    let mut p = pipeline(Scripted::default());
+    let first = p.on_instruction("Sit on sofa1");
+    assert_eq!(starts(&first.commands), vec!["sofa1"]);
+    let bad = p.on_instruction("Sit on fridge1");
+    assert!(bad.commands.is_empty());
+    assert!(matches!(bad.state, CompilerState::Failed(ref w) if w.contains("fridge1")));
+    assert_eq!(p.state(), CompilerState::Running);
+    // A new valid one stops the sit first.
+    let next = p.on_instruction("Turn on floor lamp1");
+    assert_eq!(next.commands[0].op, ActionCommand::OP_STOP);
+    assert_eq!(next.commands[0].id, first.commands[0].id);
+    assert_eq!(starts(&next.commands), vec!["floor lamp1"]);
+}
