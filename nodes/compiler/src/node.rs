@@ -41,6 +41,8 @@ pub struct CompilerNodeParams {
     pub navigator_params: PathBuf,
     /// Where planning steps are saved; nothing is saved when empty.
     pub output_dir: PathBuf,
+    /// The VLM client's config file (`backend: vlm`); unused by the offline planner.
+    pub vlm_config: PathBuf,
     /// Longest instruction accepted, bytes.
     pub max_instruction_bytes: usize,
     /// The pipeline's limits (every other parameter).
@@ -69,6 +71,7 @@ impl TryFrom<serde_yaml::Mapping> for CompilerNodeParams {
             scene_dir: take_path(&mut map, "scene_dir")?,
             navigator_params: take_path(&mut map, "navigator_params")?,
             output_dir: take_path(&mut map, "output_dir")?,
+            vlm_config: take_path(&mut map, "vlm_config")?,
             max_instruction_bytes,
             pipeline: rest(map)?,
         })
@@ -238,4 +241,36 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(yaml: &str) -> Result<CompilerNodeParams, serde_yaml::Error> {
+        serde_yaml::from_str(yaml)
+    }
+
+    #[test]
+    fn params_default_the_limits_and_name_unknown_ones() {
+        let p = params("scene_dir: /tmp/s\nbackend: offline\n").unwrap();
+        assert_eq!(p.max_instruction_bytes, MAX_INSTRUCTION_BYTES);
+        assert_eq!(p.pipeline, PipelineParams::default());
+        let e = params("scene_dir: /tmp/s\nreplan_frame: 10\n").unwrap_err();
+        assert!(e.to_string().contains("replan_frame"), "{e}");
+        let e = params("max_instruction_bytes: -3\n").unwrap_err();
+        assert!(e.to_string().contains("max_instruction_bytes"), "{e}");
+    }
+
+    #[test]
+    fn empty_and_oversized_instructions_are_refused() {
+        assert_eq!(
+            reject_instruction("  \n", 10).as_deref(),
+            Some("empty instruction")
+        );
+        assert!(reject_instruction("Sit on sofa1", 10)
+            .unwrap()
+            .contains("12 bytes is over the 10-byte limit"));
+        assert_eq!(reject_instruction("Sit on sofa1", 100), None);
+    }
 }
