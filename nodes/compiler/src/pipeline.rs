@@ -20,17 +20,18 @@ use std::sync::Arc;
 
 use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel};
 use bibo_core::scene::{Scene, SceneObject};
+use bibo_core::skeleton::Joint;
 use bibo_msgs::geometry_msgs::{Point, Vector3};
 use bibo_msgs::{ActionCommand, ActionStatus, AgentStatus, JointTarget};
 use bibo_navigator::mapping::ObstacleMap;
-use bibo_state_machine::geometry::yaw_of;
+use bibo_state_machine::geometry::{rotate_to_world, yaw_of};
 use bibo_state_machine::merge::merge_captions;
 use serde::{Deserialize, Serialize};
 
 use crate::backend::{
     ActionReport, AgentSnapshot, AttributeQuery, Attributes, Backend, DirectionQuery,
-    DistanceQuery, Exchange, FacingQuery, InteractionKind, JointMode, JointQuery, PlanAnswer,
-    PlanQuery, Progress, RefineQuery, ReflectionNote, Stage, StageContext, StageError,
+    DistanceQuery, Exchange, FacingQuery, InteractionKind, JointMode, JointQuery, KeyJoint,
+    PlanAnswer, PlanQuery, Progress, RefineQuery, ReflectionNote, Stage, StageContext, StageError,
 };
 use crate::conflict::conflict;
 use crate::grid::ObjectGrid;
@@ -599,6 +600,80 @@ impl Pipeline {
             .iter()
             .filter_map(|p| p.attributes.roles.anchor().map(str::to_string))
             .collect();
+        let pinned = self.pinning_pose();
+        let (location, stand, facing, reach_from) = match pinned {
+            Some((by, stand, facing, hips)) => {
+                // Seated or lying: the body stays; the new action's pose is the ongoing one's.
+                let local = anchor.placement.to_local([stand[0], stand[1], 0.0]);
+                self.log.push(StageLog {
+                    stage: Stage::Direction,
+                    action: action.to_string(),
+                    query: serde_json::json!({ "pinned_by": by }),
+                    answer: serde_json::json!({ "stand": stand, "facing": facing }),
+                });
+                ([local[0], local[1]], stand, facing, hips)
+            }
+            None => {
+                let (location, stand, facing) = self.reason_pose(
+                    &ctx,
+                    action,
+                    &caption,
+                    &attrs,
+                    &anchor,
+                    &target,
+                    other_anchors,
+                )?;
+                (location, stand, facing, stand)
+            }
+        };
+        let joint_targets = self.key_joints(
+            &ctx, action, &caption, &attrs, &anchor, stand, facing, reach_from,
+        )?;
+        let id = format!("a{}", self.next_id);
+        self.next_id += 1;
+        let local_facing = to_local_direction(&anchor, facing);
+        let command = ActionCommand {
+            id,
+            op: ActionCommand::OP_START,
+            caption: attrs.caption.clone(),
+            interaction_type: attrs.interaction.type_code(),
+            target_object: attrs.roles.target.clone().unwrap_or_default(),
+            at_object: attrs.roles.at.first().cloned().unwrap_or_default(),
+            by_object: attrs.roles.by.first().cloned().unwrap_or_default(),
+            anchor_object: anchor_name,
+            has_location: true,
+            location: Point::from_f32([location[0], location[1], 0.0]),
+            has_facing: true,
+            facing: Vector3::from_f32([local_facing[0], local_facing[1], 0.0]),
+            joint_targets,
+            use_ik: attrs.use_ik,
+            ..Default::default()
+        };
+        Ok(Planned {
+            action: action.to_string(),
+            attributes: attrs,
+            command,
+            progress: Progress::Pending,
+            elapsed_s: 0.0,
+            reason: String::new(),
+        })
+    }
+
+    /// Pose reasoning: direction, (distal) distance and facing → stand point in the anchor's
+    /// frame, and stand point and facing in the world.
+    #[allow(clippy::too_many_arguments)]
+    fn reason_pose(
+        &mut self,
+        ctx: &StageContext,
+        action: &str,
+        caption: &str,
+        attrs: &Attributes,
+        anchor: &SceneObject,
+        target: &Option<String>,
+        other_anchors: Vec<String>,
+    ) -> Result<([f32; 2], [f32; 2], [f32; 2]), Failure> {
+        let anchor_name = anchor.name.clone();
+        let caption = caption.to_string();
         let size = [anchor.size[0], anchor.size[1]];
         let distal = attrs.interaction == InteractionKind::Distal;
         let reachable = |l: DirectionLabel| {
@@ -695,39 +770,37 @@ impl Pipeline {
             .unwrap_or(&anchor)
             .center();
         let facing = facing_label.facing(stand, [faced[0], faced[1]]);
-        let joint_targets =
-            self.key_joints(&ctx, action, &caption, &attrs, &anchor, stand, facing)?;
-        let id = format!("a{}", self.next_id);
-        self.next_id += 1;
-        let local_facing = to_local_direction(&anchor, facing);
-        let command = ActionCommand {
-            id,
-            op: ActionCommand::OP_START,
-            caption: attrs.caption.clone(),
-            interaction_type: attrs.interaction.type_code(),
-            target_object: attrs.roles.target.clone().unwrap_or_default(),
-            at_object: attrs.roles.at.first().cloned().unwrap_or_default(),
-            by_object: attrs.roles.by.first().cloned().unwrap_or_default(),
-            anchor_object: anchor_name,
-            has_location: true,
-            location: Point::from_f32([location[0], location[1], 0.0]),
-            has_facing: true,
-            facing: Vector3::from_f32([local_facing[0], local_facing[1], 0.0]),
-            joint_targets,
-            use_ik: attrs.use_ik,
-            ..Default::default()
-        };
-        Ok(Planned {
-            action: action.to_string(),
-            attributes: attrs,
-            command,
-            progress: Progress::Pending,
-            elapsed_s: 0.0,
-            reason: String::new(),
-        })
+        Ok((location, stand, facing))
     }
 
-    /// The key-joint targets, in the anchor's frame.
+    /// The pose of the newest ongoing action that holds the body on an object (a contact with
+    /// a pelvis target: seated, lying): its name, stand point and facing in the world, and
+    /// the floor point of its pelvis target.
+    fn pinning_pose(&self) -> Option<(String, [f32; 2], [f32; 2], [f32; 2])> {
+        let p = self.talk.current.iter().rev().find(|p| {
+            p.attributes.interaction == InteractionKind::Contact
+                && p.attributes.key_joints.contains(&KeyJoint::Pelvis)
+        })?;
+        let c = &p.command;
+        let anchor = self.scene.object(&c.anchor_object)?;
+        let stand = anchor.placement.to_world(c.location.to_f32());
+        let facing = rotate_to_world(&anchor.placement, c.facing.to_f32());
+        let hips = c
+            .joint_targets
+            .iter()
+            .find(|t| t.joint == Joint::Pelvis as u8)
+            .map(|t| anchor.placement.to_world(t.position.to_f32()))
+            .unwrap_or(stand);
+        Some((
+            p.action.clone(),
+            [stand[0], stand[1]],
+            [facing[0], facing[1]],
+            [hips[0], hips[1]],
+        ))
+    }
+
+    /// The key-joint targets, in the anchor's frame; each within reach of `reach_from` (the
+    /// stand point, or the hips of a seated agent).
     #[allow(clippy::too_many_arguments)]
     fn key_joints(
         &mut self,
@@ -738,6 +811,7 @@ impl Pipeline {
         anchor: &SceneObject,
         stand: [f32; 2],
         facing: [f32; 2],
+        reach_from: [f32; 2],
     ) -> Result<Vec<JointTarget>, Failure> {
         let object_name = attrs
             .roles
@@ -803,10 +877,10 @@ impl Pipeline {
                 (p, a.exert_force)
             };
             let reach = match joint {
-                crate::backend::KeyJoint::Pelvis | crate::backend::KeyJoint::Head => BODY_REACH,
+                KeyJoint::Pelvis | KeyJoint::Head => BODY_REACH,
                 _ => LIMB_REACH,
             };
-            let gap = floor_gap(world, stand);
+            let gap = floor_gap(world, reach_from);
             if !world.iter().all(|v| v.is_finite()) || gap > reach || world[2] < -0.05 {
                 return Err(note(
                     Stage::KeyJoint,

@@ -345,3 +345,46 @@ fn an_unplannable_instruction_leaves_the_running_one_alone() {
     assert_eq!(next.commands[0].id, first.commands[0].id);
     assert_eq!(starts(&next.commands), vec!["floor lamp1"]);
 }
+
+#[test]
+fn seated_the_body_stays_put_and_sits_at_the_end_near_the_lamp() {
+    let scene = room();
+    let mut p = pipeline(Scripted::default());
+    let out = p.on_instruction("Sit on sofa1 while you turn on floor lamp1");
+    assert_eq!(starts(&out.commands), vec!["sofa1", "floor lamp1"]);
+    let (sit, lamp) = (&out.commands[0], &out.commands[1]);
+    let world = |c: &ActionCommand| {
+        let a = scene.object(&c.anchor_object).unwrap();
+        a.placement.to_world(c.location.to_f32())
+    };
+    let (ws, wl) = (world(sit), world(lamp));
+    assert!(
+        (ws[0] - wl[0]).abs() < 1e-4 && (ws[1] - wl[1]).abs() < 1e-4,
+        "{ws:?} {wl:?}"
+    );
+    // The lamp's command faces as the seated agent does (both anchors have yaw 0).
+    assert!(
+        (sit.facing.x - lamp.facing.x).abs() < 1e-5 && (sit.facing.y - lamp.facing.y).abs() < 1e-5
+    );
+    assert!(out
+        .log
+        .iter()
+        .any(|l| l.stage == Stage::Direction && l.query["pinned_by"] == "Sit on sofa1."));
+    // Hips at the lamp's end of the 2 m seat: 0.25 m inside its +Y edge, to within half a
+    // grid cell (2 m / 8 / 2), on the seat's top.
+    let hips = &sit.joint_targets[0].position;
+    assert!((hips.y - 0.75).abs() <= 0.125 + 1e-4, "{hips:?}");
+    assert!((hips.z - 0.45).abs() < 1e-3, "{hips:?}");
+    // The hand goes to the lamp, within reach of the hips.
+    let hand = &lamp.joint_targets[0];
+    assert_eq!(hand.object, "floor lamp1");
+    let h = scene
+        .object("floor lamp1")
+        .unwrap()
+        .placement
+        .to_world(hand.position.to_f32());
+    assert!(
+        (h[0] - hips.x as f32).hypot(h[1] - hips.y as f32) < 1.2,
+        "{h:?}"
+    );
+}

@@ -20,9 +20,11 @@ pub mod parse;
 
 use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel, GridLabel, JointDirection};
 use bibo_core::scene::{Scene, SceneObject};
-use bibo_state_machine::gt_planner::key_joint_targets;
+use bibo_state_machine::geometry::part_box;
+use bibo_state_machine::gt_planner::{key_joint_targets, seat_part};
 use bibo_tasks::{Hand, InteractionType};
 
+use crate::backend::StageContext;
 use crate::backend::{
     AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, FacingQuery,
     InteractionKind, JointAnswer, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery, Progress,
@@ -139,7 +141,58 @@ fn nearest_facing(stand: [f32; 2], towards: [f32; 2], want: [f32; 2]) -> FacingL
         .unwrap_or(FacingLabel::TOWARDS)
 }
 
+/// How far inside a seat's edges the hips go, metres (as the ground-truth planner's).
+const HIPS_FROM_SEAT_EDGE: f32 = 0.25;
+/// The hips rest this far above the seat, metres (as the ground-truth planner's).
+const BODY_ABOVE_SEAT: f32 = 0.1;
+
 impl OfflinePlanner {
+    /// Sitting while doing something else (a lamp beside the sofa): the centre of the other
+    /// objects of the same step, in the seat's frame.
+    fn partners(ctx: &StageContext, seat: &SceneObject) -> Option<[f32; 2]> {
+        let steps = parse_instruction(&ctx.instruction, &ctx.scene, ctx.agent.position).ok()?;
+        let step = steps.iter().find(|s| {
+            s.iter()
+                .any(|c| c.kind == InteractionType::Sit && c.object == seat.name)
+        })?;
+        let others: Vec<[f32; 3]> = step
+            .iter()
+            .filter(|c| c.object != seat.name)
+            .filter_map(|c| ctx.scene.object(&c.object))
+            .map(|o| seat.placement.to_local(o.center()))
+            .collect();
+        let n = others.len() as f32;
+        (n > 0.0).then(|| {
+            [
+                others.iter().map(|p| p[0]).sum::<f32>() / n,
+                others.iter().map(|p| p[1]).sum::<f32>() / n,
+            ]
+        })
+    }
+
+    /// Where the hips go to sit on `seat` from the stand point `stand` (seat frame) near
+    /// `partner`: inside the seat edge the agent stands at, along that edge towards the
+    /// partner, just above the seat.
+    fn hips_near(seat: &SceneObject, stand: [f32; 3], partner: [f32; 2]) -> Option<[f32; 3]> {
+        let (lo, hi) = part_box(seat_part(seat)?);
+        let inside = |v: f32, k: usize| {
+            let (a, b) = (lo[k] + HIPS_FROM_SEAT_EDGE, hi[k] - HIPS_FROM_SEAT_EDGE);
+            if a < b {
+                v.clamp(a, b)
+            } else {
+                (lo[k] + hi[k]) / 2.0
+            }
+        };
+        let beside = stand[1] > hi[1] || stand[1] < lo[1];
+        let front = stand[0] > hi[0] || stand[0] < lo[0];
+        let (x, y) = if beside && !front {
+            (inside(partner[0], 0), inside(stand[1], 1))
+        } else {
+            (inside(stand[0], 0), inside(partner[1], 1))
+        };
+        Some([x, y, hi[2] + BODY_ABOVE_SEAT])
+    }
+
     fn clause(scene: &Scene, action: &str) -> Result<Clause, StageError> {
         parse_clear(action, scene).map_err(refused)
     }
@@ -271,7 +324,13 @@ impl Backend for OfflinePlanner {
             .actions
             .iter()
             .any(|a| a.action != query.action);
+        // Sitting on a bed while reaching something: the side nearest to it.
+        let partner = (kind == InteractionType::Sit && anchor.category == "bed")
+            .then(|| Self::partners(&query.ctx, anchor))
+            .flatten()
+            .map(|p| world_point(anchor, p));
         let chosen = match direction_preference(kind) {
+            _ if partner.is_some() => nearest(&[partner.expect("checked")]),
             _ if ongoing => nearest(&[agent, target.unwrap_or(world_point(anchor, [0.0, 0.0]))]),
             Some(order) => order
                 .iter()
@@ -330,7 +389,7 @@ impl Backend for OfflinePlanner {
         let targets = key_joint_targets(c.kind, c.hand, o, local, facing)
             .map_err(|part| refused(format!("{} has no {part}", o.name)))?;
         let joint = query.joint.joint();
-        let (_, point, exert_force) = targets
+        let (_, mut point, exert_force) = targets
             .into_iter()
             .find(|(j, _, _)| *j == joint)
             .ok_or_else(|| {
@@ -341,6 +400,13 @@ impl Backend for OfflinePlanner {
                     o.name
                 ))
             })?;
+        if c.kind == InteractionType::Sit {
+            if let Some(hips) =
+                Self::partners(&query.ctx, o).and_then(|partner| Self::hips_near(o, local, partner))
+            {
+                point = hips;
+            }
+        }
         let wanted = o.placement.to_world(point);
         let grid = ObjectGrid::new(o, query.stand);
         let gap = |l: GridLabel| {
