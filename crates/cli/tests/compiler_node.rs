@@ -73,7 +73,7 @@ fn instruction_yields_the_offline_plan_and_done_status_stops_it() {
     let mut compiler = start_compiler(d, &dir, &output);
 
     let mut me = script_node(d);
-    let mut commands = me
+    let commands = me
         .subscription::<ActionCommand>(&topics::ACTION_COMMAND)
         .unwrap();
     let status_pub = me.publisher::<AgentStatus>(&topics::AGENT_STATUS).unwrap();
@@ -185,10 +185,10 @@ fn bad_instructions_fail_with_a_reason_and_send_nothing() {
     let output = std::env::temp_dir().join(format!("bibo_compiler_bad_{}", std::process::id()));
     let mut compiler = start_compiler(d, &dir, &output);
     let mut me = script_node(d);
-    let mut commands = me
+    let commands = me
         .subscription::<ActionCommand>(&topics::ACTION_COMMAND)
         .unwrap();
-    let mut statuses = me
+    let statuses = me
         .subscription::<AgentStatus>(&topics::AGENT_STATUS)
         .unwrap();
     let huge = "a".repeat(11_000);

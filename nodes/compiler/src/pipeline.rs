@@ -168,6 +168,28 @@ impl Planned {
     }
 }
 
+/// Where the agent stands for an action.
+struct StandPose {
+    /// Stand point, anchor frame.
+    location: [f32; 2],
+    /// Stand point, world.
+    stand: [f32; 2],
+    /// Unit facing, world.
+    facing: [f32; 2],
+}
+
+/// The pose of an ongoing action that holds the body (seated, lying).
+struct Pinned {
+    /// Its action text.
+    by: String,
+    /// Stand point, world.
+    stand: [f32; 2],
+    /// Unit facing, world.
+    facing: [f32; 2],
+    /// Floor point of its pelvis target, world.
+    hips: [f32; 2],
+}
+
 /// How compiling an action went wrong.
 enum Failure {
     /// Roll back with this note and ask the planner again.
@@ -602,7 +624,12 @@ impl Pipeline {
             .collect();
         let pinned = self.pinning_pose();
         let (location, stand, facing, reach_from) = match pinned {
-            Some((by, stand, facing, hips)) => {
+            Some(Pinned {
+                by,
+                stand,
+                facing,
+                hips,
+            }) => {
                 // Seated or lying: the body stays; the new action's pose is the ongoing one's.
                 let local = anchor.placement.to_local([stand[0], stand[1], 0.0]);
                 self.log.push(StageLog {
@@ -614,7 +641,11 @@ impl Pipeline {
                 ([local[0], local[1]], stand, facing, hips)
             }
             None => {
-                let (location, stand, facing) = self.reason_pose(
+                let StandPose {
+                    location,
+                    stand,
+                    facing,
+                } = self.reason_pose(
                     &ctx,
                     action,
                     &caption,
@@ -671,7 +702,7 @@ impl Pipeline {
         anchor: &SceneObject,
         target: &Option<String>,
         other_anchors: Vec<String>,
-    ) -> Result<([f32; 2], [f32; 2], [f32; 2]), Failure> {
+    ) -> Result<StandPose, Failure> {
         let anchor_name = anchor.name.clone();
         let caption = caption.to_string();
         let size = [anchor.size[0], anchor.size[1]];
@@ -679,9 +710,9 @@ impl Pipeline {
         let reachable = |l: DirectionLabel| {
             if distal {
                 DistanceLabel::first(DISTANCE_LABELS)
-                    .any(|d| self.free(&anchor, d.point(l, size)).is_some())
+                    .any(|d| self.free(anchor, d.point(l, size)).is_some())
             } else {
-                self.free(&anchor, l.stand_point(size)).is_some()
+                self.free(anchor, l.stand_point(size)).is_some()
             }
         };
         let available: Vec<DirectionLabel> =
@@ -717,7 +748,7 @@ impl Pipeline {
         }
         let location = if distal {
             let offered: Vec<DistanceLabel> = DistanceLabel::first(DISTANCE_LABELS)
-                .filter(|d| self.free(&anchor, d.point(direction, size)).is_some())
+                .filter(|d| self.free(anchor, d.point(direction, size)).is_some())
                 .collect();
             let q = DistanceQuery {
                 ctx: ctx.clone(),
@@ -747,7 +778,7 @@ impl Pipeline {
             direction.stand_point(size)
         };
         let stand = self
-            .free(&anchor, location)
+            .free(anchor, location)
             .expect("offered labels lie on free floor");
         let fq = FacingQuery {
             ctx: ctx.clone(),
@@ -767,16 +798,20 @@ impl Pipeline {
         let faced = target
             .as_deref()
             .and_then(|t| self.scene.object(t))
-            .unwrap_or(&anchor)
+            .unwrap_or(anchor)
             .center();
         let facing = facing_label.facing(stand, [faced[0], faced[1]]);
-        Ok((location, stand, facing))
+        Ok(StandPose {
+            location,
+            stand,
+            facing,
+        })
     }
 
     /// The pose of the newest ongoing action that holds the body on an object (a contact with
     /// a pelvis target: seated, lying): its name, stand point and facing in the world, and
     /// the floor point of its pelvis target.
-    fn pinning_pose(&self) -> Option<(String, [f32; 2], [f32; 2], [f32; 2])> {
+    fn pinning_pose(&self) -> Option<Pinned> {
         let p = self.talk.current.iter().rev().find(|p| {
             p.attributes.interaction == InteractionKind::Contact
                 && p.attributes.key_joints.contains(&KeyJoint::Pelvis)
@@ -791,12 +826,12 @@ impl Pipeline {
             .find(|t| t.joint == Joint::Pelvis as u8)
             .map(|t| anchor.placement.to_world(t.position.to_f32()))
             .unwrap_or(stand);
-        Some((
-            p.action.clone(),
-            [stand[0], stand[1]],
-            [facing[0], facing[1]],
-            [hips[0], hips[1]],
-        ))
+        Some(Pinned {
+            by: p.action.clone(),
+            stand: [stand[0], stand[1]],
+            facing: [facing[0], facing[1]],
+            hips: [hips[0], hips[1]],
+        })
     }
 
     /// The key-joint targets, in the anchor's frame; each within reach of `reach_from` (the

@@ -258,8 +258,8 @@ fn a_far_concurrent_action_is_rolled_back_with_the_reason_and_a_fix() {
     let notes = out
         .log
         .iter()
-        .filter(|l| l.stage == Stage::NextAction)
-        .last()
+        .rev()
+        .find(|l| l.stage == Stage::NextAction)
         .unwrap()
         .query["notes"]
         .clone();
