@@ -2,7 +2,6 @@
 compiler:
   ros__parameters:
     backend: offline               # offline (rule-based planner) or vlm
-    vlm_config: config/vlm.yaml    # the VLM client's settings (backend vlm only)
     scene_dir: ""                  # scene directory (scene.json); set per run
     navigator_params: config/navigator.yaml   # obstacle map: which stand points are free
     output_dir: ""                 # each planning step saved here (plan.json, prompts, images); empty: not saved

@@ -41,8 +41,6 @@ pub struct CompilerNodeParams {
     pub navigator_params: PathBuf,
     /// Where planning steps are saved; nothing is saved when empty.
     pub output_dir: PathBuf,
-    /// The VLM client's config file (`backend: vlm`); unused by the offline planner.
-    pub vlm_config: PathBuf,
     /// Longest instruction accepted, bytes.
     pub max_instruction_bytes: usize,
     /// The pipeline's limits (every other parameter).
@@ -71,7 +69,6 @@ impl TryFrom<serde_yaml::Mapping> for CompilerNodeParams {
             scene_dir: take_path(&mut map, "scene_dir")?,
             navigator_params: take_path(&mut map, "navigator_params")?,
             output_dir: take_path(&mut map, "output_dir")?,
-            vlm_config: take_path(&mut map, "vlm_config")?,
             max_instruction_bytes,
             pipeline: rest(map)?,
         })
