@@ -22,7 +22,7 @@ pub fn majority<T: Eq + Hash + Clone>(items: impl IntoIterator<Item = T>) -> Opt
 }
 
 /// The voted attributes: each field by majority over the well-formed answers (the caption
-/// from an answer that agrees with the voted roles and type). Errs with the first error when
+/// from an answer that agrees with the voted roles and type, else with the roles). Errs with the first error when
 /// no answer is well-formed.
 pub fn vote_attributes(
     answers: Vec<Result<Attributes, StageError>>,
@@ -44,11 +44,14 @@ pub fn vote_attributes(
     }))
     .expect("non-empty");
     let use_ik = majority(ok.iter().map(|a| a.use_ik)).expect("non-empty");
+    // An answer that agrees with the vote on roles and type, else on roles (the two votes
+    // may come from different answers).
     let caption = ok
         .iter()
         .find(|a| a.roles == roles && a.interaction == interaction)
+        .or_else(|| ok.iter().find(|a| a.roles == roles))
         .map(|a| a.caption.clone())
-        .expect("the voted roles and type come from one answer at least");
+        .expect("the voted roles come from one answer at least");
     Ok(Attributes {
         caption,
         roles,
@@ -101,5 +104,21 @@ mod tests {
         assert_eq!(v.caption, "A person uses the lamp1.");
         let e = vote_attributes(vec![Err(StageError::Format("x".into()))]).unwrap_err();
         assert_eq!(e, StageError::Format("x".into()));
+    }
+
+    #[test]
+    fn votes_from_different_answers_do_not_panic() {
+        use InteractionKind::*;
+        // Roles: lamp1 (2 of 4); type: contact (2 of 4), but no answer has both.
+        let answers = vec![
+            Ok(answer("lamp1", NonContact, &[])),
+            Ok(answer("lamp1", Distal, &[])),
+            Ok(answer("table1", Contact, &[])),
+            Ok(answer("desk1", Contact, &[])),
+        ];
+        let v = vote_attributes(answers).unwrap();
+        assert_eq!(v.roles.target.as_deref(), Some("lamp1"));
+        assert_eq!(v.interaction, Contact);
+        assert_eq!(v.caption, "A person uses the lamp1.");
     }
 }
