@@ -329,14 +329,14 @@ impl Backend for OfflinePlanner {
             .then(|| Self::partners(&query.ctx, anchor))
             .flatten()
             .map(|p| world_point(anchor, p));
-        let chosen = match direction_preference(kind) {
-            _ if partner.is_some() => nearest(&[partner.expect("checked")]),
+        let chosen = match (partner, direction_preference(kind)) {
+            (Some(p), _) => nearest(&[p]),
             _ if ongoing => nearest(&[agent, target.unwrap_or(world_point(anchor, [0.0, 0.0]))]),
-            Some(order) => order
+            (None, Some(order)) => order
                 .iter()
                 .filter_map(|&n| DirectionLabel::new(n))
                 .find(|l| query.available.contains(l)),
-            None => nearest(&[target.unwrap_or(agent)]),
+            (None, None) => nearest(&[target.unwrap_or(agent)]),
         };
         chosen.ok_or_else(|| refused(format!("nowhere free to stand around {}", anchor.name)))
     }
