@@ -438,4 +438,28 @@ mod tests {
         assert!(e.contains("no action"), "{e}");
         assert!(parse_instruction("", &s, [0.0; 2]).is_err());
     }
+
+    #[test]
+    fn odd_instructions_end_in_a_reason_not_a_panic() {
+        let s = scene();
+        for text in [
+            "then then then",
+            ", and finally ",
+            "...!!!???",
+            "Sİt on sofa1 ☕ then 🛋",
+            "sit on sofa1 while while while",
+            "touch",
+            "sofa1",
+            "watch tv1 9999999999999999999999",
+            &"sit on sofa1, then ".repeat(200),
+        ] {
+            match parse_instruction(text, &s, [0.0; 2]) {
+                Ok(steps) => assert!(steps.iter().all(|st| !st.is_empty()), "{text:?}"),
+                Err(why) => assert!(!why.is_empty(), "{text:?}"),
+            }
+        }
+        assert!(parse_instruction("touch", &s, [0.0; 2])
+            .unwrap_err()
+            .contains("does not say what to touch"));
+    }
 }
