@@ -60,6 +60,9 @@ enum Command {
     /// Draw the VLM's labelled views of a scene, or an episode video from a bag.
     #[command(subcommand)]
     Render(bibo::render::RenderCommand),
+    /// The instruction compiler: offline accuracy figures.
+    #[command(subcommand)]
+    Compiler(bibo::compiler::CompilerCommand),
 }
 
 #[derive(Subcommand)]
@@ -204,6 +207,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
         Command::Render(cmd) => bibo::render::run(cmd),
+        Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Launch {
             file,
             args,
