@@ -3,6 +3,7 @@
 pub mod bag;
 pub mod demo;
 pub mod dynamic;
+pub mod executor;
 pub mod launch;
 pub mod nodes;
 pub mod scene;

@@ -57,6 +57,9 @@ enum Command {
     /// Motion data: the procedural training corpus.
     #[command(subcommand)]
     Motion(MotionCommand),
+    /// The motion executor's figures: transition discontinuity per extension mode.
+    #[command(subcommand)]
+    Executor(bibo::executor::ExecutorTool),
 }
 
 #[derive(Subcommand)]
@@ -200,6 +203,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
+        Command::Executor(cmd) => bibo::executor::run(cmd),
         Command::Launch {
             file,
             args,

@@ -53,6 +53,12 @@ pub const NODES: &[NodeEntry] = &[
         about: "ground-truth planner: a task's mission as /action_command, step by step on /agent_status",
         run: bibo_state_machine::gt_node::run_gt_planner,
     },
+    NodeEntry {
+        exec: "executor",
+        default_name: "executor",
+        about: "motion diffusion executor: /executor_command + /feedback -> /motion/raw",
+        run: bibo_executor::node::run,
+    },
 ];
 
 /// Looks a node up by its executable name.

@@ -15,6 +15,8 @@ pub mod error;
 pub mod flops;
 pub mod layers;
 pub mod model;
+pub mod node;
+pub mod online;
 pub mod params;
 pub mod rng;
 pub mod text;

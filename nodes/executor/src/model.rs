@@ -28,6 +28,15 @@ pub struct GenerationRequest<'a> {
     pub seed: u64,
 }
 
+/// Which latents the VAE decodes the future from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decoding {
+    /// `[S_g : S_f]` jointly, so the future continues M_g (the paper's design).
+    Joint,
+    /// `S_f` alone (the ablation without joint decoding).
+    FutureAlone,
+}
+
 /// The whole latent diffusion executor.
 pub struct ExecutorModel {
     /// The configuration the model was built from.
@@ -136,6 +145,11 @@ impl ExecutorModel {
     /// denoises S_f with DDIM and classifier-free guidance (conditional and unconditional
     /// passes batched in one forward), and decodes `[S_g : S_f]` jointly.
     pub fn generate(&self, req: &GenerationRequest) -> Result<Tensor> {
+        self.generate_decoding(req, Decoding::Joint)
+    }
+
+    /// [`ExecutorModel::generate`] with a choice of what the future is decoded with.
+    pub fn generate_decoding(&self, req: &GenerationRequest, decoding: Decoding) -> Result<Tensor> {
         let m = &self.config.model;
         for (name, t) in [
             ("executed", req.executed),
@@ -189,9 +203,14 @@ impl ExecutorModel {
                 .schedule
                 .ddim_step(&x, &guided, t, timesteps.get(i + 1).copied())?;
         }
-        let joint = Tensor::cat(&[&previous, &x], 1)?;
-        let frames = self.vae.decode(&joint)?;
-        let skip = previous.dim(1)? * m.frames_per_token;
+        let (latents, skip) = match decoding {
+            Decoding::Joint => (
+                Tensor::cat(&[&previous, &x], 1)?,
+                previous.dim(1)? * m.frames_per_token,
+            ),
+            Decoding::FutureAlone => (x, 0),
+        };
+        let frames = self.vae.decode(&latents)?;
         self.denormalise(&frames.narrow(1, skip, m.future_frames)?)
     }
 }

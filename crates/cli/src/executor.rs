@@ -1,0 +1,237 @@
+//! `bibo executor`: figures of the online extension without DDS. `transitions` runs the
+//! extension in a lockstep loop (the reference fed back as executed motion, or executed by
+//! bibo_sim in an empty room) and measures the discontinuity where each new chunk takes
+//! over (paper Table 4), per extension mode.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use bibo_core::scene::{RoomType, Scene};
+use bibo_core::skeleton::NUM_JOINTS;
+use bibo_executor::node::{text_encoder_dir, FPS};
+use bibo_executor::online::{Command, ExtensionMode, OnlineExtender, OnlineParams, WorldPose};
+use bibo_executor::text::TextEncoder;
+use bibo_executor::ExecutorModel;
+use bibo_sim::bridge::Bridge;
+use bibo_sim::config::StartPose;
+use bibo_sim::convert::motion_chunk;
+use bibo_sim::SimConfig;
+use candle_core::Device;
+use clap::Subcommand;
+
+/// The `bibo executor` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum ExecutorTool {
+    /// Mean joint acceleration at the first executed frame of every new chunk, per mode.
+    Transitions {
+        /// The executor checkpoint.
+        #[arg(long, default_value = "models/executor/default.safetensors")]
+        checkpoint: PathBuf,
+        /// Chunks per run (the first one, from the stance, is not a transition).
+        #[arg(long, default_value_t = 6)]
+        chunks: usize,
+        /// Runs (seeds) per mode.
+        #[arg(long, default_value_t = 3)]
+        seeds: u64,
+        /// Execute the motion with bibo_sim (rapier, empty room) instead of feeding the
+        /// reference back unchanged.
+        #[arg(long)]
+        physics: bool,
+        /// Modes to compare.
+        #[arg(long, value_delimiter = ',', default_value = "full,executed_only,generated_only,no_joint_decoding")]
+        modes: Vec<String>,
+        /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
+        #[arg(long, default_value = "")]
+        text_encoder_dir: String,
+    },
+}
+
+/// Runs a `bibo executor` subcommand; returns the process exit code.
+pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
+    match cmd {
+        ExecutorTool::Transitions {
+            checkpoint,
+            chunks,
+            seeds,
+            physics,
+            modes,
+            text_encoder_dir: dir,
+        } => {
+            if chunks < 2 {
+                anyhow::bail!("--chunks must be at least 2 (the first chunk has no transition)");
+            }
+            let modes = modes
+                .iter()
+                .map(|m| ExtensionMode::parse(m).context("--modes"))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let dir = text_encoder_dir(&dir, Path::new("."))?;
+            println!(
+                "checkpoint {}, {chunks} chunks x {seeds} seeds per mode, feedback: {}",
+                checkpoint.display(),
+                if physics { "bibo_sim (empty room)" } else { "the reference itself" }
+            );
+            println!("| mode | transitions | mean a at transitions (m/s²) | mean a inside chunks (m/s²) | final root error (m) |");
+            println!("|---|---|---|---|---|");
+            for mode in modes {
+                let mut at = Vec::new();
+                let mut inside = Vec::new();
+                let mut final_error = 0.0;
+                for seed in 0..seeds {
+                    let model = ExecutorModel::load(&checkpoint, &Device::Cpu)
+                        .with_context(|| format!("--checkpoint {}", checkpoint.display()))?;
+                    let text = TextEncoder::load(&dir, &Device::Cpu)
+                        .with_context(|| format!("text encoder {}", dir.display()))?;
+                    let params = OnlineParams {
+                        mode,
+                        seed,
+                        ..OnlineParams::default()
+                    };
+                    let run = run_loop(OnlineExtender::new(model, text, params)?, chunks, physics)?;
+                    at.extend(run.at_transitions);
+                    inside.extend(run.inside);
+                    final_error += run.final_error / seeds as f32;
+                }
+                println!(
+                    "| {} | {} | {:.4} | {:.4} | {:.2} |",
+                    mode.name(),
+                    at.len(),
+                    mean(&at),
+                    mean(&inside),
+                    final_error
+                );
+            }
+            Ok(0)
+        }
+    }
+}
+
+fn mean(v: &[f32]) -> f32 {
+    v.iter().sum::<f32>() / v.len().max(1) as f32
+}
+
+/// The walk of a run: 2 m ahead, then (halfway) 2 m to the left of that.
+fn commands() -> [Command; 2] {
+    let walk = |id, location| Command {
+        id,
+        caption: "A person is walking.".into(),
+        location: Some(location),
+        ..Command::default()
+    };
+    [walk(1, [2.0, 0.0]), walk(2, [2.0, 2.0])]
+}
+
+/// The paper's discontinuity at frame `n`: mean over joints of |p(n+1) + p(n−1) − 2 p(n)| / t².
+pub fn joint_acceleration(prev: &WorldPose, at: &WorldPose, next: &WorldPose) -> f32 {
+    let dt = 1.0 / FPS;
+    (0..NUM_JOINTS)
+        .map(|j| {
+            (0..3)
+                .map(|k| (next[j][k] + prev[j][k] - 2.0 * at[j][k]).powi(2))
+                .sum::<f32>()
+                .sqrt()
+        })
+        .sum::<f32>()
+        / NUM_JOINTS as f32
+        / (dt * dt)
+}
+
+/// What one lockstep run measured.
+struct RunFigures {
+    at_transitions: Vec<f32>,
+    inside: Vec<f32>,
+    final_error: f32,
+}
+
+/// Executes reference frames: unchanged, or in bibo_sim.
+enum Executor {
+    Kinematic,
+    Physics(Box<Bridge>),
+}
+
+fn run_loop(mut ex: OnlineExtender, chunks: usize, physics: bool) -> anyhow::Result<RunFigures> {
+    let start = StartPose {
+        position: [0.0, 0.0],
+        yaw: 0.0,
+    };
+    let mut executor = if physics {
+        let scene = Scene {
+            name: "empty".into(),
+            room_type: RoomType::LivingRoom,
+            floor: vec![[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]],
+            wall_height: 2.5,
+            objects: Vec::new(),
+        };
+        let config = SimConfig {
+            start,
+            ..SimConfig::default()
+        };
+        Executor::Physics(Box::new(Bridge::new(&scene, &config)?))
+    } else {
+        Executor::Kinematic
+    };
+    let first = match &executor {
+        Executor::Physics(b) => b.initial_feedback().joints,
+        Executor::Kinematic => bibo_sim::poses::standing_frame(start.position, start.yaw),
+    };
+    ex.observe(0, first)?;
+    // The reference stream the simulator follows, by frame.
+    let mut stream: BTreeMap<i64, WorldPose> = BTreeMap::from([(0, first)]);
+    let mut figures = RunFigures {
+        at_transitions: Vec::new(),
+        inside: Vec::new(),
+        final_error: 0.0,
+    };
+    let [walk, turn] = commands();
+    let target = turn.location.expect("a location");
+    ex.set_command(walk)?;
+    let mut executed = 0i64;
+    for k in 0..chunks {
+        if k == chunks / 2 {
+            ex.set_command(turn.clone())?;
+        }
+        let trigger = ex.due().context("lockstep: a chunk is due once the buffer ran out")?;
+        let chunk = ex.generate(trigger)?;
+        // Frames up to the last executed one are stale: the simulator drops them.
+        let first_new = chunk.start_frame.max(executed + 1);
+        let skip = (first_new - chunk.start_frame) as usize;
+        stream.split_off(&first_new);
+        for (i, pose) in chunk.frames.iter().enumerate().skip(skip) {
+            stream.insert(chunk.start_frame + i as i64, *pose);
+        }
+        if k > 0 {
+            figures.at_transitions.push(joint_acceleration(
+                &stream[&(first_new - 1)],
+                &stream[&first_new],
+                &stream[&(first_new + 1)],
+            ));
+        }
+        for f in first_new + 1..first_new + chunk.frames.len() as i64 - skip as i64 - 1 {
+            figures
+                .inside
+                .push(joint_acceleration(&stream[&(f - 1)], &stream[&f], &stream[&(f + 1)]));
+        }
+        match &mut executor {
+            Executor::Kinematic => {
+                for (&f, pose) in stream.range(first_new..) {
+                    ex.observe(f, *pose)?;
+                    executed = f;
+                }
+            }
+            Executor::Physics(bridge) => {
+                let frames: Vec<WorldPose> = chunk.frames[skip..].to_vec();
+                bridge
+                    .accept(&motion_chunk(first_new as u32, FPS, &frames))
+                    .map_err(|e| anyhow::anyhow!("simulator refused chunk: {e}"))?;
+                while let Some(fb) = bridge.step_queued() {
+                    let fb = fb?;
+                    ex.observe(fb.frame as i64, fb.joints)?;
+                    executed = fb.frame as i64;
+                }
+            }
+        }
+    }
+    let pelvis = stream.last_key_value().expect("frames").1[0];
+    figures.final_error = ((pelvis[0] - target[0]).powi(2) + (pelvis[1] - target[1]).powi(2)).sqrt();
+    Ok(figures)
+}
