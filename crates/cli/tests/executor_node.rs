@@ -2,7 +2,8 @@
 //! /executor_command give a 40-frame chunk on /motion/raw starting after that frame and
 //! carrying the command's IK targets; a missing checkpoint or a bad mode ends the node with
 //! an error naming it. The checkpoint is a randomly initialised model of the default config
-//! (the plumbing does not depend on the weights).
+//! (the plumbing does not depend on the weights). DDS domains 230–231: the task's 250–259
+//! are above ROS_DOMAIN_ID's maximum of 232.
 
 mod common;
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
@@ -32,7 +33,7 @@ fn publish(d: u16, topic: &str, type_name: &str, json: &str) {
 
 #[test]
 fn executor_node_answers_a_command_with_a_chunk_after_the_executed_frame() {
-    let d = domain(250);
+    let d = domain(230);
     let checkpoint = random_checkpoint("node.safetensors");
     let mut node = bibo(d);
     node.args(["node", "executor", "--ros-args", "--params-file", "config/executor.yaml"]);
@@ -79,7 +80,7 @@ fn executor_node_answers_a_command_with_a_chunk_after_the_executed_frame() {
 
 #[test]
 fn executor_node_ends_with_an_error_naming_a_missing_checkpoint_or_bad_mode() {
-    let d = domain(250);
+    let d = domain(230);
     let mut node = bibo(d);
     node.args(["node", "executor", "--ros-args", "-p", "checkpoint:=models/none.safetensors"]);
     let out = run(node, Duration::from_secs(60));
