@@ -10,7 +10,9 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn matmul(c: &mut Criterion) {
     let mut group = c.benchmark_group("candle_matmul_f32");
-    group.sample_size(20).measurement_time(Duration::from_secs(5));
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(5));
     for n in [256usize, 512] {
         let mut rng = SeededRng::new(n as u64);
         let a = rng.randn((n, n), &Device::Cpu).unwrap();

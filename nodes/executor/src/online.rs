@@ -232,15 +232,20 @@ impl RootFrame {
         let location = command.location.map(|l| {
             let rel = self.rotate_in([l[0] - self.position[0], l[1] - self.position[1]]);
             let dist = (rel[0] * rel[0] + rel[1] * rel[1]).sqrt();
-            let scale = if dist > max_reach { max_reach / dist } else { 1.0 };
+            let scale = if dist > max_reach {
+                max_reach / dist
+            } else {
+                1.0
+            };
             [rel[0] * scale, rel[1] * scale]
         });
-        let facing = command.facing.map(|f| wrap_angle(f[1].atan2(f[0]) - self.heading));
+        let facing = command
+            .facing
+            .map(|f| wrap_angle(f[1].atan2(f[0]) - self.heading));
         let mut key_joints = [None; KEY_JOINT_COUNT];
         for (joint, p) in &command.joint_targets {
             if let Some(slot) = KEY_JOINTS.iter().position(|k| k == joint) {
-                let rel =
-                    self.rotate_in([p[0] - self.position[0], p[1] - self.position[1]]);
+                let rel = self.rotate_in([p[0] - self.position[0], p[1] - self.position[1]]);
                 key_joints[slot] = Some([rel[0], rel[1], p[2]]);
             }
         }
@@ -363,9 +368,15 @@ impl OnlineExtender {
                 ),
             ));
         }
-        for (name, v) in [("max_reach", params.max_reach), ("resync_distance", params.resync_distance)] {
+        for (name, v) in [
+            ("max_reach", params.max_reach),
+            ("resync_distance", params.resync_distance),
+        ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(ExecutorError::input(name, format!("{v} is not a positive number")));
+                return Err(ExecutorError::input(
+                    name,
+                    format!("{v} is not a positive number"),
+                ));
             }
         }
         Ok(OnlineExtender {
@@ -495,14 +506,24 @@ impl OnlineExtender {
         let (executed_poses, executed_rows) = self.executed_motion()?;
         // `start` is the first generated frame; the anchor is the frame before it, whose
         // feature row steps into it and whose root frame places the new motion.
-        let (start, generated_rows, anchor_row, mut anchor) = if mode == ExtensionMode::ExecutedOnly {
+        let (start, generated_rows, anchor_row, mut anchor) = if mode == ExtensionMode::ExecutedOnly
+        {
             // The executed rows end at frame now − 1, stepping to frame now.
             let last = executed_rows.len() - 1;
-            (now, None, executed_rows[last], RootFrame::of(&executed_poses[last]))
+            (
+                now,
+                None,
+                executed_rows[last],
+                RootFrame::of(&executed_poses[last]),
+            )
         } else {
             let end = self.buffer_end().expect("the stance fills the buffer");
             let replan = trigger == Trigger::NewCommand && self.params.trigger.replan_on_command;
-            let start = if replan || end < now { now + 1 } else { end + 1 };
+            let start = if replan || end < now {
+                now + 1
+            } else {
+                end + 1
+            };
             if end < start - 1 {
                 // The simulator held the last pose while starved (real time): hold it too.
                 let pose = self.reference[&end].pose;
@@ -533,8 +554,14 @@ impl OnlineExtender {
         };
         let executed = tensor(condition)?;
         let previous = tensor(previous)?;
-        let caption = Tensor::from_vec(self.text.embed(&command.caption)?, (1, self.text.dim()), &device)?;
-        let seed = SeededRng::new(self.params.seed ^ self.generations.wrapping_mul(0x9E37_79B9_7F4A_7C15)).next_u64();
+        let caption = Tensor::from_vec(
+            self.text.embed(&command.caption)?,
+            (1, self.text.dim()),
+            &device,
+        )?;
+        let seed =
+            SeededRng::new(self.params.seed ^ self.generations.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+                .next_u64();
         let future = self.model.generate_decoding(
             &GenerationRequest {
                 executed: &executed,

@@ -29,8 +29,8 @@ fn walking_to_a_target_two_metres_ahead_ends_within_half_a_metre() {
     let model = ExecutorModel::load(&path, &Device::Cpu).unwrap_or_else(|e| {
         panic!("{e} (the trained checkpoint comes from `bibo train`; see docs/executor.md)")
     });
-    let text = TextEncoder::load(text_encoder_dir("", Path::new(REPO)).unwrap(), &Device::Cpu)
-        .unwrap();
+    let text =
+        TextEncoder::load(text_encoder_dir("", Path::new(REPO)).unwrap(), &Device::Cpu).unwrap();
     let params = OnlineParams {
         seed: 11,
         ..OnlineParams::default()

@@ -4,11 +4,11 @@
 //! checkpoint: see closed_loop.rs.)
 
 use bibo_core::skeleton::{Joint, KEY_JOINTS};
-use bibo_executor::online::{
-    feature_rows, poses_from_rows, Command, ExtensionMode, OnlineExtender, OnlineParams,
-    RootFrame, Trigger, WorldPose,
-};
 use bibo_executor::node::text_encoder_dir;
+use bibo_executor::online::{
+    feature_rows, poses_from_rows, Command, ExtensionMode, OnlineExtender, OnlineParams, RootFrame,
+    Trigger, WorldPose,
+};
 use bibo_executor::text::TextEncoder;
 use bibo_executor::{ExecutorConfig, ExecutorModel};
 use candle_core::Device;
@@ -21,7 +21,8 @@ fn extender(mode: ExtensionMode) -> OnlineExtender {
     ))
     .unwrap();
     let model = ExecutorModel::new(config, &Device::Cpu).unwrap();
-    let dir = text_encoder_dir("", Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))).unwrap();
+    let dir =
+        text_encoder_dir("", Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))).unwrap();
     let text = TextEncoder::load(dir, &Device::Cpu).unwrap();
     let params = OnlineParams {
         mode,
@@ -95,17 +96,29 @@ fn commands_become_controls_in_the_heading_frame() {
         location: Some([0.0, 2.0]),
         facing: Some([-3.0, 0.0]),
         speed: Some(0.8),
-        joint_targets: vec![(Joint::LeftWrist, [1.5, 1.2, 0.9]), (Joint::LeftKnee, [0.0; 3])],
+        joint_targets: vec![
+            (Joint::LeftWrist, [1.5, 1.2, 0.9]),
+            (Joint::LeftKnee, [0.0; 3]),
+        ],
         ..walk_command(1)
     };
     let c = root.control(&command, 2.5);
     let l = c.location.unwrap();
-    assert!((l[0] - 1.0).abs() < 1e-6 && (l[1] - 1.0).abs() < 1e-6, "{l:?}");
+    assert!(
+        (l[0] - 1.0).abs() < 1e-6 && (l[1] - 1.0).abs() < 1e-6,
+        "{l:?}"
+    );
     assert!((c.facing.unwrap() - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
     assert_eq!(c.speed, Some(0.8));
-    let wrist = KEY_JOINTS.iter().position(|j| *j == Joint::LeftWrist).unwrap();
+    let wrist = KEY_JOINTS
+        .iter()
+        .position(|j| *j == Joint::LeftWrist)
+        .unwrap();
     let w = c.key_joints[wrist].unwrap();
-    assert!((w[0] - 0.2).abs() < 1e-6 && (w[1] + 0.5).abs() < 1e-6 && w[2] == 0.9, "{w:?}");
+    assert!(
+        (w[0] - 0.2).abs() < 1e-6 && (w[1] + 0.5).abs() < 1e-6 && w[2] == 0.9,
+        "{w:?}"
+    );
     assert_eq!(c.key_joints.iter().filter(|k| k.is_some()).count(), 1);
     // Far targets are pulled in to the reach, keeping the direction.
     let far = Command {
@@ -119,7 +132,11 @@ fn commands_become_controls_in_the_heading_frame() {
 #[test]
 fn chunks_start_after_the_stance_append_when_low_and_replan_on_new_commands() {
     let mut ex = extender(ExtensionMode::Full);
-    assert_eq!(ex.due(), None, "nothing is due before feedback and a command");
+    assert_eq!(
+        ex.due(),
+        None,
+        "nothing is due before feedback and a command"
+    );
     let start = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
     ex.observe(0, start).unwrap();
     assert_eq!(ex.due(), None, "no command yet");
@@ -127,7 +144,11 @@ fn chunks_start_after_the_stance_append_when_low_and_replan_on_new_commands() {
     let first = ex.step().unwrap().expect("a new command triggers");
     assert_eq!((first.start_frame, first.frames.len()), (1, 40));
     assert_eq!((first.command_id, first.trigger), (1, Trigger::NewCommand));
-    assert_eq!(ex.step().unwrap(), None, "40 frames left, more than the low-water mark");
+    assert_eq!(
+        ex.step().unwrap(),
+        None,
+        "40 frames left, more than the low-water mark"
+    );
 
     // Execute up to 10 frames left: the next chunk is appended after the buffer.
     for (k, pose) in first.frames[..30].iter().enumerate() {
@@ -135,7 +156,10 @@ fn chunks_start_after_the_stance_append_when_low_and_replan_on_new_commands() {
     }
     assert_eq!(ex.frames_left(), 10);
     let second = ex.step().unwrap().expect("the buffer is low");
-    assert_eq!((second.start_frame, second.trigger), (41, Trigger::BufferLow));
+    assert_eq!(
+        (second.start_frame, second.trigger),
+        (41, Trigger::BufferLow)
+    );
 
     // A new command replaces the queued frames, right after the last executed frame.
     ex.set_command(walk_command(2)).unwrap();
@@ -199,7 +223,12 @@ fn generation_is_seeded_and_every_mode_gives_finite_frames() {
             run(mode)
         };
         assert!(
-            chunk.frames.iter().flatten().flatten().all(|v| v.is_finite()),
+            chunk
+                .frames
+                .iter()
+                .flatten()
+                .flatten()
+                .all(|v| v.is_finite()),
             "{mode:?}"
         );
     }
@@ -224,7 +253,10 @@ fn non_finite_commands_and_feedback_are_errors_naming_the_field() {
     let mut pose = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
     pose[Joint::Head as usize][2] = f32::NAN;
     let err = ex.observe(0, pose).unwrap_err().to_string();
-    assert!(err.contains("feedback frame 0") && err.contains("head"), "{err}");
+    assert!(
+        err.contains("feedback frame 0") && err.contains("head"),
+        "{err}"
+    );
     assert_eq!(ex.last_executed(), None);
     assert_eq!(
         ExtensionMode::parse("both").unwrap_err().to_string(),
