@@ -132,3 +132,25 @@ fn mismatched_batch_sizes_are_an_error() {
     i.controls.pop();
     assert!(model.generate(&request(&i, 1)).is_err());
 }
+
+#[test]
+fn decoding_the_future_alone_ignores_the_previous_motion() {
+    // Joint decoding conditions the future on M_g through the causal decoder; decoding S_f
+    // alone (the ablation) must not depend on M_g at all.
+    use bibo_executor::model::Decoding;
+    let model = ExecutorModel::new(tiny_config(), &Device::Cpu).unwrap();
+    let mut i = inputs(1);
+    let joint = model.generate(&request(&i, 2)).unwrap();
+    let alone = model
+        .generate_decoding(&request(&i, 2), Decoding::FutureAlone)
+        .unwrap();
+    assert_eq!(alone.dims(), joint.dims());
+    assert!(max_abs_diff(&joint, &alone) > 1e-5);
+    i.previous = randn(77, &[1, 8, 12]);
+    let joint_other = model.generate(&request(&i, 2)).unwrap();
+    let alone_other = model
+        .generate_decoding(&request(&i, 2), Decoding::FutureAlone)
+        .unwrap();
+    assert!(max_abs_diff(&joint, &joint_other) > 1e-5);
+    assert_eq!(max_abs_diff(&alone, &alone_other), 0.0);
+}
