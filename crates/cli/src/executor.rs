@@ -1,4 +1,4 @@
-//! `bibo executor`: figures of the online extension without DDS. `transitions` runs the
+//! `bibo online`: figures of the executor's online extension without DDS. `transitions` runs the
 //! extension in a lockstep loop (the reference fed back as executed motion, or executed by
 //! bibo_sim in an empty room) and measures the discontinuity where each new chunk takes
 //! over (paper Table 4), per extension mode.
@@ -20,7 +20,7 @@ use bibo_sim::SimConfig;
 use candle_core::Device;
 use clap::Subcommand;
 
-/// The `bibo executor` subcommands.
+/// The `bibo online` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum ExecutorTool {
     /// Mean joint acceleration at the first executed frame of every new chunk, per mode.
@@ -51,7 +51,7 @@ pub enum ExecutorTool {
     },
 }
 
-/// Runs a `bibo executor` subcommand; returns the process exit code.
+/// Runs a `bibo online` subcommand; returns the process exit code.
 pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
     match cmd {
         ExecutorTool::Transitions {

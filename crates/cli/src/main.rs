@@ -57,9 +57,9 @@ enum Command {
     /// Motion data: the procedural training corpus.
     #[command(subcommand)]
     Motion(MotionCommand),
-    /// The motion executor's figures: transition discontinuity per extension mode.
+    /// The executor's online extension: transition discontinuity per extension mode.
     #[command(subcommand)]
-    Executor(bibo::executor::ExecutorTool),
+    Online(bibo::executor::ExecutorTool),
 }
 
 #[derive(Subcommand)]
@@ -203,7 +203,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
-        Command::Executor(cmd) => bibo::executor::run(cmd),
+        Command::Online(cmd) => bibo::executor::run(cmd),
         Command::Launch {
             file,
             args,
