@@ -70,6 +70,9 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
                 .map(|m| ExtensionMode::parse(m).context("--modes"))
                 .collect::<anyhow::Result<Vec<_>>>()?;
             let dir = text_encoder_dir(&dir, Path::new("."))?;
+            // Fail on a bad checkpoint before printing the table.
+            ExecutorModel::load(&checkpoint, &Device::Cpu)
+                .with_context(|| format!("--checkpoint {}", checkpoint.display()))?;
             println!(
                 "checkpoint {}, {chunks} chunks x {seeds} seeds per mode, feedback: {}",
                 checkpoint.display(),
