@@ -63,6 +63,9 @@ enum Command {
     /// The instruction compiler: offline accuracy figures.
     #[command(subcommand)]
     Compiler(bibo::compiler::CompilerCommand),
+    /// The executor's online extension: transition discontinuity per extension mode.
+    #[command(subcommand)]
+    Online(bibo::executor::ExecutorTool),
 }
 
 #[derive(Subcommand)]
@@ -208,6 +211,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         Command::Scene(cmd) => bibo::scene::run(cmd),
         Command::Render(cmd) => bibo::render::run(cmd),
         Command::Compiler(cmd) => bibo::compiler::run(cmd),
+        Command::Online(cmd) => bibo::executor::run(cmd),
         Command::Launch {
             file,
             args,
