@@ -1,4 +1,5 @@
-# A smaller executor sized for training on a 2-core CPU; same code and sampler as paper.yaml.
+# A small executor sized for training in under an hour on a loaded 2-core CPU (see
+# models/executor/README.md); same code and sampler as paper.yaml.
 model:
   feature_dim: 263
   frames_per_token: 4
@@ -7,8 +8,8 @@ model:
   prefix_frames: 20
   future_frames: 40
   kl_weight: 1.0e-4
-  vae: {hidden: 128, ffn: 512, heads: 4, layers: 5}
-  denoiser: {hidden: 128, ffn: 512, heads: 4, layers: 5}
+  vae: {hidden: 64, ffn: 256, heads: 4, layers: 3}
+  denoiser: {hidden: 128, ffn: 512, heads: 4, layers: 3}
   diffusion:
     train_timesteps: 1000
     beta_start: 0.00085
@@ -17,8 +18,8 @@ model:
     guidance_scale: 7.5
     cond_dropout: 0.1
 training:
-  learning_rate: 5.0e-4
-  warmup_steps: 500
-  total_steps: 20000
+  learning_rate: 1.0e-3
+  warmup_steps: 50
+  total_steps: 1000
   grad_clip: 1.0
   seed: 1234

@@ -7,3 +7,4 @@ pub mod launch;
 pub mod nodes;
 pub mod scene;
 pub mod topic;
+pub mod train;

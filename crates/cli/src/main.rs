@@ -57,6 +57,11 @@ enum Command {
     /// Motion data: the procedural training corpus.
     #[command(subcommand)]
     Motion(MotionCommand),
+    /// Train the executor's VAE or denoiser.
+    Train(bibo::train::TrainArgs),
+    /// Executor model tools: metrics of a checkpoint.
+    #[command(subcommand)]
+    Executor(bibo::train::ExecutorCommand),
 }
 
 #[derive(Subcommand)]
@@ -200,6 +205,8 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
+        Command::Train(args) => bibo::train::train(args),
+        Command::Executor(cmd) => bibo::train::executor(cmd),
         Command::Launch {
             file,
             args,

@@ -62,6 +62,11 @@ impl HumanMl3dDir {
         Ok(Self { root })
     }
 
+    /// The corpus directory.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
     /// Clip ids: the lines of `<split>.txt`, or every `new_joint_vecs/*.npy` when `split` is
     /// `None`; sorted, so the order is reproducible.
     pub fn ids(&self, split: Option<&str>) -> Result<Vec<String>> {

@@ -19,6 +19,16 @@ impl SeededRng {
         }
     }
 
+    /// The internal state, for [`SeededRng::from_state`] (resuming a stream).
+    pub fn state(&self) -> u64 {
+        self.state
+    }
+
+    /// Continues the stream whose [`SeededRng::state`] was `state`.
+    pub fn from_state(state: u64) -> Self {
+        Self { state }
+    }
+
     /// Next raw 64-bit value.
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);

@@ -1,0 +1,318 @@
+//! `bibo train vae|denoiser`: trains the executor's stages on a HumanML3D-format corpus (the
+//! procedural corpus by default, generated from its seed when missing), and
+//! `bibo executor metrics`: reconstruction and control errors of a checkpoint.
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+use anyhow::{bail, Context as _};
+use bibo_executor::data::HumanMl3dDir;
+use bibo_executor::dataset::WindowOptions;
+use bibo_executor::metrics::{control_errors, reconstruction_mpjpe, MetricsOptions};
+use bibo_executor::text::TextEncoder;
+use bibo_executor::training::{load_split, Progress, RunOptions, Stage, TrainingRun};
+use bibo_executor::{ExecutorConfig, ExecutorModel};
+use candle_core::Device;
+use clap::{Args, Subcommand, ValueEnum};
+
+/// The stage argument of `bibo train`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StageArg {
+    /// The causal VAE.
+    Vae,
+    /// The latent denoiser (needs a trained VAE checkpoint).
+    Denoiser,
+}
+
+/// Where the corpus comes from: a directory, or the procedural corpus of a seed.
+#[derive(Debug, Clone, Args)]
+pub struct DataArgs {
+    /// HumanML3D-format directory; default: the procedural corpus runs/corpus-<clips>-seed<seed>,
+    /// generated when missing.
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// Clips of the default procedural corpus.
+    #[arg(long, default_value_t = 3000)]
+    pub corpus_clips: usize,
+    /// Seed of the default procedural corpus.
+    #[arg(long, default_value_t = 0)]
+    pub corpus_seed: u64,
+    /// MiniLM model directory (default: BIBO_TEXT_ENCODER_DIR, else the .venv package).
+    #[arg(long)]
+    pub text_encoder: Option<PathBuf>,
+}
+
+/// Arguments of `bibo train`.
+#[derive(Debug, Clone, Args)]
+pub struct TrainArgs {
+    /// Which stage to train.
+    #[arg(value_enum)]
+    pub stage: StageArg,
+    #[command(flatten)]
+    pub data: DataArgs,
+    /// Model and optimiser configuration (ignored when resuming or training the denoiser:
+    /// the checkpoint carries its config).
+    #[arg(long, default_value = "config/executor/default.yaml")]
+    pub config: PathBuf,
+    /// Total steps of the stage (default: training.total_steps of the config).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    /// Windows per batch.
+    #[arg(long, default_value_t = 64)]
+    pub batch: usize,
+    /// Output directory of checkpoints.
+    #[arg(long, default_value = "runs/executor")]
+    pub out: PathBuf,
+    /// Continue from this checkpoint (its .state.safetensors must be next to it).
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// The trained VAE for the denoiser stage (default: OUT/vae.safetensors).
+    #[arg(long)]
+    pub vae: Option<PathBuf>,
+    /// Seed of initialisation, noise and data sampling (default: training.seed of the config).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// CPU threads (sets RAYON_NUM_THREADS).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Validate every this many steps.
+    #[arg(long, default_value_t = 250)]
+    pub validate_every: usize,
+    /// Batches in a validation.
+    #[arg(long, default_value_t = 4)]
+    pub validation_batches: usize,
+    /// Checkpoint every this many steps.
+    #[arg(long, default_value_t = 500)]
+    pub checkpoint_every: usize,
+}
+
+/// `bibo executor ...` sub-commands.
+#[derive(Debug, Clone, Subcommand)]
+pub enum ExecutorCommand {
+    /// VAE reconstruction MPJPE and control errors (paper Table 9) of a checkpoint on the
+    /// held-out (test) split.
+    Metrics {
+        /// The checkpoint.
+        #[arg(long)]
+        checkpoint: PathBuf,
+        #[command(flatten)]
+        data: DataArgs,
+        /// Held-out windows per measured signal.
+        #[arg(long, default_value_t = 64)]
+        windows: usize,
+        /// Seed of the window choice and generation noise.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+        /// CPU threads (sets RAYON_NUM_THREADS).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn set_threads(threads: Option<usize>) {
+    if let Some(n) = threads {
+        // Read by candle's CPU backend when its thread pool starts, which is later.
+        std::env::set_var("RAYON_NUM_THREADS", n.to_string());
+    }
+}
+
+/// The corpus directory: `--data`, or the procedural corpus of the seed (generated if absent).
+fn corpus_dir(args: &DataArgs) -> anyhow::Result<HumanMl3dDir> {
+    let dir = match &args.data {
+        Some(dir) => {
+            if !dir.is_dir() {
+                bail!("--data {}: no such directory", dir.display());
+            }
+            dir.clone()
+        }
+        None => {
+            let dir = PathBuf::from(format!(
+                "runs/corpus-{}-seed{}",
+                args.corpus_clips, args.corpus_seed
+            ));
+            if !dir.join("new_joint_vecs").is_dir() {
+                eprintln!(
+                    "generating the procedural corpus ({} clips, seed {}) in {}",
+                    args.corpus_clips,
+                    args.corpus_seed,
+                    dir.display()
+                );
+                let opts = bibo_motion::CorpusOptions {
+                    clips: args.corpus_clips,
+                    seed: args.corpus_seed,
+                    ..Default::default()
+                };
+                bibo_motion::generate_corpus(&opts, &dir)
+                    .with_context(|| format!("generating the corpus in {}", dir.display()))?;
+            }
+            dir
+        }
+    };
+    HumanMl3dDir::open(&dir).with_context(|| format!("--data {}", dir.display()))
+}
+
+fn text_encoder(args: &DataArgs, device: &Device) -> anyhow::Result<TextEncoder> {
+    Ok(match &args.text_encoder {
+        Some(dir) => TextEncoder::load(dir, device)?,
+        None => TextEncoder::locate(&std::env::current_dir()?, device)?,
+    })
+}
+
+/// Runs `bibo train`.
+pub fn train(args: TrainArgs) -> anyhow::Result<i32> {
+    set_threads(args.threads);
+    if args.batch == 0 {
+        bail!("--batch must be positive");
+    }
+    let device = Device::Cpu;
+    let stage = match args.stage {
+        StageArg::Vae => Stage::Vae,
+        StageArg::Denoiser => Stage::Denoiser,
+    };
+    let dir = corpus_dir(&args.data)?;
+    let mut model = match (&args.resume, stage) {
+        (Some(ckpt), _) => ExecutorModel::load(ckpt, &device)
+            .with_context(|| format!("--resume {}", ckpt.display()))?,
+        (None, Stage::Vae) => {
+            let mut config = ExecutorConfig::from_file(&args.config)?;
+            if let Some(seed) = args.seed {
+                config.training.seed = seed;
+            }
+            let mut model = ExecutorModel::new(config, &device)?;
+            let (mean, std) = dir.stats()?;
+            model.set_normalisation(&mean, &std)?;
+            model
+        }
+        (None, Stage::Denoiser) => {
+            let vae = args
+                .vae
+                .clone()
+                .unwrap_or_else(|| args.out.join("vae.safetensors"));
+            let mut model = ExecutorModel::load(&vae, &device)
+                .with_context(|| format!("the VAE checkpoint (--vae) {}", vae.display()))?;
+            if let Some(seed) = args.seed {
+                model.config.training.seed = seed;
+            }
+            model
+        }
+    };
+    if let Some(steps) = args.steps {
+        model.config.training.total_steps = steps;
+    }
+    let steps = model.config.training.total_steps;
+    let m = &model.config.model;
+    let windows = WindowOptions::new(m.prefix_frames, m.future_frames);
+    let encoder = match stage {
+        Stage::Denoiser => Some(text_encoder(&args.data, &device)?),
+        Stage::Vae => None,
+    };
+    let started = std::time::Instant::now();
+    let train_data = load_split(&dir, Some("train"), windows.clone(), encoder.as_ref())
+        .context("loading the train split")?;
+    let val_data = load_split(&dir, Some("val"), windows, encoder.as_ref())
+        .context("loading the val split")?;
+    let (regular, moving, stance) = train_data.sampler.counts();
+    eprintln!(
+        "{}: {} train clips ({regular} windows, {moving} moving, {stance} stance), {} val clips, loaded in {:.1} s",
+        stage.name(),
+        train_data.corpus.clips.len(),
+        val_data.corpus.clips.len(),
+        started.elapsed().as_secs_f64()
+    );
+    let options = RunOptions {
+        stage,
+        steps,
+        batch: args.batch,
+        validate_every: args.validate_every,
+        validation_batches: args.validation_batches,
+        checkpoint_every: args.checkpoint_every,
+        out_dir: args.out.clone(),
+        data_seed: model.config.training.seed.wrapping_add(3),
+    };
+    let mut run = TrainingRun::new(&model, &train_data, &val_data, options)?;
+    if let Some(ckpt) = &args.resume {
+        run.resume_from(ckpt)?;
+        eprintln!("resumed at step {}", run.step());
+    }
+    let tty = std::io::stderr().is_terminal();
+    let summary = run.run(|p| print_progress(stage, p, tty))?;
+    if tty {
+        eprintln!();
+    }
+    println!(
+        "{}",
+        serde_json::json!({
+            "stage": stage.name(),
+            "steps": summary.steps,
+            "batch": args.batch,
+            "final_loss": summary.final_loss,
+            "validation_loss": summary.validation_loss,
+            "wall_seconds": summary.wall_seconds,
+            "checkpoint": summary.checkpoint,
+        })
+    );
+    Ok(0)
+}
+
+fn print_progress(stage: Stage, p: &Progress, tty: bool) {
+    let val = p
+        .validation_loss
+        .map_or_else(|| "-".to_string(), |v| format!("{v:.4}"));
+    let eta = p.eta_seconds as u64;
+    let line = format!(
+        "{} {}/{} loss {:.4} val {val} {:.2} steps/s ETA {}m{:02}s",
+        stage.name(),
+        p.step,
+        p.total,
+        p.loss,
+        p.steps_per_second,
+        eta / 60,
+        eta % 60
+    );
+    if tty {
+        eprint!("\r{line}   ");
+        let _ = std::io::stderr().flush();
+    } else if p.step % 50 == 0 || p.step == p.total {
+        eprintln!("{line}");
+    }
+}
+
+/// Runs `bibo executor ...`.
+pub fn executor(cmd: ExecutorCommand) -> anyhow::Result<i32> {
+    match cmd {
+        ExecutorCommand::Metrics {
+            checkpoint,
+            data,
+            windows,
+            seed,
+            threads,
+        } => {
+            set_threads(threads);
+            let device = Device::Cpu;
+            let model = ExecutorModel::load(&checkpoint, &device)
+                .with_context(|| format!("--checkpoint {}", checkpoint.display()))?;
+            let dir = corpus_dir(&data)?;
+            let encoder = text_encoder(&data, &device)?;
+            let m = &model.config.model;
+            let split = load_split(
+                &dir,
+                Some("test"),
+                WindowOptions::new(m.prefix_frames, m.future_frames),
+                Some(&encoder),
+            )
+            .context("loading the test split")?;
+            let opts = MetricsOptions { windows, seed };
+            let mpjpe = reconstruction_mpjpe(&model, &split, &opts)?;
+            let controls = control_errors(&model, &split, &opts)?;
+            let report = serde_json::json!({
+                "checkpoint": checkpoint,
+                "data": dir.root(),
+                "test_clips": split.corpus.clips.len(),
+                "vae_reconstruction_mpjpe_mm": mpjpe,
+                "control_mae": controls,
+            });
+            println!("{}", serde_json::to_string_pretty(&report)?);
+            Ok(0)
+        }
+    }
+}

@@ -1,0 +1,279 @@
+//! Training windows cut from a HumanML3D-format corpus: `prefix` executed rows followed by
+//! `future` rows to generate, with the joint positions recovered from the features (for the
+//! control targets), the captions, and a seeded sampler that mixes in stance-prefix windows
+//! (the motion starting from rest) and windows where the root travels (walking to a target).
+
+use bibo_motion::features::{layout, Pose};
+use bibo_motion::{recover_from_ric, Features, FEATURE_DIM};
+
+use crate::data::HumanMl3dDir;
+use crate::rng::SeededRng;
+use crate::{ExecutorError, Result};
+
+/// One clip held in memory for training.
+#[derive(Debug, Clone)]
+pub struct MotionClip {
+    /// The clip id (file stem).
+    pub id: String,
+    /// Raw (un-normalised) features, `rows × FEATURE_DIM`, row-major.
+    pub features: Vec<f32>,
+    /// Joint positions recovered from the features, one pose per row (HumanML3D frame).
+    pub joints: Vec<Pose>,
+    /// The clip's caption sentences (time spans are not used: each caption labels the clip).
+    pub captions: Vec<String>,
+}
+
+impl MotionClip {
+    /// Number of feature rows.
+    pub fn rows(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Feature row `t`.
+    pub fn row(&self, t: usize) -> &[f32] {
+        &self.features[t * FEATURE_DIM..(t + 1) * FEATURE_DIM]
+    }
+
+    /// The standing row that a stance prefix repeats: row 0 with every velocity set to 0
+    /// and all four feet in contact, i.e. the first pose held still.
+    pub fn stance_row(&self) -> Vec<f32> {
+        let mut row = self.row(0).to_vec();
+        row[layout::ROOT_YAW_VEL] = 0.0;
+        row[layout::ROOT_XZ_VEL].fill(0.0);
+        row[layout::LOCAL_VEL].fill(0.0);
+        row[layout::FOOT_CONTACT].fill(1.0);
+        row
+    }
+}
+
+/// The clips of one split of a corpus, with its normalisation statistics.
+#[derive(Debug, Clone)]
+pub struct MotionCorpus {
+    /// The clips, in id order.
+    pub clips: Vec<MotionClip>,
+    /// `Mean.npy` of the corpus.
+    pub mean: Vec<f32>,
+    /// `Std.npy` of the corpus.
+    pub std: Vec<f32>,
+}
+
+impl MotionCorpus {
+    /// Loads the clips listed in `<split>.txt` (every clip when `split` is `None`); clips
+    /// shorter than `min_rows` are skipped. Errors name the file.
+    pub fn load(dir: &HumanMl3dDir, split: Option<&str>, min_rows: usize) -> Result<Self> {
+        let (mean, std) = dir.stats()?;
+        if mean.len() != FEATURE_DIM {
+            return Err(ExecutorError::Data {
+                path: dir.root().join("Mean.npy"),
+                message: format!("{} values, expected {FEATURE_DIM}", mean.len()),
+            });
+        }
+        let mut clips = Vec::new();
+        for id in dir.ids(split)? {
+            let clip = dir.clip(&id)?;
+            if clip.feature_dim != FEATURE_DIM {
+                return Err(ExecutorError::Data {
+                    path: dir.root().join("new_joint_vecs").join(format!("{id}.npy")),
+                    message: format!(
+                        "{} features per row, expected {FEATURE_DIM}",
+                        clip.feature_dim
+                    ),
+                });
+            }
+            if clip.frames < min_rows.max(2) {
+                continue;
+            }
+            let features =
+                Features::from_flat(clip.features).expect("row length checked just above");
+            let joints = recover_from_ric(&features);
+            clips.push(MotionClip {
+                id,
+                features: features.as_flat().to_vec(),
+                joints,
+                captions: clip.captions.into_iter().map(|c| c.text).collect(),
+            });
+        }
+        if clips.is_empty() {
+            return Err(ExecutorError::Data {
+                path: dir.root().to_path_buf(),
+                message: format!(
+                    "no clip of split {} has {min_rows} rows or more",
+                    split.unwrap_or("(all)")
+                ),
+            });
+        }
+        Ok(Self { clips, mean, std })
+    }
+}
+
+/// Where a training window lies in its clip.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Window {
+    /// Index of the clip in [`MotionCorpus::clips`].
+    pub clip: usize,
+    /// First future row; the prefix is the `prefix` rows before it.
+    pub start: usize,
+    /// The prefix is the clip's stance row repeated (and `start` is 0).
+    pub stance: bool,
+}
+
+/// Shape and mix of the sampled windows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowOptions {
+    /// Executed prefix rows (20 in the paper).
+    pub prefix: usize,
+    /// Future rows (40 in the paper).
+    pub future: usize,
+    /// Fraction of windows with a stance prefix.
+    pub stance_fraction: f64,
+    /// Fraction of the other windows drawn among those whose root travels at least
+    /// `moving_distance` over the future (walking to a location).
+    pub moving_fraction: f64,
+    /// Horizontal root travel (metres) that makes a window a moving one.
+    pub moving_distance: f32,
+}
+
+impl WindowOptions {
+    /// The default mix for prefix/future lengths: 20 % stance, half of the rest moving ≥ 0.5 m.
+    pub fn new(prefix: usize, future: usize) -> Self {
+        Self {
+            prefix,
+            future,
+            stance_fraction: 0.2,
+            moving_fraction: 0.5,
+            moving_distance: 0.5,
+        }
+    }
+}
+
+/// The prefix and future poses of a window: `reference` is the pose at the end of the prefix
+/// (for a stance window the first pose), `future` the poses of the future rows.
+#[derive(Debug, Clone, Copy)]
+pub struct WindowPoses<'a> {
+    /// Pose at the end of the executed prefix.
+    pub reference: &'a Pose,
+    /// Poses of the future rows.
+    pub future: &'a [Pose],
+}
+
+/// A seeded sampler of windows over a corpus.
+#[derive(Debug, Clone)]
+pub struct WindowSampler {
+    options: WindowOptions,
+    regular: Vec<Window>,
+    moving: Vec<Window>,
+    stance: Vec<Window>,
+}
+
+impl WindowSampler {
+    /// Lists the windows of `corpus`; errors if it has no window of the needed length.
+    pub fn new(corpus: &MotionCorpus, options: WindowOptions) -> Result<Self> {
+        let (p, f) = (options.prefix, options.future);
+        let mut sampler = Self {
+            options,
+            regular: Vec::new(),
+            moving: Vec::new(),
+            stance: Vec::new(),
+        };
+        for (c, clip) in corpus.clips.iter().enumerate() {
+            if clip.rows() >= f {
+                sampler.stance.push(Window {
+                    clip: c,
+                    start: 0,
+                    stance: true,
+                });
+            }
+            if clip.rows() < p + f {
+                continue;
+            }
+            for start in p..=clip.rows() - f {
+                let w = Window {
+                    clip: c,
+                    start,
+                    stance: false,
+                };
+                sampler.regular.push(w);
+                let poses = window_poses(corpus, &w, f);
+                if root_travel(poses.reference, &poses.future[f - 1])
+                    >= sampler.options.moving_distance
+                {
+                    sampler.moving.push(w);
+                }
+            }
+        }
+        if sampler.regular.is_empty() && sampler.stance.is_empty() {
+            return Err(ExecutorError::input(
+                "corpus",
+                format!("no clip has the {f} rows a window needs"),
+            ));
+        }
+        Ok(sampler)
+    }
+
+    /// The options the sampler was built with.
+    pub fn options(&self) -> &WindowOptions {
+        &self.options
+    }
+
+    /// Number of (regular, moving, stance) windows available.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        (self.regular.len(), self.moving.len(), self.stance.len())
+    }
+
+    /// Draws one window: stance with probability `stance_fraction` (or when no regular
+    /// window exists), else a moving one with probability `moving_fraction`, else any.
+    pub fn sample(&self, rng: &mut SeededRng) -> Window {
+        let o = &self.options;
+        let stance = rng.uniform() < o.stance_fraction;
+        let moving = rng.uniform() < o.moving_fraction;
+        let pool = if (stance && !self.stance.is_empty()) || self.regular.is_empty() {
+            &self.stance
+        } else if moving && !self.moving.is_empty() {
+            &self.moving
+        } else {
+            &self.regular
+        };
+        pool[rng.below(pool.len())]
+    }
+}
+
+/// The reference and future poses of window `w` with `future` future rows.
+pub fn window_poses<'a>(corpus: &'a MotionCorpus, w: &Window, future: usize) -> WindowPoses<'a> {
+    let joints = &corpus.clips[w.clip].joints;
+    let reference = if w.stance {
+        &joints[0]
+    } else {
+        &joints[w.start - 1]
+    };
+    WindowPoses {
+        reference,
+        future: &joints[w.start..w.start + future],
+    }
+}
+
+/// The raw feature rows of window `w`: `prefix` rows (the stance row repeated for a stance
+/// window) followed by `future` rows, row-major.
+pub fn window_rows(corpus: &MotionCorpus, w: &Window, prefix: usize, future: usize) -> Vec<f32> {
+    let clip = &corpus.clips[w.clip];
+    let mut rows = Vec::with_capacity((prefix + future) * FEATURE_DIM);
+    if w.stance {
+        let still = clip.stance_row();
+        for _ in 0..prefix {
+            rows.extend_from_slice(&still);
+        }
+    } else {
+        rows.extend_from_slice(
+            &clip.features[(w.start - prefix) * FEATURE_DIM..w.start * FEATURE_DIM],
+        );
+    }
+    rows.extend_from_slice(
+        &clip.features[w.start * FEATURE_DIM..(w.start + future) * FEATURE_DIM],
+    );
+    rows
+}
+
+/// Horizontal distance between the pelvis of two poses.
+fn root_travel(a: &Pose, b: &Pose) -> f32 {
+    let (p, q) = (a[0], b[0]);
+    ((q[0] - p[0]).powi(2) + (q[2] - p[2]).powi(2)).sqrt()
+}
