@@ -46,12 +46,31 @@ fn ok(args: &[&str]) -> serde_json::Value {
 #[test]
 fn train_both_stages_then_measure_the_checkpoint() {
     let tmp = tempfile::tempdir().unwrap();
-    let (corpus, run, config) = (tmp.path().join("corpus"), tmp.path().join("run"), tmp.path().join("tiny.yaml"));
+    let (corpus, run, config) = (
+        tmp.path().join("corpus"),
+        tmp.path().join("run"),
+        tmp.path().join("tiny.yaml"),
+    );
     std::fs::write(&config, TINY).unwrap();
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    ok(&["motion", "corpus", "--clips", "24", "--seed", "11", "--captions", "1", "--out", &s(&corpus)]);
+    ok(&[
+        "motion",
+        "corpus",
+        "--clips",
+        "24",
+        "--seed",
+        "11",
+        "--captions",
+        "1",
+        "--out",
+        &s(&corpus),
+    ]);
     let common = ["--data", &s(&corpus), "--batch", "4", "--out", &s(&run)];
-    let vae = ok(&[&["train", "vae", "--config", &s(&config), "--steps", "3"], &common[..]].concat());
+    let vae = ok(&[
+        &["train", "vae", "--config", &s(&config), "--steps", "3"],
+        &common[..],
+    ]
+    .concat());
     assert_eq!(vae["steps"], 3);
     let model = ExecutorModel::load(run.join("vae.safetensors"), &Device::Cpu).unwrap();
     assert_eq!(model.config.training.total_steps, 3);
@@ -63,15 +82,44 @@ fn train_both_stages_then_measure_the_checkpoint() {
     let ckpt = run.join("denoiser.safetensors");
     ExecutorModel::load(&ckpt, &Device::Cpu).unwrap();
 
-    let resumed = ok(&[&["train", "denoiser", "--steps", "3", "--resume", &s(&run.join("denoiser-000002.safetensors"))], &common[..]].concat());
+    let resumed = ok(&[
+        &[
+            "train",
+            "denoiser",
+            "--steps",
+            "3",
+            "--resume",
+            &s(&run.join("denoiser-000002.safetensors")),
+        ],
+        &common[..],
+    ]
+    .concat());
     assert_eq!(resumed["steps"], 3);
 
-    let metrics = ok(&["executor", "metrics", "--checkpoint", &s(&ckpt), "--data", &s(&corpus), "--windows", "2"]);
+    let metrics = ok(&[
+        "executor",
+        "metrics",
+        "--checkpoint",
+        &s(&ckpt),
+        "--data",
+        &s(&corpus),
+        "--windows",
+        "2",
+    ]);
     assert!(metrics["vae_reconstruction_mpjpe_mm"].as_f64().unwrap() > 0.0);
     for key in ["location_m", "facing_rad", "speed_mps"] {
-        assert!(metrics["control_mae"][key].as_f64().unwrap().is_finite(), "{key}");
+        assert!(
+            metrics["control_mae"][key].as_f64().unwrap().is_finite(),
+            "{key}"
+        );
     }
-    assert_eq!(metrics["control_mae"]["key_joints_m"].as_object().unwrap().len(), 6);
+    assert_eq!(
+        metrics["control_mae"]["key_joints_m"]
+            .as_object()
+            .unwrap()
+            .len(),
+        6
+    );
 }
 
 #[test]
@@ -86,5 +134,8 @@ fn bad_inputs_are_errors_naming_them() {
     std::fs::write(&bad, b"not a checkpoint").unwrap();
     let out = bibo(&["executor", "metrics", "--checkpoint", bad.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("bad.safetensors"), "{err}");
+    assert!(
+        !out.status.success() && err.contains("bad.safetensors"),
+        "{err}"
+    );
 }

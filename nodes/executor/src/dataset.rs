@@ -266,9 +266,7 @@ pub fn window_rows(corpus: &MotionCorpus, w: &Window, prefix: usize, future: usi
             &clip.features[(w.start - prefix) * FEATURE_DIM..w.start * FEATURE_DIM],
         );
     }
-    rows.extend_from_slice(
-        &clip.features[w.start * FEATURE_DIM..(w.start + future) * FEATURE_DIM],
-    );
+    rows.extend_from_slice(&clip.features[w.start * FEATURE_DIM..(w.start + future) * FEATURE_DIM]);
     rows
 }
 

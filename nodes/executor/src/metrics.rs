@@ -12,7 +12,9 @@ use serde::Serialize;
 
 use crate::control::{ControlInput, KEY_JOINT_COUNT};
 use crate::control_table::{window_targets, wrap_angle, ControlCombination, WindowTargets};
-use crate::dataset::{window_poses, window_rows, Window, WindowOptions, WindowSampler, WindowPoses};
+use crate::dataset::{
+    window_poses, window_rows, Window, WindowOptions, WindowPoses, WindowSampler,
+};
 use crate::model::{ExecutorModel, GenerationRequest};
 use crate::rng::SeededRng;
 use crate::training::SplitData;
@@ -46,7 +48,12 @@ pub struct ControlErrors {
 }
 
 /// Regular (non-stance) held-out windows, uniformly drawn.
-fn held_out_windows(split: &SplitData, model: &ExecutorModel, n: usize, rng: &mut SeededRng) -> Result<Vec<Window>> {
+fn held_out_windows(
+    split: &SplitData,
+    model: &ExecutorModel,
+    n: usize,
+    rng: &mut SeededRng,
+) -> Result<Vec<Window>> {
     let m = &model.config.model;
     let options = WindowOptions {
         stance_fraction: 0.0,
@@ -66,15 +73,26 @@ fn joints_of(rows: Vec<f32>) -> Result<Vec<Pose>> {
 
 /// Mean per-joint position error (mm) between the held-out windows (prefix + future rows)
 /// and their VAE reconstructions (posterior mean), both turned into joints.
-pub fn reconstruction_mpjpe(model: &ExecutorModel, split: &SplitData, opts: &MetricsOptions) -> Result<f32> {
+pub fn reconstruction_mpjpe(
+    model: &ExecutorModel,
+    split: &SplitData,
+    opts: &MetricsOptions,
+) -> Result<f32> {
     let m = &model.config.model;
     let (p, f) = (m.prefix_frames, m.future_frames);
     let mut rng = SeededRng::new(opts.seed);
     let windows = held_out_windows(split, model, opts.windows, &mut rng)?;
     let (mut total, mut count) = (0f64, 0usize);
     for chunk in windows.chunks(BATCH) {
-        let rows: Vec<f32> = chunk.iter().flat_map(|w| window_rows(&split.corpus, w, p, f)).collect();
-        let raw = Tensor::from_vec(rows.clone(), (chunk.len(), p + f, FEATURE_DIM), model.device())?;
+        let rows: Vec<f32> = chunk
+            .iter()
+            .flat_map(|w| window_rows(&split.corpus, w, p, f))
+            .collect();
+        let raw = Tensor::from_vec(
+            rows.clone(),
+            (chunk.len(), p + f, FEATURE_DIM),
+            model.device(),
+        )?;
         let latents = model.vae.encode(&model.normalise(&raw)?)?.mean;
         let recon = model.denormalise(&model.vae.decode(&latents)?)?;
         let recon: Vec<f32> = recon.flatten_all()?.to_vec1()?;
@@ -149,7 +167,11 @@ fn generated_targets(
 }
 
 fn distance(a: &[f32], b: &[f32]) -> f32 {
-    a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f32>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f32>()
+        .sqrt()
 }
 
 fn mean(values: impl Iterator<Item = f32>) -> f32 {
@@ -158,7 +180,11 @@ fn mean(values: impl Iterator<Item = f32>) -> f32 {
 }
 
 /// Control errors of generation on held-out windows, one signal given at a time.
-pub fn control_errors(model: &ExecutorModel, split: &SplitData, opts: &MetricsOptions) -> Result<ControlErrors> {
+pub fn control_errors(
+    model: &ExecutorModel,
+    split: &SplitData,
+    opts: &MetricsOptions,
+) -> Result<ControlErrors> {
     let mut rng = SeededRng::new(opts.seed.wrapping_add(1));
     let windows = held_out_windows(split, model, opts.windows, &mut rng)?;
     let none = ControlCombination {
@@ -167,24 +193,49 @@ pub fn control_errors(model: &ExecutorModel, split: &SplitData, opts: &MetricsOp
         speed: false,
         key_joints: [false; KEY_JOINT_COUNT],
     };
-    let mut run = |combo: ControlCombination| generated_targets(model, split, &windows, &combo, &mut rng);
-    let location = run(ControlCombination { location: true, ..none })?;
-    let facing = run(ControlCombination { facing: true, ..none })?;
-    let speed = run(ControlCombination { speed: true, ..none })?;
+    let mut run =
+        |combo: ControlCombination| generated_targets(model, split, &windows, &combo, &mut rng);
+    let location = run(ControlCombination {
+        location: true,
+        ..none
+    })?;
+    let facing = run(ControlCombination {
+        facing: true,
+        ..none
+    })?;
+    let speed = run(ControlCombination {
+        speed: true,
+        ..none
+    })?;
     let mut key_joints_m = BTreeMap::new();
     for (j, joint) in KEY_JOINTS.iter().enumerate() {
         let mut given = [false; KEY_JOINT_COUNT];
         given[j] = true;
-        let pairs = run(ControlCombination { key_joints: given, ..none })?;
+        let pairs = run(ControlCombination {
+            key_joints: given,
+            ..none
+        })?;
         key_joints_m.insert(
             joint.name().to_string(),
-            mean(pairs.iter().map(|(t, g)| distance(&t.key_joints[j], &g.key_joints[j]))),
+            mean(
+                pairs
+                    .iter()
+                    .map(|(t, g)| distance(&t.key_joints[j], &g.key_joints[j])),
+            ),
         );
     }
     Ok(ControlErrors {
         windows: windows.len(),
-        location_m: mean(location.iter().map(|(t, g)| distance(&t.location, &g.location))),
-        facing_rad: mean(facing.iter().map(|(t, g)| wrap_angle(t.facing - g.facing).abs())),
+        location_m: mean(
+            location
+                .iter()
+                .map(|(t, g)| distance(&t.location, &g.location)),
+        ),
+        facing_rad: mean(
+            facing
+                .iter()
+                .map(|(t, g)| wrap_angle(t.facing - g.facing).abs()),
+        ),
         speed_mps: mean(speed.iter().map(|(t, g)| (t.speed - g.speed).abs())),
         key_joints_m,
     })

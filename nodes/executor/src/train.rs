@@ -129,7 +129,10 @@ impl ScheduledAdamW {
         step: usize,
     ) -> std::result::Result<(), String> {
         for (i, (name, var)) in self.vars.iter().enumerate() {
-            for (kind, slot) in [("m", &mut self.first_moment[i]), ("v", &mut self.second_moment[i])] {
+            for (kind, slot) in [
+                ("m", &mut self.first_moment[i]),
+                ("v", &mut self.second_moment[i]),
+            ] {
                 let key = format!("{prefix}{kind}.{name}");
                 let value = tensors
                     .get(&key)
@@ -302,20 +305,12 @@ pub fn denoiser_loss(
     let executed = model.vae.encode(&batch.executed)?.mean.detach();
     let x0 = model.vae.encode(&batch.future)?.mean.detach();
     let b = x0.dim(0)?;
-    let t: Vec<usize> = (0..b)
-        .map(|_| rng.below(model.schedule.len()))
-        .collect();
+    let t: Vec<usize> = (0..b).map(|_| rng.below(model.schedule.len())).collect();
     let noise = rng.randn(x0.shape(), device)?;
     let noisy = model.schedule.add_noise(&x0, &noise, &t)?;
     let dropout = model.config.model.diffusion.cond_dropout;
     let keep: Vec<f32> = (0..b)
-        .map(|_| {
-            if rng.uniform() < dropout {
-                0.0
-            } else {
-                1.0
-            }
-        })
+        .map(|_| if rng.uniform() < dropout { 0.0 } else { 1.0 })
         .collect();
     let keep = Tensor::from_vec(keep, b, device)?;
     let t: Vec<f32> = t.iter().map(|&v| v as f32).collect();
@@ -328,4 +323,4 @@ pub fn denoiser_loss(
     };
     let eps = model.denoiser.forward(&noisy, &t, cond)?;
     Ok(candle_nn::loss::mse(&eps, &noise)?)
-    }
+}

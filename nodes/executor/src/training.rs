@@ -406,10 +406,10 @@ impl<'a> TrainingRun<'a> {
 
     /// Writes the model checkpoint and the optimiser state of `step`; returns the model's path.
     pub fn save(&self, step: usize) -> Result<PathBuf> {
-        let path = self
-            .options
-            .out_dir
-            .join(format!("{}-{step:06}.safetensors", self.options.stage.name()));
+        let path = self.options.out_dir.join(format!(
+            "{}-{step:06}.safetensors",
+            self.options.stage.name()
+        ));
         self.model.save(&path)?;
         let state = self.trainer.state();
         let metadata = HashMap::from([

@@ -43,7 +43,10 @@ fn windows_are_prefix_then_future_rows_and_stance_prefixes_stand_still() {
         let rows = window_rows(&corpus, w, 20, 40);
         assert_eq!(rows.len(), 60 * FEATURE_DIM);
         let future = &rows[20 * FEATURE_DIM..];
-        assert_eq!(future, &clip.features[w.start * FEATURE_DIM..(w.start + 40) * FEATURE_DIM]);
+        assert_eq!(
+            future,
+            &clip.features[w.start * FEATURE_DIM..(w.start + 40) * FEATURE_DIM]
+        );
         if w.stance {
             assert_eq!(w.start, 0);
             let still = clip.stance_row();
@@ -93,7 +96,10 @@ fn the_control_table_has_sixty_distinct_combinations_covering_every_signal() {
     assert!(table.iter().all(|c| !(c.location && c.key_joints[0])));
     assert!(table.iter().any(|c| c.location && !c.facing && !c.speed));
     for j in 0..6 {
-        assert!(table.iter().any(|c| c.key_joints[j]), "joint {j} never given");
+        assert!(
+            table.iter().any(|c| c.key_joints[j]),
+            "joint {j} never given"
+        );
     }
     let with_location = table.iter().filter(|c| c.location).count();
     assert_eq!(with_location, 28);
@@ -127,7 +133,11 @@ fn targets_are_the_future_relative_to_the_root_at_the_end_of_the_prefix() {
         reference: &reference,
         future: &future,
     });
-    assert!((t.location[0] - 2.0).abs() < 1e-4 && t.location[1].abs() < 1e-4, "{:?}", t.location);
+    assert!(
+        (t.location[0] - 2.0).abs() < 1e-4 && t.location[1].abs() < 1e-4,
+        "{:?}",
+        t.location
+    );
     assert!((t.facing - 45f32.to_radians()).abs() < 1e-4, "{}", t.facing);
     assert!((t.speed - 1.0).abs() < 1e-4, "{}", t.speed);
     // Head: 0.1 m ahead of the final pelvis along the final facing (45° left of forward).
@@ -156,7 +166,10 @@ fn a_combination_passes_exactly_its_signals() {
         assert_eq!(c.facing, combo.facing.then_some(t.facing));
         assert_eq!(c.speed.is_some(), combo.speed);
         for j in 0..6 {
-            assert_eq!(c.key_joints[j], combo.key_joints[j].then_some(t.key_joints[j]));
+            assert_eq!(
+                c.key_joints[j],
+                combo.key_joints[j].then_some(t.key_joints[j])
+            );
         }
     }
 }

@@ -88,7 +88,14 @@ fn flat(model: &ExecutorModel) -> Vec<f32> {
     names.sort();
     names
         .iter()
-        .flat_map(|n| data[n].as_tensor().flatten_all().unwrap().to_vec1::<f32>().unwrap())
+        .flat_map(|n| {
+            data[n]
+                .as_tensor()
+                .flatten_all()
+                .unwrap()
+                .to_vec1::<f32>()
+                .unwrap()
+        })
         .collect()
 }
 
@@ -111,7 +118,11 @@ fn vae_training_lowers_the_validation_loss_and_writes_checkpoints() {
     );
     for step in [3, 39, 40] {
         let ckpt = out.join(format!("vae-{step:06}.safetensors"));
-        assert!(ckpt.is_file() && state_path(&ckpt).is_file(), "{}", ckpt.display());
+        assert!(
+            ckpt.is_file() && state_path(&ckpt).is_file(),
+            "{}",
+            ckpt.display()
+        );
     }
     let loaded = ExecutorModel::load(&summary.checkpoint, &Device::Cpu).unwrap();
     assert_eq!(flat(&loaded), flat(&model));
@@ -142,7 +153,11 @@ fn a_resumed_run_continues_the_step_count_and_matches_an_uninterrupted_one() {
     run.run(|p| steps.push(p.step)).unwrap();
     assert_eq!(steps, vec![4, 5, 6, 7, 8]);
     let (a, b) = (flat(&straight), flat(&resumed));
-    let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0f32, f32::max);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0f32, f32::max);
     assert!(worst < 1e-5, "resumed weights differ by {worst}");
 }
 
@@ -152,13 +167,22 @@ fn resuming_a_vae_state_as_the_denoiser_is_an_error_naming_the_file() {
     let (train, val, dir) = data(&tmp.path().join("corpus"));
     let m = model(3, &dir);
     let out = tmp.path().join("run");
-    TrainingRun::new(&m, &train, &val, options(&out, 3)).unwrap().run(|_| {}).unwrap();
+    TrainingRun::new(&m, &train, &val, options(&out, 3))
+        .unwrap()
+        .run(|_| {})
+        .unwrap();
     let ckpt = out.join("vae-000003.safetensors");
     let mut opts = options(&out, 6);
     opts.stage = Stage::Denoiser;
     let mut run = TrainingRun::new(&m, &train, &val, opts).unwrap();
     let err = run.resume_from(&ckpt).unwrap_err().to_string();
-    assert!(err.contains("vae-000003.state.safetensors") && err.contains("vae state"), "{err}");
-    let missing = run.resume_from(&out.join("nope.safetensors")).unwrap_err().to_string();
+    assert!(
+        err.contains("vae-000003.state.safetensors") && err.contains("vae state"),
+        "{err}"
+    );
+    let missing = run
+        .resume_from(&out.join("nope.safetensors"))
+        .unwrap_err()
+        .to_string();
     assert!(missing.contains("nope.state.safetensors"), "{missing}");
 }
