@@ -10,3 +10,4 @@ pub mod nodes;
 pub mod render;
 pub mod scene;
 pub mod topic;
+pub mod train;

@@ -66,6 +66,11 @@ enum Command {
     /// The executor's online extension: transition discontinuity per extension mode.
     #[command(subcommand)]
     Online(bibo::executor::ExecutorTool),
+    /// Train the executor's VAE or denoiser.
+    Train(bibo::train::TrainArgs),
+    /// Executor model tools: metrics of a checkpoint.
+    #[command(subcommand)]
+    Executor(bibo::train::ExecutorCommand),
 }
 
 #[derive(Subcommand)]
@@ -212,6 +217,8 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         Command::Render(cmd) => bibo::render::run(cmd),
         Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Online(cmd) => bibo::executor::run(cmd),
+        Command::Train(args) => bibo::train::train(args),
+        Command::Executor(cmd) => bibo::train::executor(cmd),
         Command::Launch {
             file,
             args,
