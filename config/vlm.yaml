@@ -1,0 +1,19 @@
+# The VLM the compiler talks to (paper section 3.2, C.2), ROS 2 params format.
+# Any OpenAI-compatible chat-completions endpoint works: OpenAI, vLLM, Ollama
+# (http://127.0.0.1:11434/v1), llama.cpp server, LM Studio, Qwen/Claude/Gemini gateways.
+# The API key is never written here: name the environment variable that holds it.
+compiler:
+  ros__parameters:
+    vlm:
+      base_url: "https://api.openai.com/v1"
+      model: "gpt-4o"
+      api_key_env: "OPENAI_API_KEY"   # empty: send no Authorization header (local servers)
+      connect_timeout_s: 10.0
+      request_timeout_s: 120.0
+      max_retries: 4                  # on 429, 5xx, timeouts, transport errors, unreadable bodies
+      backoff_initial_s: 1.0          # doubled per retry
+      backoff_max_s: 30.0             # cap on one wait, Retry-After included
+      concurrency: 5                  # requests in flight at once
+      votes: 5                        # parallel instances for the voted attribute stage
+      temperature: 0.7
+      max_tokens: 512

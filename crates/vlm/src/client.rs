@@ -1,0 +1,216 @@
+//! The blocking OpenAI-compatible chat-completions client: timeouts, bounded retries with
+//! exponential backoff, a shared concurrency limit, and N parallel instances for voting.
+
+use crate::chat::{answer_text, Conversation};
+use crate::config::VlmConfig;
+use crate::secret::{scrub, ApiKey};
+use std::sync::{Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+/// Why a request produced no answer. Messages never contain the API key.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum VlmError {
+    /// The client could not be built (bad TLS setup, bad config).
+    #[error("VLM client setup: {0}")]
+    Setup(String),
+    /// The server answered with a status that retrying cannot fix (400, 401, 404, ...).
+    #[error("VLM server {url} answered HTTP {status}: {body}")]
+    Rejected {
+        /// The endpoint.
+        url: String,
+        /// The HTTP status code.
+        status: u16,
+        /// The start of the response body.
+        body: String,
+    },
+    /// Every attempt failed with a retryable fault; the last one is given.
+    #[error("VLM server {url} gave no usable answer after {attempts} attempts; last: {last}")]
+    GaveUp {
+        /// The endpoint.
+        url: String,
+        /// Attempts made (1 + retries).
+        attempts: u32,
+        /// The last fault.
+        last: String,
+    },
+}
+
+/// One answer with what it took to get it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Completion {
+    /// The answer text.
+    pub text: String,
+    /// HTTP attempts made (1 when the first succeeded).
+    pub attempts: u32,
+    /// Wall time from the first attempt to the answer, waits included.
+    pub latency: Duration,
+}
+
+/// A retryable fault of one attempt, with the server's `Retry-After` when it gave one.
+struct Retryable {
+    reason: String,
+    retry_after: Option<Duration>,
+}
+
+/// One attempt's outcome.
+enum Attempt {
+    Answer(String),
+    Retry(Retryable),
+    Fatal(VlmError),
+}
+
+/// Counting semaphore: at most `limit` requests in flight across threads.
+struct Gate {
+    in_flight: Mutex<usize>,
+    freed: Condvar,
+    limit: usize,
+}
+
+impl Gate {
+    fn run<T>(&self, f: impl FnOnce() -> T) -> T {
+        let mut n = self.in_flight.lock().unwrap_or_else(|e| e.into_inner());
+        while *n >= self.limit {
+            n = self.freed.wait(n).unwrap_or_else(|e| e.into_inner());
+        }
+        *n += 1;
+        drop(n);
+        let out = f();
+        *self.in_flight.lock().unwrap_or_else(|e| e.into_inner()) -= 1;
+        self.freed.notify_one();
+        out
+    }
+}
+
+/// A chat-completions client for one endpoint; share it by reference across threads.
+pub struct VlmClient {
+    config: VlmConfig,
+    key: Option<ApiKey>,
+    http: reqwest::blocking::Client,
+    gate: Gate,
+}
+
+impl std::fmt::Debug for VlmClient {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VlmClient").field("config", &self.config).field("key", &self.key).finish()
+    }
+}
+
+impl VlmClient {
+    /// A client reading its API key from the environment variable the config names.
+    pub fn from_env(config: VlmConfig) -> Result<Self, VlmError> {
+        let key = ApiKey::from_env(&config.api_key_env);
+        Self::new(config, key)
+    }
+
+    /// A client with an explicit key (`None`: no `Authorization` header).
+    pub fn new(config: VlmConfig, key: Option<ApiKey>) -> Result<Self, VlmError> {
+        config.validate().map_err(VlmError::Setup)?;
+        let http = reqwest::blocking::Client::builder()
+            .connect_timeout(config.connect_timeout())
+            .timeout(config.request_timeout())
+            .build()
+            .map_err(|e| VlmError::Setup(e.to_string()))?;
+        let gate = Gate { in_flight: Mutex::new(0), freed: Condvar::new(), limit: config.concurrency };
+        Ok(Self { config, key, http, gate })
+    }
+
+    /// The settings in use.
+    pub fn config(&self) -> &VlmConfig {
+        &self.config
+    }
+
+    /// The key, for scrubbing text the caller saves.
+    pub fn key(&self) -> Option<&ApiKey> {
+        self.key.as_ref()
+    }
+
+    /// Asks once (with retries) and returns the answer text.
+    pub fn complete(&self, conversation: &Conversation) -> Result<Completion, VlmError> {
+        let c = &self.config;
+        let body = conversation.request_body(&c.model, c.temperature, c.max_tokens);
+        let url = c.completions_url();
+        let start = Instant::now();
+        let mut attempts = 0;
+        loop {
+            attempts += 1;
+            let fault = match self.gate.run(|| self.attempt(&url, &body)) {
+                Attempt::Answer(text) => return Ok(Completion { text, attempts, latency: start.elapsed() }),
+                Attempt::Fatal(e) => return Err(e),
+                Attempt::Retry(fault) => fault,
+            };
+            if attempts > c.max_retries {
+                return Err(VlmError::GaveUp { url, attempts, last: fault.reason });
+            }
+            let wait = fault.retry_after.map_or(c.backoff(attempts - 1), |d| {
+                d.min(Duration::from_secs_f64(c.backoff_max_s))
+            });
+            tracing::warn!(%url, attempt = attempts, wait_s = wait.as_secs_f64(), reason = %fault.reason, "VLM request failed, retrying");
+            std::thread::sleep(wait);
+        }
+    }
+
+    /// Asks `n` independent instances at once (n requests, not the `n` parameter, which many
+    /// servers ignore); results are in instance order.
+    pub fn complete_many(&self, conversations: &[Conversation]) -> Vec<Result<Completion, VlmError>> {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = conversations.iter().map(|c| s.spawn(move || self.complete(c))).collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|_| Err(VlmError::Setup("VLM request thread panicked".into()))))
+                .collect()
+        })
+    }
+
+    fn attempt(&self, url: &str, body: &serde_json::Value) -> Attempt {
+        let mut request = self.http.post(url).json(body);
+        if let Some(key) = &self.key {
+            request = request.header(reqwest::header::AUTHORIZATION, key.bearer());
+        }
+        let retry = |reason: String, retry_after| {
+            Attempt::Retry(Retryable { reason: scrub(self.key.as_ref(), &reason), retry_after })
+        };
+        let response = match request.send() {
+            Ok(r) => r,
+            Err(e) => {
+                let kind = if e.is_timeout() { "timed out" } else { "transport error" };
+                return retry(format!("{kind}: {}", e.without_url()), None);
+            }
+        };
+        let status = response.status().as_u16();
+        let retry_after = response
+            .headers()
+            .get(reqwest::header::RETRY_AFTER)
+            .and_then(|v| v.to_str().ok())
+            .and_then(|v| v.trim().parse::<f64>().ok())
+            .filter(|s| s.is_finite() && *s >= 0.0)
+            .map(Duration::from_secs_f64);
+        let text = match response.text() {
+            Ok(t) => t,
+            Err(e) => return retry(format!("reading the body failed: {}", e.without_url()), None),
+        };
+        let excerpt = scrub(self.key.as_ref(), &excerpt(&text));
+        if status == 429 || (500..600).contains(&status) {
+            return retry(format!("HTTP {status}: {excerpt}"), retry_after);
+        }
+        if !(200..300).contains(&status) {
+            return Attempt::Fatal(VlmError::Rejected { url: url.to_string(), status, body: excerpt });
+        }
+        let json: serde_json::Value = match serde_json::from_str(&text) {
+            Ok(v) => v,
+            Err(e) => return retry(format!("body is not JSON ({e}): {excerpt}"), None),
+        };
+        match answer_text(&json) {
+            Ok(answer) => Attempt::Answer(answer),
+            Err(reason) => retry(format!("{reason}: {excerpt}"), None),
+        }
+    }
+}
+
+/// The first 200 characters of a body, for error messages.
+fn excerpt(text: &str) -> String {
+    let mut s: String = text.chars().take(200).collect();
+    if s.len() < text.len() {
+        s.push('…');
+    }
+    s
+}

@@ -1,0 +1,22 @@
+//! VLM access for the BiBo compiler (paper 3.2, C.2): an OpenAI-compatible chat client with
+//! retries, a concurrency limit and parallel voting instances; the stage prompts and their
+//! placeholder filler; strict parsers of the answer formats; a recorder that saves each
+//! planning step's conversation and images; and (feature `scripted-server`) a scripted
+//! chat-completions server on 127.0.0.1 for tests.
+
+pub mod answer;
+pub mod chat;
+pub mod client;
+pub mod config;
+pub mod prompts;
+pub mod record;
+#[cfg(feature = "scripted-server")]
+pub mod scripted;
+pub mod secret;
+pub mod template;
+
+pub use chat::{Conversation, Message, Part, PngImage, Role};
+pub use client::{Completion, VlmClient, VlmError};
+pub use config::VlmConfig;
+pub use prompts::{Prompt, Prompts, Stage};
+pub use secret::ApiKey;
