@@ -7,7 +7,7 @@ use base64::Engine as _;
 use serde_json::{json, Value};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -23,6 +23,9 @@ pub enum Reply {
     Delay(Duration, Box<Reply>),
     /// HTTP 200 with this exact body (garbage, or another server dialect).
     Raw(String),
+    /// This HTTP status with the request's headers as the body (a proxy that echoes what it
+    /// was sent, API key included).
+    EchoHeaders(u16),
 }
 
 impl Reply {
@@ -141,7 +144,15 @@ pub struct ScriptedServer {
     addr: SocketAddr,
     requests: Arc<Mutex<Vec<RecordedRequest>>>,
     stop: Arc<AtomicBool>,
+    load: Arc<Load>,
     accept: Option<JoinHandle<()>>,
+}
+
+/// Requests being answered now, and the most at once so far.
+#[derive(Debug, Default)]
+struct Load {
+    now: AtomicUsize,
+    peak: AtomicUsize,
 }
 
 impl ScriptedServer {
@@ -153,13 +164,14 @@ impl ScriptedServer {
         let requests = Arc::new(Mutex::new(Vec::new()));
         let stop = Arc::new(AtomicBool::new(false));
         let script = Arc::new(Mutex::new(script));
-        let (reqs, stopping) = (requests.clone(), stop.clone());
+        let load = Arc::new(Load::default());
+        let (reqs, stopping, server_load) = (requests.clone(), stop.clone(), load.clone());
         let accept = std::thread::spawn(move || {
             while !stopping.load(Ordering::Relaxed) {
                 match listener.accept() {
                     Ok((stream, _)) => {
-                        let (script, reqs) = (script.clone(), reqs.clone());
-                        std::thread::spawn(move || serve(stream, &script, &reqs));
+                        let (script, reqs, load) = (script.clone(), reqs.clone(), server_load.clone());
+                        std::thread::spawn(move || serve(stream, &script, &reqs, &load));
                     }
                     Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                         std::thread::sleep(Duration::from_millis(2));
@@ -168,12 +180,17 @@ impl ScriptedServer {
                 }
             }
         });
-        Ok(Self { addr, requests, stop, accept: Some(accept) })
+        Ok(Self { addr, requests, stop, load, accept: Some(accept) })
     }
 
     /// The base URL to configure a client with (`http://127.0.0.1:<port>/v1`).
     pub fn base_url(&self) -> String {
         format!("http://{}/v1", self.addr)
+    }
+
+    /// The most requests that were being answered at the same moment.
+    pub fn peak_in_flight(&self) -> usize {
+        self.load.peak.load(Ordering::SeqCst)
     }
 
     /// The requests received so far, in arrival order.
@@ -192,20 +209,24 @@ impl Drop for ScriptedServer {
 }
 
 /// Reads one HTTP/1.1 request, records it, answers from the script, closes.
-fn serve(stream: TcpStream, script: &Mutex<Script>, requests: &Mutex<Vec<RecordedRequest>>) {
+fn serve(stream: TcpStream, script: &Mutex<Script>, requests: &Mutex<Vec<RecordedRequest>>, load: &Load) {
     let _ = stream.set_nonblocking(false);
     let _ = stream.set_read_timeout(Some(Duration::from_secs(10)));
     let Some((path, headers, raw_body)) = read_request(&stream) else { return };
+    let now = load.now.fetch_add(1, Ordering::SeqCst) + 1;
+    load.peak.fetch_max(now, Ordering::SeqCst);
     let mut request = parse_body(path, headers, &raw_body);
     let (reply, rule) = script.lock().unwrap_or_else(|e| e.into_inner()).reply_for(&request);
     request.rule = rule;
+    let echoed: String = request.headers.iter().map(|(k, v)| format!("{k}: {v}\n")).collect();
     let model = request.body.get("model").and_then(Value::as_str).unwrap_or("scripted").to_string();
     let seq = {
         let mut all = requests.lock().unwrap_or_else(|e| e.into_inner());
         all.push(request);
         all.len()
     };
-    send(stream, &reply, &model, seq);
+    send(stream, &reply, &model, seq, &echoed);
+    load.now.fetch_sub(1, Ordering::SeqCst);
 }
 
 fn read_request(stream: &TcpStream) -> Option<(String, Vec<(String, String)>, Vec<u8>)> {
@@ -261,11 +282,11 @@ fn parse_body(path: String, headers: Vec<(String, String)>, raw: &[u8]) -> Recor
     RecordedRequest { path, headers, body, messages, images, rule: None, received: Instant::now() }
 }
 
-fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize) {
+fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize, echoed: &str) {
     let (status, extra, body) = match reply {
         Reply::Delay(d, inner) => {
             std::thread::sleep(*d);
-            return send(stream, inner, model, seq);
+            return send(stream, inner, model, seq, echoed);
         }
         Reply::Answer(text) => {
             let body = json!({
@@ -280,6 +301,7 @@ fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize) {
             (*code, extra, json!({"error": {"message": format!("scripted status {code}")}}).to_string())
         }
         Reply::Raw(body) => (200, String::new(), body.clone()),
+        Reply::EchoHeaders(code) => (*code, String::new(), echoed.to_string()),
     };
     let head = format!(
         "HTTP/1.1 {status} Scripted\r\nContent-Type: application/json\r\nContent-Length: {}\r\n{extra}Connection: close\r\n\r\n",
