@@ -229,7 +229,10 @@ fn serve(stream: TcpStream, script: &Mutex<Script>, requests: &Mutex<Vec<Recorde
     load.now.fetch_sub(1, Ordering::SeqCst);
 }
 
-fn read_request(stream: &TcpStream) -> Option<(String, Vec<(String, String)>, Vec<u8>)> {
+/// Path, headers (names lower-cased) and body of a request.
+type RawRequest = (String, Vec<(String, String)>, Vec<u8>);
+
+fn read_request(stream: &TcpStream) -> Option<RawRequest> {
     let mut reader = BufReader::new(stream);
     let mut line = String::new();
     reader.read_line(&mut line).ok()?;
