@@ -10,5 +10,6 @@
 pub mod backend;
 pub mod grid;
 pub mod offline;
+pub mod vlm;
 
 pub use backend::{Backend, Stage, StageError};

@@ -1,0 +1,350 @@
+//! The VLM backend (paper 3.2, C.2): each stage's conversation is built from the prompts in
+//! `prompts/`, carries the rendered images the stage needs, is sent to an OpenAI-compatible
+//! server through [`bibo_vlm::VlmClient`], and its answer is read strictly; the attribute
+//! stage asks its instances as concurrent requests. Every exchange is kept for the saved
+//! planning steps; the API key never enters a conversation.
+
+pub mod answers;
+pub mod describe;
+pub mod images;
+
+use crate::backend::{
+    AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, Exchange, FacingQuery, InteractionKind,
+    JointAnswer, JointMode, JointQuery, NamedImage, PlanAnswer, PlanQuery, RefineAnswer, RefineQuery, ReflectionNote,
+    Stage, StageContext, StageError,
+};
+use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel};
+use bibo_vlm::answer::{marker, sentences, FormatError};
+use bibo_vlm::prompts::Stage as Prompt;
+use bibo_vlm::{Conversation, Message, PngImage, Prompts, Role, VlmClient};
+
+/// Distance labels drawn by the renderer match a planner label when this close, m.
+const DISTANCE_MATCH_M: f32 = 0.05;
+
+/// A [`Backend`] that asks a VLM.
+pub struct VlmBackend {
+    client: VlmClient,
+    prompts: Prompts,
+    exchanges: Vec<Exchange>,
+    /// Next-action rounds of the current instruction: the status sent and the answer got,
+    /// matched against the query's history (rolled-back answers drop out).
+    rounds: Vec<(String, PlanAnswer)>,
+    rounds_for: Vec<String>,
+}
+
+impl VlmBackend {
+    /// A backend asking through `client` with `prompts`.
+    pub fn new(client: VlmClient, prompts: Prompts) -> Self {
+        Self { client, prompts, exchanges: Vec::new(), rounds: Vec::new(), rounds_for: Vec::new() }
+    }
+
+    /// The client in use.
+    pub fn client(&self) -> &VlmClient {
+        &self.client
+    }
+
+    fn render(&self, prompt: Prompt, values: &[(&str, &str)], images: &[PngImage]) -> Result<Vec<Message>, StageError> {
+        self.prompts.get(prompt).render(values, images).map_err(|e| StageError::Backend(e.to_string()))
+    }
+
+    /// The reflection message explaining `note` (paper C.2, rule-based reflection).
+    fn reflection(&self, note: &ReflectionNote) -> Result<Vec<Message>, StageError> {
+        let fixes = if note.fixes.is_empty() { vec!["try another action".to_string()] } else { note.fixes.clone() };
+        let solutions: Vec<String> = fixes.iter().map(|f| format!("- {f}")).collect();
+        self.render(Prompt::Reflection, &[("reason", &note.reason), ("solutions", &solutions.join("\n"))], &[])
+    }
+
+    /// A single-turn stage's conversation: its prompt, then the reflection notes this stage
+    /// got earlier for the same action.
+    fn single_turn(
+        &self,
+        stage: Stage,
+        prompt: Prompt,
+        (ctx, action): (&StageContext, &str),
+        values: &[(&str, &str)],
+        images: &[PngImage],
+    ) -> Result<Conversation, StageError> {
+        let mut messages = self.render(prompt, values, images)?;
+        for note in ctx.notes.iter().filter(|n| n.stage == stage && n.action == action) {
+            messages.extend(self.reflection(note)?);
+        }
+        Ok(Conversation { messages })
+    }
+
+    /// Sends conversations concurrently (one request each) and keeps the exchanges.
+    fn ask(&mut self, stage: Stage, conversations: &[Conversation]) -> Vec<Result<String, StageError>> {
+        let results = self.client.complete_many(conversations);
+        let key = self.client.key().cloned();
+        let scrub = |t: &str| bibo_vlm::secret::scrub(key.as_ref(), t);
+        conversations
+            .iter()
+            .zip(results)
+            .map(|(conversation, result)| {
+                let (answer, out) = match result {
+                    Ok(c) => (c.text.clone(), Ok(c.text)),
+                    Err(e) => {
+                        let reason = scrub(&e.to_string());
+                        (format!("(no answer: {reason})"), Err(StageError::Backend(reason)))
+                    }
+                };
+                let images = conversation
+                    .messages
+                    .iter()
+                    .flat_map(Message::images)
+                    .map(|i| NamedImage { name: format!("{}.png", i.name), png: i.bytes.clone() })
+                    .collect();
+                let prompt = scrub(&conversation.transcript(|i| format!("{}.png", i.name)));
+                self.exchanges.push(Exchange { stage, prompt, answer: scrub(&answer), images });
+                out
+            })
+            .collect()
+    }
+
+    fn ask_one(&mut self, stage: Stage, conversation: Conversation) -> Result<String, StageError> {
+        self.ask(stage, &[conversation]).pop().expect("one answer per conversation")
+    }
+
+    /// The next-action rounds matching `history`, in order (status text, answer).
+    fn matched_rounds(&self, history: &[PlanAnswer]) -> Vec<(String, PlanAnswer)> {
+        let mut cursor = 0;
+        history
+            .iter()
+            .map(|h| match self.rounds[cursor..].iter().position(|(_, a)| a == h) {
+                Some(i) => {
+                    cursor += i + 1;
+                    self.rounds[cursor - 1].clone()
+                }
+                None => ("(status not recorded)".to_string(), h.clone()),
+            })
+            .collect()
+    }
+}
+
+fn format(e: FormatError) -> StageError {
+    StageError::Format(e.0)
+}
+
+/// The command text of a next-action answer, as the model is asked to write it.
+fn command_text(answer: &PlanAnswer) -> String {
+    match answer {
+        PlanAnswer::Skip => "skip()".into(),
+        PlanAnswer::Start(a) => format!("start(\"{a}\")"),
+        PlanAnswer::Stop(a) => format!("stop(\"{a}\")"),
+    }
+}
+
+impl Backend for VlmBackend {
+    fn name(&self) -> &str {
+        "vlm"
+    }
+
+    fn refine(&mut self, query: &RefineQuery) -> Result<RefineAnswer, StageError> {
+        let ctx = &query.ctx;
+        let views = images::scene_views(&ctx.scene)?;
+        let objects = describe::objects(&ctx.scene);
+        let values = [("instruction", ctx.instruction.as_str()), ("objects", objects.as_str())];
+        let conversation = self.single_turn(Stage::Refine, Prompt::Refine, (ctx, ""), &values, &views)?;
+        let text = self.ask_one(Stage::Refine, conversation)?;
+        let instructions = sentences(&text).map_err(format)?.into_iter().map(|s| format!("{s}.")).collect();
+        Ok(RefineAnswer { instructions })
+    }
+
+    fn next_action(&mut self, query: &PlanQuery) -> Result<PlanAnswer, StageError> {
+        let ctx = &query.ctx;
+        if self.rounds_for != query.refined {
+            self.rounds.clear();
+            self.rounds_for = query.refined.clone();
+        }
+        let views = images::scene_views(&ctx.scene)?;
+        let objects = describe::objects(&ctx.scene);
+        let instructions = describe::numbered(&query.refined);
+        let values = [("objects", objects.as_str()), ("instruction", instructions.as_str())];
+        let mut messages = self.render(Prompt::NextAction, &values, &views)?;
+        let turn = |backend: &Self, status: &str| -> Result<Vec<Message>, StageError> {
+            backend.render(Prompt::NextActionTurn, &[("status", status)], &[])
+        };
+        for (status, answer) in self.matched_rounds(&query.history) {
+            messages.extend(turn(self, &status)?);
+            messages.push(Message::text(Role::Assistant, command_text(&answer)));
+        }
+        // Rejected starts stay in the conversation with the reason (paper C.2 box "Explicit
+        // Insertion of Reflection Results").
+        for note in &ctx.notes {
+            messages.push(Message::text(Role::Assistant, command_text(&PlanAnswer::Start(note.action.clone()))));
+            messages.extend(self.reflection(note)?);
+        }
+        let status = format!(
+            "Position: {}\nState: {}\nHolding: {}",
+            describe::position(&ctx.agent),
+            describe::actions(&query.finished, &ctx.agent),
+            describe::holding(&ctx.agent)
+        );
+        messages.extend(turn(self, &status)?);
+        let text = self.ask_one(Stage::NextAction, Conversation { messages })?;
+        let answer = answers::plan_answer(&text).map_err(format)?;
+        self.rounds.push((status, answer.clone()));
+        Ok(answer)
+    }
+
+    fn attributes(&mut self, query: &AttributeQuery) -> Vec<Result<Attributes, StageError>> {
+        let ctx = &query.ctx;
+        let (marked, named) = describe::mark_objects(&query.action, &ctx.scene);
+        let state = describe::state(&ctx.agent);
+        let mut conversations = Vec::new();
+        for k in 1..=query.instances {
+            let instance = format!("VLM-{k}");
+            let roles = [("instance", instance.as_str()), ("caption", marked.as_str())];
+            let details = [("instance", instance.as_str()), ("caption", marked.as_str()), ("state", state.as_str())];
+            let pair = self
+                .single_turn(Stage::Attributes, Prompt::Roles, (ctx, &query.action), &roles, &[])
+                .and_then(|r| Ok((r, self.single_turn(Stage::Attributes, Prompt::Details, (ctx, &query.action), &details, &[])?)));
+            match pair {
+                Ok((r, d)) => {
+                    conversations.push(r);
+                    conversations.push(d);
+                }
+                Err(e) => return vec![Err(e); query.instances],
+            }
+        }
+        let texts = self.ask(Stage::Attributes, &conversations);
+        let names: Vec<&str> = named.iter().map(String::as_str).collect();
+        texts
+            .chunks(2)
+            .map(|pair| {
+                let roles = answers::roles(pair[0].as_ref().map_err(Clone::clone)?, &names).map_err(format)?;
+                let details = answers::details(pair[1].as_ref().map_err(Clone::clone)?).map_err(format)?;
+                Ok(Attributes {
+                    caption: details.caption,
+                    roles,
+                    interaction: details.interaction,
+                    key_joints: details.key_joints,
+                    use_ik: details.use_ik,
+                })
+            })
+            .collect()
+    }
+
+    fn direction(&mut self, query: &DirectionQuery) -> Result<DirectionLabel, StageError> {
+        let ctx = &query.ctx;
+        let anchor = images::object(&ctx.scene, &query.anchor)?;
+        let views = images::anchor_images(&ctx.scene, anchor)?;
+        let labels = describe::direction_labels(&query.available, &query.anchor);
+        let values = [
+            ("anchor", query.anchor.as_str()),
+            ("marker_meaning", describe::marker_meaning(query.interaction)),
+            ("labels", labels.as_str()),
+            ("caption", query.caption.as_str()),
+        ];
+        let conversation = self.single_turn(Stage::Direction, Prompt::Direction, (ctx, &query.action), &values, &views)?;
+        let text = self.ask_one(Stage::Direction, conversation)?;
+        let valid: Vec<u32> = query.available.iter().map(|l| u32::from(l.number())).collect();
+        let n = marker(&text, &valid).map_err(format)?;
+        Ok(DirectionLabel::new(n as u8).expect("one of the available labels"))
+    }
+
+    fn distance(&mut self, query: &DistanceQuery) -> Result<DistanceLabel, StageError> {
+        let ctx = &query.ctx;
+        let anchor = images::object(&ctx.scene, &query.anchor)?;
+        let target = images::object(&ctx.scene, query.target.as_deref().unwrap_or(&query.anchor))?;
+        let (map, drawn) = images::distance_map(&ctx.scene, anchor, target, query.direction)?;
+        // The renderer numbers the points it could draw; keep those that are planner labels.
+        let shown: Vec<(u32, DistanceLabel, f32)> = drawn
+            .iter()
+            .filter_map(|&(n, d)| {
+                let label = query.available.iter().find(|l| (l.gap() - d).abs() < DISTANCE_MATCH_M)?;
+                Some((n, *label, d))
+            })
+            .collect();
+        if shown.is_empty() {
+            return Err(StageError::Backend(format!("no stand point along direction {} of {} is free", query.direction, query.anchor)));
+        }
+        let labels = describe::distance_labels(&shown.iter().map(|s| (s.0, s.2)).collect::<Vec<_>>(), &query.anchor);
+        let objects = describe::objects(&ctx.scene);
+        let values = [
+            ("target", target.name.as_str()),
+            ("objects", objects.as_str()),
+            ("labels", labels.as_str()),
+            ("caption", query.caption.as_str()),
+        ];
+        let conversation = self.single_turn(Stage::Distance, Prompt::Distance, (ctx, &query.action), &values, &[map])?;
+        let text = self.ask_one(Stage::Distance, conversation)?;
+        let valid: Vec<u32> = shown.iter().map(|s| s.0).collect();
+        let n = marker(&text, &valid).map_err(format)?;
+        Ok(shown.iter().find(|s| s.0 == n).expect("a shown label").1)
+    }
+
+    fn facing(&mut self, query: &FacingQuery) -> Result<FacingLabel, StageError> {
+        let ctx = &query.ctx;
+        let anchor = images::object(&ctx.scene, &query.anchor)?;
+        // Non-distal actions face their anchor up close: the map adds nothing (paper C.2).
+        let map = match query.interaction {
+            InteractionKind::Distal => vec![images::facing_map(&ctx.scene, anchor, query.stand)?],
+            _ => Vec::new(),
+        };
+        let labels = describe::facing_labels(&query.anchor);
+        let objects = describe::objects(&ctx.scene);
+        let values = [
+            ("target", query.anchor.as_str()),
+            ("objects", objects.as_str()),
+            ("labels", labels.as_str()),
+            ("caption", query.caption.as_str()),
+        ];
+        let conversation = self.single_turn(Stage::Facing, Prompt::Facing, (ctx, &query.action), &values, &map)?;
+        let text = self.ask_one(Stage::Facing, conversation)?;
+        let valid: Vec<u32> = FacingLabel::all().map(|l| u32::from(l.number())).collect();
+        let n = marker(&text, &valid).map_err(format)?;
+        Ok(FacingLabel::new(n as u8).expect("one of the arrows"))
+    }
+
+    fn key_joint(&mut self, query: &JointQuery) -> Result<JointAnswer, StageError> {
+        let ctx = &query.ctx;
+        let object = images::object(&ctx.scene, &query.object)?;
+        let (grid, view) = images::grid_image(&ctx.scene, object, query.stand)?;
+        let side = images::side_of(object, query.stand).side();
+        let values = [
+            ("view", side),
+            ("target", query.object.as_str()),
+            ("caption", query.caption.as_str()),
+            ("joint", query.joint.name()),
+        ];
+        let prompt = match query.mode {
+            JointMode::Full => Prompt::JointTarget,
+            JointMode::Surface => Prompt::ContactPoint,
+        };
+        let conversation = self.single_turn(Stage::KeyJoint, prompt, (ctx, &query.action), &values, &[grid])?;
+        let text = self.ask_one(Stage::KeyJoint, conversation)?;
+        let mut answer = match query.mode {
+            JointMode::Full => {
+                let t = answers::full_target(&text).map_err(format)?;
+                JointAnswer {
+                    target_point: t.point,
+                    cell: t.cell,
+                    direction: Some(t.direction),
+                    distance: Some(t.distance),
+                    exert_force: false,
+                    surface_point: None,
+                }
+            }
+            JointMode::Surface => {
+                let t = answers::surface_target(&text).map_err(format)?;
+                JointAnswer {
+                    target_point: t.point,
+                    cell: t.cell,
+                    direction: None,
+                    distance: None,
+                    exert_force: t.force,
+                    surface_point: None,
+                }
+            }
+        };
+        let point = view.cell_point(u32::from(answer.cell.number())).ok_or_else(|| {
+            StageError::Format(format!("label {} is not on the {} in the picture", answer.cell, query.object))
+        })?;
+        answer.surface_point = Some([point[0] as f32, point[1] as f32, point[2] as f32]);
+        Ok(answer)
+    }
+
+    fn take_exchanges(&mut self) -> Vec<Exchange> {
+        std::mem::take(&mut self.exchanges)
+    }
+}
