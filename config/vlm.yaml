@@ -17,3 +17,4 @@ compiler:
       votes: 5                        # parallel instances for the voted attribute stage
       temperature: 0.7
       max_tokens: 512
+      prompts_dir: ""                 # empty: the prompts/ shipped in the binary

@@ -33,6 +33,8 @@ pub struct VlmConfig {
     pub temperature: f64,
     /// Upper bound on answer tokens.
     pub max_tokens: u32,
+    /// Directory of prompt files overriding the shipped ones (`<stage>.txt`); empty: shipped.
+    pub prompts_dir: String,
 }
 
 impl Default for VlmConfig {
@@ -50,6 +52,7 @@ impl Default for VlmConfig {
             votes: 5,
             temperature: 0.7,
             max_tokens: 512,
+            prompts_dir: String::new(),
         }
     }
 }

@@ -16,7 +16,8 @@ use crate::backend::{
 use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel};
 use bibo_vlm::answer::{marker, sentences, FormatError};
 use bibo_vlm::prompts::Stage as Prompt;
-use bibo_vlm::{Conversation, Message, PngImage, Prompts, Role, VlmClient};
+use bibo_vlm::{ApiKey, Conversation, Message, PngImage, Prompts, Role, VlmClient, VlmConfig};
+use std::path::Path;
 
 /// Distance labels drawn by the renderer match a planner label when this close, m.
 const DISTANCE_MATCH_M: f32 = 0.05;
@@ -36,6 +37,21 @@ impl VlmBackend {
     /// A backend asking through `client` with `prompts`.
     pub fn new(client: VlmClient, prompts: Prompts) -> Self {
         Self { client, prompts, exchanges: Vec::new(), rounds: Vec::new(), rounds_for: Vec::new() }
+    }
+
+    /// A backend for the endpoint `config` names: the API key from the environment variable
+    /// it names, prompts from `prompts_dir` (else the shipped ones).
+    pub fn from_config(config: VlmConfig) -> Result<Self, String> {
+        if !config.api_key_env.is_empty() && ApiKey::from_env(&config.api_key_env).is_none() {
+            tracing::warn!(var = %config.api_key_env, "VLM API key variable is unset or empty; sending no key");
+        }
+        let prompts = if config.prompts_dir.is_empty() {
+            Prompts::shipped()
+        } else {
+            Prompts::load_dir(Path::new(&config.prompts_dir)).map_err(|e| e.to_string())?
+        };
+        let client = VlmClient::from_env(config).map_err(|e| e.to_string())?;
+        Ok(Self::new(client, prompts))
     }
 
     /// The client in use.
