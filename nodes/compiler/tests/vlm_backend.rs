@@ -261,3 +261,26 @@ fn a_failing_server_is_a_backend_error_and_exchanges_keep_no_key() {
     assert!(!e.prompt.contains(KEY) && !e.answer.contains(KEY));
     assert!(b.take_exchanges().is_empty(), "taken once");
 }
+
+#[test]
+fn contact_targets_ask_for_force_instead_of_direction_and_distance() {
+    let script = Script::new().on("touches the sofa1", [Reply::answer("- Target Point: seat\n- Label: 36\n- Force: yes")]);
+    let server = ScriptedServer::start(script).unwrap();
+    let scene = scene();
+    let sofa = scene.object("sofa1").unwrap().clone();
+    let front = sofa.placement.to_world([sofa.size[0] / 2.0 + 0.6, 0.0, 0.0]);
+    let query = JointQuery {
+        ctx: ctx(&scene, vec![]),
+        action: "Sitting on sofa1.".into(),
+        caption: "A person sits down on the sofa.".into(),
+        object: "sofa1".into(),
+        joint: KeyJoint::Pelvis,
+        mode: JointMode::Surface,
+        stand: [front[0], front[1]],
+        facing: [1.0, 0.0],
+    };
+    let got = backend(&server).key_joint(&query).unwrap();
+    assert_eq!((got.cell.number(), got.exert_force, got.direction, got.distance), (36, true, None, None));
+    let text = only(&server).all_text();
+    assert!(text.contains("- Force: yes if your pelvis has to press") && !text.contains("Direction:"), "{text}");
+}
