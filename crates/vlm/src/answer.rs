@@ -163,21 +163,6 @@ pub fn number_in(value: &str, range: std::ops::RangeInclusive<u32>, what: &str) 
     }
 }
 
-/// The most frequent item and its count; a tie goes to the item seen first. `None` when empty.
-pub fn majority<T: PartialEq + Clone>(items: &[T]) -> Option<(T, usize)> {
-    let mut best: Option<(usize, usize)> = None; // (index of first occurrence, count)
-    for (i, item) in items.iter().enumerate() {
-        if items[..i].contains(item) {
-            continue;
-        }
-        let count = items.iter().filter(|x| *x == item).count();
-        if best.is_none_or(|(_, c)| count > c) {
-            best = Some((i, count));
-        }
-    }
-    best.map(|(i, c)| (items[i].clone(), c))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,12 +209,5 @@ mod tests {
         let got = sentences("Clear instructions:\n1. Jump.\n2) Sit on the sofa1\n- Sleep on bed1.").unwrap();
         assert_eq!(got, ["Jump", "Sit on the sofa1", "Sleep on bed1"]);
         assert!(sentences("  \n").is_err());
-    }
-
-    #[test]
-    fn majority_takes_the_most_frequent_first_on_ties() {
-        assert_eq!(majority(&[2, 1, 2, 3, 1, 2]), Some((2, 3)));
-        assert_eq!(majority(&[4, 5, 5, 4]), Some((4, 2)));
-        assert_eq!(majority::<u8>(&[]), None);
     }
 }

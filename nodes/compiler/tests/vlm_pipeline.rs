@@ -1,0 +1,149 @@
+//! The pipeline driving the VLM backend against the scripted server on 127.0.0.1: format
+//! violations are asked again, conflicts reflect with the reason in the next request, and a
+//! server that never answers usefully ends in a failed state after a bounded number of requests.
+
+use bibo_compiler::vlm::{images::side_of, VlmBackend};
+use bibo_compiler::{CompilerState, Pipeline, PipelineParams, Stage};
+use bibo_core::labels::DirectionLabel;
+use bibo_core::scene::Scene;
+use bibo_msgs::ActionCommand;
+use bibo_navigator::mapping::ObstacleMap;
+use bibo_navigator::NavigatorParams;
+use bibo_vlm::scripted::{Reply, Script, ScriptedServer};
+use bibo_vlm::{Prompts, VlmClient, VlmConfig};
+use std::sync::Arc;
+
+fn scene() -> Arc<Scene> {
+    Arc::new(bibo_scene::build_scene(&bibo_scene::GenOptions::default(), 1)) // livingroom_0001
+}
+
+fn pipeline(server: &ScriptedServer, scene: &Arc<Scene>) -> Pipeline {
+    let config = VlmConfig {
+        base_url: server.base_url(),
+        model: "scripted-vlm".into(),
+        api_key_env: String::new(),
+        request_timeout_s: 5.0,
+        max_retries: 1,
+        backoff_initial_s: 0.01,
+        backoff_max_s: 0.02,
+        ..VlmConfig::default()
+    };
+    let backend = VlmBackend::new(VlmClient::new(config, None).unwrap(), Prompts::shipped());
+    let map = ObstacleMap::build(scene, &NavigatorParams::default()).unwrap();
+    Pipeline::new(Box::new(backend), scene.clone(), map, PipelineParams::default())
+}
+
+/// A direction marker of `object` on free floor, and a grid label on the object as seen from there.
+fn free_labels(scene: &Scene, object: &str) -> (DirectionLabel, u32) {
+    let o = scene.object(object).unwrap();
+    let map = ObstacleMap::build(scene, &NavigatorParams::default()).unwrap();
+    let stand = |l: DirectionLabel| {
+        let w = o.placement.to_world({
+            let p = l.stand_point([o.size[0], o.size[1]]);
+            [p[0], p[1], 0.0]
+        });
+        [w[0], w[1]]
+    };
+    let direction = DirectionLabel::all().find(|&l| map.is_free_at(stand(l))).expect("a free side");
+    let side = side_of(o, stand(direction));
+    let grid = bibo_render::grid_view_with(scene, o.id, &bibo_render::GridOptions { direction: u32::from(side.number()) }).unwrap();
+    let cell = [36, 28, 37, 29].into_iter().chain(1..=64).find(|&n| grid.cell_point(n).is_some()).unwrap();
+    (direction, cell)
+}
+
+/// Answers for sitting on `object` (roles, details, pose, contact point).
+fn sitting_on(script: Script, scene: &Scene, object: &str, direction_replies: Vec<Reply>) -> Script {
+    let (direction, cell) = free_labels(scene, object);
+    let mut direction_replies = direction_replies;
+    direction_replies.push(Reply::answer(format!(">>>{}<<<", direction.number())));
+    script
+        .on(&format!("Sentence: Sitting on <{object}>"), [Reply::answer(format!("target: <{object}>"))])
+        .on(&format!("The pictures show the {object} from several viewpoints"), direction_replies)
+        .on(&format!("touches the {object}"), [Reply::answer(format!("- Target Point: seat\n- Label: {cell}\n- Force: yes"))])
+}
+
+fn details() -> Reply {
+    Reply::answer("- Motion Caption: A person sits down.\n- Interaction Type: contact\n- Key Joints: [\"pelvis\"]\n- Use Inverse Kinematic: false")
+}
+
+fn starts(commands: &[ActionCommand]) -> Vec<&str> {
+    commands.iter().filter(|c| c.op == ActionCommand::OP_START).map(|c| c.anchor_object.as_str()).collect()
+}
+
+#[test]
+fn a_format_violation_is_asked_again_and_the_action_still_compiles() {
+    let scene = scene();
+    let script = Script::new()
+        .on("Clear instructions:", [Reply::answer("Sit on the sofa1.")])
+        .on("Details to give", [details()])
+        .on("which way should you face", [Reply::answer(">>>1<<<")])
+        .on_last("Position:", [Reply::answer("start(\"Sitting on sofa1.\")"), Reply::answer("skip()")]);
+    let script = sitting_on(script, &scene, "sofa1", vec![Reply::answer("I would stand in front of it.")]);
+    let server = ScriptedServer::start(script).unwrap();
+    let mut p = pipeline(&server, &scene);
+    let out = p.on_instruction("Sit on the sofa");
+    assert_eq!(out.state, CompilerState::Running, "{:?}", out.log);
+    assert_eq!(starts(&out.commands), ["sofa1"]);
+    let directions: Vec<_> = out.log.iter().filter(|l| l.stage == Stage::Direction).collect();
+    assert_eq!(directions.len(), 2, "asked again once");
+    assert!(directions[0].answer["error"].as_str().unwrap().contains("no marker number"), "{:?}", directions[0].answer);
+    let reqs: Vec<_> = server.requests().into_iter().filter(|r| r.all_text().contains("which marker should you stand at")).collect();
+    assert_eq!(reqs.len(), 2);
+    assert_eq!(reqs[0].messages, reqs[1].messages, "a format violation is a plain rollback: the same question");
+    // One refine, two next-action rounds, 5 × (roles, details), 2 directions, one facing, one contact point.
+    assert_eq!(server.requests().len(), 1 + 2 + 10 + 2 + 1 + 1);
+}
+
+#[test]
+fn a_conflict_reflects_with_the_reason_in_the_next_request() {
+    let scene = scene();
+    let script = Script::new()
+        .on("Clear instructions:", [Reply::answer("Sit on the sofa1. Sit on the chair1.")])
+        .on("Details to give", [details()])
+        .on("which way should you face", [Reply::answer(">>>1<<<")])
+        .on("Reason: You are performing", [Reply::answer("skip()")])
+        .on_last("Position:", [Reply::answer("start(\"Sitting on sofa1.\")"), Reply::answer("start(\"Sitting on chair1.\")")])
+        .on("Sentence: Sitting on <chair1>", [Reply::answer("target: <chair1>")]);
+    let script = sitting_on(script, &scene, "sofa1", vec![]);
+    let server = ScriptedServer::start(script).unwrap();
+    let mut p = pipeline(&server, &scene);
+    let out = p.on_instruction("Sit on the sofa and on the chair");
+    assert_eq!(out.state, CompilerState::Running, "{:?}", out.log);
+    assert_eq!(starts(&out.commands), ["sofa1"], "the chair conflicts with sitting on the sofa (both use the pelvis)");
+    let plans: Vec<_> = server.requests().into_iter().filter(|r| r.all_text().contains("Reply with exactly one command")).collect();
+    assert_eq!(plans.len(), 3);
+    let last = &plans[2].messages;
+    let rejected = last.iter().position(|(role, text)| role == "assistant" && text == "start(\"Sitting on chair1.\")");
+    let rejected = rejected.expect("the rejected start stays in the conversation");
+    let reflection = &last[rejected + 1].1;
+    assert!(reflection.starts_with("The command could not be carried out."), "{reflection}");
+    assert!(reflection.contains("Reason: You are performing \"Sitting on sofa1.\""), "{reflection}");
+    assert!(reflection.contains("- stop \"Sitting on sofa1.\""), "{reflection}");
+    assert!(!plans[1].all_text().contains("Reason:"), "no reflection before the conflict");
+}
+
+#[test]
+fn a_server_sending_garbage_forever_ends_in_a_failed_state() {
+    let scene = scene();
+    let server = ScriptedServer::start(Script::new().otherwise(Reply::Raw("\u{0}\u{1}not json".into()))).unwrap();
+    let mut p = pipeline(&server, &scene);
+    let out = p.on_instruction("Sit on the sofa");
+    let CompilerState::Failed(why) = &out.state else { panic!("{:?}", out.state) };
+    assert!(why.contains("refine") && why.contains("after 2 attempts") && why.contains("not JSON"), "{why}");
+    assert!(out.commands.is_empty());
+    assert_eq!(server.requests().len(), 2, "1 + max_retries");
+    assert_eq!(p.state(), CompilerState::Failed(why.clone()));
+}
+
+#[test]
+fn an_answer_never_in_format_ends_in_a_failed_state_after_the_re_asks() {
+    let scene = scene();
+    let script = Script::new().on("Clear instructions:", [Reply::answer("Sit on the sofa1.")]).otherwise(Reply::answer("Lorem ipsum."));
+    let server = ScriptedServer::start(script).unwrap();
+    let mut p = pipeline(&server, &scene);
+    let out = p.on_instruction("Sit on the sofa");
+    let CompilerState::Failed(why) = &out.state else { panic!("{:?}", out.state) };
+    assert!(why.contains("next_action") && why.contains("no skip()"), "{why}");
+    let retries = PipelineParams::default().format_retries;
+    assert_eq!(server.requests().len(), 1 + 1 + retries);
+}
