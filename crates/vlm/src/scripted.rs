@@ -26,6 +26,14 @@ pub enum Reply {
     /// This HTTP status with the request's headers as the body (a proxy that echoes what it
     /// was sent, API key included).
     EchoHeaders(u16),
+    /// An answer made from the request: `answer` with `{}` replaced by the number that
+    /// follows the first `after` in the request's text (e.g. the first label a prompt lists).
+    NumberAfter {
+        /// Text just before the number.
+        after: String,
+        /// The answer, `{}` standing for the number.
+        answer: String,
+    },
 }
 
 impl Reply {
@@ -216,7 +224,8 @@ fn serve(stream: TcpStream, script: &Mutex<Script>, requests: &Mutex<Vec<Recorde
     let now = load.now.fetch_add(1, Ordering::SeqCst) + 1;
     load.peak.fetch_max(now, Ordering::SeqCst);
     let mut request = parse_body(path, headers, &raw_body);
-    let (reply, rule) = script.lock().unwrap_or_else(|e| e.into_inner()).reply_for(&request);
+    let (mut reply, rule) = script.lock().unwrap_or_else(|e| e.into_inner()).reply_for(&request);
+    resolve(&mut reply, &request.all_text());
     request.rule = rule;
     let echoed: String = request.headers.iter().map(|(k, v)| format!("{k}: {v}\n")).collect();
     let model = request.body.get("model").and_then(Value::as_str).unwrap_or("scripted").to_string();
@@ -231,6 +240,21 @@ fn serve(stream: TcpStream, script: &Mutex<Script>, requests: &Mutex<Vec<Recorde
 
 /// Path, headers (names lower-cased) and body of a request.
 type RawRequest = (String, Vec<(String, String)>, Vec<u8>);
+
+/// Fills [`Reply::NumberAfter`] (also inside a delay) from the request's text.
+fn resolve(reply: &mut Reply, text: &str) {
+    match reply {
+        Reply::Delay(_, inner) => resolve(inner, text),
+        Reply::NumberAfter { after, answer } => {
+            let number: String = text
+                .split_once(after.as_str())
+                .map(|(_, rest)| rest.chars().take_while(char::is_ascii_digit).collect())
+                .unwrap_or_default();
+            *reply = Reply::Answer(answer.replace("{}", &number));
+        }
+        _ => {}
+    }
+}
 
 fn read_request(stream: &TcpStream) -> Option<RawRequest> {
     let mut reader = BufReader::new(stream);
@@ -305,6 +329,7 @@ fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize, echoed: &
         }
         Reply::Raw(body) => (200, String::new(), body.clone()),
         Reply::EchoHeaders(code) => (*code, String::new(), echoed.to_string()),
+        Reply::NumberAfter { .. } => unreachable!("resolved before sending"),
     };
     let head = format!(
         "HTTP/1.1 {status} Scripted\r\nContent-Type: application/json\r\nContent-Length: {}\r\n{extra}Connection: close\r\n\r\n",

@@ -175,3 +175,11 @@ fn voting_instances_are_separate_concurrent_requests_under_the_limit() {
     assert!(reqs.iter().all(|r| r.body.get("n").is_none()), "instances are requests, not n=");
     assert_eq!(server.peak_in_flight(), 2, "concurrency limit 2");
 }
+
+#[test]
+fn a_reply_can_quote_a_number_from_the_prompt() {
+    let reply = Reply::NumberAfter { after: "- Label ".into(), answer: ">>>{}<<<".into() };
+    let server = ScriptedServer::start(Script::new().otherwise(Reply::Delay(Duration::from_millis(1), Box::new(reply)))).unwrap();
+    let got = client(&server, |_| {}).complete(&question("Markers:\n- Label 7 is in front\n- Label 2 is behind")).unwrap();
+    assert_eq!(got.text, ">>>7<<<");
+}
