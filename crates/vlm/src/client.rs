@@ -206,10 +206,11 @@ impl VlmClient {
     }
 }
 
-/// The first 200 characters of a body, for error messages.
+/// The first 200 characters of a body, for error messages; control characters become U+FFFD
+/// so a binary body cannot garble logs.
 fn excerpt(text: &str) -> String {
-    let mut s: String = text.chars().take(200).collect();
-    if s.len() < text.len() {
+    let mut s: String = text.chars().take(200).map(|c| if c.is_control() && c != '\n' { '\u{fffd}' } else { c }).collect();
+    if text.chars().count() > 200 {
         s.push('…');
     }
     s

@@ -132,7 +132,8 @@ fn a_server_sending_garbage_forever_ends_in_a_failed_state() {
     assert!(why.contains("refine") && why.contains("after 2 attempts") && why.contains("not JSON"), "{why}");
     assert!(out.commands.is_empty());
     assert_eq!(server.requests().len(), 2, "1 + max_retries");
-    assert_eq!(p.state(), CompilerState::Failed(why.clone()));
+    assert!(!why.contains('\u{0}'), "control bytes of the body are not passed on: {why:?}");
+    assert_eq!(p.state(), CompilerState::Idle, "nothing had started: the previous (no) instruction carries on");
 }
 
 #[test]

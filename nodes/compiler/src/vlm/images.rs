@@ -52,11 +52,11 @@ pub fn distance_map(
     Ok((png("birds_eye_distance".into(), to_png(&map.image))?, labels))
 }
 
-/// The bird's-eye map with facing arrows at `stand`; arrow 1 faces the anchor (drawn red).
-pub fn facing_map(scene: &Scene, anchor: &SceneObject, stand: [f32; 2]) -> Result<PngImage, StageError> {
+/// The bird's-eye map with facing arrows at `stand`; arrow 1 faces `faced` (drawn red).
+pub fn facing_map(scene: &Scene, faced: &SceneObject, stand: [f32; 2]) -> Result<PngImage, StageError> {
     let opts = BirdsEyeOptions {
-        target: Some(anchor.id),
-        anchor: Some(anchor.id),
+        target: Some(faced.id),
+        anchor: Some(faced.id),
         standing: Some([f64::from(stand[0]), f64::from(stand[1])]),
         ..BirdsEyeOptions::default()
     };

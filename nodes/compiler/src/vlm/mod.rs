@@ -291,16 +291,17 @@ impl Backend for VlmBackend {
 
     fn facing(&mut self, query: &FacingQuery) -> Result<FacingLabel, StageError> {
         let ctx = &query.ctx;
-        let anchor = images::object(&ctx.scene, &query.anchor)?;
+        // Arrow 1 points at the target when the action has one, else at the anchor.
+        let faced = images::object(&ctx.scene, query.target.as_deref().unwrap_or(&query.anchor))?;
         // Non-distal actions face their anchor up close: the map adds nothing (paper C.2).
         let map = match query.interaction {
-            InteractionKind::Distal => vec![images::facing_map(&ctx.scene, anchor, query.stand)?],
+            InteractionKind::Distal => vec![images::facing_map(&ctx.scene, faced, query.stand)?],
             _ => Vec::new(),
         };
-        let labels = describe::facing_labels(&query.anchor);
+        let labels = describe::facing_labels(&faced.name);
         let objects = describe::objects(&ctx.scene);
         let values = [
-            ("target", query.anchor.as_str()),
+            ("target", faced.name.as_str()),
             ("objects", objects.as_str()),
             ("labels", labels.as_str()),
             ("caption", query.caption.as_str()),
