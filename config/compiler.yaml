@@ -2,6 +2,9 @@
 compiler:
   ros__parameters:
     backend: offline               # offline (rule-based planner) or vlm
+    vlm_config: config/vlm.yaml    # backend vlm: the endpoint (or pass config/vlm.yaml as a params file)
+    vlm_url: ""                    # backend vlm: base URL override, e.g. http://127.0.0.1:11434/v1
+    vlm_model: ""                  # backend vlm: model override
     scene_dir: ""                  # scene directory (scene.json); set per run
     navigator_params: config/navigator.yaml   # obstacle map: which stand points are free
     output_dir: ""                 # each planning step saved here (plan.json, prompts, images); empty: not saved

@@ -43,6 +43,8 @@ pub struct CompilerNodeParams {
     pub output_dir: PathBuf,
     /// Longest instruction accepted, bytes.
     pub max_instruction_bytes: usize,
+    /// The VLM endpoint, for `backend: vlm`.
+    pub vlm: crate::vlm::VlmParams,
     /// The pipeline's limits (every other parameter).
     pub pipeline: PipelineParams,
 }
@@ -70,17 +72,21 @@ impl TryFrom<serde_yaml::Mapping> for CompilerNodeParams {
             navigator_params: take_path(&mut map, "navigator_params")?,
             output_dir: take_path(&mut map, "output_dir")?,
             max_instruction_bytes,
+            vlm: crate::vlm::VlmParams::take(&mut map)?,
             pipeline: rest(map)?,
         })
     }
 }
 
 /// The backend a `backend` parameter names.
-pub fn make_backend(name: &str, _params: &CompilerNodeParams) -> anyhow::Result<Box<dyn Backend>> {
+pub fn make_backend(name: &str, params: &CompilerNodeParams) -> anyhow::Result<Box<dyn Backend>> {
     match name {
         "offline" => Ok(Box::new(OfflinePlanner)),
+        "vlm" => Ok(Box::new(
+            crate::vlm::VlmBackend::from_params(&params.vlm).map_err(|e| anyhow::anyhow!("compiler: {e}"))?,
+        )),
         other => {
-            anyhow::bail!("parameter backend: `{other}` is not a backend of this build (offline)")
+            anyhow::bail!("parameter backend: `{other}` is not a backend of this build (offline, vlm)")
         }
     }
 }

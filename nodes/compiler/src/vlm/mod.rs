@@ -17,7 +17,59 @@ use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel};
 use bibo_vlm::answer::{marker, sentences, FormatError};
 use bibo_vlm::prompts::Stage as Prompt;
 use bibo_vlm::{ApiKey, Conversation, Message, PngImage, Prompts, Role, VlmClient, VlmConfig};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// The compiler node's VLM parameters: a `vlm` section (as `config/vlm.yaml` gives when passed
+/// as a params file) or a `vlm_config` file, and `vlm_url` / `vlm_model` overrides
+/// (`-p vlm_url:=http://127.0.0.1:11434/v1`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct VlmParams {
+    /// The inline `vlm` section.
+    pub section: Option<serde_yaml::Value>,
+    /// A VLM config file; empty: none.
+    pub config_file: PathBuf,
+    /// Base URL override; empty: keep.
+    pub url: String,
+    /// Model override; empty: keep.
+    pub model: String,
+}
+
+impl VlmParams {
+    /// Removes the VLM parameters from the node's parameter map.
+    pub fn take(map: &mut serde_yaml::Mapping) -> Result<Self, String> {
+        let text = |map: &mut serde_yaml::Mapping, key: &str| match map.remove(key) {
+            None | Some(serde_yaml::Value::Null) => Ok(String::new()),
+            Some(serde_yaml::Value::String(s)) => Ok(s),
+            Some(other) => Err(format!("parameter {key}: expected a string, got {other:?}")),
+        };
+        Ok(Self {
+            section: map.remove("vlm"),
+            config_file: PathBuf::from(text(map, "vlm_config")?),
+            url: text(map, "vlm_url")?,
+            model: text(map, "vlm_model")?,
+        })
+    }
+
+    /// The endpoint settings: the section, else the file, else the defaults; then the overrides.
+    pub fn config(&self) -> Result<VlmConfig, String> {
+        let mut config = match (&self.section, self.config_file.as_os_str().is_empty()) {
+            (Some(section), _) => {
+                let text = serde_yaml::to_string(section).map_err(|e| e.to_string())?;
+                VlmConfig::from_yaml(&text, "parameter vlm").map_err(|e| e.to_string())?
+            }
+            (None, false) => VlmConfig::from_file(&self.config_file).map_err(|e| e.to_string())?,
+            (None, true) => VlmConfig::default(),
+        };
+        if !self.url.is_empty() {
+            config.base_url = self.url.clone();
+        }
+        if !self.model.is_empty() {
+            config.model = self.model.clone();
+        }
+        config.validate().map_err(|e| format!("VLM config: {e}"))?;
+        Ok(config)
+    }
+}
 
 /// Distance labels drawn by the renderer match a planner label when this close, m.
 const DISTANCE_MATCH_M: f32 = 0.05;
@@ -52,6 +104,11 @@ impl VlmBackend {
         };
         let client = VlmClient::from_env(config).map_err(|e| e.to_string())?;
         Ok(Self::new(client, prompts))
+    }
+
+    /// A backend for the compiler node's VLM parameters.
+    pub fn from_params(params: &VlmParams) -> Result<Self, String> {
+        Self::from_config(params.config()?)
     }
 
     /// The client in use.
@@ -363,5 +420,28 @@ impl Backend for VlmBackend {
 
     fn take_exchanges(&mut self) -> Vec<Exchange> {
         std::mem::take(&mut self.exchanges)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(yaml: &str) -> Result<VlmParams, String> {
+        VlmParams::take(&mut serde_yaml::from_str(yaml).unwrap())
+    }
+
+    #[test]
+    fn node_parameters_pick_the_section_file_and_overrides() {
+        let p = params("vlm: {model: m1, votes: 3}\nvlm_url: http://127.0.0.1:9/v1\n").unwrap();
+        let c = p.config().unwrap();
+        assert_eq!((c.model.as_str(), c.votes, c.base_url.as_str()), ("m1", 3, "http://127.0.0.1:9/v1"));
+        let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/vlm.yaml");
+        let p = params(&format!("vlm_config: {}\nvlm_model: qwen2.5-vl\n", shipped.display())).unwrap();
+        assert_eq!(p.config().unwrap().model, "qwen2.5-vl");
+        assert_eq!(params("").unwrap().config().unwrap(), VlmConfig::default());
+        assert!(params("vlm: {modle: x}").unwrap().config().unwrap_err().contains("modle"));
+        assert!(params("vlm_url: ftp://x").unwrap().config().unwrap_err().contains("base_url"));
+        assert!(params("vlm_url: 3").is_err());
     }
 }
