@@ -13,8 +13,7 @@ compiler:
       max_retries: 4                  # on 429, 5xx, timeouts, transport errors, unreadable bodies
       backoff_initial_s: 1.0          # doubled per retry
       backoff_max_s: 30.0             # cap on one wait, Retry-After included
-      concurrency: 5                  # requests in flight at once
-      votes: 5                        # parallel instances for the voted attribute stage
+      concurrency: 10                 # requests in flight at once (5 voting instances ask 2 each)
       temperature: 0.7
       max_tokens: 512
       prompts_dir: ""                 # empty: the prompts/ shipped in the binary

@@ -27,8 +27,6 @@ pub struct VlmConfig {
     pub backoff_max_s: f64,
     /// Requests in flight at once, across all threads using the client.
     pub concurrency: usize,
-    /// Parallel instances asked for a voted stage (the paper votes over 5).
-    pub votes: usize,
     /// Sampling temperature; voting needs some diversity.
     pub temperature: f64,
     /// Upper bound on answer tokens.
@@ -48,8 +46,7 @@ impl Default for VlmConfig {
             max_retries: 4,
             backoff_initial_s: 1.0,
             backoff_max_s: 30.0,
-            concurrency: 5,
-            votes: 5,
+            concurrency: 10,
             temperature: 0.7,
             max_tokens: 512,
             prompts_dir: String::new(),
@@ -112,9 +109,6 @@ impl VlmConfig {
         if self.concurrency == 0 {
             return Err("concurrency must be at least 1".into());
         }
-        if self.votes == 0 {
-            return Err("votes must be at least 1".into());
-        }
         if !(self.temperature.is_finite() && (0.0..=2.0).contains(&self.temperature)) {
             return Err(format!("temperature must be in [0, 2], got {}", self.temperature));
         }
@@ -160,9 +154,9 @@ mod tests {
 
     #[test]
     fn reads_ros_params_format_and_plain_mapping() {
-        let ros = "compiler:\n  ros__parameters:\n    vlm:\n      model: qwen2.5-vl\n      votes: 3\n";
+        let ros = "compiler:\n  ros__parameters:\n    vlm:\n      model: qwen2.5-vl\n      max_tokens: 300\n";
         let c = VlmConfig::from_yaml(ros, "t").unwrap();
-        assert_eq!((c.model.as_str(), c.votes), ("qwen2.5-vl", 3));
+        assert_eq!((c.model.as_str(), c.max_tokens), ("qwen2.5-vl", 300));
         let plain = "base_url: http://127.0.0.1:8000/v1/\nmodel: m\n";
         let c = VlmConfig::from_yaml(plain, "t").unwrap();
         assert_eq!(c.completions_url(), "http://127.0.0.1:8000/v1/chat/completions");

@@ -433,9 +433,9 @@ mod tests {
 
     #[test]
     fn node_parameters_pick_the_section_file_and_overrides() {
-        let p = params("vlm: {model: m1, votes: 3}\nvlm_url: http://127.0.0.1:9/v1\n").unwrap();
+        let p = params("vlm: {model: m1, max_retries: 3}\nvlm_url: http://127.0.0.1:9/v1\n").unwrap();
         let c = p.config().unwrap();
-        assert_eq!((c.model.as_str(), c.votes, c.base_url.as_str()), ("m1", 3, "http://127.0.0.1:9/v1"));
+        assert_eq!((c.model.as_str(), c.max_retries, c.base_url.as_str()), ("m1", 3, "http://127.0.0.1:9/v1"));
         let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/vlm.yaml");
         let p = params(&format!("vlm_config: {}\nvlm_model: qwen2.5-vl\n", shipped.display())).unwrap();
         assert_eq!(p.config().unwrap().model, "qwen2.5-vl");
