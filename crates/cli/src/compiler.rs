@@ -1,7 +1,8 @@
 //! `bibo compiler`: the instruction compiler's offline figures.
 
 use bibo_compiler::accuracy::evaluate_generated;
-use bibo_compiler::OfflinePlanner;
+use bibo_compiler::vlm::{VlmBackend, VlmParams};
+use bibo_compiler::{Backend, OfflinePlanner};
 use clap::Subcommand;
 
 /// Subcommands of `bibo compiler`.
@@ -19,6 +20,16 @@ pub enum CompilerCommand {
         /// Also list every task that was not fully right.
         #[arg(long)]
         verbose: bool,
+        /// Ask a VLM at this OpenAI-compatible base URL instead of the offline planner
+        /// (e.g. http://127.0.0.1:11434/v1); the rest of the endpoint from --vlm-config.
+        #[arg(long)]
+        vlm_url: Option<String>,
+        /// The VLM's model name (with --vlm-url).
+        #[arg(long, default_value = "")]
+        vlm_model: String,
+        /// The VLM config file (with --vlm-url).
+        #[arg(long, default_value = "config/vlm.yaml")]
+        vlm_config: std::path::PathBuf,
     },
 }
 
@@ -36,9 +47,22 @@ pub fn run(cmd: CompilerCommand) -> anyhow::Result<i32> {
             scenes,
             seed,
             verbose,
+            vlm_url,
+            vlm_model,
+            vlm_config,
         } => {
+            let vlm = vlm_url.map(|url| VlmParams { section: None, config_file: vlm_config, url, model: vlm_model });
+            if let Some(params) = &vlm {
+                VlmBackend::from_params(params).map_err(anyhow::Error::msg)?;
+            }
+            let backend = || -> Box<dyn Backend> {
+                match &vlm {
+                    Some(params) => Box::new(VlmBackend::from_params(params).expect("checked above")),
+                    None => Box::new(OfflinePlanner),
+                }
+            };
             let started = std::time::Instant::now();
-            let (t, results) = evaluate_generated(scenes, seed, &|| Box::new(OfflinePlanner))?;
+            let (t, results) = evaluate_generated(scenes, seed, &backend)?;
             let elapsed = started.elapsed().as_secs_f64();
             if verbose {
                 for r in results.iter().filter(|r| r.tally.tasks_correct == 0) {
@@ -56,7 +80,8 @@ pub fn run(cmd: CompilerCommand) -> anyhow::Result<i32> {
                     );
                 }
             }
-            println!("offline planner on {scenes} generated scenes (seed {seed})");
+            let planner = if vlm.is_some() { "VLM backend" } else { "offline planner" };
+            println!("{planner} on {scenes} generated scenes (seed {seed})");
             println!("tasks           {}", t.tasks);
             println!("interactions    {}", t.interactions);
             println!("object choice   {}", percent(t.objects, t.interactions));
