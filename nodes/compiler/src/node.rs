@@ -245,3 +245,35 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(yaml: &str) -> Result<CompilerNodeParams, serde_yaml::Error> {
+        serde_yaml::from_str(yaml)
+    }
+
+    #[test]
+    fn params_default_the_limits_and_name_unknown_ones() {
+        let p = params("scene_dir: /tmp/s\nbackend: offline\n").unwrap();
+        assert_eq!(p.max_instruction_bytes, MAX_INSTRUCTION_BYTES);
+        assert_eq!(p.pipeline, PipelineParams::default());
+        let e = params("scene_dir: /tmp/s\nreplan_frame: 10\n").unwrap_err();
+        assert!(e.to_string().contains("replan_frame"), "{e}");
+        let e = params("max_instruction_bytes: -3\n").unwrap_err();
+        assert!(e.to_string().contains("max_instruction_bytes"), "{e}");
+    }
+
+    #[test]
+    fn empty_and_oversized_instructions_are_refused() {
+        assert_eq!(
+            reject_instruction("  \n", 10).as_deref(),
+            Some("empty instruction")
+        );
+        assert!(reject_instruction("Sit on sofa1", 10)
+            .unwrap()
+            .contains("12 bytes is over the 10-byte limit"));
+        assert_eq!(reject_instruction("Sit on sofa1", 100), None);
+    }
+}
