@@ -57,12 +57,15 @@ enum Command {
     /// Motion data: the procedural training corpus.
     #[command(subcommand)]
     Motion(MotionCommand),
-    /// The instruction compiler: offline accuracy figures.
-    #[command(subcommand)]
-    Compiler(bibo::compiler::CompilerCommand),
     /// Draw the VLM's labelled views of a scene, or an episode video from a bag.
     #[command(subcommand)]
     Render(bibo::render::RenderCommand),
+    /// The instruction compiler: offline accuracy figures.
+    #[command(subcommand)]
+    Compiler(bibo::compiler::CompilerCommand),
+    /// The executor's online extension: transition discontinuity per extension mode.
+    #[command(subcommand)]
+    Online(bibo::executor::ExecutorTool),
 }
 
 #[derive(Subcommand)]
@@ -206,8 +209,9 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
-        Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Render(cmd) => bibo::render::run(cmd),
+        Command::Compiler(cmd) => bibo::compiler::run(cmd),
+        Command::Online(cmd) => bibo::executor::run(cmd),
         Command::Launch {
             file,
             args,

@@ -59,6 +59,12 @@ pub const NODES: &[NodeEntry] = &[
         about: "instruction compiler: /instruction + /agent_status -> /action_command (offline planner or VLM)",
         run: bibo_compiler::node::run_compiler,
     },
+    NodeEntry {
+        exec: "executor",
+        default_name: "executor",
+        about: "motion diffusion executor: /executor_command + /feedback -> /motion/raw",
+        run: bibo_executor::node::run,
+    },
 ];
 
 /// Looks a node up by its executable name.
