@@ -15,6 +15,7 @@ pub mod node;
 pub mod offline;
 pub mod pipeline;
 pub mod record;
+pub mod vlm;
 pub mod vote;
 
 pub use backend::{Backend, Stage, StageError};
