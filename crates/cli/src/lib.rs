@@ -5,5 +5,6 @@ pub mod demo;
 pub mod dynamic;
 pub mod launch;
 pub mod nodes;
+pub mod run;
 pub mod scene;
 pub mod topic;

@@ -57,6 +57,8 @@ enum Command {
     /// Motion data: the procedural training corpus.
     #[command(subcommand)]
     Motion(MotionCommand),
+    /// Run an instruction through the whole graph: plan, walk, act, record, summarise.
+    Run(bibo::run::RunArgs),
 }
 
 #[derive(Subcommand)]
@@ -200,6 +202,11 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
+        Command::Run(args) => {
+            let (ending, summary) = bibo::run::run(&args.options()?, &shutdown)?;
+            println!("{summary}");
+            Ok(ending.exit_code())
+        }
         Command::Launch {
             file,
             args,

@@ -1,0 +1,376 @@
+//! `bibo run`: one instruction through the whole graph. Resolves the scene, starts every node
+//! of `launch_yaml/bibo.launch.yaml` as a supervised process, records every topic into a
+//! rosbag2 bag, publishes the instruction, follows the episode until it is done, failed or
+//! out of time, and writes a summary next to the bag.
+//!
+//! The nodes run as processes, not threads: a node that crashes (or is killed) cannot take
+//! the recorder down with it, so the bag stays readable; the launcher restarts it as
+//! `bibo launch` would; and each node's CPU time is its process's, read from `/proc`.
+
+pub mod episode;
+pub mod setup;
+pub mod summary;
+
+use crate::bag::record::{self, RecordOptions};
+use crate::launch::supervisor::{LogSink, Supervisor};
+use bibo_msgs::std_msgs::String as StringMsg;
+use bibo_msgs::{topics, ActionCommand, AgentStatus, SimFeedback};
+use bibo_runtime::wait::WaitSet;
+use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
+use episode::{Episode, Outcome, SettleRule};
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use summary::{NodeFigures, RunSummary};
+
+/// An OpenAI-compatible endpoint for the compiler's VLM backend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VlmEndpoint {
+    /// Base URL, e.g. `http://127.0.0.1:8000/v1`.
+    pub url: String,
+    /// Model name.
+    pub model: String,
+}
+
+/// What `bibo run` was asked to do.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The instruction; with `task`, the task's id or prompt (optional for one-task files).
+    pub instruction: Option<String>,
+    /// A scene directory; default: the generated default living room.
+    pub scene: Option<PathBuf>,
+    /// A task file: plan with the ground-truth planner instead of the compiler.
+    pub task: Option<PathBuf>,
+    /// Real-time simulation (20 fps wall clock) instead of lockstep.
+    pub realtime: bool,
+    /// Plan with a VLM at this endpoint instead of the offline planner.
+    pub vlm: Option<VlmEndpoint>,
+    /// Record every topic into a bag.
+    pub record: bool,
+    /// Keep running after the episode and take instructions on `/instruction` until Ctrl-C.
+    pub live: bool,
+    /// Stop after this much wall time.
+    pub time_limit: Duration,
+    /// Stop after this many simulator frames.
+    pub max_frames: Option<u32>,
+    /// Output directory; default `runs/<UTC time>`.
+    pub out: Option<PathBuf>,
+    /// The graph to start.
+    pub launch_file: PathBuf,
+    /// When a finished episode counts as over.
+    pub settle: SettleRule,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            instruction: None,
+            scene: None,
+            task: None,
+            realtime: false,
+            vlm: None,
+            record: true,
+            live: false,
+            time_limit: Duration::from_secs(600),
+            max_frames: None,
+            out: None,
+            launch_file: PathBuf::from("launch_yaml/bibo.launch.yaml"),
+            settle: SettleRule::default(),
+        }
+    }
+}
+
+/// A node restarted this often is failing, not recovering: the run ends.
+const MAX_STARTS: u32 = 5;
+/// How long the graph may take to come up (first agent status, planner listening).
+const STARTUP_LIMIT: Duration = Duration::from_secs(120);
+/// Pause between the planner matching and the instruction (FINDINGS: early samples lag).
+const MATCH_SETTLE: Duration = Duration::from_millis(500);
+
+fn dds<E: std::fmt::Debug>(what: &'static str) -> impl Fn(E) -> anyhow::Error {
+    move |e| anyhow::anyhow!("{what}: {e:?}")
+}
+
+/// The bag recorder on a thread of its own, stopped after the graph.
+struct Recorder {
+    stop: Shutdown,
+    thread: std::thread::JoinHandle<anyhow::Result<u64>>,
+}
+
+impl Recorder {
+    fn start(dir: PathBuf) -> anyhow::Result<Recorder> {
+        let stop = Shutdown::new();
+        let mut node = BiboNode::new("bibo_run_recorder", &NodeArgs::default(), stop.clone())?;
+        let thread = std::thread::Builder::new()
+            .name("recorder".into())
+            .spawn(move || {
+                let opts = RecordOptions {
+                    topics: topics::ALL.iter().map(|t| t.name.to_string()).collect(),
+                    all: true,
+                    duration: None,
+                    max_messages: None,
+                    discovery_wait: Duration::from_secs(3),
+                };
+                record::record(&mut node, &dir, &opts)
+            })?;
+        Ok(Recorder { stop, thread })
+    }
+
+    fn finish(self) -> anyhow::Result<u64> {
+        self.stop.request();
+        self.thread
+            .join()
+            .map_err(|_| anyhow::anyhow!("the bag recorder panicked"))?
+    }
+}
+
+/// How a run ended, for the exit code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ending {
+    /// Every action done.
+    Done,
+    /// An action, the planner or a node failed.
+    Failed,
+    /// The wall-time or frame limit passed first.
+    TimeLimit,
+    /// Ctrl-C.
+    Interrupted,
+}
+
+impl Ending {
+    /// The process exit code: 0 done, 1 failed, 2 out of time, 130 interrupted.
+    pub fn exit_code(self) -> i32 {
+        match self {
+            Ending::Done => 0,
+            Ending::Failed => 1,
+            Ending::TimeLimit => 2,
+            Ending::Interrupted => 130,
+        }
+    }
+}
+
+/// Runs one episode (or a live session); prints progress and the summary.
+pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, RunSummary)> {
+    let plan = setup::prepare(opts)?;
+    std::fs::create_dir_all(&plan.out)
+        .map_err(|e| anyhow::anyhow!("creating output dir {}: {e}", plan.out.display()))?;
+    let log_path = plan.out.join("nodes.log");
+    let log = std::fs::File::create(&log_path)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", log_path.display()))?;
+    eprintln!(
+        "bibo run: scene {}, planner {}, {} mode, output {}",
+        plan.scene_dir.display(),
+        plan.planner,
+        if opts.realtime {
+            "realtime"
+        } else {
+            "lockstep"
+        },
+        plan.out.display()
+    );
+
+    let mut monitor = BiboNode::new("bibo_run", &NodeArgs::default(), shutdown.clone())?;
+    let mut commands = monitor.subscription::<ActionCommand>(&topics::ACTION_COMMAND)?;
+    let mut statuses = monitor.subscription::<AgentStatus>(&topics::AGENT_STATUS)?;
+    let mut feedback = monitor.subscription::<SimFeedback>(&topics::FEEDBACK)?;
+    let mut texts = monitor.subscription::<StringMsg>(&topics::STATUS_TEXT)?;
+    let instruction_pub = monitor.publisher::<StringMsg>(&topics::INSTRUCTION)?;
+    let mut waits = WaitSet::new()?;
+    waits.add(&mut commands)?;
+    waits.add(&mut statuses)?;
+    waits.add(&mut feedback)?;
+    waits.add(&mut texts)?;
+
+    let bag_dir = plan.out.join("bag");
+    let recorder = if opts.record {
+        Some(Recorder::start(bag_dir.clone())?)
+    } else {
+        None
+    };
+    let started = Instant::now();
+    let mut graph = Supervisor::start(&plan.launch, LogSink::File(Arc::new(Mutex::new(log))))?;
+
+    let mut episode = Episode::new(opts.settle);
+    let mut pending_instruction = plan.instruction.clone();
+    let mut sent_at: Option<(Instant, u32)> = None;
+    let mut ready_at: Option<Instant> = None;
+    let mut graph_up = false;
+    let mut last_text = String::new();
+    let listeners = 1 + usize::from(opts.record);
+    let (ending, reason) = loop {
+        if shutdown.requested() {
+            break (Ending::Interrupted, "interrupted (Ctrl-C)".to_string());
+        }
+        graph.poll()?;
+        if let Some(n) = graph.report().into_iter().find(|n| n.starts > MAX_STARTS) {
+            break (
+                Ending::Failed,
+                format!(
+                    "node {} exited {} times; see {}",
+                    n.label,
+                    n.starts,
+                    log_path.display()
+                ),
+            );
+        }
+        waits.wait(Duration::from_millis(50))?;
+        while let Some((c, _)) = commands.take().map_err(dds("reading action command"))? {
+            eprintln!("[run] action {}: {}", c.id, c.caption);
+            episode.on_command(&c);
+        }
+        while let Some((s, _)) = statuses.take().map_err(dds("reading agent status"))? {
+            graph_up = true;
+            episode.on_status(&s);
+        }
+        while let Some((f, _)) = feedback.take().map_err(dds("reading feedback"))? {
+            episode.on_frame(f.frame);
+        }
+        while let Some((t, _)) = texts.take().map_err(dds("reading status text"))? {
+            // "frame N state: caption | ...": show it when anything but the numbers changes.
+            let gist: String = t.data.chars().filter(|c| !c.is_ascii_digit()).collect();
+            if gist != last_text {
+                eprintln!("[run] {}", t.data);
+                last_text = gist;
+            }
+        }
+        if let Some(text) = &pending_instruction {
+            let matched = instruction_pub.get_subscription_count(monitor.ros_node_ref());
+            if graph_up && matched >= listeners {
+                let ready = *ready_at.get_or_insert_with(Instant::now);
+                if ready.elapsed() >= MATCH_SETTLE {
+                    eprintln!("[run] instruction: {text:?}");
+                    instruction_pub
+                        .publish(StringMsg { data: text.clone() })
+                        .map_err(dds("publishing the instruction"))?;
+                    sent_at = Some((Instant::now(), episode.frames()));
+                    pending_instruction = None;
+                }
+            } else if started.elapsed() > STARTUP_LIMIT {
+                break (
+                    Ending::Failed,
+                    format!(
+                        "the graph did not come up within {:?} (agent status seen: {graph_up}, \
+                         /instruction listeners: {matched}); see {}",
+                        STARTUP_LIMIT,
+                        log_path.display()
+                    ),
+                );
+            }
+        }
+        if started.elapsed() >= opts.time_limit {
+            break (
+                Ending::TimeLimit,
+                format!("time limit of {:?} reached", opts.time_limit),
+            );
+        }
+        if opts.max_frames.is_some_and(|m| episode.frames() >= m) {
+            break (
+                Ending::TimeLimit,
+                format!("frame limit of {} reached", episode.frames()),
+            );
+        }
+        if opts.live || sent_at.is_none() {
+            continue;
+        }
+        match episode.outcome(started.elapsed().as_secs_f64()) {
+            Outcome::Running => {}
+            Outcome::Done => break (Ending::Done, "every action done".to_string()),
+            Outcome::Failed(why) => break (Ending::Failed, why),
+        }
+    };
+    let wall = started.elapsed();
+    let since_instruction = sent_at.map(|(t, frame)| (t.elapsed(), frame));
+    eprintln!("[run] stopping the graph: {reason}");
+    graph.stop();
+    let nodes: Vec<NodeFigures> = graph.report().iter().map(NodeFigures::from).collect();
+    drop(graph);
+    let bag_messages = match recorder {
+        Some(r) => Some(r.finish()?),
+        None => None,
+    };
+    let summary = RunSummary::new(summary::RunFacts {
+        plan: &plan,
+        ending,
+        reason,
+        episode: &episode,
+        wall,
+        since_instruction,
+        nodes,
+        bag: opts.record.then_some((bag_dir, bag_messages.unwrap_or(0))),
+        log: log_path,
+    });
+    summary.write(&plan.out.join("summary.json"))?;
+    Ok((ending, summary))
+}
+
+/// The `bibo run` command line.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The instruction, e.g. "have a rest"; with --task, the task's id or prompt.
+    pub instruction: Option<String>,
+    /// Scene directory (default: the default living room, generated into runs/scenes once).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// A task JSON (one task, or a scene's tasks.json): plan with the ground-truth planner.
+    #[arg(long)]
+    pub task: Option<PathBuf>,
+    /// Simulate in real time (20 fps wall clock) instead of lockstep.
+    #[arg(long)]
+    pub realtime: bool,
+    /// OpenAI-compatible endpoint for the VLM planner (key from OPENAI_API_KEY).
+    #[arg(long, requires = "vlm_model")]
+    pub vlm_url: Option<String>,
+    /// Model name at --vlm-url.
+    #[arg(long, requires = "vlm_url")]
+    pub vlm_model: Option<String>,
+    /// Record every topic into a bag (the default).
+    #[arg(long, overrides_with = "no_record")]
+    pub record: bool,
+    /// Do not record a bag.
+    #[arg(long)]
+    pub no_record: bool,
+    /// Keep the graph running and take instructions on /instruction until Ctrl-C.
+    #[arg(long)]
+    pub live: bool,
+    /// Stop after this many wall-clock seconds.
+    #[arg(long, default_value_t = 600.0)]
+    pub time_limit: f64,
+    /// Stop after this many simulator frames.
+    #[arg(long)]
+    pub max_frames: Option<u32>,
+    /// Output directory (default runs/<UTC time>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The launch file of the graph.
+    #[arg(long, default_value = "launch_yaml/bibo.launch.yaml")]
+    pub launch: PathBuf,
+}
+
+impl RunArgs {
+    /// The options these arguments ask for.
+    pub fn options(self) -> anyhow::Result<RunOptions> {
+        let time_limit = Duration::try_from_secs_f64(self.time_limit).map_err(|_| {
+            anyhow::anyhow!(
+                "--time-limit must be a positive number of seconds, got {}",
+                self.time_limit
+            )
+        })?;
+        Ok(RunOptions {
+            instruction: self.instruction,
+            scene: self.scene,
+            task: self.task,
+            realtime: self.realtime,
+            vlm: self
+                .vlm_url
+                .zip(self.vlm_model)
+                .map(|(url, model)| VlmEndpoint { url, model }),
+            record: !self.no_record,
+            live: self.live,
+            time_limit,
+            max_frames: self.max_frames,
+            out: self.out,
+            launch_file: self.launch,
+            settle: SettleRule::default(),
+        })
+    }
+}

@@ -1,0 +1,289 @@
+//! Before a run: the output directory, the scene (given, or the default living room generated
+//! once), the task for the ground-truth planner, and the launch graph with the run's settings.
+
+use super::{RunOptions, VlmEndpoint};
+use crate::launch::{LaunchFile, NodeDecl};
+use bibo_runtime::NodeArgs;
+use bibo_state_machine::gt_node::{find_task, read_tasks};
+use serde_yaml::Value;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// Where the default scene is generated (once) and which one it is.
+pub const DEFAULT_SCENE_CACHE: &str = "runs/scenes";
+/// Seed of the default scene's dataset.
+pub const DEFAULT_SCENE_SEED: u64 = 0;
+/// The planner node the launch file names; `--task` puts the ground-truth planner there.
+pub const COMPILER_EXEC: &str = "compiler";
+
+/// Everything a run needs, resolved.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The run's output directory.
+    pub out: PathBuf,
+    /// The scene directory.
+    pub scene_dir: PathBuf,
+    /// `offline`, `vlm (MODEL at URL)` or `ground truth (TASK)`.
+    pub planner: String,
+    /// The text to publish on `/instruction`, if any.
+    pub instruction: Option<String>,
+    /// The task, when the ground-truth planner runs one.
+    pub task: Option<(String, bibo_tasks::Task)>,
+    /// The graph to start.
+    pub launch: LaunchFile,
+}
+
+/// `runs/<UTC date-time>`, e.g. `runs/20261213-142501`.
+pub fn default_out_dir(now: SystemTime) -> PathBuf {
+    let secs = now.duration_since(UNIX_EPOCH).unwrap_or_default().as_secs();
+    let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    PathBuf::from(format!(
+        "runs/{year:04}{month:02}{day:02}-{:02}{:02}{:02}",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    ))
+}
+
+/// The default scene: the first living room of the seed-0 dataset, generated on first use.
+pub fn default_scene(cache: &Path) -> anyhow::Result<PathBuf> {
+    let opts = bibo_scene::GenOptions {
+        count: 1,
+        seed: DEFAULT_SCENE_SEED,
+        living_room_share: 1.0,
+    };
+    let dir = cache.join(bibo_scene::build_scene(&opts, 0).name);
+    if !dir.join("scene.json").exists() {
+        eprintln!(
+            "bibo run: generating the default scene into {}",
+            dir.display()
+        );
+        bibo_scene::generate_scenes(&opts, cache)
+            .map_err(|e| anyhow::anyhow!("generating the default scene: {e}"))?;
+    }
+    Ok(dir)
+}
+
+/// The task a `--task` file and the instruction name.
+fn choose_task(
+    file: &Path,
+    instruction: Option<&str>,
+) -> anyhow::Result<(String, bibo_tasks::Task)> {
+    let tasks = read_tasks(file)?;
+    match instruction {
+        Some(text) => find_task(&tasks, text).cloned().ok_or_else(|| {
+            anyhow::anyhow!(
+                "--task {}: no task has the id or prompt {text:?} (ids: {})",
+                file.display(),
+                ids(&tasks)
+            )
+        }),
+        None if tasks.len() == 1 => Ok(tasks[0].clone()),
+        None => anyhow::bail!(
+            "--task {}: holds {} tasks; name one by id or prompt (ids: {})",
+            file.display(),
+            tasks.len(),
+            ids(&tasks)
+        ),
+    }
+}
+
+fn ids(tasks: &[(String, bibo_tasks::Task)]) -> String {
+    let mut names: Vec<&str> = tasks.iter().map(|(id, _)| id.as_str()).take(8).collect();
+    if tasks.len() > 8 {
+        names.push("...");
+    }
+    names.join(", ")
+}
+
+fn text(s: &str) -> Value {
+    Value::String(s.to_string())
+}
+
+/// The ground-truth planner in the compiler's place, running `task_file`.
+fn gt_planner_decl(
+    compiler: &NodeDecl,
+    config_dir: &Path,
+    scene_dir: &Path,
+    task_file: &Path,
+) -> NodeDecl {
+    NodeDecl {
+        pkg: compiler.pkg.clone(),
+        exec: "gt_planner".into(),
+        args: NodeArgs {
+            name: Some("gt_planner".into()),
+            namespace: compiler.args.namespace.clone(),
+            remaps: compiler.args.remaps.clone(),
+            params_files: vec![config_dir.join("gt_planner.yaml")],
+            overrides: vec![
+                ("scene_dir".into(), text(&scene_dir.display().to_string())),
+                ("task_file".into(), text(&task_file.display().to_string())),
+            ],
+        },
+        respawn: compiler.respawn,
+        respawn_delay: compiler.respawn_delay,
+    }
+}
+
+/// Points the compiler at a VLM endpoint (the key stays in the environment).
+fn use_vlm(compiler: &mut NodeDecl, vlm: &VlmEndpoint) {
+    compiler.args.overrides.extend([
+        ("backend".to_string(), text("vlm")),
+        ("vlm_url".to_string(), text(&vlm.url)),
+        ("vlm_model".to_string(), text(&vlm.model)),
+    ]);
+}
+
+/// Resolves the scene, task, output directory and graph of a run.
+pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
+    if opts.instruction.is_none() && opts.task.is_none() && !opts.live {
+        anyhow::bail!(
+            "give an instruction (e.g. bibo run \"have a rest\"), a --task file, or --live"
+        );
+    }
+    if opts.task.is_some() && opts.vlm.is_some() {
+        anyhow::bail!("--task runs the ground-truth planner; it cannot be combined with --vlm-url");
+    }
+    if let Some(text) = &opts.instruction {
+        if text.trim().is_empty() {
+            anyhow::bail!("the instruction is empty");
+        }
+    }
+    let out = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out_dir(SystemTime::now()));
+    if out.join("summary.json").exists() {
+        anyhow::bail!(
+            "{} already holds a run; choose another --out",
+            out.display()
+        );
+    }
+    let scene_dir = match &opts.scene {
+        Some(dir) => dir.clone(),
+        None => default_scene(Path::new(DEFAULT_SCENE_CACHE))?,
+    };
+    let scene = bibo_scene::load_scene(&scene_dir)
+        .map_err(|e| anyhow::anyhow!("--scene {}: {e}", scene_dir.display()))?;
+    let task = opts
+        .task
+        .as_deref()
+        .map(|f| choose_task(f, opts.instruction.as_deref()))
+        .transpose()?;
+    if let Some((_, t)) = &task {
+        let criteria = bibo_tasks::success::Criteria::default();
+        bibo_tasks::success::MissionEvaluator::new(t, &scene, criteria).map_err(|e| {
+            anyhow::anyhow!(
+                "--task {} does not fit scene {}: {e}",
+                opts.task.as_deref().unwrap_or(Path::new("")).display(),
+                scene_dir.display()
+            )
+        })?;
+    }
+
+    let settings = BTreeMap::from([
+        ("scene_dir".to_string(), scene_dir.display().to_string()),
+        (
+            "mode".to_string(),
+            if opts.realtime {
+                "realtime"
+            } else {
+                "lockstep"
+            }
+            .to_string(),
+        ),
+        ("out_dir".to_string(), out.display().to_string()),
+    ]);
+    let mut launch = LaunchFile::load(&opts.launch_file, &settings)?;
+    let compiler = launch
+        .nodes
+        .iter_mut()
+        .find(|n| n.exec == COMPILER_EXEC)
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: no '{COMPILER_EXEC}' node to plan with",
+                opts.launch_file.display()
+            )
+        })?;
+    let planner = match (&opts.task, &opts.vlm) {
+        (Some(file), _) => {
+            // The compiler's params file sits in config/, next to the planner's.
+            let config_dir = compiler
+                .args
+                .params_files
+                .first()
+                .and_then(|f| f.parent())
+                .map_or_else(|| PathBuf::from("config"), Path::to_path_buf);
+            *compiler = gt_planner_decl(compiler, &config_dir, &scene_dir, file);
+            format!("ground truth ({})", file.display())
+        }
+        (None, Some(vlm)) => {
+            use_vlm(compiler, vlm);
+            format!("vlm ({} at {})", vlm.model, vlm.url)
+        }
+        (None, None) => "offline".to_string(),
+    };
+    if let Some(missing) = launch
+        .nodes
+        .iter()
+        .find(|n| crate::nodes::find(&n.exec).is_none())
+    {
+        anyhow::bail!(
+            "{}: node '{}' is not built into this bibo (see `bibo node --list`)",
+            opts.launch_file.display(),
+            missing.exec
+        );
+    }
+    // With a task, the instruction names it: publish its id, which the planner matches exactly.
+    let instruction = match &task {
+        Some((id, _)) => Some(id.clone()),
+        None => opts.instruction.clone(),
+    };
+    Ok(Plan {
+        out,
+        scene_dir,
+        planner,
+        instruction,
+        task,
+        launch,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn out_dirs_are_named_by_utc_time() {
+        let t = UNIX_EPOCH + std::time::Duration::from_secs(1_765_636_000);
+        assert_eq!(default_out_dir(t), PathBuf::from("runs/20251213-142640"));
+        assert_eq!(
+            default_out_dir(UNIX_EPOCH),
+            PathBuf::from("runs/19700101-000000")
+        );
+        let leap = UNIX_EPOCH + std::time::Duration::from_secs(951_782_400);
+        assert_eq!(default_out_dir(leap), PathBuf::from("runs/20000229-000000"));
+    }
+
+    #[test]
+    fn a_run_without_instruction_task_or_live_is_refused() {
+        let e = prepare(&RunOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("give an instruction"), "{e}");
+        let empty = RunOptions {
+            instruction: Some("  ".into()),
+            ..RunOptions::default()
+        };
+        assert!(prepare(&empty).unwrap_err().to_string().contains("empty"));
+    }
+}
