@@ -143,32 +143,28 @@ impl Outputs {
     }
 }
 
-/// Queues every chunk waiting on `/motion/reference`, logging the ones refused; true when
-/// any was accepted. A sample that does not even decode is logged and skipped too, so a
-/// broken publisher cannot stop the simulator.
-fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge) -> bool {
-    let mut accepted = false;
+/// Queues every chunk waiting on `/motion/reference`, logging the ones refused. A sample
+/// that does not even decode is logged and skipped too, so a broken publisher cannot stop
+/// the simulator.
+fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge) {
     loop {
         let chunk = match motion.take() {
             Ok(Some((chunk, _))) => chunk,
-            Ok(None) => return accepted,
+            Ok(None) => return,
             Err(e) => {
                 tracing::error!("unreadable {} sample: {e:?}", topics::MOTION_REFERENCE.name);
-                return accepted;
+                return;
             }
         };
         match bridge.accept(&chunk) {
-            Ok(a) => {
-                accepted = true;
-                tracing::debug!(
-                    "chunk of command {} from frame {}: {} queued, {} stale, {} replaced",
-                    chunk.command_id,
-                    chunk.start_frame,
-                    a.queued,
-                    a.stale,
-                    a.replaced
-                );
-            }
+            Ok(a) => tracing::debug!(
+                "chunk of command {} from frame {}: {} queued, {} stale, {} replaced",
+                chunk.command_id,
+                chunk.start_frame,
+                a.queued,
+                a.stale,
+                a.replaced
+            ),
             Err(e) => tracing::error!(
                 "rejected {} chunk (command {}, start_frame {}): {e}",
                 topics::MOTION_REFERENCE.name,
@@ -203,7 +199,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let frame_period = Duration::from_secs_f64(1.0 / fps as f64);
     let mut next_tick = Instant::now() + frame_period;
     let mut next_scene_markers = Instant::now();
-    let mut motion_seen = false;
+    let mut latest = bridge.initial_feedback().clone();
     let mut feedback_readers = 0;
     while !node.shutdown().requested() {
         let timeout = match params.mode {
@@ -211,11 +207,12 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
             Mode::Realtime => next_tick.saturating_duration_since(Instant::now()),
         };
         waits.wait(timeout.min(Duration::from_millis(100)))?;
-        motion_seen |= take_chunks(&motion, &mut bridge);
+        take_chunks(&motion, &mut bridge);
         match params.mode {
             Mode::Lockstep => {
                 while let Some(fb) = bridge.step_queued() {
-                    out.frame(&fb?, fps)?;
+                    latest = fb?;
+                    out.frame(&latest, fps)?;
                 }
             }
             Mode::Realtime => {
@@ -230,11 +227,12 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
                 }
             }
         }
-        // Until motion arrives, every new /feedback reader gets frame 0 (volatile QoS does
-        // not replay it), so an executor started after the simulator can begin.
+        // In lockstep the simulator waits for motion and volatile QoS replays nothing, so a
+        // new /feedback reader (an executor started late, or restarted mid-run) would wait
+        // forever: while no motion is queued, it gets the latest frame again.
         let readers = out.feedback.get_subscription_count(node.ros_node_ref());
-        if !motion_seen && params.mode == Mode::Lockstep && readers > feedback_readers {
-            out.frame(bridge.initial_feedback(), fps)?;
+        if params.mode == Mode::Lockstep && readers > feedback_readers && bridge.pending() == 0 {
+            out.frame(&latest, fps)?;
         }
         feedback_readers = readers;
         if Instant::now() >= next_scene_markers {

@@ -57,6 +57,9 @@ pub fn find_task<'t>(tasks: &'t [(String, Task)], text: &str) -> Option<&'t (Str
     })
 }
 
+/// Statuses in a row that must lack an action before it is sent again (a restart).
+const RESEND_AFTER_STATUSES: u32 = 10;
+
 /// Runs the node until shutdown.
 pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
     let params: GtNodeParams = node.params()?;
@@ -85,6 +88,7 @@ pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
     let mut agent = [0.0f32, 0.0];
     let mut wanted: Option<String> = (!params.task_id.is_empty()).then(|| params.task_id.clone());
     let mut run: Option<MissionRunner> = None;
+    let mut missing_for = 0u32;
     let publish = |node: &BiboNode, list: Vec<ActionCommand>| -> anyhow::Result<()> {
         for mut c in list {
             c.header = Header::world(node.now());
@@ -120,6 +124,7 @@ pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
                         tracing::info!("running task {id}: {} step(s)", steps.len());
                         let runner = MissionRunner::new(steps);
                         publish(&node, runner.begin())?;
+                        missing_for = 0;
                         run = Some(runner);
                     }
                     Err(e) => tracing::error!("task {id}: {e}"),
@@ -127,6 +132,22 @@ pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
             }
         }
         if let (Some(runner), Some(status)) = (run.as_mut(), latest) {
+            // A restarted state machine lists none of what it was told: tell it again, once
+            // it has missed them for a while (not a command merely still in flight).
+            let forgotten = runner.forgotten(&status);
+            missing_for = if forgotten.is_empty() {
+                0
+            } else {
+                missing_for + 1
+            };
+            if missing_for >= RESEND_AFTER_STATUSES {
+                tracing::warn!(
+                    "the state machine lost {} action(s); sending them again",
+                    forgotten.len()
+                );
+                publish(&node, forgotten)?;
+                missing_for = 0;
+            }
             let next = runner.on_status(&status);
             publish(&node, next)?;
             match runner.state() {

@@ -42,6 +42,19 @@ impl MissionRunner {
         self.steps.first().cloned().unwrap_or_default()
     }
 
+    /// The current step's commands that `status` does not list: a state machine that was
+    /// restarted has forgotten them and needs them again.
+    pub fn forgotten(&self, status: &AgentStatus) -> Vec<ActionCommand> {
+        let MissionState::Running(step) = self.state else {
+            return Vec::new();
+        };
+        self.steps[step]
+            .iter()
+            .filter(|c| !status.actions.iter().any(|a| a.id == c.id))
+            .cloned()
+            .collect()
+    }
+
     /// Reads an agent status; returns the next step's commands when the current step is done.
     pub fn on_status(&mut self, status: &AgentStatus) -> Vec<ActionCommand> {
         let MissionState::Running(step) = self.state else {
@@ -118,6 +131,18 @@ mod tests {
             .on_status(&status(&[("c", ActionStatus::DONE)]))
             .is_empty());
         assert_eq!(run.state(), &MissionState::Finished);
+    }
+
+    #[test]
+    fn actions_a_restarted_state_machine_no_longer_lists_are_forgotten() {
+        let run = MissionRunner::new(vec![vec![cmd("a"), cmd("b")], vec![cmd("c")]]);
+        let both = status(&[("a", ActionStatus::EXECUTING), ("b", ActionStatus::DONE)]);
+        assert!(run.forgotten(&both).is_empty());
+        let ids = |v: Vec<ActionCommand>| v.into_iter().map(|c| c.id).collect::<Vec<_>>();
+        assert_eq!(ids(run.forgotten(&status(&[("a", 0)]))), ["b"]);
+        assert_eq!(ids(run.forgotten(&status(&[]))), ["a", "b"]);
+        let finished = MissionRunner::new(vec![]);
+        assert!(finished.forgotten(&status(&[])).is_empty());
     }
 
     #[test]
