@@ -116,6 +116,33 @@ impl Proc {
         );
     }
 
+    /// Waits until `n` lines containing `needle` were seen; returns them in order.
+    pub fn wait_for_count(&mut self, needle: &str, n: usize, timeout: Duration) -> Vec<String> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let found: Vec<String> = self
+                .seen
+                .iter()
+                .filter(|l| l.contains(needle))
+                .cloned()
+                .collect();
+            if found.len() >= n {
+                return found;
+            }
+            let Some(left) = deadline.checked_duration_since(Instant::now()) else {
+                break;
+            };
+            match self.lines.recv_timeout(left) {
+                Ok(l) => self.seen.push(l),
+                Err(_) => break,
+            }
+        }
+        panic!(
+            "fewer than {n} lines containing {needle:?} within {timeout:?}; saw:\n{}",
+            self.seen.join("\n")
+        );
+    }
+
     /// Sends SIGINT and waits for the exit status.
     pub fn interrupt(&mut self, timeout: Duration) -> std::process::ExitStatus {
         signal(self.child.id(), libc::SIGINT);
