@@ -8,6 +8,7 @@
 //! `bibo launch` would; and each node's CPU time is its process's, read from `/proc`.
 
 pub mod episode;
+pub mod evaluate;
 pub mod setup;
 pub mod summary;
 
@@ -191,6 +192,11 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     let mut graph = Supervisor::start(&plan.launch, LogSink::File(Arc::new(Mutex::new(log))))?;
 
     let mut episode = Episode::new(opts.settle);
+    let mut judge = plan
+        .task
+        .as_ref()
+        .map(|(_, task)| evaluate::TaskJudge::new(task, &plan.scene))
+        .transpose()?;
     let mut pending_instruction = plan.instruction.clone();
     let mut sent_at: Option<(Instant, u32)> = None;
     let mut ready_at: Option<Instant> = None;
@@ -224,6 +230,9 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         }
         while let Some((f, _)) = feedback.take().map_err(dds("reading feedback"))? {
             episode.on_frame(f.frame);
+            if let Some(j) = judge.as_mut().filter(|_| sent_at.is_some()) {
+                j.on_feedback(&f);
+            }
         }
         while let Some((t, _)) = texts.take().map_err(dds("reading status text"))? {
             // "frame N state: caption | ...": show it when anything but the numbers changes.
@@ -295,6 +304,17 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         episode: &episode,
         wall,
         since_instruction,
+        task: plan
+            .task
+            .as_ref()
+            .zip(judge.as_ref())
+            .map(|((id, task), j)| summary::TaskResult {
+                id: id.clone(),
+                success: j.succeeded(),
+                success_frame: j.success_frame,
+                completed_steps: j.completed_steps(),
+                total_steps: task.mission.len(),
+            }),
         nodes,
         bag: opts.record.then_some((bag_dir, bag_messages.unwrap_or(0))),
         log: log_path,

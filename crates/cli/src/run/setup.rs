@@ -24,6 +24,8 @@ pub struct Plan {
     pub out: PathBuf,
     /// The scene directory.
     pub scene_dir: PathBuf,
+    /// The scene it holds.
+    pub scene: bibo_core::scene::Scene,
     /// `offline`, `vlm (MODEL at URL)` or `ground truth (TASK)`.
     pub planner: String,
     /// The text to publish on `/instruction`, if any.
@@ -253,6 +255,7 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     Ok(Plan {
         out,
         scene_dir,
+        scene,
         planner,
         instruction,
         task,

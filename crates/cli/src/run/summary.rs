@@ -33,6 +33,21 @@ impl From<&NodeReport> for NodeFigures {
     }
 }
 
+/// The task's success criteria over the episode (runs with `--task`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TaskResult {
+    /// The task's id.
+    pub id: String,
+    /// Whether every step met its criterion (held 30 frames), in order.
+    pub success: bool,
+    /// The frame at which the mission was complete.
+    pub success_frame: Option<u32>,
+    /// Steps completed.
+    pub completed_steps: usize,
+    /// Steps in the mission.
+    pub total_steps: usize,
+}
+
 /// Where the outputs are.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Outputs {
@@ -73,6 +88,8 @@ pub struct RunSummary {
     pub episode_wall_s: f64,
     /// Simulated time over wall time, from the instruction to the end.
     pub real_time_factor: f64,
+    /// The task's success criteria, with `--task`.
+    pub task: Option<TaskResult>,
     /// Per node: starts and CPU time.
     pub nodes: Vec<NodeFigures>,
     /// Where the outputs are.
@@ -93,6 +110,8 @@ pub struct RunFacts<'a> {
     pub wall: Duration,
     /// Wall time and frame number since the instruction was published, if it was.
     pub since_instruction: Option<(Duration, u32)>,
+    /// The task's success criteria, with `--task`.
+    pub task: Option<TaskResult>,
     /// Per-node figures.
     pub nodes: Vec<NodeFigures>,
     /// The bag and its message count, when recorded.
@@ -136,6 +155,7 @@ impl RunSummary {
             wall_s: f.wall.as_secs_f64(),
             episode_wall_s: episode_wall,
             real_time_factor: rtf,
+            task: f.task,
             nodes: f.nodes,
             outputs: Outputs {
                 dir: f.plan.out.clone(),
@@ -185,6 +205,19 @@ impl fmt::Display for RunSummary {
             "wall time:  {:.1} s in all, {:.1} s since the instruction; real-time factor {:.2}",
             self.wall_s, self.episode_wall_s, self.real_time_factor
         )?;
+        if let Some(t) = &self.task {
+            writeln!(
+                f,
+                "task:       {} {} ({} of {} step(s){})",
+                t.id,
+                if t.success { "succeeded" } else { "not met" },
+                t.completed_steps,
+                t.total_steps,
+                t.success_frame
+                    .map(|fr| format!(", complete at frame {fr}"))
+                    .unwrap_or_default()
+            )?;
+        }
         writeln!(f, "node CPU:")?;
         for n in &self.nodes {
             let restarts = n.starts.saturating_sub(1);

@@ -1,0 +1,155 @@
+//! The paper's success criteria on a run: the simulator's `/feedback` frames, as the
+//! evaluator's snapshots, fed to `bibo_tasks`' mission evaluator.
+
+use bibo_core::scene::Scene;
+use bibo_core::skeleton::{JOINT_NAMES, NUM_JOINTS};
+use bibo_msgs::SimFeedback;
+use bibo_tasks::success::{Contact, Criteria, FrameState, MissionEvaluator, ObjectState};
+use bibo_tasks::Task;
+
+/// One feedback message as the evaluator's snapshot; an error names what is malformed.
+pub fn frame_state(fb: &SimFeedback) -> Result<FrameState, String> {
+    if fb
+        .joint_names
+        .iter()
+        .map(String::as_str)
+        .ne(JOINT_NAMES.iter().copied())
+    {
+        return Err(format!(
+            "feedback frame {}: joints are not the 22 HumanML3D joints in order",
+            fb.frame
+        ));
+    }
+    if fb.joint_positions.len() != NUM_JOINTS * 3 {
+        return Err(format!(
+            "feedback frame {}: {} joint coordinates, expected {}",
+            fb.frame,
+            fb.joint_positions.len(),
+            NUM_JOINTS * 3
+        ));
+    }
+    let joints = std::array::from_fn(|j| {
+        let p = &fb.joint_positions[3 * j..3 * j + 3];
+        [p[0], p[1], p[2]]
+    });
+    let contacts = fb
+        .contacts
+        .iter()
+        .filter(|c| (c.body as usize) < NUM_JOINTS)
+        .map(|c| Contact {
+            body: c.body as usize,
+            // The room is not a scene object: the evaluator wants `None` for it.
+            object: match c.object.as_str() {
+                "floor" | "wall" | "" => None,
+                name => Some(name.to_string()),
+            },
+            force: c.force.to_f32(),
+            point: c.point.to_f32(),
+        })
+        .collect();
+    let objects = fb
+        .objects
+        .iter()
+        .map(|o| {
+            let q = &o.pose.orientation;
+            ObjectState {
+                name: o.name.clone(),
+                position: o.pose.position.to_f32(),
+                orientation: [q.x as f32, q.y as f32, q.z as f32, q.w as f32],
+            }
+        })
+        .collect();
+    Ok(FrameState {
+        frame: u64::from(fb.frame),
+        joints,
+        contacts,
+        objects,
+    })
+}
+
+/// Follows a task's success criteria frame by frame.
+pub struct TaskJudge<'s> {
+    evaluator: MissionEvaluator<'s>,
+    /// The first frame at which the whole mission was complete.
+    pub success_frame: Option<u32>,
+}
+
+impl<'s> TaskJudge<'s> {
+    /// A judge of `task` in `scene` with the paper's criteria.
+    pub fn new(task: &Task, scene: &'s Scene) -> anyhow::Result<TaskJudge<'s>> {
+        Ok(TaskJudge {
+            evaluator: MissionEvaluator::new(task, scene, Criteria::default())?,
+            success_frame: None,
+        })
+    }
+
+    /// Reads one feedback frame; a malformed one is skipped with a warning.
+    pub fn on_feedback(&mut self, fb: &SimFeedback) {
+        match frame_state(fb) {
+            Ok(state) => {
+                if self.evaluator.update(&state) && self.success_frame.is_none() {
+                    self.success_frame = Some(fb.frame);
+                }
+            }
+            Err(e) => tracing::warn!("not evaluated: {e}"),
+        }
+    }
+
+    /// Whether the mission was complete.
+    pub fn succeeded(&self) -> bool {
+        self.evaluator.is_complete()
+    }
+
+    /// Steps of the mission completed so far.
+    pub fn completed_steps(&self) -> usize {
+        self.evaluator.completed_steps()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bibo_msgs::geometry_msgs::{Point, Vector3};
+
+    fn feedback() -> SimFeedback {
+        SimFeedback {
+            frame: 7,
+            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            joint_positions: (0..NUM_JOINTS * 3).map(|i| i as f32).collect(),
+            contacts: vec![
+                bibo_msgs::Contact {
+                    body: 0,
+                    object: "sofa1".into(),
+                    point: Point::from_f32([1.0, 2.0, 0.4]),
+                    force: Vector3::from_f32([0.0, 0.0, 390.0]),
+                },
+                bibo_msgs::Contact {
+                    body: 10,
+                    object: "floor".into(),
+                    ..Default::default()
+                },
+            ],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn feedback_becomes_the_evaluators_snapshot() {
+        let s = frame_state(&feedback()).unwrap();
+        assert_eq!(s.frame, 7);
+        assert_eq!(s.joints[1], [3.0, 4.0, 5.0]);
+        assert_eq!(s.contacts[0].object.as_deref(), Some("sofa1"));
+        assert_eq!(s.contacts[0].force, [0.0, 0.0, 390.0]);
+        assert_eq!(s.contacts[1].object, None, "the floor is no scene object");
+    }
+
+    #[test]
+    fn malformed_feedback_is_an_error_naming_the_frame() {
+        let mut short = feedback();
+        short.joint_positions.truncate(10);
+        assert!(frame_state(&short).unwrap_err().contains("frame 7"));
+        let mut renamed = feedback();
+        renamed.joint_names[3] = "tail".into();
+        assert!(frame_state(&renamed).unwrap_err().contains("HumanML3D"));
+    }
+}

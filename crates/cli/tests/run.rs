@@ -1,0 +1,241 @@
+//! `bibo run` end to end: the whole graph as processes on a generated living room, in
+//! lockstep. The sit regression meets the paper's sit criterion within a frame budget; killed
+//! nodes are restarted and the run still ends with a clear status; Ctrl-C leaves a bag that
+//! `bibo bag info` and Python's rosbags read; bad input fails at once with one clear line.
+
+mod common;
+use common::*;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// DDS domains of this file (the task's 310–349 are above ROS 2's limit of 232).
+const DOMAIN_BASE: u16 = 204;
+/// Frames the sit regression may take (60 s of simulated time), instruction to criterion.
+const SIT_FRAME_BUDGET: u64 = 1200;
+
+/// A fresh temp directory for one test.
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bibo_run_{name}_{}", std::process::id()));
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The default scene (seed 0, first living room) generated into `dir`, and its sofa task.
+fn living_room(dir: &Path) -> (PathBuf, String) {
+    let out = run(
+        {
+            let mut c = bibo(0);
+            c.args([
+                "scene",
+                "gen",
+                "--count",
+                "1",
+                "--living-room-share",
+                "1",
+                "--out",
+            ])
+            .arg(dir);
+            c
+        },
+        Duration::from_secs(60),
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    let scene = dir.join("livingroom_0000");
+    let tasks: Value =
+        serde_json::from_str(&std::fs::read_to_string(scene.join("tasks.json")).unwrap()).unwrap();
+    let sit = tasks["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| {
+            let step = &t["mission"][0][0];
+            step["type"] == "sit" && step["object"].as_str().unwrap().starts_with("sofa")
+        })
+        .expect("the default living room has a sofa to sit on");
+    (scene, sit["id"].as_str().unwrap().to_string())
+}
+
+fn run_cmd(d: u16, scene: &Path, out: &Path) -> Command {
+    let mut c = bibo(d);
+    c.args(["run", "--scene"])
+        .arg(scene)
+        .arg("--task")
+        .arg(scene.join("tasks.json"))
+        .arg("--out")
+        .arg(out);
+    c
+}
+
+fn summary(out: &Path) -> Value {
+    let path = out.join("summary.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+/// The pid in a launcher line "[launch] started NAME (pid N, start #k)".
+fn pid_in(line: &str) -> u32 {
+    let after = line.split("(pid ").nth(1).unwrap();
+    after.split(',').next().unwrap().parse().unwrap()
+}
+
+fn node_starts(s: &Value, name: &str) -> u64 {
+    s["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|n| n["name"] == name)
+        .unwrap_or_else(|| panic!("no node {name} in {s}"))["starts"]
+        .as_u64()
+        .unwrap()
+}
+
+#[test]
+fn bad_input_fails_at_once_with_one_clear_line() {
+    let dir = temp("bad_input");
+    let (scene, _) = living_room(&dir);
+    let scene = scene.to_str().unwrap().to_string();
+    let tasks = format!("{scene}/tasks.json");
+    let cases: [(Vec<&str>, &str); 5] = [
+        (vec!["run"], "give an instruction"),
+        (vec!["run", "   "], "the instruction is empty"),
+        (
+            vec!["run", "--scene", "/no/such/scene", "have a rest"],
+            "/no/such/scene",
+        ),
+        (
+            vec!["run", "--scene", &scene, "--task", &tasks, "no-such-task"],
+            "no task has the id or prompt \"no-such-task\"",
+        ),
+        (
+            vec!["run", "--time-limit=-3", "have a rest"],
+            "--time-limit",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut c = bibo(0);
+        c.args(&args);
+        let out = run(c, Duration::from_secs(30));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", text(&out));
+        assert!(
+            err.contains(needle) && err.starts_with("bibo: error:"),
+            "{args:?} gave {err}"
+        );
+    }
+}
+
+#[test]
+fn sit_on_the_sofa_in_lockstep_meets_the_sit_criterion_within_the_frame_budget() {
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("sit");
+    let (scene, sit) = living_room(&dir);
+    let out_dir = dir.join("run");
+    let mut c = run_cmd(d, &scene, &out_dir);
+    c.arg(&sit)
+        .args(["--max-frames", &(SIT_FRAME_BUDGET + 200).to_string()]);
+    let out = run(c, Duration::from_secs(900));
+    let s = summary(&out_dir);
+    assert_eq!(out.status.code(), Some(0), "{s:#}\n{}", text(&out));
+    assert_eq!(s["ending"], "done", "{s:#}");
+    assert_eq!(s["task"]["success"], true, "{s:#}");
+    let at = s["task"]["success_frame"].as_u64().unwrap();
+    let from = s["frames"].as_u64().unwrap() - s["episode_frames"].as_u64().unwrap();
+    assert!(
+        at - from <= SIT_FRAME_BUDGET,
+        "sat at frame {at}, {} frames after the instruction",
+        at - from
+    );
+    eprintln!(
+        "sit criterion met {} frames after the instruction",
+        at - from
+    );
+}
+
+#[test]
+fn killed_state_machine_and_executor_are_restarted_and_the_run_ends_with_a_clear_status() {
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("faults");
+    let (scene, sit) = living_room(&dir);
+    let out_dir = dir.join("run");
+    let limit = 300;
+    let mut c = run_cmd(d, &scene, &out_dir);
+    c.arg(&sit).args(["--time-limit", &limit.to_string()]);
+    let started = Instant::now();
+    let mut p = Proc::spawn(c);
+    p.wait_for("[run] action", Duration::from_secs(120));
+    // Mid-episode: once frames flow after the instruction.
+    p.wait_for("navigating", Duration::from_secs(120));
+    for node in ["state_machine", "executor"] {
+        let line = p.wait_for(&format!("started {node} (pid"), Duration::from_secs(1));
+        signal(pid_in(&line), libc::SIGKILL);
+        p.wait_for(&format!("respawning {node}"), Duration::from_secs(30));
+        std::thread::sleep(Duration::from_secs(3));
+    }
+    // Never a hang: the run ends by itself within its time limit and the stop grace.
+    let bound = Duration::from_secs(limit + 30);
+    while p.child.try_wait().unwrap().is_none() {
+        assert!(
+            started.elapsed() < bound,
+            "bibo run still running after {bound:?}"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    let s = summary(&out_dir);
+    assert!(
+        s["ending"] == "done" || s["ending"] == "failed",
+        "the run should end by its own verdict: {s:#}"
+    );
+    assert!(!s["reason"].as_str().unwrap().is_empty());
+    assert_eq!(node_starts(&s, "state_machine"), 2, "{s:#}");
+    assert_eq!(node_starts(&s, "executor"), 2, "{s:#}");
+    eprintln!("after two kills: {} ({})", s["ending"], s["reason"]);
+}
+
+#[test]
+fn ctrl_c_during_a_run_leaves_a_bag_that_bibo_and_rosbags_read() {
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("ctrl_c");
+    let (scene, sit) = living_room(&dir);
+    let out_dir = dir.join("run");
+    let mut c = run_cmd(d, &scene, &out_dir);
+    c.arg(&sit).arg("--realtime");
+    let mut p = Proc::spawn(c);
+    p.wait_for("[run] action", Duration::from_secs(120));
+    std::thread::sleep(Duration::from_secs(3));
+    let status = p.interrupt(Duration::from_secs(30));
+    assert_eq!(status.code(), Some(130), "{}", p.seen.join("\n"));
+    let s = summary(&out_dir);
+    assert_eq!(s["ending"], "interrupted");
+
+    let bag = out_dir.join("bag");
+    let mut info = bibo(d);
+    info.args(["bag", "info"]).arg(&bag);
+    let info = run(info, Duration::from_secs(30));
+    assert!(info.status.success(), "{}", text(&info));
+    let described = String::from_utf8_lossy(&info.stdout);
+    for topic in ["/action_command", "/feedback", "/instruction", "/scene"] {
+        assert!(described.contains(topic), "{topic} missing:\n{described}");
+    }
+    let script =
+        "import sys\nfrom collections import Counter\nfrom rosbags.rosbag2 import Reader\n\
+        with Reader(sys.argv[1]) as r:\n    c = Counter(x.topic for x, _, _ in r.messages())\n\
+        print(c['/feedback'], c['/action_command'], c['/instruction'])\n";
+    let py = Command::new(python())
+        .arg("-c")
+        .arg(script)
+        .arg(&bag)
+        .output()
+        .unwrap();
+    assert!(py.status.success(), "{}", text(&py));
+    let counts: Vec<u64> = String::from_utf8_lossy(&py.stdout)
+        .split_whitespace()
+        .map(|n| n.parse().unwrap())
+        .collect();
+    assert!(counts[0] > 20, "feedback frames read back: {counts:?}");
+    assert_eq!(&counts[1..], [1, 1], "one action and one instruction");
+}
