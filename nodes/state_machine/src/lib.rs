@@ -21,6 +21,7 @@ pub mod geometry;
 pub mod gt_node;
 pub mod gt_planner;
 pub mod machine;
+pub mod markers;
 pub mod merge;
 pub mod mission;
 pub mod navigation;

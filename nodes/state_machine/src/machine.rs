@@ -82,6 +82,11 @@ impl<P: PathPlanner> StateMachine<P> {
         &self.actions
     }
 
+    /// The waypoints of the path being followed (world floor coordinates), if any.
+    pub fn path(&self) -> Option<&[[f32; 2]]> {
+        self.path.as_ref().map(|p| p.waypoints.as_slice())
+    }
+
     /// Takes a command from the planner: START adds an action (replacing any earlier one with
     /// the same id), STOP ends the named action as done.
     pub fn handle_command(&mut self, command: ActionCommand) {

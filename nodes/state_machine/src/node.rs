@@ -5,12 +5,14 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use bibo_msgs::std_msgs::{Header, String as StringMsg};
+use bibo_msgs::visualization_msgs::MarkerArray;
 use bibo_msgs::{topics, ActionCommand, SimFeedback};
 use bibo_navigator::{Navigator, NavigatorParams};
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::BiboNode;
 use serde::Deserialize;
 
+use crate::markers::plan_markers;
 use crate::node_params::{rest, take_path};
 use crate::{AgentFeedback, StateMachine, StateMachineParams};
 
@@ -68,6 +70,7 @@ pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
     let executor = node.publisher(&topics::EXECUTOR_COMMAND)?;
     let status = node.publisher(&topics::AGENT_STATUS)?;
     let status_text = node.publisher::<StringMsg>(&topics::STATUS_TEXT)?;
+    let markers = node.publisher::<MarkerArray>(&topics::MARKERS)?;
     let mut waits = WaitSet::new()?;
     waits.add(&mut commands)?;
     waits.add(&mut feedback)?;
@@ -92,6 +95,9 @@ pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
                 }
             };
             let mut update = machine.update(&frame);
+            // Best effort, like every marker: a viewer that misses one gets the next frame's.
+            let drawn = plan_markers(machine.path(), &update.command, msg.header.stamp.clone());
+            markers.publish(drawn).map_err(dds("publishing markers"))?;
             let header = Header::world(node.now());
             update.command.header = header.clone();
             update.status.header = header;
