@@ -178,11 +178,12 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     };
     let scene = bibo_scene::load_scene(&scene_dir)
         .map_err(|e| anyhow::anyhow!("--scene {}: {e}", scene_dir.display()))?;
-    let task = opts
-        .task
-        .as_deref()
-        .map(|f| choose_task(f, opts.instruction.as_deref()))
-        .transpose()?;
+    // Live without an instruction: the planner waits for one naming a task of the file.
+    let task = match (&opts.task, &opts.instruction) {
+        (Some(_), None) if opts.live => None,
+        (Some(f), text) => Some(choose_task(f, text.as_deref())?),
+        (None, _) => None,
+    };
     if let Some((_, t)) = &task {
         let criteria = bibo_tasks::success::Criteria::default();
         bibo_tasks::success::MissionEvaluator::new(t, &scene, criteria).map_err(|e| {
