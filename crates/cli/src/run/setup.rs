@@ -281,6 +281,39 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_launch_file_starts_the_whole_graph_with_respawn() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_yaml/bibo.launch.yaml");
+        let settings = BTreeMap::from([("scene_dir".to_string(), "/tmp/scene".to_string())]);
+        let launch = LaunchFile::load(&file, &settings).unwrap();
+        let mut execs: Vec<&str> = launch.nodes.iter().map(|n| n.exec.as_str()).collect();
+        execs.sort();
+        assert_eq!(
+            execs,
+            [
+                "compiler",
+                "executor",
+                "ik",
+                "navigator",
+                "sim_bridge",
+                "state_machine"
+            ]
+        );
+        assert!(
+            launch.nodes.iter().all(|n| n.respawn),
+            "every node restarts"
+        );
+        let sim = launch
+            .nodes
+            .iter()
+            .find(|n| n.exec == "sim_bridge")
+            .unwrap();
+        assert!(sim
+            .args
+            .overrides
+            .contains(&("mode".into(), text("lockstep"))));
+    }
+
+    #[test]
     fn a_run_without_instruction_task_or_live_is_refused() {
         let e = prepare(&RunOptions::default()).unwrap_err().to_string();
         assert!(e.contains("give an instruction"), "{e}");
