@@ -27,6 +27,12 @@ fn temp(name: &str) -> PathBuf {
 
 /// The default scene (seed 0, first living room) generated into `dir`, and its sofa task.
 fn living_room(dir: &Path) -> (PathBuf, String) {
+    let (scene, task) = sofa_task(dir);
+    (scene, task["id"].as_str().unwrap().to_string())
+}
+
+/// The default scene generated into `dir`, and the JSON of its task of sitting on a sofa.
+fn sofa_task(dir: &Path) -> (PathBuf, Value) {
     let out = run(
         {
             let mut c = bibo(0);
@@ -56,8 +62,9 @@ fn living_room(dir: &Path) -> (PathBuf, String) {
             let step = &t["mission"][0][0];
             step["type"] == "sit" && step["object"].as_str().unwrap().starts_with("sofa")
         })
-        .expect("the default living room has a sofa to sit on");
-    (scene, sit["id"].as_str().unwrap().to_string())
+        .expect("the default living room has a sofa to sit on")
+        .clone();
+    (scene, sit)
 }
 
 fn run_cmd(d: u16, scene: &Path, out: &Path) -> Command {
@@ -238,4 +245,44 @@ fn ctrl_c_during_a_run_leaves_a_bag_that_bibo_and_rosbags_read() {
         .collect();
     assert!(counts[0] > 20, "feedback frames read back: {counts:?}");
     assert_eq!(&counts[1..], [1, 1], "one action and one instruction");
+}
+
+#[test]
+fn live_mode_takes_instructions_from_rclpy_and_bibo_topic_pub() {
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("live");
+    let (scene, sit) = sofa_task(&dir);
+    let out_dir = dir.join("run");
+    let mut c = run_cmd(d, &scene, &out_dir);
+    c.args(["--live", "--realtime"]);
+    let mut p = Proc::spawn(c);
+    p.wait_for("started gt_planner", Duration::from_secs(60));
+    // rclpy names the task by its prompt; the planner's action names the sofa.
+    let sofa = sit["mission"][0][0]["object"].as_str().unwrap();
+    let prompt = sit["prompt"].as_str().unwrap();
+    let user = run(
+        {
+            let mut u = python_cmd(d, "rclpy_live_user.py");
+            u.args([prompt, sofa, "90"]);
+            u
+        },
+        Duration::from_secs(120),
+    );
+    assert!(
+        user.status.success(),
+        "{}\n{}",
+        text(&user),
+        p.seen.join("\n")
+    );
+    p.wait_for(
+        &format!("[run] action 0.0-sit-{sofa}"),
+        Duration::from_secs(10),
+    );
+    // bibo's own tool: the same task again, by its id.
+    instruct(d, sit["id"].as_str().unwrap());
+    p.wait_for_count("[run] action", 2, Duration::from_secs(30));
+    let status = p.interrupt(Duration::from_secs(30));
+    assert_eq!(status.code(), Some(130), "{}", p.seen.join("\n"));
+    let s = summary(&out_dir);
+    assert_eq!(s["ending"], "interrupted", "live runs end on Ctrl-C: {s:#}");
 }
