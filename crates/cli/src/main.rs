@@ -59,6 +59,9 @@ enum Command {
     Motion(MotionCommand),
     /// Run an instruction through the whole graph: plan, walk, act, record, summarise.
     Run(bibo::run::RunArgs),
+    /// The instruction compiler: offline accuracy figures.
+    #[command(subcommand)]
+    Compiler(bibo::compiler::CompilerCommand),
 }
 
 #[derive(Subcommand)]
@@ -207,6 +210,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             println!("{summary}");
             Ok(ending.exit_code())
         }
+        Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Launch {
             file,
             args,

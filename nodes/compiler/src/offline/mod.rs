@@ -25,8 +25,8 @@ use bibo_tasks::{Hand, InteractionType};
 
 use crate::backend::{
     AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, FacingQuery,
-    InteractionKind, JointAnswer, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery,
-    Progress, RefineAnswer, RefineQuery, Roles, StageError,
+    InteractionKind, JointAnswer, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery, Progress,
+    RefineAnswer, RefineQuery, Roles, StageError,
 };
 use crate::grid::ObjectGrid;
 use parse::{parse_clear, parse_instruction, Clause};
@@ -95,6 +95,18 @@ fn object<'s>(scene: &'s Scene, name: &str) -> Result<&'s SceneObject, StageErro
         .ok_or_else(|| refused(format!("no object `{name}` in scene '{}'", scene.name)))
 }
 
+/// The furniture a raised object stands on (its scene parent), where the agent stands to
+/// reach it: a book is taken *at* the shelf.
+fn support(scene: &Scene, o: &SceneObject) -> Option<String> {
+    const RAISED: f32 = 0.05;
+    if o.placement.position[2] < RAISED {
+        return None;
+    }
+    o.parent
+        .and_then(|id| scene.object_by_id(id))
+        .map(|p| p.name.clone())
+}
+
 fn world_point(o: &SceneObject, p: [f32; 2]) -> [f32; 2] {
     let w = o.placement.to_world([p[0], p[1], 0.0]);
     [w[0], w[1]]
@@ -112,6 +124,19 @@ fn direction_preference(kind: InteractionType) -> Option<[u8; 8]> {
         InteractionType::Sleep => Some([3, 7, 2, 4, 6, 8, 1, 5]),
         _ => None,
     }
+}
+
+/// The facing arrow at `stand` (arrow 1 towards `towards`) nearest to the direction `want`.
+fn nearest_facing(stand: [f32; 2], towards: [f32; 2], want: [f32; 2]) -> FacingLabel {
+    FacingLabel::all()
+        .max_by(|a, b| {
+            let d = |l: FacingLabel| {
+                let v = l.facing(stand, towards);
+                v[0] * want[0] + v[1] * want[1]
+            };
+            d(*a).total_cmp(&d(*b))
+        })
+        .unwrap_or(FacingLabel::TOWARDS)
 }
 
 impl OfflinePlanner {
@@ -141,7 +166,11 @@ impl Backend for OfflinePlanner {
     fn next_action(&mut self, query: &PlanQuery) -> Result<PlanAnswer, StageError> {
         let ctx = &query.ctx;
         let current = &ctx.agent.actions;
-        if query.finished.iter().any(|a| a.progress == Progress::Failed) {
+        if query
+            .finished
+            .iter()
+            .any(|a| a.progress == Progress::Failed)
+        {
             // Gave up: the pipeline reports the failure.
             return Ok(PlanAnswer::Skip);
         }
@@ -160,10 +189,9 @@ impl Backend for OfflinePlanner {
             return Ok(PlanAnswer::Stop(a.action.clone()));
         }
         // Which step each clear instruction belongs to, from the instruction's structure.
-        let sizes: Vec<usize> =
-            parse_instruction(&ctx.instruction, &ctx.scene, ctx.agent.position)
-                .map(|steps| steps.iter().map(Vec::len).collect())
-                .unwrap_or_default();
+        let sizes: Vec<usize> = parse_instruction(&ctx.instruction, &ctx.scene, ctx.agent.position)
+            .map(|steps| steps.iter().map(Vec::len).collect())
+            .unwrap_or_default();
         let step_of: Vec<usize> = if sizes.iter().sum::<usize>() == query.refined.len() {
             sizes
                 .iter()
@@ -204,7 +232,7 @@ impl Backend for OfflinePlanner {
                 roles: Roles {
                     target: Some(c.object.clone()),
                     by: vec![],
-                    at: vec![],
+                    at: support(scene, o).into_iter().collect(),
                 },
                 interaction,
                 key_joints,
@@ -220,20 +248,36 @@ impl Backend for OfflinePlanner {
         let kind = Self::clause(scene, &query.action)?.kind;
         let size = [anchor.size[0], anchor.size[1]];
         let agent = query.ctx.agent.position;
-        let nearest_agent = || {
+        // At a support (a shelf): the side nearest the target on it.
+        let target = query
+            .target
+            .as_deref()
+            .and_then(|t| scene.object(t))
+            .map(|t| [t.placement.position[0], t.placement.position[1]]);
+        // The label nearest to the points `to` (summed distances).
+        let nearest = |to: &[[f32; 2]]| {
             query.available.iter().copied().min_by(|a, b| {
-                let d = |l: DirectionLabel| distance(world_point(anchor, l.stand_point(size)), agent);
+                let d = |l: DirectionLabel| {
+                    let p = world_point(anchor, l.stand_point(size));
+                    to.iter().map(|&q| distance(p, q)).sum::<f32>()
+                };
                 d(*a).total_cmp(&d(*b))
             })
         };
-        // Other actions go on (e.g. seated): stay where the agent is.
-        let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
+        // Other actions go on (e.g. seated): stay near the agent, and near the target.
+        let ongoing = query
+            .ctx
+            .agent
+            .actions
+            .iter()
+            .any(|a| a.action != query.action);
         let chosen = match direction_preference(kind) {
-            Some(order) if !ongoing => order
+            _ if ongoing => nearest(&[agent, target.unwrap_or(world_point(anchor, [0.0, 0.0]))]),
+            Some(order) => order
                 .iter()
                 .filter_map(|&n| DirectionLabel::new(n))
                 .find(|l| query.available.contains(l)),
-            _ => nearest_agent(),
+            None => nearest(&[target.unwrap_or(agent)]),
         };
         chosen.ok_or_else(|| refused(format!("nowhere free to stand around {}", anchor.name)))
     }
@@ -253,26 +297,17 @@ impl Backend for OfflinePlanner {
 
     fn facing(&mut self, query: &FacingQuery) -> Result<FacingLabel, StageError> {
         let scene = &query.ctx.scene;
-        let anchor = object(scene, &query.anchor)?;
         let kind = Self::clause(scene, &query.action)?.kind;
-        let centre = anchor.center();
-        let towards = [centre[0], centre[1]];
+        let faced = query.target.as_deref().unwrap_or(&query.anchor);
+        let centre = object(scene, faced)?.center();
         let ongoing = query.ctx.agent.actions.iter().any(|a| a.action != query.action);
-        if ongoing {
-            let f = query.ctx.agent.facing;
-            return Ok(FacingLabel::all()
-                .max_by(|a, b| {
-                    let d = |l: FacingLabel| {
-                        let v = l.facing(query.stand, towards);
-                        v[0] * f[0] + v[1] * f[1]
-                    };
-                    d(*a).total_cmp(&d(*b))
-                })
-                .unwrap_or(FacingLabel::TOWARDS));
-        }
-        Ok(match kind {
-            InteractionType::Sit | InteractionType::Sleep => FacingLabel::AWAY,
-            _ => FacingLabel::TOWARDS,
+        Ok(if ongoing {
+            // Keep facing as the ongoing action (e.g. seated).
+            nearest_facing(query.stand, [centre[0], centre[1]], query.ctx.agent.facing)
+        } else if matches!(kind, InteractionType::Sit | InteractionType::Sleep) {
+            FacingLabel::AWAY
+        } else {
+            FacingLabel::TOWARDS
         })
     }
 
@@ -280,14 +315,12 @@ impl Backend for OfflinePlanner {
         let scene = &query.ctx.scene;
         let c = Self::clause(scene, &query.action)?;
         let o = object(scene, &query.object)?;
-        let local = o
-            .placement
-            .to_local([query.stand[0], query.stand[1], 0.0]);
-        let facing = {
-            // World facing into the object's frame: rotate by -yaw.
-            let (s, co) = (-o.placement.yaw).sin_cos();
-            let f = query.facing;
-            [co * f[0] - s * f[1], s * f[0] + co * f[1], 0.0]
+        let local = o.placement.to_local([query.stand[0], query.stand[1], 0.0]);
+        // Hands go on the faces seen from the stand point, whichever way the body faces
+        // (seated, it may face away from a lamp beside the seat).
+        let facing = match (-local[0]).hypot(-local[1]) {
+            n if n > 1e-4 => [-local[0] / n, -local[1] / n, 0.0],
+            _ => [-1.0, 0.0, 0.0],
         };
         let targets = key_joint_targets(c.kind, c.hand, o, local, facing)
             .map_err(|part| refused(format!("{} has no {part}", o.name)))?;
@@ -318,7 +351,9 @@ impl Backend for OfflinePlanner {
             .iter()
             .min_by(|a, b| {
                 let d = |p: &bibo_core::scene::BoxPart| {
-                    (0..3).map(|k| (p.center[k] - point[k]).powi(2)).sum::<f32>()
+                    (0..3)
+                        .map(|k| (p.center[k] - point[k]).powi(2))
+                        .sum::<f32>()
                 };
                 d(a).total_cmp(&d(b))
             })
