@@ -6,6 +6,7 @@ pub mod demo;
 pub mod dynamic;
 pub mod launch;
 pub mod nodes;
+pub mod render;
 pub mod run;
 pub mod scene;
 pub mod topic;

@@ -62,6 +62,9 @@ enum Command {
     /// The instruction compiler: offline accuracy figures.
     #[command(subcommand)]
     Compiler(bibo::compiler::CompilerCommand),
+    /// Draw the VLM's labelled views of a scene, or an episode video from a bag.
+    #[command(subcommand)]
+    Render(bibo::render::RenderCommand),
 }
 
 #[derive(Subcommand)]
@@ -211,6 +214,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             Ok(ending.exit_code())
         }
         Command::Compiler(cmd) => bibo::compiler::run(cmd),
+        Command::Render(cmd) => bibo::render::run(cmd),
         Command::Launch {
             file,
             args,
