@@ -297,6 +297,12 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         Some(r) => Some(r.finish()?),
         None => None,
     };
+    let video = match (bag_messages, ending) {
+        (Some(n), e) if n > 0 && e != Ending::Interrupted => {
+            draw_video(&bag_dir, &plan.scene, &plan.out.join("episode.gif"))
+        }
+        _ => None,
+    };
     let summary = RunSummary::new(summary::RunFacts {
         plan: &plan,
         ending,
@@ -317,10 +323,39 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
             }),
         nodes,
         bag: opts.record.then_some((bag_dir, bag_messages.unwrap_or(0))),
+        video,
         log: log_path,
     });
     summary.write(&plan.out.join("summary.json"))?;
     Ok((ending, summary))
+}
+
+/// Frames of the episode video at most (feedback frames are skipped evenly to fit).
+const VIDEO_MAX_FRAMES: usize = 300;
+
+/// Draws the episode video from the bag; a failure is reported, not fatal (the bag is the
+/// record, the video a view of it).
+fn draw_video(
+    bag: &std::path::Path,
+    scene: &bibo_core::scene::Scene,
+    out: &std::path::Path,
+) -> Option<PathBuf> {
+    eprintln!("[run] drawing the episode video into {}", out.display());
+    let drawn = crate::render::episode_from_bag(bag, Some(scene.clone())).and_then(|episode| {
+        crate::render::write_episode(
+            &episode,
+            &bibo_render::episode::EpisodeOptions::default(),
+            VIDEO_MAX_FRAMES,
+            out,
+        )
+    });
+    match drawn {
+        Ok(_) => Some(out.to_path_buf()),
+        Err(e) => {
+            eprintln!("[run] no video: {e:#}");
+            None
+        }
+    }
 }
 
 /// The `bibo run` command line.

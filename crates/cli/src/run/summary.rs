@@ -57,6 +57,8 @@ pub struct Outputs {
     pub bag: Option<PathBuf>,
     /// Messages in the bag.
     pub bag_messages: u64,
+    /// The episode video (animated GIF), when drawn.
+    pub video: Option<PathBuf>,
     /// Node output.
     pub log: PathBuf,
     /// The planner's saved steps (prompts, answers, images), when it wrote any.
@@ -116,6 +118,8 @@ pub struct RunFacts<'a> {
     pub nodes: Vec<NodeFigures>,
     /// The bag and its message count, when recorded.
     pub bag: Option<(PathBuf, u64)>,
+    /// The episode video, when drawn.
+    pub video: Option<PathBuf>,
     /// The node log.
     pub log: PathBuf,
 }
@@ -161,6 +165,7 @@ impl RunSummary {
                 dir: f.plan.out.clone(),
                 bag_messages: f.bag.as_ref().map_or(0, |b| b.1),
                 bag: f.bag.map(|b| b.0),
+                video: f.video,
                 log: f.log,
                 planner: planner_dir.is_dir().then_some(planner_dir),
             },
@@ -242,6 +247,9 @@ impl fmt::Display for RunSummary {
                 self.outputs.bag_messages,
                 bag.display()
             )?;
+        }
+        if let Some(v) = &self.outputs.video {
+            writeln!(f, "  video:    {}", v.display())?;
         }
         if let Some(p) = &self.outputs.planner {
             writeln!(f, "  planner:  {}", p.display())?;
