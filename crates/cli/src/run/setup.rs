@@ -138,12 +138,18 @@ fn gt_planner_decl(
     }
 }
 
-/// Points the compiler at a VLM endpoint (the key stays in the environment).
-fn use_vlm(compiler: &mut NodeDecl, vlm: &VlmEndpoint) {
+/// Points the compiler at a VLM endpoint: `config/vlm.yaml` (client settings and the name of
+/// the key's environment variable) plus the given URL and model. The key itself stays in the
+/// environment.
+fn use_vlm(compiler: &mut NodeDecl, config_dir: &Path, vlm: &VlmEndpoint) {
+    let file = config_dir.join("vlm.yaml");
+    if file.exists() {
+        compiler.args.params_files.push(file);
+    }
     compiler.args.overrides.extend([
         ("backend".to_string(), text("vlm")),
-        ("vlm_url".to_string(), text(&vlm.url)),
-        ("vlm_model".to_string(), text(&vlm.model)),
+        ("vlm.base_url".to_string(), text(&vlm.url)),
+        ("vlm.model".to_string(), text(&vlm.model)),
     ]);
 }
 
@@ -219,20 +225,20 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
                 opts.launch_file.display()
             )
         })?;
+    // The compiler's params file sits in config/, next to the planner's and the VLM's.
+    let config_dir = compiler
+        .args
+        .params_files
+        .first()
+        .and_then(|f| f.parent())
+        .map_or_else(|| PathBuf::from("config"), Path::to_path_buf);
     let planner = match (&opts.task, &opts.vlm) {
         (Some(file), _) => {
-            // The compiler's params file sits in config/, next to the planner's.
-            let config_dir = compiler
-                .args
-                .params_files
-                .first()
-                .and_then(|f| f.parent())
-                .map_or_else(|| PathBuf::from("config"), Path::to_path_buf);
             *compiler = gt_planner_decl(compiler, &config_dir, &scene_dir, file);
             format!("ground truth ({})", file.display())
         }
         (None, Some(vlm)) => {
-            use_vlm(compiler, vlm);
+            use_vlm(compiler, &config_dir, vlm);
             format!("vlm ({} at {})", vlm.model, vlm.url)
         }
         (None, None) => "offline".to_string(),
