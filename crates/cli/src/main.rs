@@ -65,6 +65,9 @@ enum Command {
     /// Draw the VLM's labelled views of a scene, or an episode video from a bag.
     #[command(subcommand)]
     Render(bibo::render::RenderCommand),
+    /// The motion executor's figures: transition discontinuity per extension mode.
+    #[command(subcommand)]
+    Executor(bibo::executor::ExecutorTool),
 }
 
 #[derive(Subcommand)]
@@ -215,6 +218,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         }
         Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Render(cmd) => bibo::render::run(cmd),
+        Command::Executor(cmd) => bibo::executor::run(cmd),
         Command::Launch {
             file,
             args,
