@@ -39,7 +39,11 @@ pub enum ExecutorTool {
         #[arg(long)]
         physics: bool,
         /// Modes to compare.
-        #[arg(long, value_delimiter = ',', default_value = "full,executed_only,generated_only,no_joint_decoding")]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "full,executed_only,generated_only,no_joint_decoding"
+        )]
         modes: Vec<String>,
         /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
         #[arg(long, default_value = "")]
@@ -69,7 +73,11 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
             println!(
                 "checkpoint {}, {chunks} chunks x {seeds} seeds per mode, feedback: {}",
                 checkpoint.display(),
-                if physics { "bibo_sim (empty room)" } else { "the reference itself" }
+                if physics {
+                    "bibo_sim (empty room)"
+                } else {
+                    "the reference itself"
+                }
             );
             println!("| mode | transitions | mean a at transitions (m/s²) | mean a inside chunks (m/s²) | final root error (m) |");
             println!("|---|---|---|---|---|");
@@ -190,7 +198,9 @@ fn run_loop(mut ex: OnlineExtender, chunks: usize, physics: bool) -> anyhow::Res
         if k == chunks / 2 {
             ex.set_command(turn.clone())?;
         }
-        let trigger = ex.due().context("lockstep: a chunk is due once the buffer ran out")?;
+        let trigger = ex
+            .due()
+            .context("lockstep: a chunk is due once the buffer ran out")?;
         let chunk = ex.generate(trigger)?;
         // Frames up to the last executed one are stale: the simulator drops them.
         let first_new = chunk.start_frame.max(executed + 1);
@@ -207,9 +217,11 @@ fn run_loop(mut ex: OnlineExtender, chunks: usize, physics: bool) -> anyhow::Res
             ));
         }
         for f in first_new + 1..first_new + chunk.frames.len() as i64 - skip as i64 - 1 {
-            figures
-                .inside
-                .push(joint_acceleration(&stream[&(f - 1)], &stream[&f], &stream[&(f + 1)]));
+            figures.inside.push(joint_acceleration(
+                &stream[&(f - 1)],
+                &stream[&f],
+                &stream[&(f + 1)],
+            ));
         }
         match &mut executor {
             Executor::Kinematic => {
@@ -232,6 +244,7 @@ fn run_loop(mut ex: OnlineExtender, chunks: usize, physics: bool) -> anyhow::Res
         }
     }
     let pelvis = stream.last_key_value().expect("frames").1[0];
-    figures.final_error = ((pelvis[0] - target[0]).powi(2) + (pelvis[1] - target[1]).powi(2)).sqrt();
+    figures.final_error =
+        ((pelvis[0] - target[0]).powi(2) + (pelvis[1] - target[1]).powi(2)).sqrt();
     Ok(figures)
 }

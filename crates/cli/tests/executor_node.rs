@@ -13,8 +13,9 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 fn random_checkpoint(name: &str) -> PathBuf {
-    let config = bibo_executor::ExecutorConfig::from_file(root().join("config/executor/default.yaml"))
-        .unwrap();
+    let config =
+        bibo_executor::ExecutorConfig::from_file(root().join("config/executor/default.yaml"))
+            .unwrap();
     let model = bibo_executor::ExecutorModel::new(config, &candle_core::Device::Cpu).unwrap();
     let dir = root().join("target/test-executor-node");
     std::fs::create_dir_all(&dir).unwrap();
@@ -25,7 +26,15 @@ fn random_checkpoint(name: &str) -> PathBuf {
 
 fn publish(d: u16, topic: &str, type_name: &str, json: &str) {
     let mut p = bibo(d);
-    p.args(["topic", "pub", topic, type_name, json, "--wait-matched", "10"]);
+    p.args([
+        "topic",
+        "pub",
+        topic,
+        type_name,
+        json,
+        "--wait-matched",
+        "10",
+    ]);
     let out = run(p, Duration::from_secs(30));
     assert!(out.status.success(), "{}", text(&out));
 }
@@ -35,7 +44,13 @@ fn executor_node_answers_a_command_with_a_chunk_after_the_executed_frame() {
     let d = domain(250);
     let checkpoint = random_checkpoint("node.safetensors");
     let mut node = bibo(d);
-    node.args(["node", "executor", "--ros-args", "--params-file", "config/executor.yaml"]);
+    node.args([
+        "node",
+        "executor",
+        "--ros-args",
+        "--params-file",
+        "config/executor.yaml",
+    ]);
     node.args(["-p", &format!("checkpoint:={}", checkpoint.display())]);
     let mut node = Proc::spawn(node);
     node.wait_for("ready", Duration::from_secs(60));
@@ -49,7 +64,12 @@ fn executor_node_answers_a_command_with_a_chunk_after_the_executed_frame() {
         joint_positions: pose.iter().flatten().copied().collect(),
         ..Default::default()
     };
-    publish(d, "/feedback", "bibo_msgs/msg/SimFeedback", &serde_json::to_string(&feedback).unwrap());
+    publish(
+        d,
+        "/feedback",
+        "bibo_msgs/msg/SimFeedback",
+        &serde_json::to_string(&feedback).unwrap(),
+    );
     let target = JointTarget {
         joint: Joint::RightWrist as u8,
         position: Point::from_f32([1.4, 2.0, 1.0]),
@@ -65,15 +85,26 @@ fn executor_node_answers_a_command_with_a_chunk_after_the_executed_frame() {
         use_ik: true,
         ..Default::default()
     };
-    publish(d, "/executor_command", "bibo_msgs/msg/ExecutorCommand", &serde_json::to_string(&command).unwrap());
+    publish(
+        d,
+        "/executor_command",
+        "bibo_msgs/msg/ExecutorCommand",
+        &serde_json::to_string(&command).unwrap(),
+    );
 
     let line = out.wait_for("out: ", Duration::from_secs(60));
     let chunk: MotionChunk = serde_json::from_str(line.trim_start_matches("out: ")).unwrap();
-    assert_eq!((chunk.command_id, chunk.start_frame, chunk.num_frames), (4, 8, 40));
+    assert_eq!(
+        (chunk.command_id, chunk.start_frame, chunk.num_frames),
+        (4, 8, 40)
+    );
     assert_eq!(chunk.fps, 20.0);
     assert_eq!(chunk.joint_names, JOINT_NAMES.map(String::from).to_vec());
     chunk.validate().unwrap();
-    assert_eq!((chunk.joint_targets.clone(), chunk.use_ik), (vec![target], true));
+    assert_eq!(
+        (chunk.joint_targets.clone(), chunk.use_ik),
+        (vec![target], true)
+    );
     node.wait_for("command 4: frames 8..48", Duration::from_secs(10));
 }
 
@@ -81,10 +112,20 @@ fn executor_node_answers_a_command_with_a_chunk_after_the_executed_frame() {
 fn executor_node_ends_with_an_error_naming_a_missing_checkpoint_or_bad_mode() {
     let d = domain(250);
     let mut node = bibo(d);
-    node.args(["node", "executor", "--ros-args", "-p", "checkpoint:=models/none.safetensors"]);
+    node.args([
+        "node",
+        "executor",
+        "--ros-args",
+        "-p",
+        "checkpoint:=models/none.safetensors",
+    ]);
     let out = run(node, Duration::from_secs(60));
     assert!(!out.status.success());
-    assert!(text(&out).contains("models/none.safetensors"), "{}", text(&out));
+    assert!(
+        text(&out).contains("models/none.safetensors"),
+        "{}",
+        text(&out)
+    );
 
     let checkpoint = random_checkpoint("mode.safetensors");
     let mut node = bibo(d);
@@ -93,5 +134,9 @@ fn executor_node_ends_with_an_error_naming_a_missing_checkpoint_or_bad_mode() {
     node.args(["-p", "mode:=both"]);
     let out = run(node, Duration::from_secs(60));
     assert!(!out.status.success());
-    assert!(text(&out).contains("parameter mode") && text(&out).contains("\"both\""), "{}", text(&out));
+    assert!(
+        text(&out).contains("parameter mode") && text(&out).contains("\"both\""),
+        "{}",
+        text(&out)
+    );
 }

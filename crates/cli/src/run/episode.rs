@@ -61,6 +61,8 @@ pub struct Episode {
     last_message: String,
     /// A failure reported before any action was planned (the planner's own status).
     planner_failure: Option<String>,
+    /// The frame at which the simulator started again from an earlier frame.
+    restarted_at: Option<u32>,
     /// Frame and wall time (s) at which everything was last seen finished, if it still is.
     settled_since: Option<(u32, f64)>,
     rule: SettleRule,
@@ -145,8 +147,12 @@ impl Episode {
         self.frames = self.frames.max(s.frame);
     }
 
-    /// A simulator frame number (from `/feedback`).
+    /// A simulator frame number (from `/feedback`). A frame well behind the latest means
+    /// the simulator was restarted: its world began again, so the episode cannot go on.
     pub fn on_frame(&mut self, frame: u32) {
+        if frame + 1 < self.frames && self.restarted_at.is_none() {
+            self.restarted_at = Some(self.frames);
+        }
         self.frames = self.frames.max(frame);
     }
 
@@ -178,6 +184,11 @@ impl Episode {
 
     /// The verdict at wall time `now_s` (seconds on any steady clock).
     pub fn outcome(&mut self, now_s: f64) -> Outcome {
+        if let Some(frame) = self.restarted_at {
+            return Outcome::Failed(format!(
+                "the simulator restarted after frame {frame}; the episode's world is gone"
+            ));
+        }
         if !self.finished() {
             self.settled_since = None;
             return Outcome::Running;
@@ -289,6 +300,22 @@ mod tests {
         assert_eq!(e.outcome(100.0), Outcome::Running);
         assert_eq!(e.outcome(200.0), Outcome::Running);
         assert_eq!(e.actions()[0].status, "executing");
+    }
+
+    #[test]
+    fn a_restarted_simulator_ends_the_episode_at_once() {
+        let mut e = Episode::new(RULE);
+        e.on_command(&start("sit"));
+        e.on_frame(36);
+        e.on_frame(36); // the latest frame sent again to a new reader is no restart
+        assert_eq!(e.outcome(0.0), Outcome::Running);
+        e.on_frame(0);
+        assert_eq!(
+            e.outcome(0.1),
+            Outcome::Failed(
+                "the simulator restarted after frame 36; the episode's world is gone".into()
+            )
+        );
     }
 
     #[test]

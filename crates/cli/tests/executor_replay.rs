@@ -1,0 +1,201 @@
+//! Bag replay of the executor with a fixed seed: `bags/executor_walk` holds what a real
+//! `bibo node executor` (shipped checkpoint, seed 0) was fed — one walking command and the
+//! feedback of a body following the generated motion — and the two chunks it answered on
+//! `/motion/raw`. Played into a fresh executor with `bibo bag play`, the inputs give back the
+//! recorded chunks within 1e-4 m per coordinate (the generation is seeded; the tolerance
+//! allows for float reassociation in the multi-threaded matrix products).
+//!
+//! The feedback is paced so that a generation can only be triggered by the last frame of
+//! each burst (the command, then frames 1–29 with 10 frames left in the buffer), which makes
+//! the triggers independent of how the node batches what arrives. Re-record (after a new
+//! checkpoint or a deliberate change) with `scripts/record-replay-bags.sh executor_replay`.
+
+mod common;
+use bibo::bag::BagReader;
+use bibo_core::skeleton::{JOINT_NAMES, NUM_JOINTS};
+use bibo_msgs::cdr::decode;
+use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion, Vector3};
+use bibo_msgs::{topics, ExecutorCommand, MotionChunk, SimFeedback};
+use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
+use common::*;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// DDS domains of this file (the task's 310–349 are above ROS 2's limit of 232).
+const DOMAIN_BASE: u16 = 212;
+/// Coordinates of replayed chunks may differ from the recording by this much, metres.
+const TOLERANCE: f32 = 1e-4;
+/// The last frame of the second burst: 40 generated − 29 − 1 = 10 frames left.
+const SECOND_TRIGGER_FRAME: u32 = 29;
+
+fn bag_dir() -> PathBuf {
+    root().join("bags/executor_walk")
+}
+
+fn feedback(frame: u32, joints: &[[f32; 3]]) -> SimFeedback {
+    SimFeedback {
+        frame,
+        joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+        joint_positions: joints.iter().flatten().copied().collect(),
+        root_pose: Pose {
+            position: Point::from_f32(joints[0]),
+            orientation: Quaternion::IDENTITY,
+        },
+        ..Default::default()
+    }
+}
+
+fn walk() -> ExecutorCommand {
+    ExecutorCommand {
+        command_id: 1,
+        caption: "A person is walking.".into(),
+        has_location: true,
+        location: Point::from_f32([2.0, 0.0, 0.0]),
+        has_facing: true,
+        facing: Vector3::from_f32([1.0, 0.0, 0.0]),
+        has_speed: true,
+        speed: 1.0,
+        ..Default::default()
+    }
+}
+
+fn joints_of(chunk: &MotionChunk, frame: u32) -> Vec<[f32; 3]> {
+    let k = (frame - chunk.start_frame) as usize * NUM_JOINTS * 3;
+    chunk.positions[k..k + NUM_JOINTS * 3]
+        .chunks(3)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect()
+}
+
+/// Records the bag: `bibo node executor` and `bibo bag record`, fed by this test.
+fn record(d: u16) {
+    let dir = bag_dir();
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    let mut ex = bibo(d);
+    ex.args(["node", "executor"]);
+    let mut ex = Proc::spawn(ex);
+    ex.wait_for("ready", Duration::from_secs(120));
+    let mut rec = bibo(d);
+    rec.args(["bag", "record", "-o", dir.to_str().unwrap()])
+        .args([
+            topics::EXECUTOR_COMMAND.name,
+            topics::FEEDBACK.name,
+            topics::MOTION_RAW.name,
+        ]);
+    let mut rec = Proc::spawn(rec);
+    rec.wait_for("recording 3 topic(s)", Duration::from_secs(20));
+
+    std::env::set_var("ROS_DOMAIN_ID", d.to_string());
+    let mut node = BiboNode::new("executor_feeder", &NodeArgs::default(), Shutdown::new()).unwrap();
+    let commands = node
+        .publisher::<ExecutorCommand>(&topics::EXECUTOR_COMMAND)
+        .unwrap();
+    let fb = node.publisher::<SimFeedback>(&topics::FEEDBACK).unwrap();
+    let raw = node
+        .subscription::<MotionChunk>(&topics::MOTION_RAW)
+        .unwrap();
+    let two = |n: usize| n.saturating_sub(1);
+    assert!(node.wait_matched(
+        || two(fb.get_subscription_count(node.ros_node_ref())),
+        Duration::from_secs(30)
+    ));
+    assert!(node.wait_matched(
+        || two(commands.get_subscription_count(node.ros_node_ref())),
+        Duration::from_secs(30)
+    ));
+    std::thread::sleep(Duration::from_secs(1));
+    let next_chunk = || {
+        let deadline = Instant::now() + Duration::from_secs(120);
+        while Instant::now() < deadline {
+            if let Some((c, _)) = raw.take().unwrap() {
+                return c;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        panic!("no chunk from the executor");
+    };
+    let stand = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
+    fb.publish(feedback(0, &stand)).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    commands.publish(walk()).unwrap();
+    let first = next_chunk();
+    std::thread::sleep(Duration::from_millis(500));
+    for f in 1..=SECOND_TRIGGER_FRAME {
+        fb.publish(feedback(f, &joints_of(&first, f))).unwrap();
+    }
+    next_chunk();
+    std::thread::sleep(Duration::from_secs(1));
+    let status = rec.interrupt(Duration::from_secs(20));
+    assert!(status.success(), "{}", rec.seen.join("\n"));
+}
+
+fn recorded<T: bibo_msgs::RosMessage>(topic: &str) -> Vec<T> {
+    BagReader::open(&bag_dir())
+        .unwrap()
+        .messages()
+        .unwrap()
+        .into_iter()
+        .filter(|m| m.topic == topic)
+        .map(|m| decode(&m.data).unwrap())
+        .collect()
+}
+
+#[test]
+fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
+    if std::env::var_os("BIBO_REGENERATE_BAGS").is_some() {
+        record(domain(DOMAIN_BASE));
+    }
+    let chunks: Vec<MotionChunk> = recorded(topics::MOTION_RAW.name);
+    let frames: Vec<SimFeedback> = recorded(topics::FEEDBACK.name);
+    assert_eq!(chunks.len(), 2, "one chunk per trigger");
+    assert_eq!(frames.len(), SECOND_TRIGGER_FRAME as usize + 1);
+    assert_eq!(chunks[1].start_frame, SECOND_TRIGGER_FRAME + 1);
+
+    let d = domain(DOMAIN_BASE);
+    let mut ex = bibo(d);
+    ex.args(["node", "executor"]);
+    let mut ex = Proc::spawn(ex);
+    ex.wait_for("ready", Duration::from_secs(120));
+    std::env::set_var("ROS_DOMAIN_ID", d.to_string());
+    let mut node = BiboNode::new(
+        "executor_replay_check",
+        &NodeArgs::default(),
+        Shutdown::new(),
+    )
+    .unwrap();
+    let out = node
+        .subscription::<MotionChunk>(&topics::MOTION_RAW)
+        .unwrap();
+    let mut play = bibo(d);
+    play.args(["bag", "play", bag_dir().to_str().unwrap(), "--topics"])
+        .args([topics::EXECUTOR_COMMAND.name, topics::FEEDBACK.name])
+        .args(["--wait-matched", "10"]);
+    let played = run(play, Duration::from_secs(120));
+    assert!(played.status.success(), "{}", text(&played));
+    let mut replayed = Vec::new();
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while replayed.len() < chunks.len() && Instant::now() < deadline {
+        match out.take().unwrap() {
+            Some((c, _)) => replayed.push(c),
+            None => std::thread::sleep(Duration::from_millis(20)),
+        }
+    }
+    assert_eq!(replayed.len(), chunks.len(), "{}", ex.seen.join("\n"));
+    for (i, (got, want)) in replayed.iter().zip(&chunks).enumerate() {
+        assert_eq!(
+            (got.command_id, got.start_frame, got.num_frames),
+            (want.command_id, want.start_frame, want.num_frames),
+            "chunk {i}"
+        );
+        let worst = got
+            .positions
+            .iter()
+            .zip(&want.positions)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst <= TOLERANCE, "chunk {i}: off by up to {worst} m");
+        eprintln!("chunk {i}: largest difference {worst} m");
+    }
+}
