@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tests=("$@")
-[ ${#tests[@]} -gt 0 ] || tests=(state_machine_replay ik_replay navigator_replay)
+[ ${#tests[@]} -gt 0 ] || tests=(state_machine_replay ik_replay navigator_replay executor_replay)
 for t in "${tests[@]}"; do
   echo "== re-recording with $t"
   BIBO_REGENERATE_BAGS=1 nice -n 10 cargo test -q -p bibo --test "$t"

@@ -29,6 +29,17 @@ const TOLERANCE: f32 = 1e-4;
 const SECOND_TRIGGER_FRAME: u32 = 29;
 
 fn bag_dir() -> PathBuf {
+    let dir = bag_path();
+    assert!(
+        dir.join("metadata.yaml").exists() || std::env::var_os("BIBO_REGENERATE_BAGS").is_some(),
+        "{} is missing: record it with `scripts/record-replay-bags.sh executor_replay` (it runs the \
+         shipped executor checkpoint models/executor/default.safetensors)",
+        dir.display()
+    );
+    dir
+}
+
+fn bag_path() -> PathBuf {
     root().join("bags/executor_walk")
 }
 

@@ -26,6 +26,17 @@ const DOMAIN: u16 = 216;
 const KEPT: [&str; 3] = ["/action_command", "/feedback", "/executor_command"];
 
 fn bag_dir() -> PathBuf {
+    let dir = bag_path();
+    assert!(
+        dir.join("metadata.yaml").exists() || std::env::var_os("BIBO_REGENERATE_BAGS").is_some(),
+        "{} is missing: record it with `scripts/record-replay-bags.sh navigator_replay` (it runs the \
+         shipped executor checkpoint models/executor/default.safetensors)",
+        dir.display()
+    );
+    dir
+}
+
+fn bag_path() -> PathBuf {
     root().join("bags/navigator_sit")
 }
 
