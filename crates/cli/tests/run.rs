@@ -213,7 +213,8 @@ fn ctrl_c_during_a_run_leaves_a_bag_that_bibo_and_rosbags_read() {
     c.arg(&sit).arg("--realtime");
     let mut p = Proc::spawn(c);
     p.wait_for("[run] action", Duration::from_secs(120));
-    std::thread::sleep(Duration::from_secs(3));
+    // Mid-episode, soon: the episode must not be over by itself first.
+    std::thread::sleep(Duration::from_millis(500));
     let status = p.interrupt(Duration::from_secs(30));
     assert_eq!(status.code(), Some(130), "{}", p.seen.join("\n"));
     let s = summary(&out_dir);
