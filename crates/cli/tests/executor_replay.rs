@@ -85,7 +85,13 @@ fn record(d: u16) {
         std::fs::remove_dir_all(&dir).unwrap();
     }
     let mut ex = bibo(d);
-    ex.args(["node", "executor"]);
+    ex.args([
+        "node",
+        "executor",
+        "--ros-args",
+        "--params-file",
+        "config/executor.yaml",
+    ]);
     let mut ex = Proc::spawn(ex);
     ex.wait_for("ready", Duration::from_secs(120));
     let mut rec = bibo(d);
@@ -166,7 +172,13 @@ fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
 
     let d = domain(DOMAIN_BASE);
     let mut ex = bibo(d);
-    ex.args(["node", "executor"]);
+    ex.args([
+        "node",
+        "executor",
+        "--ros-args",
+        "--params-file",
+        "config/executor.yaml",
+    ]);
     let mut ex = Proc::spawn(ex);
     ex.wait_for("ready", Duration::from_secs(120));
     std::env::set_var("ROS_DOMAIN_ID", d.to_string());
