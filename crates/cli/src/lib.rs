@@ -8,6 +8,7 @@ pub mod executor;
 pub mod launch;
 pub mod nodes;
 pub mod render;
+pub mod run;
 pub mod scene;
 pub mod topic;
 pub mod train;

@@ -57,6 +57,8 @@ enum Command {
     /// Motion data: the procedural training corpus.
     #[command(subcommand)]
     Motion(MotionCommand),
+    /// Run an instruction through the whole graph: plan, walk, act, record, summarise.
+    Run(bibo::run::RunArgs),
     /// Draw the VLM's labelled views of a scene, or an episode video from a bag.
     #[command(subcommand)]
     Render(bibo::render::RenderCommand),
@@ -214,6 +216,11 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
+        Command::Run(args) => {
+            let (ending, summary) = bibo::run::run(&args.options()?, &shutdown)?;
+            println!("{summary}");
+            Ok(ending.exit_code())
+        }
         Command::Render(cmd) => bibo::render::run(cmd),
         Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Online(cmd) => bibo::executor::run(cmd),
