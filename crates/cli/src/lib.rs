@@ -1,10 +1,12 @@
 //! The `bibo` command line as a library: launch, topic, bag and scene tools, the node registry.
 
 pub mod bag;
+pub mod compiler;
 pub mod demo;
 pub mod dynamic;
 pub mod launch;
 pub mod nodes;
 pub mod render;
+pub mod run;
 pub mod scene;
 pub mod topic;

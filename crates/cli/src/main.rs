@@ -57,6 +57,11 @@ enum Command {
     /// Motion data: the procedural training corpus.
     #[command(subcommand)]
     Motion(MotionCommand),
+    /// Run an instruction through the whole graph: plan, walk, act, record, summarise.
+    Run(bibo::run::RunArgs),
+    /// The instruction compiler: offline accuracy figures.
+    #[command(subcommand)]
+    Compiler(bibo::compiler::CompilerCommand),
     /// Draw the VLM's labelled views of a scene, or an episode video from a bag.
     #[command(subcommand)]
     Render(bibo::render::RenderCommand),
@@ -203,6 +208,12 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     let shutdown = Shutdown::on_signals()?;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
+        Command::Run(args) => {
+            let (ending, summary) = bibo::run::run(&args.options()?, &shutdown)?;
+            println!("{summary}");
+            Ok(ending.exit_code())
+        }
+        Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Render(cmd) => bibo::render::run(cmd),
         Command::Launch {
             file,
