@@ -4,6 +4,7 @@ pub mod bag;
 pub mod compiler;
 pub mod demo;
 pub mod dynamic;
+pub mod eval;
 pub mod launch;
 pub mod nodes;
 pub mod render;

@@ -65,6 +65,8 @@ enum Command {
     /// Draw the VLM's labelled views of a scene, or an episode video from a bag.
     #[command(subcommand)]
     Render(bibo::render::RenderCommand),
+    /// The evaluation suite: every task of a scene set as lockstep episodes, Table 1 report.
+    Eval(bibo::eval::EvalArgs),
 }
 
 #[derive(Subcommand)]
@@ -215,6 +217,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         }
         Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Render(cmd) => bibo::render::run(cmd),
+        Command::Eval(args) => bibo::eval::run(&args, &shutdown),
         Command::Launch {
             file,
             args,

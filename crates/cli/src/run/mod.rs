@@ -60,6 +60,11 @@ pub struct RunOptions {
     pub launch_file: PathBuf,
     /// When a finished episode counts as over.
     pub settle: SettleRule,
+    /// Node parameter overrides, `NODE:NAME=VALUE` (VALUE in YAML), e.g. `sim_bridge:start_seed=3`.
+    pub params: Vec<String>,
+    /// A task file whose task (the instruction is its id or prompt) judges the episode, the
+    /// planner unchanged: how the offline and VLM planners are scored.
+    pub judge: Option<PathBuf>,
 }
 
 impl Default for RunOptions {
@@ -77,6 +82,8 @@ impl Default for RunOptions {
             out: None,
             launch_file: PathBuf::from("launch_yaml/bibo.launch.yaml"),
             settle: SettleRule::default(),
+            params: Vec::new(),
+            judge: None,
         }
     }
 }
@@ -399,6 +406,13 @@ pub struct RunArgs {
     /// The launch file of the graph.
     #[arg(long, default_value = "launch_yaml/bibo.launch.yaml")]
     pub launch: PathBuf,
+    /// Override a node's parameter, NODE:NAME=VALUE (YAML value), e.g. sim_bridge:start_seed=3.
+    #[arg(long, value_name = "NODE:NAME=VALUE")]
+    pub param: Vec<String>,
+    /// Judge the episode by this task file's task named by the instruction (id or prompt),
+    /// keeping the planner (offline or VLM).
+    #[arg(long, conflicts_with = "task")]
+    pub judge: Option<PathBuf>,
 }
 
 impl RunArgs {
@@ -426,6 +440,8 @@ impl RunArgs {
             out: self.out,
             launch_file: self.launch,
             settle: SettleRule::default(),
+            params: self.param,
+            judge: self.judge,
         })
     }
 }

@@ -153,6 +153,25 @@ fn use_vlm(compiler: &mut NodeDecl, config_dir: &Path, vlm: &VlmEndpoint) {
     ]);
 }
 
+/// Applies one `--param NODE:NAME=VALUE` to the launch node named NODE (its name or exec).
+fn apply_param(launch: &mut LaunchFile, spec: &str) -> anyhow::Result<()> {
+    let bad = || anyhow::anyhow!("--param {spec:?}: expected NODE:NAME=VALUE");
+    let (node, rest) = spec.split_once(':').ok_or_else(bad)?;
+    let (name, value) = rest.split_once('=').ok_or_else(bad)?;
+    if node.is_empty() || name.is_empty() {
+        return Err(bad());
+    }
+    let value: Value = serde_yaml::from_str(value)
+        .map_err(|e| anyhow::anyhow!("--param {spec:?}: value is not YAML: {e}"))?;
+    let decl = launch
+        .nodes
+        .iter_mut()
+        .find(|n| n.args.name.as_deref() == Some(node) || n.exec == node)
+        .ok_or_else(|| anyhow::anyhow!("--param {spec:?}: the graph has no node '{node}'"))?;
+    decl.args.overrides.push((name.to_string(), value));
+    Ok(())
+}
+
 /// Resolves the scene, task, output directory and graph of a run.
 pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     if opts.instruction.is_none() && opts.task.is_none() && !opts.live {
@@ -188,7 +207,10 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     let task = match (&opts.task, &opts.instruction) {
         (Some(_), None) if opts.live => None,
         (Some(f), text) => Some(choose_task(f, text.as_deref())?),
-        (None, _) => None,
+        (None, text) => match &opts.judge {
+            Some(f) => Some(choose_task(f, text.as_deref())?),
+            None => None,
+        },
     };
     if let Some((_, t)) = &task {
         let criteria = bibo_tasks::success::Criteria::default();
@@ -243,6 +265,9 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         }
         (None, None) => "offline".to_string(),
     };
+    for spec in &opts.params {
+        apply_param(&mut launch, spec)?;
+    }
     if let Some(missing) = launch
         .nodes
         .iter()
@@ -255,9 +280,9 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         );
     }
     // With a task, the instruction names it: publish its id, which the planner matches exactly.
-    let instruction = match &task {
-        Some((id, _)) => Some(id.clone()),
-        None => opts.instruction.clone(),
+    let instruction = match (&opts.task, &task) {
+        (Some(_), Some((id, _))) => Some(id.clone()),
+        _ => opts.instruction.clone(),
     };
     Ok(Plan {
         out,

@@ -1,0 +1,419 @@
+//! `bibo eval`: every task of every scene under `--scenes`, `--repeats` times from different
+//! start poses, each episode a `bibo run` process on its own DDS domain, `--jobs` at a time.
+//! Finished episodes are kept in `OUT/results.jsonl` (a rerun skips them); at the end the
+//! report (`OUT/report.md`, Table 1 layout) and plots are written from that file.
+
+use anyhow::Context as _;
+use bibo_eval::report::{markdown, ReportMeta};
+use bibo_eval::{classify_run, episode_list, EpisodeSpec, ResultStore, Table};
+use bibo_runtime::Shutdown;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The highest DDS domain id ROS 2 allows (ports beyond it overflow).
+const MAX_DOMAIN_ID: u32 = 232;
+/// How often the pool looks at its episodes.
+const POLL: Duration = Duration::from_millis(200);
+
+/// Which planner plans the episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Planner {
+    /// The ground-truth planner (the task's mission, no language).
+    Gt,
+    /// The compiler's offline, rule-based planner, given the task's prompt.
+    Offline,
+    /// The compiler with a VLM (--vlm-url, --vlm-model; key from the environment).
+    Vlm,
+}
+
+/// The Table 2 ablations: which node parameter each one sets.
+const ABLATIONS: [(&str, Option<&str>); 6] = [
+    ("no voting", Some("compiler:instances=1")),
+    ("no image labels", None),
+    ("executed motion only", None),
+    ("generated motion only", None),
+    ("no IK", None),
+    ("no speed control", None),
+];
+
+/// The `bibo eval` command line.
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// Directory of scene directories (each with scene.json and tasks.json).
+    #[arg(long)]
+    pub scenes: PathBuf,
+    /// The planner.
+    #[arg(long, value_enum, default_value_t = Planner::Gt)]
+    pub planner: Planner,
+    /// Output directory: results.jsonl, report.md, plots, episodes/.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Episodes per task, each from a different sampled start pose.
+    #[arg(long, default_value_t = 3)]
+    pub repeats: u32,
+    /// Episodes run at once.
+    #[arg(long, default_value_t = 1)]
+    pub jobs: u32,
+    /// First DDS domain id; job k uses domain-base + k.
+    #[arg(long, default_value_t = 100)]
+    pub domain_base: u32,
+    /// Wall-clock limit of one episode, seconds.
+    #[arg(long, default_value_t = 600.0)]
+    pub time_limit: f64,
+    /// Frame budget of one episode.
+    #[arg(long)]
+    pub max_frames: Option<u32>,
+    /// The launch file of the graph.
+    #[arg(long, default_value = "launch_yaml/bibo.launch.yaml")]
+    pub launch: PathBuf,
+    /// Record a bag of every episode (off by default: bags are large).
+    #[arg(long)]
+    pub record: bool,
+    /// OpenAI-compatible endpoint for --planner vlm.
+    #[arg(long)]
+    pub vlm_url: Option<String>,
+    /// Model name at --vlm-url.
+    #[arg(long)]
+    pub vlm_model: Option<String>,
+    /// Ablation: one analysis instance, no voting.
+    #[arg(long)]
+    pub no_voting: bool,
+    /// Ablation: views without object labels.
+    #[arg(long)]
+    pub no_image_labels: bool,
+    /// Ablation: the executor conditions on executed motion only.
+    #[arg(long)]
+    pub executed_motion_only: bool,
+    /// Ablation: the executor conditions on generated motion only.
+    #[arg(long)]
+    pub generated_motion_only: bool,
+    /// Ablation: no IK refinement.
+    #[arg(long)]
+    pub no_ik: bool,
+    /// Ablation: no speed control while walking.
+    #[arg(long)]
+    pub no_speed_control: bool,
+    /// Any other node parameter, NODE:NAME=VALUE, passed to every episode.
+    #[arg(long, value_name = "NODE:NAME=VALUE")]
+    pub param: Vec<String>,
+}
+
+/// What an evaluation directory was made with; a rerun must match it to resume.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Settings {
+    planner: Planner,
+    ablations: Vec<String>,
+    params: Vec<String>,
+    repeats: u32,
+}
+
+impl EvalArgs {
+    fn ablations(&self) -> Vec<(&'static str, Option<&'static str>)> {
+        let on = [
+            self.no_voting,
+            self.no_image_labels,
+            self.executed_motion_only,
+            self.generated_motion_only,
+            self.no_ik,
+            self.no_speed_control,
+        ];
+        ABLATIONS
+            .into_iter()
+            .zip(on)
+            .filter_map(|(a, on)| on.then_some(a))
+            .collect()
+    }
+
+    /// The `bibo run` parameters of every episode: ablations, then --param.
+    fn params(&self) -> anyhow::Result<Vec<String>> {
+        let mut params = Vec::new();
+        for (name, param) in self.ablations() {
+            let param = param.ok_or_else(|| {
+                anyhow::anyhow!("ablation '{name}': no node has a parameter for it yet")
+            })?;
+            if self.planner == Planner::Gt && param.starts_with("compiler:") {
+                anyhow::bail!(
+                    "ablation '{name}' changes the compiler; --planner gt does not run it"
+                );
+            }
+            params.push(param.to_string());
+        }
+        params.extend(self.param.iter().cloned());
+        Ok(params)
+    }
+}
+
+/// Runs the evaluation; returns the process exit code (0 once every episode finished).
+pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
+    if args.jobs == 0 {
+        anyhow::bail!("--jobs must be at least 1");
+    }
+    if args.repeats == 0 {
+        anyhow::bail!("--repeats must be at least 1");
+    }
+    if args.domain_base + args.jobs - 1 > MAX_DOMAIN_ID {
+        anyhow::bail!(
+            "--domain-base {} with --jobs {} goes past ROS 2's highest domain id {MAX_DOMAIN_ID}",
+            args.domain_base,
+            args.jobs
+        );
+    }
+    if args.planner == Planner::Vlm && (args.vlm_url.is_none() || args.vlm_model.is_none()) {
+        anyhow::bail!("--planner vlm needs --vlm-url and --vlm-model");
+    }
+    let params = args.params()?;
+    let episodes = episode_list(&args.scenes, args.repeats)?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("--out {}", args.out.display()))?;
+    let settings = Settings {
+        planner: args.planner,
+        ablations: args.ablations().iter().map(|a| a.0.to_string()).collect(),
+        params: params.clone(),
+        repeats: args.repeats,
+    };
+    check_settings(&args.out.join("eval.json"), &settings)?;
+    let mut store = ResultStore::open(&args.out.join("results.jsonl"))?;
+    let todo: Vec<&EpisodeSpec> = episodes.iter().filter(|e| !store.has(&e.key())).collect();
+    eprintln!(
+        "[eval] {} episodes ({} finished before), {} jobs, planner {:?}",
+        episodes.len(),
+        episodes.len() - todo.len(),
+        args.jobs,
+        args.planner
+    );
+    let exe = std::env::current_exe().context("finding the bibo executable")?;
+    let mut pool = Pool {
+        slots: (0..args.jobs).map(|_| None).collect(),
+        started: Instant::now(),
+        finished_now: 0,
+    };
+    let mut queue = todo.into_iter();
+    let mut interrupted = false;
+    loop {
+        if shutdown.requested() {
+            interrupted = true;
+            pool.stop_all();
+            break;
+        }
+        for slot in 0..pool.slots.len() {
+            if pool.slots[slot].is_none() {
+                if let Some(spec) = queue.next() {
+                    let domain = args.domain_base + slot as u32;
+                    pool.slots[slot] = Some(start_episode(&exe, args, &params, spec, domain)?);
+                }
+            }
+        }
+        for (spec, summary, exit) in pool.reap()? {
+            let result = classify_run(&spec, summary.as_ref(), &exit);
+            store.append(result)?;
+            progress(&store, &episodes, &pool, queue.len());
+        }
+        if pool.slots.iter().all(Option::is_none) {
+            break;
+        }
+        std::thread::sleep(POLL);
+    }
+    eprintln!();
+    let report = write_report(&store, &episodes, &settings, &args.out)?;
+    eprintln!("[eval] report: {}", report.display());
+    let finished = episodes.iter().filter(|e| store.has(&e.key())).count();
+    Ok(if interrupted || finished < episodes.len() {
+        1
+    } else {
+        0
+    })
+}
+
+fn check_settings(path: &Path, settings: &Settings) -> anyhow::Result<()> {
+    if path.exists() {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let before: Settings = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not an evaluation's settings", path.display()))?;
+        if &before != settings {
+            anyhow::bail!(
+                "{} holds an evaluation with other settings ({text}); choose another --out",
+                path.display()
+            );
+        }
+        return Ok(());
+    }
+    std::fs::write(path, serde_json::to_string_pretty(settings)? + "\n")
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// One running episode.
+struct Running {
+    spec: EpisodeSpec,
+    child: Child,
+    dir: PathBuf,
+}
+
+/// The episodes in flight, one per job slot.
+struct Pool {
+    slots: Vec<Option<Running>>,
+    started: Instant,
+    finished_now: usize,
+}
+
+impl Pool {
+    /// The episodes that ended since the last call: spec, summary (if written), exit.
+    fn reap(&mut self) -> anyhow::Result<Vec<(EpisodeSpec, Option<serde_json::Value>, String)>> {
+        let mut done = Vec::new();
+        for slot in &mut self.slots {
+            let Some(r) = slot else { continue };
+            let Some(status) = r.child.try_wait()? else {
+                continue;
+            };
+            let r = slot.take().expect("slot checked above");
+            let summary = std::fs::read_to_string(r.dir.join("summary.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok());
+            let log = std::fs::read_to_string(run_log(&r.dir)).unwrap_or_default();
+            let last = log
+                .lines()
+                .rev()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("");
+            let exit = format!("bibo run exited with {status}: {last}");
+            self.finished_now += 1;
+            done.push((r.spec, summary, exit));
+        }
+        Ok(done)
+    }
+
+    /// Ends every running episode (SIGTERM: `bibo run` stops its graph and finishes its bag);
+    /// they are not recorded, so a rerun runs them again.
+    fn stop_all(&mut self) {
+        for r in self.slots.iter_mut().flatten() {
+            // SAFETY: kill(2) on the pid of a child this process started and has not reaped.
+            unsafe { libc::kill(r.child.id() as i32, libc::SIGTERM) };
+        }
+        for r in self.slots.iter_mut().filter_map(Option::take) {
+            let mut child = r.child;
+            let _ = child.wait();
+        }
+    }
+}
+
+/// The directory of an episode's run.
+fn episode_dir(out: &Path, spec: &EpisodeSpec) -> PathBuf {
+    out.join("episodes")
+        .join(&spec.scene)
+        .join(&spec.task)
+        .join(format!("r{}", spec.repeat))
+}
+
+/// Where `bibo run`'s output of an episode goes: `rN.log` next to its directory.
+fn run_log(dir: &Path) -> PathBuf {
+    dir.with_extension("log")
+}
+
+fn start_episode(
+    exe: &Path,
+    args: &EvalArgs,
+    params: &[String],
+    spec: &EpisodeSpec,
+    domain: u32,
+) -> anyhow::Result<Running> {
+    let dir = episode_dir(&args.out, spec);
+    // A run left by an interrupted evaluation is started again from scratch.
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).with_context(|| format!("clearing {}", dir.display()))?;
+    }
+    std::fs::create_dir_all(dir.parent().unwrap_or(&dir))?;
+    let log_path = run_log(&dir);
+    let log = std::fs::File::create(&log_path)
+        .with_context(|| format!("creating {}", log_path.display()))?;
+    let tasks = spec.scene_dir.join("tasks.json");
+    let mut cmd = Command::new(exe);
+    cmd.arg("run").arg("--scene").arg(&spec.scene_dir);
+    match args.planner {
+        Planner::Gt => {
+            cmd.arg("--task").arg(&tasks).arg(&spec.task);
+        }
+        Planner::Offline | Planner::Vlm => {
+            cmd.arg("--judge").arg(&tasks).arg(&spec.prompt);
+        }
+    }
+    if args.planner == Planner::Vlm {
+        cmd.arg("--vlm-url")
+            .args(&args.vlm_url)
+            .arg("--vlm-model")
+            .args(&args.vlm_model);
+    }
+    cmd.arg("--out").arg(&dir);
+    cmd.arg("--launch").arg(&args.launch);
+    cmd.arg("--time-limit").arg(args.time_limit.to_string());
+    if let Some(n) = args.max_frames {
+        cmd.arg("--max-frames").arg(n.to_string());
+    }
+    if !args.record {
+        cmd.arg("--no-record");
+    }
+    cmd.arg("--param")
+        .arg(format!("sim_bridge:start_seed={}", spec.seed));
+    for p in params {
+        cmd.arg("--param").arg(p);
+    }
+    cmd.env("ROS_DOMAIN_ID", domain.to_string())
+        .stdin(Stdio::null())
+        .stdout(log.try_clone()?)
+        .stderr(log);
+    let child = cmd
+        .spawn()
+        .with_context(|| format!("starting {}", exe.display()))?;
+    Ok(Running {
+        spec: spec.clone(),
+        child,
+        dir,
+    })
+}
+
+/// The progress line: episodes done, successes, ETA.
+fn progress(store: &ResultStore, episodes: &[EpisodeSpec], pool: &Pool, queued: usize) {
+    let done = episodes.iter().filter(|e| store.has(&e.key())).count();
+    let successes = store.results().filter(|r| r.success).count();
+    let left = queued + pool.slots.iter().flatten().count();
+    let per_episode = pool.started.elapsed().as_secs_f64() / pool.finished_now.max(1) as f64;
+    let eta = per_episode * left as f64;
+    let bar_len = 30;
+    let filled = done * bar_len / episodes.len().max(1);
+    eprint!(
+        "\r[eval] [{}{}] {done}/{} episodes, {successes} successes, ETA {}m{:02}s ",
+        "#".repeat(filled),
+        ".".repeat(bar_len - filled),
+        episodes.len(),
+        (eta / 60.0) as u64,
+        eta as u64 % 60
+    );
+}
+
+fn write_report(
+    store: &ResultStore,
+    episodes: &[EpisodeSpec],
+    settings: &Settings,
+    out: &Path,
+) -> anyhow::Result<PathBuf> {
+    let results: Vec<_> = store.results().collect();
+    let table = Table::from_results(results.iter().copied());
+    let plots = bibo_eval::plots::write_charts(&table, out)?;
+    let planner = match settings.planner {
+        Planner::Gt => "gt",
+        Planner::Offline => "offline",
+        Planner::Vlm => "vlm",
+    };
+    let meta = ReportMeta {
+        planner: planner.to_string(),
+        ablations: settings.ablations.clone(),
+        planned_episodes: episodes.len(),
+        finished_episodes: episodes.iter().filter(|e| store.has(&e.key())).count(),
+        plots,
+    };
+    let path = out.join("report.md");
+    std::fs::write(&path, markdown(&table, &meta))
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}

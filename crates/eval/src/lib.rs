@@ -1,0 +1,17 @@
+//! The evaluation suite of section 4: which episodes a scene set holds ([`episodes`]), what
+//! each one ended as and where that is kept ([`results`]), the paper's Table 1 aggregation
+//! ([`table`]), the Markdown report and PNG plots ([`report`], [`plots`]), and the PhysDiff
+//! plausibility metrics of executed motion ([`physics`]). No DDS here: `bibo eval` runs the
+//! episodes as `bibo run` processes and feeds their summaries in.
+
+pub mod episodes;
+pub mod physics;
+pub mod plots;
+pub mod report;
+pub mod results;
+pub mod table;
+
+pub use episodes::{episode_list, EpisodeSpec};
+pub use physics::{plausibility, Plausibility, PlausibilityThresholds};
+pub use results::{classify_run, EpisodeResult, Failure, ResultStore};
+pub use table::{Table, TABLE_COLUMNS};

@@ -1,0 +1,130 @@
+//! The Markdown report: Table 1 layout in percent, failure reasons, success by room size,
+//! the plots, and where the numbers come from.
+
+use crate::table::{Rate, Table, TABLE_COLUMNS};
+use std::fmt::Write as _;
+
+/// What the report says about the evaluation besides its numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportMeta {
+    /// The planner (`gt`, `offline`, `vlm`).
+    pub planner: String,
+    /// Ablations in force (empty: the full system).
+    pub ablations: Vec<String>,
+    /// Episodes in the evaluation (finished or not).
+    pub planned_episodes: usize,
+    /// Episodes finished.
+    pub finished_episodes: usize,
+    /// The plot files, relative to the report.
+    pub plots: Vec<String>,
+}
+
+fn cell(r: Rate) -> String {
+    match r.percent() {
+        Some(p) => format!("{p:.1} ({}/{})", r.successes, r.episodes),
+        None => "–".to_string(),
+    }
+}
+
+/// The report's Markdown.
+pub fn markdown(table: &Table, meta: &ReportMeta) -> String {
+    let mut md = String::new();
+    let system = if meta.ablations.is_empty() {
+        "full system".to_string()
+    } else {
+        meta.ablations.join(", ")
+    };
+    let _ = writeln!(
+        md,
+        "# bibo evaluation: planner `{}`, {system}\n",
+        meta.planner
+    );
+    let _ = writeln!(
+        md,
+        "{} of {} episodes finished; every number below is counted from `results.jsonl`.\n",
+        meta.finished_episodes, meta.planned_episodes
+    );
+    let _ = writeln!(md, "## Success rate (%), Table 1 layout\n");
+    let headings: Vec<&str> = TABLE_COLUMNS.iter().map(|c| c.heading()).collect();
+    let _ = writeln!(md, "| Planner | {} |", headings.join(" | "));
+    let _ = writeln!(md, "|---|{}", "---|".repeat(TABLE_COLUMNS.len()));
+    let cells: Vec<String> = TABLE_COLUMNS.iter().map(|&c| cell(table.rate(c))).collect();
+    let _ = writeln!(md, "| {} | {} |\n", meta.planner, cells.join(" | "));
+    let _ = writeln!(
+        md,
+        "Cells: success % (successes/episodes); – where no episode of that kind ran. \
+         Single tasks: {}; composite tasks: {}.\n",
+        cell(table.single),
+        cell(table.composite)
+    );
+    if let Some(f) = table.mean_success_frames {
+        let _ = writeln!(md, "Mean frames of a successful episode: {f:.0}.\n");
+    }
+    let _ = writeln!(md, "## Failure reasons\n");
+    let _ = writeln!(md, "| Reason | Episodes |\n|---|---|");
+    for (f, n) in &table.failures {
+        let _ = writeln!(md, "| {} | {n} |", f.name());
+    }
+    let _ = writeln!(md, "\n## Success by room size\n");
+    let _ = writeln!(md, "| Floor area | Success |\n|---|---|");
+    for (bin, r) in &table.by_room_size {
+        let _ = writeln!(md, "| {bin} | {} |", cell(*r));
+    }
+    if !meta.plots.is_empty() {
+        let _ = writeln!(md, "\n## Plots\n");
+        for p in &meta.plots {
+            let _ = writeln!(md, "![{p}]({p})");
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\nThese numbers come from this project's scenes, nodes and executor; they are not \
+         comparable to the paper's."
+    );
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::results::{classify_run, tests::spec, Failure};
+    use bibo_tasks::{InteractionType, TaskKind};
+
+    #[test]
+    fn the_report_shows_the_table_row_and_every_failure_reason() {
+        let mut ok = classify_run(
+            &spec("sit-1", TaskKind::Single, Some(InteractionType::Sit)),
+            None,
+            "",
+        );
+        ok.success = true;
+        ok.failure = None;
+        let bad = classify_run(&spec("c-1", TaskKind::Medium, None), None, "exit 1");
+        let t = Table::from_results([&ok, &bad]);
+        let meta = ReportMeta {
+            planner: "gt".into(),
+            ablations: vec!["no IK".into()],
+            planned_episodes: 3,
+            finished_episodes: 2,
+            plots: vec!["success_by_type.png".into()],
+        };
+        let md = markdown(&t, &meta);
+        assert!(
+            md.contains(
+                "| Planner | Reach | Watch | Sit | Sleep | Touch | Lift | Simple | Medium | Hard |"
+            ),
+            "{md}"
+        );
+        assert!(
+            md.contains("| gt | – | – | 100.0 (1/1) | – | – | – | – | 0.0 (0/1) | – |"),
+            "{md}"
+        );
+        assert!(
+            md.contains(&format!("| {} | 1 |", Failure::RunError.name())),
+            "{md}"
+        );
+        assert!(md.contains("2 of 3 episodes"), "{md}");
+        assert!(md.contains("no IK"));
+        assert!(md.contains("![success_by_type.png](success_by_type.png)"));
+    }
+}

@@ -1,0 +1,223 @@
+//! The paper's Table 1 layout: success rate of single tasks per interaction type (Reach,
+//! Watch, Sit, Sleep, Touch, Lift) and of composite tasks per difficulty (Simple, Medium,
+//! Hard), plus the failure reasons and success by room size.
+
+use crate::results::{EpisodeResult, Failure};
+use bibo_tasks::{InteractionType, TaskKind};
+use std::collections::BTreeMap;
+
+/// A column of Table 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Column {
+    /// Single tasks of one interaction type.
+    Single(InteractionType),
+    /// Composite tasks of one difficulty.
+    Composite(TaskKind),
+}
+
+/// Table 1's columns, in the paper's order.
+pub const TABLE_COLUMNS: [Column; 9] = [
+    Column::Single(InteractionType::Reach),
+    Column::Single(InteractionType::Watch),
+    Column::Single(InteractionType::Sit),
+    Column::Single(InteractionType::Sleep),
+    Column::Single(InteractionType::Touch),
+    Column::Single(InteractionType::Lift),
+    Column::Composite(TaskKind::Simple),
+    Column::Composite(TaskKind::Medium),
+    Column::Composite(TaskKind::Hard),
+];
+
+impl Column {
+    /// The column's heading.
+    pub fn heading(self) -> &'static str {
+        match self {
+            Column::Single(InteractionType::Reach) => "Reach",
+            Column::Single(InteractionType::Watch) => "Watch",
+            Column::Single(InteractionType::Sit) => "Sit",
+            Column::Single(InteractionType::Sleep) => "Sleep",
+            Column::Single(InteractionType::Touch) => "Touch",
+            Column::Single(InteractionType::Lift) => "Lift",
+            Column::Composite(TaskKind::Simple) => "Simple",
+            Column::Composite(TaskKind::Medium) => "Medium",
+            Column::Composite(TaskKind::Hard) => "Hard",
+            Column::Composite(TaskKind::Single) => "Single",
+        }
+    }
+
+    /// The column an episode counts in.
+    pub fn of(r: &EpisodeResult) -> Option<Column> {
+        match r.kind {
+            TaskKind::Single => r.interaction.map(Column::Single),
+            kind => Some(Column::Composite(kind)),
+        }
+    }
+}
+
+/// Successes out of episodes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Rate {
+    /// Successful episodes.
+    pub successes: usize,
+    /// Episodes.
+    pub episodes: usize,
+}
+
+impl Rate {
+    /// Counts one episode.
+    fn add(&mut self, success: bool) {
+        self.episodes += 1;
+        self.successes += usize::from(success);
+    }
+
+    /// Success in percent; `None` without episodes.
+    pub fn percent(self) -> Option<f64> {
+        (self.episodes > 0).then(|| 100.0 * self.successes as f64 / self.episodes as f64)
+    }
+}
+
+/// Room-size bins of the by-size breakdown, upper bounds in m² (the last is open).
+pub const ROOM_SIZE_BINS: [f32; 3] = [15.0, 25.0, 35.0];
+
+/// The label of the room-size bin holding `area`.
+pub fn room_size_bin(area: f32) -> String {
+    let mut lower = 0.0;
+    for upper in ROOM_SIZE_BINS {
+        if area < upper {
+            return format!("{lower:.0}-{upper:.0} m2");
+        }
+        lower = upper;
+    }
+    format!(">={lower:.0} m2")
+}
+
+/// All of the aggregation.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Table {
+    /// Per Table 1 column.
+    pub columns: BTreeMap<Column, Rate>,
+    /// All single tasks, all composite tasks.
+    pub single: Rate,
+    /// All composite tasks.
+    pub composite: Rate,
+    /// Failed episodes per reason.
+    pub failures: BTreeMap<Failure, usize>,
+    /// Per room-size bin, in bin order.
+    pub by_room_size: Vec<(String, Rate)>,
+    /// Mean frames of successful episodes.
+    pub mean_success_frames: Option<f64>,
+}
+
+impl Table {
+    /// Aggregates the results.
+    pub fn from_results<'r>(results: impl IntoIterator<Item = &'r EpisodeResult>) -> Table {
+        let mut t = Table::default();
+        let mut by_size: BTreeMap<usize, (String, Rate)> = BTreeMap::new();
+        let (mut frames, mut succeeded) = (0u64, 0u64);
+        for r in results {
+            if let Some(c) = Column::of(r) {
+                t.columns.entry(c).or_default().add(r.success);
+            }
+            if r.kind == TaskKind::Single {
+                t.single.add(r.success);
+            } else {
+                t.composite.add(r.success);
+            }
+            if let Some(f) = r.failure {
+                *t.failures.entry(f).or_default() += 1;
+            } else {
+                frames += u64::from(r.frames);
+                succeeded += 1;
+            }
+            let bin = ROOM_SIZE_BINS
+                .iter()
+                .take_while(|&&u| r.floor_area >= u)
+                .count();
+            by_size
+                .entry(bin)
+                .or_insert_with(|| (room_size_bin(r.floor_area), Rate::default()))
+                .1
+                .add(r.success);
+        }
+        t.by_room_size = by_size.into_values().collect();
+        t.mean_success_frames = (succeeded > 0).then(|| frames as f64 / succeeded as f64);
+        t
+    }
+
+    /// The rate of one column (zero episodes when none ran).
+    pub fn rate(&self, c: Column) -> Rate {
+        self.columns.get(&c).copied().unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::results::{classify_run, tests::spec};
+
+    fn result(
+        kind: TaskKind,
+        t: Option<InteractionType>,
+        success: bool,
+        area: f32,
+    ) -> EpisodeResult {
+        let mut r = classify_run(&spec("x", kind, t), None, "");
+        r.success = success;
+        r.failure = (!success).then_some(Failure::TimedOut);
+        r.floor_area = area;
+        r.frames = 100;
+        r
+    }
+
+    #[test]
+    fn rates_land_in_the_table_1_columns() {
+        use InteractionType::*;
+        let rs = vec![
+            result(TaskKind::Single, Some(Sit), true, 12.0),
+            result(TaskKind::Single, Some(Sit), false, 12.0),
+            result(TaskKind::Single, Some(Touch), true, 30.0),
+            result(TaskKind::Simple, None, true, 30.0),
+            result(TaskKind::Hard, None, false, 40.0),
+        ];
+        let t = Table::from_results(&rs);
+        assert_eq!(
+            t.rate(Column::Single(Sit)),
+            Rate {
+                successes: 1,
+                episodes: 2
+            }
+        );
+        assert_eq!(t.rate(Column::Single(Sit)).percent(), Some(50.0));
+        assert_eq!(t.rate(Column::Single(Touch)).percent(), Some(100.0));
+        assert_eq!(t.rate(Column::Single(Lift)).percent(), None);
+        assert_eq!(
+            t.rate(Column::Composite(TaskKind::Hard)).percent(),
+            Some(0.0)
+        );
+        assert_eq!(
+            t.single,
+            Rate {
+                successes: 2,
+                episodes: 3
+            }
+        );
+        assert_eq!(
+            t.composite,
+            Rate {
+                successes: 1,
+                episodes: 2
+            }
+        );
+        assert_eq!(t.failures.get(&Failure::TimedOut), Some(&2));
+        let bins: Vec<&str> = t.by_room_size.iter().map(|(b, _)| b.as_str()).collect();
+        assert_eq!(bins, ["0-15 m2", "25-35 m2", ">=35 m2"]);
+        assert_eq!(
+            t.by_room_size[1].1,
+            Rate {
+                successes: 2,
+                episodes: 2
+            }
+        );
+        assert_eq!(t.mean_success_frames, Some(100.0));
+    }
+}
