@@ -1,0 +1,229 @@
+//! `bibo eval` end to end: one generated living room, two of its tasks (a single sit and a
+//! composite), each a real `bibo run` episode of the whole graph in lockstep on its own DDS
+//! domain. A frame budget of 1 forces every episode to fail by the budget whatever the nodes
+//! do, and the report must count exactly those episodes. A rerun resumes: nothing runs again.
+
+mod common;
+use common::*;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// DDS domains of this file: `--domain-base` of the evaluation (2 jobs: 170 and 171).
+const DOMAIN_BASE: u16 = 170;
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bibo_eval_{name}_{}", std::process::id()));
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// One generated living room whose tasks.json keeps only its first sit and first composite.
+fn scene_set(dir: &Path) -> PathBuf {
+    let scenes = dir.join("scenes");
+    let mut gen = bibo(0);
+    gen.args([
+        "scene",
+        "gen",
+        "--count",
+        "1",
+        "--living-room-share",
+        "1",
+        "--out",
+    ])
+    .arg(&scenes);
+    let out = run(gen, Duration::from_secs(60));
+    assert!(out.status.success(), "{}", text(&out));
+    let file = scenes.join("livingroom_0000/tasks.json");
+    let mut tasks: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let all = tasks["tasks"].as_array().unwrap().clone();
+    let sit = all
+        .iter()
+        .find(|t| t["id"].as_str().unwrap().starts_with("sit"))
+        .unwrap();
+    let composite = all.iter().find(|t| t["kind"] != "single").unwrap();
+    tasks["tasks"] = Value::Array(vec![sit.clone(), composite.clone()]);
+    std::fs::write(&file, serde_json::to_string_pretty(&tasks).unwrap()).unwrap();
+    scenes
+}
+
+/// The shipped launch file, less any node this bibo does not have yet (the executor lands on
+/// another branch), with its config paths made absolute.
+fn launch_file(dir: &Path) -> PathBuf {
+    let list = run(
+        {
+            let mut c = bibo(0);
+            c.args(["node", "--list"]);
+            c
+        },
+        Duration::from_secs(20),
+    );
+    let built: Vec<String> = String::from_utf8_lossy(&list.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect();
+    let shipped = std::fs::read_to_string(root().join("launch_yaml/bibo.launch.yaml")).unwrap();
+    let mut blocks = shipped.split("- node:\n");
+    let mut yaml = blocks.next().unwrap().to_string();
+    for block in blocks {
+        let exec = block
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("exec: "))
+            .unwrap();
+        if built.iter().any(|b| b == exec) {
+            yaml.push_str("- node:\n");
+            yaml.push_str(block);
+        }
+    }
+    let path = dir.join("graph.launch.yaml");
+    let config = root().display().to_string();
+    std::fs::write(&path, yaml.replace("$(dirname)/..", &config)).unwrap();
+    path
+}
+
+fn eval(scenes: &Path, out: &Path, launch: &Path) -> std::process::Output {
+    let mut c = bibo(0);
+    c.arg("eval")
+        .arg("--scenes")
+        .arg(scenes)
+        .arg("--out")
+        .arg(out)
+        .arg("--launch")
+        .arg(launch)
+        .args(["--planner", "gt", "--repeats", "1", "--jobs", "2"])
+        .args(["--domain-base", &DOMAIN_BASE.to_string()])
+        .args(["--max-frames", "1", "--time-limit", "20"]);
+    run(c, Duration::from_secs(180))
+}
+
+#[test]
+fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those() {
+    let dir = temp("budget");
+    let scenes = scene_set(&dir);
+    let launch = launch_file(&dir);
+    let out_dir = dir.join("out");
+    let out = eval(&scenes, &out_dir, &launch);
+    let log = text(&out);
+    assert!(out.status.success(), "{log}");
+    assert!(
+        log.contains("2/2 episodes, 0 successes"),
+        "progress line: {log}"
+    );
+
+    let lines: Vec<Value> = std::fs::read_to_string(out_dir.join("results.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    for r in &lines {
+        assert_eq!(r["success"], false, "{r}");
+        assert_eq!(r["failure"], "timed_out", "{r}");
+        assert!(r["detail"].as_str().unwrap().contains("limit"), "{r}");
+        // Each result is a real run's: its summary is in the episode's directory.
+        let run_dir = out_dir
+            .join("episodes/livingroom_0000")
+            .join(r["task"].as_str().unwrap())
+            .join("r0");
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(run_dir.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["ending"], "time_limit", "{summary}");
+        assert!(
+            summary["nodes"].as_array().unwrap().len() >= 5,
+            "the graph ran: {summary}"
+        );
+    }
+    let composite_kind = lines.iter().find(|r| r["kind"] != "single").unwrap()["kind"]
+        .as_str()
+        .unwrap()
+        .to_string();
+
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(
+        report.contains(
+            "| Planner | Reach | Watch | Sit | Sleep | Touch | Lift | Simple | Medium | Hard |"
+        ),
+        "{report}"
+    );
+    let row = report.lines().find(|l| l.starts_with("| gt |")).unwrap();
+    let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+    let column = |name: &str| {
+        [
+            "gt", "reach", "watch", "sit", "sleep", "touch", "lift", "simple", "medium", "hard",
+        ]
+        .iter()
+        .position(|c| *c == name)
+        .unwrap()
+    };
+    assert_eq!(cells[column("sit")], "0.0 (0/1)", "{row}");
+    assert_eq!(cells[column(&composite_kind)], "0.0 (0/1)", "{row}");
+    let filled = cells[1..].iter().filter(|c| **c != "–").count();
+    assert_eq!(filled, 2, "only the two tasks' columns: {row}");
+    assert!(report.contains("| timed out | 2 |"), "{report}");
+    assert!(report.contains("2 of 2 episodes finished"), "{report}");
+    for plot in [
+        "success_by_type.png",
+        "success_by_room_size.png",
+        "failure_reasons.png",
+    ] {
+        let bytes = std::fs::read(out_dir.join(plot)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"), "{plot}");
+        assert!(report.contains(&format!("({plot})")), "{report}");
+    }
+
+    // Resuming: every episode is finished, so nothing runs and the results stay.
+    let summary_path = out_dir
+        .join("episodes/livingroom_0000")
+        .join(lines[0]["task"].as_str().unwrap())
+        .join("r0/summary.json");
+    let before = std::fs::metadata(&summary_path)
+        .unwrap()
+        .modified()
+        .unwrap();
+    let again = eval(&scenes, &out_dir, &launch);
+    assert!(again.status.success(), "{}", text(&again));
+    assert!(
+        text(&again).contains("2 episodes (2 finished before)"),
+        "{}",
+        text(&again)
+    );
+    assert_eq!(
+        std::fs::metadata(&summary_path)
+            .unwrap()
+            .modified()
+            .unwrap(),
+        before
+    );
+    let results = std::fs::read_to_string(out_dir.join("results.jsonl")).unwrap();
+    assert_eq!(results.lines().count(), 2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_arguments_fail_at_once_with_the_flag_named() {
+    let dir = temp("bad");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--scenes", "/no/such/dir"], "--scenes /no/such/dir"),
+        (
+            &["--scenes", ".", "--jobs", "0"],
+            "--jobs must be at least 1",
+        ),
+        (
+            &["--scenes", ".", "--domain-base", "230", "--jobs", "4"],
+            "highest domain id 232",
+        ),
+        (&["--scenes", ".", "--no-ik"], "ablation 'no IK'"),
+    ];
+    for (args, needle) in cases {
+        let mut c = bibo(0);
+        c.arg("eval").args(args).arg("--out").arg(dir.join("out"));
+        let out = run(c, Duration::from_secs(20));
+        assert!(!out.status.success());
+        assert!(text(&out).contains(needle), "{args:?}: {}", text(&out));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
