@@ -76,8 +76,9 @@ impl Rate {
     }
 }
 
-/// Room-size bins of the by-size breakdown, upper bounds in m² (the last is open).
-pub const ROOM_SIZE_BINS: [f32; 3] = [15.0, 25.0, 35.0];
+/// Room-size bins of the by-size breakdown, upper bounds in m² (the last is open); the
+/// benchmark set's rooms span 13–99 m².
+pub const ROOM_SIZE_BINS: [f32; 3] = [30.0, 50.0, 70.0];
 
 /// The label of the room-size bin holding `area`.
 pub fn room_size_bin(area: f32) -> String {
@@ -173,11 +174,11 @@ mod tests {
     fn rates_land_in_the_table_1_columns() {
         use InteractionType::*;
         let rs = vec![
-            result(TaskKind::Single, Some(Sit), true, 12.0),
-            result(TaskKind::Single, Some(Sit), false, 12.0),
-            result(TaskKind::Single, Some(Touch), true, 30.0),
-            result(TaskKind::Simple, None, true, 30.0),
-            result(TaskKind::Hard, None, false, 40.0),
+            result(TaskKind::Single, Some(Sit), true, 22.0),
+            result(TaskKind::Single, Some(Sit), false, 22.0),
+            result(TaskKind::Single, Some(Touch), true, 55.0),
+            result(TaskKind::Simple, None, true, 55.0),
+            result(TaskKind::Hard, None, false, 80.0),
         ];
         let t = Table::from_results(&rs);
         assert_eq!(
@@ -210,7 +211,7 @@ mod tests {
         );
         assert_eq!(t.failures.get(&Failure::TimedOut), Some(&2));
         let bins: Vec<&str> = t.by_room_size.iter().map(|(b, _)| b.as_str()).collect();
-        assert_eq!(bins, ["0-15 m2", "25-35 m2", ">=35 m2"]);
+        assert_eq!(bins, ["0-30 m2", "50-70 m2", ">=70 m2"]);
         assert_eq!(
             t.by_room_size[1].1,
             Rate {
