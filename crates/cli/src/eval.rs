@@ -5,7 +5,10 @@
 
 use anyhow::Context as _;
 use bibo_eval::report::{markdown, ReportMeta};
-use bibo_eval::{classify_run, episode_list, EpisodeSpec, ResultStore, Table};
+use bibo_eval::{
+    classify_run, episode_list, plausibility, EpisodeSpec, Plausibility, PlausibilityThresholds,
+    ResultStore, Table,
+};
 use bibo_runtime::Shutdown;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -206,7 +209,8 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
             }
         }
         for (spec, summary, exit) in pool.reap()? {
-            let result = classify_run(&spec, summary.as_ref(), &exit);
+            let mut result = classify_run(&spec, summary.as_ref(), &exit);
+            result.plausibility = executed_plausibility(&episode_dir(&args.out, &spec), &spec);
             store.append(result)?;
             progress(&store, &episodes, &pool, queue.len());
         }
@@ -304,6 +308,25 @@ fn episode_dir(out: &Path, spec: &EpisodeSpec) -> PathBuf {
         .join(&spec.scene)
         .join(&spec.task)
         .join(format!("r{}", spec.repeat))
+}
+
+/// PhysDiff metrics of the executed motion (`/feedback` joints) in an episode's bag, when it
+/// was recorded (`--record`).
+fn executed_plausibility(run_dir: &Path, spec: &EpisodeSpec) -> Option<Plausibility> {
+    let bag = run_dir.join("bag");
+    if !bag.join("metadata.yaml").is_file() {
+        return None;
+    }
+    let scene = bibo_scene::load_scene(&spec.scene_dir).ok()?;
+    let episode = match crate::render::episode_from_bag(&bag, Some(scene)) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("\n[eval] {}: no motion metrics: {e:#}", spec.key());
+            return None;
+        }
+    };
+    let frames: Vec<_> = episode.frames.iter().filter_map(|f| f.joints).collect();
+    plausibility(&frames, &PlausibilityThresholds::default())
 }
 
 /// Where `bibo run`'s output of an episode goes: `rN.log` next to its directory.

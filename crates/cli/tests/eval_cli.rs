@@ -95,7 +95,7 @@ fn eval(scenes: &Path, out: &Path, launch: &Path) -> std::process::Output {
         .arg(launch)
         .args(["--planner", "gt", "--repeats", "1", "--jobs", "2"])
         .args(["--domain-base", &DOMAIN_BASE.to_string()])
-        .args(["--max-frames", "1", "--time-limit", "20"]);
+        .args(["--max-frames", "1", "--time-limit", "20", "--record"]);
     run(c, Duration::from_secs(180))
 }
 
@@ -136,6 +136,9 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
             summary["nodes"].as_array().unwrap().len() >= 5,
             "the graph ran: {summary}"
         );
+        // The executed motion's metrics come from the episode's bag (at least the first frame).
+        let frames = r["plausibility"]["frames"].as_u64().unwrap_or(0);
+        assert!(frames >= 1, "{r}");
     }
     let composite_kind = lines.iter().find(|r| r["kind"] != "single").unwrap()["kind"]
         .as_str()

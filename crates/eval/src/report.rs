@@ -70,6 +70,22 @@ pub fn markdown(table: &Table, meta: &ReportMeta) -> String {
     for (bin, r) in &table.by_room_size {
         let _ = writeln!(md, "| {bin} | {} |", cell(*r));
     }
+    if let Some(p) = &table.plausibility {
+        let _ = writeln!(md, "\n## Executed motion, PhysDiff plausibility\n");
+        let _ = writeln!(
+            md,
+            "| Penetration (m) | Floating (m) | Foot skate (m) | Skating pairs | Frames |\n|---|---|---|---|---|"
+        );
+        let _ = writeln!(
+            md,
+            "| {:.4} | {:.4} | {:.4} | {:.1}% | {} |",
+            p.penetration_m,
+            p.floating_m,
+            p.skate_m,
+            100.0 * p.skate_ratio,
+            p.frames
+        );
+    }
     if !meta.plots.is_empty() {
         let _ = writeln!(md, "\n## Plots\n");
         for p in &meta.plots {
@@ -99,6 +115,13 @@ mod tests {
         );
         ok.success = true;
         ok.failure = None;
+        ok.plausibility = Some(crate::Plausibility {
+            penetration_m: 0.012,
+            floating_m: 0.0,
+            skate_m: 0.03,
+            skate_ratio: 0.25,
+            frames: 40,
+        });
         let bad = classify_run(&spec("c-1", TaskKind::Medium, None), None, "exit 1");
         let t = Table::from_results([&ok, &bad]);
         let meta = ReportMeta {
@@ -125,6 +148,10 @@ mod tests {
         );
         assert!(md.contains("2 of 3 episodes"), "{md}");
         assert!(md.contains("no IK"));
+        assert!(
+            md.contains("| 0.0120 | 0.0000 | 0.0300 | 25.0% | 40 |"),
+            "{md}"
+        );
         assert!(md.contains("![success_by_type.png](success_by_type.png)"));
     }
 }

@@ -2,6 +2,7 @@
 //! Watch, Sit, Sleep, Touch, Lift) and of composite tasks per difficulty (Simple, Medium,
 //! Hard), plus the failure reasons and success by room size.
 
+use crate::physics::Plausibility;
 use crate::results::{EpisodeResult, Failure};
 use bibo_tasks::{InteractionType, TaskKind};
 use std::collections::BTreeMap;
@@ -107,6 +108,9 @@ pub struct Table {
     pub by_room_size: Vec<(String, Rate)>,
     /// Mean frames of successful episodes.
     pub mean_success_frames: Option<f64>,
+    /// Frame-weighted means of the executed motion's PhysDiff metrics, over the episodes that
+    /// have them.
+    pub plausibility: Option<Plausibility>,
 }
 
 impl Table {
@@ -115,7 +119,9 @@ impl Table {
         let mut t = Table::default();
         let mut by_size: BTreeMap<usize, (String, Rate)> = BTreeMap::new();
         let (mut frames, mut succeeded) = (0u64, 0u64);
+        let mut measured = Vec::new();
         for r in results {
+            measured.extend(r.plausibility);
             if let Some(c) = Column::of(r) {
                 t.columns.entry(c).or_default().add(r.success);
             }
@@ -141,6 +147,7 @@ impl Table {
                 .add(r.success);
         }
         t.by_room_size = by_size.into_values().collect();
+        t.plausibility = weighted_plausibility(&measured);
         t.mean_success_frames = (succeeded > 0).then(|| frames as f64 / succeeded as f64);
         t
     }
@@ -149,6 +156,24 @@ impl Table {
     pub fn rate(&self, c: Column) -> Rate {
         self.columns.get(&c).copied().unwrap_or_default()
     }
+}
+
+/// Frame-weighted means of several episodes' metrics; `None` without frames.
+fn weighted_plausibility(each: &[Plausibility]) -> Option<Plausibility> {
+    let frames: usize = each.iter().map(|p| p.frames).sum();
+    if frames == 0 {
+        return None;
+    }
+    let mean = |f: fn(&Plausibility) -> f32| {
+        each.iter().map(|p| f(p) * p.frames as f32).sum::<f32>() / frames as f32
+    };
+    Some(Plausibility {
+        penetration_m: mean(|p| p.penetration_m),
+        floating_m: mean(|p| p.floating_m),
+        skate_m: mean(|p| p.skate_m),
+        skate_ratio: mean(|p| p.skate_ratio),
+        frames,
+    })
 }
 
 #[cfg(test)]
@@ -220,5 +245,24 @@ mod tests {
             }
         );
         assert_eq!(t.mean_success_frames, Some(100.0));
+        assert_eq!(t.plausibility, None);
+    }
+
+    #[test]
+    fn plausibility_is_weighted_by_frames() {
+        let m = |penetration_m, frames| Plausibility {
+            penetration_m,
+            floating_m: 0.0,
+            skate_m: 0.0,
+            skate_ratio: 0.0,
+            frames,
+        };
+        let mut a = result(TaskKind::Single, Some(InteractionType::Sit), true, 20.0);
+        a.plausibility = Some(m(0.1, 30));
+        let mut b = a.clone();
+        b.plausibility = Some(m(0.5, 10));
+        let t = Table::from_results([&a, &b]).plausibility.unwrap();
+        assert!((t.penetration_m - 0.2).abs() < 1e-6, "{t:?}");
+        assert_eq!(t.frames, 40);
     }
 }
