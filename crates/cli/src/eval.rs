@@ -3,12 +3,14 @@
 //! Finished episodes are kept in `OUT/results.jsonl` (a rerun skips them); at the end the
 //! report (`OUT/report.md`, Table 1 layout) and plots are written from that file.
 
+use crate::bag::BagReader;
+use crate::run::evaluate::frame_state;
 use anyhow::Context as _;
+use bibo_eval::physics::judge_frames;
 use bibo_eval::report::{markdown, ReportMeta};
-use bibo_eval::{
-    classify_run, episode_list, plausibility, EpisodeSpec, Plausibility, PlausibilityThresholds,
-    ResultStore, Table,
-};
+use bibo_eval::{classify_run, episode_list, EpisodeSpec, Plausibility, ResultStore, Table};
+use bibo_msgs::topics::FEEDBACK;
+use bibo_msgs::SimFeedback;
 use bibo_runtime::Shutdown;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -210,7 +212,10 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         }
         for (spec, summary, exit) in pool.reap()? {
             let mut result = classify_run(&spec, summary.as_ref(), &exit);
-            result.plausibility = executed_plausibility(&episode_dir(&args.out, &spec), &spec);
+            if let Some((reached, motion)) = judge_bag(&episode_dir(&args.out, &spec), &spec) {
+                result.reached = Some(reached);
+                result.plausibility = motion;
+            }
             store.append(result)?;
             progress(&store, &episodes, &pool, queue.len());
         }
@@ -310,23 +315,41 @@ fn episode_dir(out: &Path, spec: &EpisodeSpec) -> PathBuf {
         .join(format!("r{}", spec.repeat))
 }
 
-/// PhysDiff metrics of the executed motion (`/feedback` joints) in an episode's bag, when it
-/// was recorded (`--record`).
-fn executed_plausibility(run_dir: &Path, spec: &EpisodeSpec) -> Option<Plausibility> {
+/// Judges an episode again from its bag (recorded with `--record`): whether it reached
+/// every target in order, and the PhysDiff metrics of its executed motion (`/feedback`).
+fn judge_bag(run_dir: &Path, spec: &EpisodeSpec) -> Option<(bool, Option<Plausibility>)> {
     let bag = run_dir.join("bag");
     if !bag.join("metadata.yaml").is_file() {
         return None;
     }
-    let scene = bibo_scene::load_scene(&spec.scene_dir).ok()?;
-    let episode = match crate::render::episode_from_bag(&bag, Some(scene)) {
-        Ok(e) => e,
-        Err(e) => {
-            eprintln!("\n[eval] {}: no motion metrics: {e:#}", spec.key());
-            return None;
+    let judged = (|| -> anyhow::Result<(bool, Option<Plausibility>)> {
+        let scene = bibo_scene::load_scene(&spec.scene_dir)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", spec.scene_dir.display()))?;
+        let tasks_path = spec.scene_dir.join("tasks.json");
+        let tasks = bibo_tasks::load_task_file(&tasks_path)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", tasks_path.display()))?;
+        let task = tasks
+            .tasks
+            .iter()
+            .find(|t| t.id == spec.task)
+            .ok_or_else(|| anyhow::anyhow!("{}: no task {}", tasks_path.display(), spec.task))?;
+        let mut frames = Vec::new();
+        for m in BagReader::open(&bag)?.messages()? {
+            if m.topic == FEEDBACK.name {
+                let fb: SimFeedback = bibo_msgs::cdr::decode(&m.data)
+                    .with_context(|| format!("{} at {} ns: malformed CDR", m.topic, m.log_time))?;
+                frames.push(frame_state(&fb).map_err(anyhow::Error::msg)?);
+            }
         }
-    };
-    let frames: Vec<_> = episode.frames.iter().filter_map(|f| f.joints).collect();
-    plausibility(&frames, &PlausibilityThresholds::default())
+        Ok(judge_frames(&task.task, &scene, &frames)?)
+    })();
+    match judged {
+        Ok(j) => Some(j),
+        Err(e) => {
+            eprintln!("\n[eval] {}: not judged from its bag: {e:#}", spec.key());
+            None
+        }
+    }
 }
 
 /// Where `bibo run`'s output of an episode goes: `rN.log` next to its directory.

@@ -139,6 +139,8 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
         // The executed motion's metrics come from the episode's bag (at least the first frame).
         let frames = r["plausibility"]["frames"].as_u64().unwrap_or(0);
         assert!(frames >= 1, "{r}");
+        // Re-judged from the bag: one frame cannot hold the reach criterion's 30.
+        assert_eq!(r["reached"], false, "{r}");
     }
     let composite_kind = lines.iter().find(|r| r["kind"] != "single").unwrap()["kind"]
         .as_str()
@@ -164,8 +166,10 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
     };
     assert_eq!(cells[column("sit")], "0.0 (0/1)", "{row}");
     assert_eq!(cells[column(&composite_kind)], "0.0 (0/1)", "{row}");
+    // Reach is implied by the single task, judged from its bag.
+    assert_eq!(cells[column("reach")], "0.0 (0/1)", "{row}");
     let filled = cells[1..].iter().filter(|c| **c != "–").count();
-    assert_eq!(filled, 2, "only the two tasks' columns: {row}");
+    assert_eq!(filled, 3, "only the two tasks' columns and reach: {row}");
     assert!(report.contains("| timed out | 2 |"), "{report}");
     assert!(report.contains("2 of 2 episodes finished"), "{report}");
     for plot in [

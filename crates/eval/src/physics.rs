@@ -104,6 +104,22 @@ pub fn plausibility(
     })
 }
 
+/// What an episode's recorded frames say: whether every target was reached in order, and
+/// the executed motion's plausibility.
+pub fn judge_frames(
+    task: &bibo_tasks::Task,
+    scene: &bibo_core::scene::Scene,
+    frames: &[bibo_tasks::success::FrameState],
+) -> Result<(bool, Option<Plausibility>), bibo_tasks::TaskError> {
+    let criteria = bibo_tasks::success::Criteria::default();
+    let report = bibo_tasks::success::evaluate_episode(task, scene, criteria, frames)?;
+    let joints: Vec<_> = frames.iter().map(|f| f.joints).collect();
+    Ok((
+        report.reached,
+        plausibility(&joints, &PlausibilityThresholds::default()),
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -84,6 +84,10 @@ pub struct EpisodeResult {
     pub detail: String,
     /// Wall seconds of the whole run.
     pub wall_s: f64,
+    /// Whether every target was reached in order (reach is implied by every interaction),
+    /// when judged from the episode's recorded frames.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reached: Option<bool>,
     /// Physical plausibility of the executed motion, when measured.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plausibility: Option<Plausibility>,
@@ -107,6 +111,7 @@ pub fn classify_run(spec: &EpisodeSpec, summary: Option<&Value>, exit: &str) -> 
         failure: Some(Failure::RunError),
         detail: exit.to_string(),
         wall_s: 0.0,
+        reached: None,
         plausibility: None,
     };
     let Some(s) = summary else {

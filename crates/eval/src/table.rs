@@ -125,6 +125,15 @@ impl Table {
             if let Some(c) = Column::of(r) {
                 t.columns.entry(c).or_default().add(r.success);
             }
+            // Reach is implied by every single task: each one judged for it counts there.
+            if let (TaskKind::Single, Some(reached)) = (r.kind, r.reached) {
+                if r.interaction != Some(InteractionType::Reach) {
+                    t.columns
+                        .entry(Column::Single(InteractionType::Reach))
+                        .or_default()
+                        .add(reached);
+                }
+            }
             if r.kind == TaskKind::Single {
                 t.single.add(r.success);
             } else {
@@ -246,6 +255,30 @@ mod tests {
         );
         assert_eq!(t.mean_success_frames, Some(100.0));
         assert_eq!(t.plausibility, None);
+    }
+
+    #[test]
+    fn every_single_task_judged_for_reaching_counts_in_the_reach_column() {
+        let mut sit = result(TaskKind::Single, Some(InteractionType::Sit), false, 20.0);
+        sit.reached = Some(true);
+        let mut touch = result(TaskKind::Single, Some(InteractionType::Touch), false, 20.0);
+        touch.reached = Some(false);
+        let mut composite = result(TaskKind::Simple, None, false, 20.0);
+        composite.reached = Some(true);
+        let reach = result(TaskKind::Single, Some(InteractionType::Reach), true, 20.0);
+        let t = Table::from_results([&sit, &touch, &composite, &reach]);
+        let r = t.rate(Column::Single(InteractionType::Reach));
+        assert_eq!(
+            r,
+            Rate {
+                successes: 2,
+                episodes: 3
+            }
+        );
+        assert_eq!(
+            t.rate(Column::Single(InteractionType::Sit)).percent(),
+            Some(0.0)
+        );
     }
 
     #[test]
