@@ -312,6 +312,33 @@ mod tests {
     }
 
     #[test]
+    fn param_overrides_reach_the_named_node_and_bad_ones_are_errors_naming_the_flag() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_yaml/bibo.launch.yaml");
+        let settings = BTreeMap::from([("scene_dir".to_string(), "/tmp/scene".to_string())]);
+        let mut launch = LaunchFile::load(&file, &settings).unwrap();
+        apply_param(&mut launch, "sim_bridge:start_seed=42").unwrap();
+        let sim = launch
+            .nodes
+            .iter()
+            .find(|n| n.exec == "sim_bridge")
+            .unwrap();
+        assert_eq!(
+            sim.args.overrides.last(),
+            Some(&("start_seed".to_string(), Value::from(42)))
+        );
+        for (spec, needle) in [
+            ("start_seed=1", "expected NODE:NAME=VALUE"),
+            ("sim_bridge:start_seed", "expected NODE:NAME=VALUE"),
+            ("nobody:x=1", "the graph has no node 'nobody'"),
+            ("ik:x=[1,", "value is not YAML"),
+        ] {
+            let err = apply_param(&mut launch, spec).unwrap_err().to_string();
+            assert!(err.starts_with(&format!("--param {spec:?}")), "{err}");
+            assert!(err.contains(needle), "{err}");
+        }
+    }
+
+    #[test]
     fn the_shipped_launch_file_starts_the_whole_graph_with_respawn() {
         let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_yaml/bibo.launch.yaml");
         let settings = BTreeMap::from([("scene_dir".to_string(), "/tmp/scene".to_string())]);
