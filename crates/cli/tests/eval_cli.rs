@@ -142,6 +142,23 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
         // Re-judged from the bag: one frame cannot hold the reach criterion's 30.
         assert_eq!(r["reached"], false, "{r}");
     }
+    // Each episode's seed reached the simulator: the two start poses differ.
+    let starts: Vec<String> = lines
+        .iter()
+        .map(|r| {
+            let log = out_dir
+                .join("episodes/livingroom_0000")
+                .join(r["task"].as_str().unwrap())
+                .join("r0/nodes.log");
+            let log = std::fs::read_to_string(log).unwrap();
+            let line = log
+                .lines()
+                .find(|l| l.contains("start at StartPose"))
+                .unwrap();
+            line.split("start at ").nth(1).unwrap().to_string()
+        })
+        .collect();
+    assert_ne!(starts[0], starts[1]);
     let composite_kind = lines.iter().find(|r| r["kind"] != "single").unwrap()["kind"]
         .as_str()
         .unwrap()
