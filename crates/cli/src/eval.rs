@@ -6,11 +6,13 @@
 use crate::bag::BagReader;
 use crate::run::evaluate::frame_state;
 use anyhow::Context as _;
+use bibo_core::skeleton::JOINT_NAMES;
 use bibo_eval::physics::judge_frames;
 use bibo_eval::report::{markdown, ReportMeta};
-use bibo_eval::{classify_run, episode_list, EpisodeSpec, Plausibility, ResultStore, Table};
-use bibo_msgs::topics::FEEDBACK;
-use bibo_msgs::SimFeedback;
+use bibo_eval::transition::{transition_discontinuity, Chunk};
+use bibo_eval::{classify_run, episode_list, EpisodeResult, EpisodeSpec, ResultStore, Table};
+use bibo_msgs::topics::{FEEDBACK, MOTION_RAW};
+use bibo_msgs::{MotionChunk, SimFeedback};
 use bibo_runtime::Shutdown;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -212,10 +214,7 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         }
         for (spec, summary, exit) in pool.reap()? {
             let mut result = classify_run(&spec, summary.as_ref(), &exit);
-            if let Some((reached, motion)) = judge_bag(&episode_dir(&args.out, &spec), &spec) {
-                result.reached = Some(reached);
-                result.plausibility = motion;
-            }
+            judge_bag(&episode_dir(&args.out, &spec), &spec, &mut result);
             store.append(result)?;
             progress(&store, &episodes, &pool, queue.len());
         }
@@ -315,14 +314,15 @@ fn episode_dir(out: &Path, spec: &EpisodeSpec) -> PathBuf {
         .join(format!("r{}", spec.repeat))
 }
 
-/// Judges an episode again from its bag (recorded with `--record`): whether it reached
-/// every target in order, and the PhysDiff metrics of its executed motion (`/feedback`).
-fn judge_bag(run_dir: &Path, spec: &EpisodeSpec) -> Option<(bool, Option<Plausibility>)> {
+/// Judges an episode again from its bag (recorded with `--record`) into `result`: whether
+/// it reached every target in order, the PhysDiff metrics of its executed motion
+/// (`/feedback`) and the transition discontinuity of its generated motion (`/motion/raw`).
+fn judge_bag(run_dir: &Path, spec: &EpisodeSpec, result: &mut EpisodeResult) {
     let bag = run_dir.join("bag");
     if !bag.join("metadata.yaml").is_file() {
-        return None;
+        return;
     }
-    let judged = (|| -> anyhow::Result<(bool, Option<Plausibility>)> {
+    let judged = (|| -> anyhow::Result<()> {
         let scene = bibo_scene::load_scene(&spec.scene_dir)
             .map_err(|e| anyhow::anyhow!("{}: {e}", spec.scene_dir.display()))?;
         let tasks_path = spec.scene_dir.join("tasks.json");
@@ -333,22 +333,38 @@ fn judge_bag(run_dir: &Path, spec: &EpisodeSpec) -> Option<(bool, Option<Plausib
             .iter()
             .find(|t| t.id == spec.task)
             .ok_or_else(|| anyhow::anyhow!("{}: no task {}", tasks_path.display(), spec.task))?;
-        let mut frames = Vec::new();
+        let (mut frames, mut chunks, mut fps) = (Vec::new(), Vec::new(), 20.0);
         for m in BagReader::open(&bag)?.messages()? {
+            let at = || format!("{} at {} ns", m.topic, m.log_time);
             if m.topic == FEEDBACK.name {
                 let fb: SimFeedback = bibo_msgs::cdr::decode(&m.data)
-                    .with_context(|| format!("{} at {} ns: malformed CDR", m.topic, m.log_time))?;
+                    .with_context(|| format!("{}: malformed CDR", at()))?;
                 frames.push(frame_state(&fb).map_err(anyhow::Error::msg)?);
+            } else if m.topic == MOTION_RAW.name {
+                let c: MotionChunk = bibo_msgs::cdr::decode(&m.data)
+                    .with_context(|| format!("{}: malformed CDR", at()))?;
+                c.validate().map_err(|e| anyhow::anyhow!("{}: {e}", at()))?;
+                if c.joint_names.iter().map(String::as_str).ne(JOINT_NAMES) {
+                    anyhow::bail!("{}: joints are not the 22 HumanML3D joints in order", at());
+                }
+                fps = c.fps;
+                chunks.push(Chunk {
+                    start_frame: c.start_frame,
+                    frames: (0..c.num_frames as usize)
+                        .filter_map(|i| c.frame(i))
+                        .map(|p| std::array::from_fn(|j| [p[3 * j], p[3 * j + 1], p[3 * j + 2]]))
+                        .collect(),
+                });
             }
         }
-        Ok(judge_frames(&task.task, &scene, &frames)?)
+        let (reached, motion) = judge_frames(&task.task, &scene, &frames)?;
+        result.reached = Some(reached);
+        result.plausibility = motion;
+        result.discontinuity_mps2 = transition_discontinuity(&chunks, fps);
+        Ok(())
     })();
-    match judged {
-        Ok(j) => Some(j),
-        Err(e) => {
-            eprintln!("\n[eval] {}: not judged from its bag: {e:#}", spec.key());
-            None
-        }
+    if let Err(e) = judged {
+        eprintln!("\n[eval] {}: not judged from its bag: {e:#}", spec.key());
     }
 }
 

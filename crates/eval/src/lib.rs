@@ -1,7 +1,8 @@
 //! The evaluation suite of section 4: which episodes a scene set holds ([`episodes`]), what
 //! each one ended as and where that is kept ([`results`]), the paper's Table 1 aggregation
-//! ([`table`]), the Markdown report and PNG plots ([`report`], [`plots`]), and the PhysDiff
-//! plausibility metrics of executed motion ([`physics`]). No DDS here: `bibo eval` runs the
+//! ([`table`]), the Markdown report and PNG plots ([`report`], [`plots`]), the PhysDiff
+//! plausibility metrics of executed motion ([`physics`]) and the transition discontinuity of
+//! generated motion ([`transition`]). No DDS here: `bibo eval` runs the
 //! episodes as `bibo run` processes and feeds their summaries in.
 
 pub mod episodes;
@@ -10,6 +11,7 @@ pub mod plots;
 pub mod report;
 pub mod results;
 pub mod table;
+pub mod transition;
 
 pub use episodes::{episode_list, EpisodeSpec};
 pub use physics::{plausibility, Plausibility, PlausibilityThresholds};

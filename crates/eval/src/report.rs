@@ -86,6 +86,13 @@ pub fn markdown(table: &Table, meta: &ReportMeta) -> String {
             p.frames
         );
     }
+    if let Some(a) = table.discontinuity_mps2 {
+        let _ = writeln!(
+            md,
+            "\nTransition discontinuity of generated motion (mean joint acceleration at chunk \
+             starts): {a:.2} m/s²."
+        );
+    }
     if !meta.plots.is_empty() {
         let _ = writeln!(md, "\n## Plots\n");
         for p in &meta.plots {
@@ -122,6 +129,7 @@ mod tests {
             skate_ratio: 0.25,
             frames: 40,
         });
+        ok.discontinuity_mps2 = Some(3.5);
         let bad = classify_run(&spec("c-1", TaskKind::Medium, None), None, "exit 1");
         let t = Table::from_results([&ok, &bad]);
         let meta = ReportMeta {

@@ -88,6 +88,9 @@ pub struct EpisodeResult {
     /// when judged from the episode's recorded frames.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reached: Option<bool>,
+    /// Transition discontinuity of the generated motion (`/motion/raw`), m/s², when measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub discontinuity_mps2: Option<f32>,
     /// Physical plausibility of the executed motion, when measured.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plausibility: Option<Plausibility>,
@@ -112,6 +115,7 @@ pub fn classify_run(spec: &EpisodeSpec, summary: Option<&Value>, exit: &str) -> 
         detail: exit.to_string(),
         wall_s: 0.0,
         reached: None,
+        discontinuity_mps2: None,
         plausibility: None,
     };
     let Some(s) = summary else {

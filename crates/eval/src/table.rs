@@ -111,6 +111,8 @@ pub struct Table {
     /// Frame-weighted means of the executed motion's PhysDiff metrics, over the episodes that
     /// have them.
     pub plausibility: Option<Plausibility>,
+    /// Mean transition discontinuity over the episodes that have it, m/s².
+    pub discontinuity_mps2: Option<f32>,
 }
 
 impl Table {
@@ -120,8 +122,10 @@ impl Table {
         let mut by_size: BTreeMap<usize, (String, Rate)> = BTreeMap::new();
         let (mut frames, mut succeeded) = (0u64, 0u64);
         let mut measured = Vec::new();
+        let mut jumps = Vec::new();
         for r in results {
             measured.extend(r.plausibility);
+            jumps.extend(r.discontinuity_mps2);
             if let Some(c) = Column::of(r) {
                 t.columns.entry(c).or_default().add(r.success);
             }
@@ -157,6 +161,8 @@ impl Table {
         }
         t.by_room_size = by_size.into_values().collect();
         t.plausibility = weighted_plausibility(&measured);
+        t.discontinuity_mps2 =
+            (!jumps.is_empty()).then(|| jumps.iter().sum::<f32>() / jumps.len() as f32);
         t.mean_success_frames = (succeeded > 0).then(|| frames as f64 / succeeded as f64);
         t
     }
