@@ -230,7 +230,11 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
 #[test]
 fn bad_arguments_fail_at_once_with_the_flag_named() {
     let dir = temp("bad");
-    let cases: [(&[&str], &str); 4] = [
+    let broken = dir.join("broken_scenes/livingroom_0000");
+    std::fs::create_dir_all(&broken).unwrap();
+    std::fs::write(broken.join("scene.json"), "{ not json").unwrap();
+    let broken_set = dir.join("broken_scenes").display().to_string();
+    let cases: [(&[&str], &str); 5] = [
         (&["--scenes", "/no/such/dir"], "--scenes /no/such/dir"),
         (
             &["--scenes", ".", "--jobs", "0"],
@@ -241,6 +245,7 @@ fn bad_arguments_fail_at_once_with_the_flag_named() {
             "highest domain id 232",
         ),
         (&["--scenes", ".", "--no-ik"], "ablation 'no IK'"),
+        (&["--scenes", &broken_set], "livingroom_0000/scene.json"),
     ];
     for (args, needle) in cases {
         let mut c = bibo(0);
