@@ -161,7 +161,7 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     if args.repeats == 0 {
         anyhow::bail!("--repeats must be at least 1");
     }
-    if args.domain_base + args.jobs - 1 > MAX_DOMAIN_ID {
+    if args.domain_base.saturating_add(args.jobs - 1) > MAX_DOMAIN_ID {
         anyhow::bail!(
             "--domain-base {} with --jobs {} goes past ROS 2's highest domain id {MAX_DOMAIN_ID}",
             args.domain_base,
@@ -196,6 +196,9 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         started: Instant::now(),
         finished_now: 0,
     };
+    // `bibo run` ends itself by --time-limit, or after 120 s when its graph does not come up;
+    // past both and a margin it is stopped, so one stuck episode cannot hang the evaluation.
+    let overdue = Duration::from_secs_f64(args.time_limit.max(0.0)) + Duration::from_secs(180);
     let mut queue = todo.into_iter();
     let mut interrupted = false;
     loop {
@@ -208,10 +211,17 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
             if pool.slots[slot].is_none() {
                 if let Some(spec) = queue.next() {
                     let domain = args.domain_base + slot as u32;
-                    pool.slots[slot] = Some(start_episode(&exe, args, &params, spec, domain)?);
+                    match start_episode(&exe, args, &params, spec, domain) {
+                        Ok(r) => pool.slots[slot] = Some(r),
+                        Err(e) => {
+                            pool.stop_all();
+                            return Err(e);
+                        }
+                    }
                 }
             }
         }
+        pool.stop_overdue(overdue);
         for (spec, summary, exit) in pool.reap()? {
             let mut result = classify_run(&spec, summary.as_ref(), &exit);
             judge_bag(&episode_dir(&args.out, &spec), &spec, &mut result);
@@ -257,6 +267,8 @@ struct Running {
     spec: EpisodeSpec,
     child: Child,
     dir: PathBuf,
+    started: Instant,
+    stopped: bool,
 }
 
 /// The episodes in flight, one per job slot.
@@ -290,6 +302,22 @@ impl Pool {
             done.push((r.spec, summary, exit));
         }
         Ok(done)
+    }
+
+    /// Sends SIGTERM (once) to every episode running longer than `limit`: `bibo run` then
+    /// stops its graph and writes its summary (`interrupted`, a run error).
+    fn stop_overdue(&mut self, limit: Duration) {
+        for r in self.slots.iter_mut().flatten() {
+            if !r.stopped && r.started.elapsed() > limit {
+                eprintln!(
+                    "\n[eval] {}: still running after {limit:?}; stopping it",
+                    r.spec.key()
+                );
+                // SAFETY: kill(2) on the pid of a child this process started and has not reaped.
+                unsafe { libc::kill(r.child.id() as i32, libc::SIGTERM) };
+                r.stopped = true;
+            }
+        }
     }
 
     /// Ends every running episode (SIGTERM: `bibo run` stops its graph and finishes its bag);
@@ -431,6 +459,8 @@ fn start_episode(
         spec: spec.clone(),
         child,
         dir,
+        started: Instant::now(),
+        stopped: false,
     })
 }
 
