@@ -5,6 +5,7 @@ pub mod compiler;
 pub mod demo;
 pub mod dynamic;
 pub mod executor;
+pub mod eval;
 pub mod launch;
 pub mod nodes;
 pub mod render;

@@ -73,6 +73,8 @@ enum Command {
     /// Executor model tools: metrics of a checkpoint.
     #[command(subcommand)]
     Executor(bibo::train::ExecutorCommand),
+    /// The evaluation suite: every task of a scene set as lockstep episodes, Table 1 report.
+    Eval(bibo::eval::EvalArgs),
 }
 
 #[derive(Subcommand)]
@@ -226,6 +228,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         Command::Online(cmd) => bibo::executor::run(cmd),
         Command::Train(args) => bibo::train::train(args),
         Command::Executor(cmd) => bibo::train::executor(cmd),
+        Command::Eval(args) => bibo::eval::run(&args, &shutdown),
         Command::Launch {
             file,
             args,

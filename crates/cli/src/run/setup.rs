@@ -153,6 +153,25 @@ fn use_vlm(compiler: &mut NodeDecl, config_dir: &Path, vlm: &VlmEndpoint) {
     ]);
 }
 
+/// Applies one `--param NODE:NAME=VALUE` to the launch node named NODE (its name or exec).
+fn apply_param(launch: &mut LaunchFile, spec: &str) -> anyhow::Result<()> {
+    let bad = || anyhow::anyhow!("--param {spec:?}: expected NODE:NAME=VALUE");
+    let (node, rest) = spec.split_once(':').ok_or_else(bad)?;
+    let (name, value) = rest.split_once('=').ok_or_else(bad)?;
+    if node.is_empty() || name.is_empty() {
+        return Err(bad());
+    }
+    let value: Value = serde_yaml::from_str(value)
+        .map_err(|e| anyhow::anyhow!("--param {spec:?}: value is not YAML: {e}"))?;
+    let decl = launch
+        .nodes
+        .iter_mut()
+        .find(|n| n.args.name.as_deref() == Some(node) || n.exec == node)
+        .ok_or_else(|| anyhow::anyhow!("--param {spec:?}: the graph has no node '{node}'"))?;
+    decl.args.overrides.push((name.to_string(), value));
+    Ok(())
+}
+
 /// Resolves the scene, task, output directory and graph of a run.
 pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     if opts.instruction.is_none() && opts.task.is_none() && !opts.live {
@@ -188,7 +207,10 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     let task = match (&opts.task, &opts.instruction) {
         (Some(_), None) if opts.live => None,
         (Some(f), text) => Some(choose_task(f, text.as_deref())?),
-        (None, _) => None,
+        (None, text) => match &opts.judge {
+            Some(f) => Some(choose_task(f, text.as_deref())?),
+            None => None,
+        },
     };
     if let Some((_, t)) = &task {
         let criteria = bibo_tasks::success::Criteria::default();
@@ -243,6 +265,9 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         }
         (None, None) => "offline".to_string(),
     };
+    for spec in &opts.params {
+        apply_param(&mut launch, spec)?;
+    }
     if let Some(missing) = launch
         .nodes
         .iter()
@@ -255,9 +280,9 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         );
     }
     // With a task, the instruction names it: publish its id, which the planner matches exactly.
-    let instruction = match &task {
-        Some((id, _)) => Some(id.clone()),
-        None => opts.instruction.clone(),
+    let instruction = match (&opts.task, &task) {
+        (Some(_), Some((id, _))) => Some(id.clone()),
+        _ => opts.instruction.clone(),
     };
     Ok(Plan {
         out,
@@ -284,6 +309,33 @@ mod tests {
         );
         let leap = UNIX_EPOCH + std::time::Duration::from_secs(951_782_400);
         assert_eq!(default_out_dir(leap), PathBuf::from("runs/20000229-000000"));
+    }
+
+    #[test]
+    fn param_overrides_reach_the_named_node_and_bad_ones_are_errors_naming_the_flag() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../launch_yaml/bibo.launch.yaml");
+        let settings = BTreeMap::from([("scene_dir".to_string(), "/tmp/scene".to_string())]);
+        let mut launch = LaunchFile::load(&file, &settings).unwrap();
+        apply_param(&mut launch, "sim_bridge:start_seed=42").unwrap();
+        let sim = launch
+            .nodes
+            .iter()
+            .find(|n| n.exec == "sim_bridge")
+            .unwrap();
+        assert_eq!(
+            sim.args.overrides.last(),
+            Some(&("start_seed".to_string(), Value::from(42)))
+        );
+        for (spec, needle) in [
+            ("start_seed=1", "expected NODE:NAME=VALUE"),
+            ("sim_bridge:start_seed", "expected NODE:NAME=VALUE"),
+            ("nobody:x=1", "the graph has no node 'nobody'"),
+            ("ik:x=[1,", "value is not YAML"),
+        ] {
+            let err = apply_param(&mut launch, spec).unwrap_err().to_string();
+            assert!(err.starts_with(&format!("--param {spec:?}")), "{err}");
+            assert!(err.contains(needle), "{err}");
+        }
     }
 
     #[test]
