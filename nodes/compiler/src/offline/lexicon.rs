@@ -17,8 +17,8 @@ pub const VERBS: &[(&str, InteractionType)] = &[
     ("lie", Sleep),
     ("sleeping", Sleep),
     ("sleep", Sleep),
-    ("have a rest", Sleep),
-    ("take a rest", Sleep),
+    ("have a rest", Sit),
+    ("take a rest", Sit),
     ("take a nap", Sleep),
     ("nap", Sleep),
     ("watching", Watch),
@@ -92,6 +92,19 @@ pub const NOUNS: &[(&str, &str)] = &[
     ("mug", "cup"),
     ("screen", "screen"),
 ];
+
+/// Verb phrases that mean resting: sit on a seat, or lie down when the object is a bed
+/// ("have a rest" → the sofa; "have a rest on the bed" → lie on it).
+pub const REST_PHRASES: &[&str] = &["have a rest", "take a rest"];
+
+/// The interaction a resting phrase asks for on an object of `category`.
+pub fn rest_kind(category: &str) -> InteractionType {
+    if category == "bed" {
+        Sleep
+    } else {
+        Sit
+    }
+}
 
 /// The categories a family means: a category itself, or one of the groups
 /// lamp, seat, plant, screen.

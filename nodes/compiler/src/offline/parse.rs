@@ -5,7 +5,7 @@ use bibo_core::scene::{Scene, SceneObject};
 use bibo_tasks::{Hand, InteractionType};
 
 use super::lexicon::{
-    default_family, family, FILLER, INTENTS, KNOWN_CATEGORIES, NOUNS, SEQUENCE_MARKS,
+    default_family, family, rest_kind, FILLER, REST_PHRASES, INTENTS, KNOWN_CATEGORIES, NOUNS, SEQUENCE_MARKS,
     SIMULTANEOUS_MARKS, VERBS,
 };
 
@@ -106,6 +106,7 @@ fn read_clause(text: &str, scene: &Scene) -> Result<Option<Reading>, String> {
     let intent = INTENTS
         .iter()
         .find(|(p, _, _)| !word_matches(text, p).is_empty());
+    let resting = verb.is_some_and(|(_, p, _)| REST_PHRASES.contains(&p));
     let (kind, rest, is_intent, intent_family) = match (verb, intent) {
         (Some((i, p, k)), _) => (k, &text[i + p.len()..], false, None),
         (None, Some(&(_, k, fam))) => (k, "", true, Some(fam)),
@@ -132,11 +133,11 @@ fn read_clause(text: &str, scene: &Scene) -> Result<Option<Reading>, String> {
         .min_by_key(|&(i, _)| i)
         .map(|(i, o)| {
             covered.push((i, i + o.name.len()));
-            o.name.clone()
+            (o.name.clone(), o.category.clone())
         });
-    if let Some(name) = named {
+    if let Some((name, category)) = named {
         return Ok(Some(Reading {
-            kind,
+            kind: if resting { rest_kind(&category) } else { kind },
             named: Some(name),
             family: None,
             hand,
@@ -192,7 +193,7 @@ fn read_clause(text: &str, scene: &Scene) -> Result<Option<Reading>, String> {
         return Err(format!("scene '{}' has no {family}", scene.name));
     }
     Ok(Some(Reading {
-        kind,
+        kind: if resting { rest_kind(family) } else { kind },
         named: None,
         family: Some(family),
         hand,
@@ -414,8 +415,6 @@ mod tests {
             kinds(&p),
             vec![vec![(Touch, "desk lamp1")], vec![(Sit, "chair1")]]
         );
-        let p = parse_instruction("Have a rest", &s, [0.0, 0.0]).unwrap();
-        assert_eq!(kinds(&p), vec![vec![(Sleep, "bed1")]]);
         let p = parse_instruction("See what is on television", &s, [0.0, 0.0]).unwrap();
         assert_eq!(kinds(&p), vec![vec![(Watch, "tv1")]]);
         let p =
@@ -423,6 +422,19 @@ mod tests {
         assert_eq!(kinds(&p), vec![vec![(Sit, "sofa1")], vec![(Watch, "tv1")]]);
         let p = parse_instruction("Switch on the standing lamp", &s, [0.0; 2]).unwrap();
         assert_eq!(kinds(&p), vec![vec![(Touch, "floor lamp1")]]);
+    }
+
+    #[test]
+    fn regression_have_a_rest_meant_lying_on_a_bed_instead_of_sitting_on_a_seat() {
+        let s = scene();
+        let p = parse_instruction("Have a rest", &s, [0.0, 0.0]).unwrap();
+        assert_eq!(kinds(&p), vec![vec![(Sit, "sofa1")]]);
+        let p = parse_instruction("have a rest on bed1", &s, [0.0, 0.0]).unwrap();
+        assert_eq!(kinds(&p), vec![vec![(Sleep, "bed1")]]);
+        let p = parse_instruction("take a rest on the bed", &s, [0.0, 0.0]).unwrap();
+        assert_eq!(kinds(&p), vec![vec![(Sleep, "bed1")]]);
+        let p = parse_instruction("have a rest on chair1", &s, [0.0, 0.0]).unwrap();
+        assert_eq!(kinds(&p), vec![vec![(Sit, "chair1")]]);
     }
 
     #[test]
