@@ -51,13 +51,20 @@ pub fn run(cmd: CompilerCommand) -> anyhow::Result<i32> {
             vlm_model,
             vlm_config,
         } => {
-            let vlm = vlm_url.map(|url| VlmParams { section: None, config_file: vlm_config, url, model: vlm_model });
+            let vlm = vlm_url.map(|url| VlmParams {
+                section: None,
+                config_file: vlm_config,
+                url,
+                model: vlm_model,
+            });
             if let Some(params) = &vlm {
                 VlmBackend::from_params(params).map_err(anyhow::Error::msg)?;
             }
             let backend = || -> Box<dyn Backend> {
                 match &vlm {
-                    Some(params) => Box::new(VlmBackend::from_params(params).expect("checked above")),
+                    Some(params) => {
+                        Box::new(VlmBackend::from_params(params).expect("checked above"))
+                    }
                     None => Box::new(OfflinePlanner),
                 }
             };
@@ -80,7 +87,11 @@ pub fn run(cmd: CompilerCommand) -> anyhow::Result<i32> {
                     );
                 }
             }
-            let planner = if vlm.is_some() { "VLM backend" } else { "offline planner" };
+            let planner = if vlm.is_some() {
+                "VLM backend"
+            } else {
+                "offline planner"
+            };
             println!("{planner} on {scenes} generated scenes (seed {seed})");
             println!("tasks           {}", t.tasks);
             println!("interactions    {}", t.interactions);

@@ -30,18 +30,25 @@ pub fn marker(text: &str, valid: &[u32]) -> Result<u32, FormatError> {
             return bad("a '>>>' has no closing '<<<'");
         };
         let inner = after[..close].trim();
-        let index: u32 = inner
-            .parse()
-            .or_else(|_| bad(format!("'>>>{inner}<<<' does not enclose a single marker number")))?;
+        let index: u32 = inner.parse().or_else(|_| {
+            bad(format!(
+                "'>>>{inner}<<<' does not enclose a single marker number"
+            ))
+        })?;
         match found {
-            Some(prev) if prev != index => return bad(format!("two different markers given: {prev} and {index}")),
+            Some(prev) if prev != index => {
+                return bad(format!("two different markers given: {prev} and {index}"))
+            }
             _ => found = Some(index),
         }
         rest = &after[close + 3..];
     }
-    let index = found.ok_or_else(|| FormatError::new("no marker number enclosed in >>> and <<<"))?;
+    let index =
+        found.ok_or_else(|| FormatError::new("no marker number enclosed in >>> and <<<"))?;
     if !valid.contains(&index) {
-        return bad(format!("marker {index} is not one of the markers shown {valid:?}"));
+        return bad(format!(
+            "marker {index} is not one of the markers shown {valid:?}"
+        ));
     }
     Ok(index)
 }
@@ -57,8 +64,13 @@ impl Fields {
     pub fn parse(text: &str) -> Result<Self, FormatError> {
         let mut out: Vec<(String, String)> = Vec::new();
         for line in text.lines() {
-            let line = line.trim().trim_start_matches(['-', '*', '•', ' ']).replace("**", "");
-            let Some((key, value)) = line.split_once(':') else { continue };
+            let line = line
+                .trim()
+                .trim_start_matches(['-', '*', '•', ' '])
+                .replace("**", "");
+            let Some((key, value)) = line.split_once(':') else {
+                continue;
+            };
             let key = normal_key(key);
             if key.is_empty() || key.starts_with("```") {
                 continue;
@@ -75,13 +87,17 @@ impl Fields {
     pub fn get(&self, keys: &[&str]) -> Option<&str> {
         keys.iter().find_map(|k| {
             let k = normal_key(k);
-            self.0.iter().find(|(key, _)| *key == k).map(|(_, v)| v.as_str())
+            self.0
+                .iter()
+                .find(|(key, _)| *key == k)
+                .map(|(_, v)| v.as_str())
         })
     }
 
     /// The value of the first of `keys` present; an error naming `keys[0]` when none is.
     pub fn required(&self, keys: &[&str]) -> Result<&str, FormatError> {
-        self.get(keys).ok_or_else(|| FormatError(format!("the '{}:' line is missing", keys[0])))
+        self.get(keys)
+            .ok_or_else(|| FormatError(format!("the '{}:' line is missing", keys[0])))
     }
 }
 
@@ -91,12 +107,21 @@ fn normal_key(key: &str) -> String {
 
 /// `value` without surrounding whitespace, quotes, backticks, `< >` and a final full stop.
 pub fn unquote(value: &str) -> &str {
-    value.trim().trim_end_matches('.').trim().trim_matches(['"', '\'', '`', '<', '>']).trim()
+    value
+        .trim()
+        .trim_end_matches('.')
+        .trim()
+        .trim_matches(['"', '\'', '`', '<', '>'])
+        .trim()
 }
 
 /// The items of `[a, b]`, `<a>, <b>`, `"a"` or `a`, each [`unquote`]d; `none` and `[]` are empty.
 pub fn list(value: &str) -> Vec<String> {
-    let inner = value.trim().trim_end_matches('.').trim_start_matches('[').trim_end_matches(']');
+    let inner = value
+        .trim()
+        .trim_end_matches('.')
+        .trim_start_matches('[')
+        .trim_end_matches(']');
     inner
         .split(',')
         .map(|s| unquote(s).to_string())
@@ -137,11 +162,19 @@ pub fn meters(value: &str, max_m: f64) -> Result<f64, FormatError> {
     let v = unquote(value).to_lowercase();
     let (num, scale) = match v.strip_suffix("cm") {
         Some(n) => (n, 0.01),
-        None => (v.trim_end_matches("meters").trim_end_matches("metres").trim_end_matches("meter").trim_end_matches('m'), 1.0),
+        None => (
+            v.trim_end_matches("meters")
+                .trim_end_matches("metres")
+                .trim_end_matches("meter")
+                .trim_end_matches('m'),
+            1.0,
+        ),
     };
     match num.trim().parse::<f64>().map(|d| d * scale) {
         Ok(d) if d.is_finite() && (0.0..=max_m).contains(&d) => Ok(d),
-        _ => bad(format!("distance '{value}' is not a number of meters between 0 and {max_m}")),
+        _ => bad(format!(
+            "distance '{value}' is not a number of meters between 0 and {max_m}"
+        )),
     }
 }
 
@@ -150,16 +183,26 @@ pub fn yes_no(value: &str, what: &str) -> Result<bool, FormatError> {
     match unquote(value).to_lowercase().as_str() {
         "yes" | "true" => Ok(true),
         "no" | "false" => Ok(false),
-        other => bad(format!("'{what}' must be yes or no (true or false), got '{other}'")),
+        other => bad(format!(
+            "'{what}' must be yes or no (true or false), got '{other}'"
+        )),
     }
 }
 
 /// A whole number in `range`; `what` names it in the error.
-pub fn number_in(value: &str, range: std::ops::RangeInclusive<u32>, what: &str) -> Result<u32, FormatError> {
+pub fn number_in(
+    value: &str,
+    range: std::ops::RangeInclusive<u32>,
+    what: &str,
+) -> Result<u32, FormatError> {
     let v = unquote(value).trim_matches(['#', ' ']);
     match v.parse::<u32>() {
         Ok(n) if range.contains(&n) => Ok(n),
-        _ => bad(format!("{what} '{value}' is not a number from {} to {}", range.start(), range.end())),
+        _ => bad(format!(
+            "{what} '{value}' is not a number from {} to {}",
+            range.start(),
+            range.end()
+        )),
     }
 }
 
@@ -172,41 +215,71 @@ mod tests {
         assert_eq!(marker("I pick >>>3<<<.", &[1, 2, 3]), Ok(3));
         assert_eq!(marker(">>> 2 <<< ... so >>>2<<<", &[2]), Ok(2));
         assert!(marker("3", &[3]).unwrap_err().0.contains("no marker"));
-        assert!(marker(">>>3<<< or >>>4<<<", &[3, 4]).unwrap_err().0.contains("two different"));
-        assert!(marker(">>>9<<<", &[1, 2]).unwrap_err().0.contains("not one of"));
+        assert!(marker(">>>3<<< or >>>4<<<", &[3, 4])
+            .unwrap_err()
+            .0
+            .contains("two different"));
+        assert!(marker(">>>9<<<", &[1, 2])
+            .unwrap_err()
+            .0
+            .contains("not one of"));
         assert!(marker(">>>front<<<", &[1]).is_err());
         assert!(marker(">>>3", &[3]).is_err());
     }
 
     #[test]
     fn fields_ignore_decoration_and_reject_repeats() {
-        let f = Fields::parse("Sure:\n- **Interaction Type**: contact\n  * key_joints: [\"head\"]\n```\n").unwrap();
+        let f = Fields::parse(
+            "Sure:\n- **Interaction Type**: contact\n  * key_joints: [\"head\"]\n```\n",
+        )
+        .unwrap();
         assert_eq!(f.get(&["interaction type"]), Some("contact"));
         assert_eq!(f.get(&["Key Joints"]), Some("[\"head\"]"));
-        assert!(f.required(&["use inverse kinematic"]).unwrap_err().0.contains("use inverse kinematic"));
-        assert!(Fields::parse("label: 1\nLabel: 2").unwrap_err().0.contains("twice"));
+        assert!(f
+            .required(&["use inverse kinematic"])
+            .unwrap_err()
+            .0
+            .contains("use inverse kinematic"));
+        assert!(Fields::parse("label: 1\nLabel: 2")
+            .unwrap_err()
+            .0
+            .contains("twice"));
     }
 
     #[test]
     fn lists_and_values() {
-        assert_eq!(list("[<washing machine1>, \"switch1\"]"), ["washing machine1", "switch1"]);
+        assert_eq!(
+            list("[<washing machine1>, \"switch1\"]"),
+            ["washing machine1", "switch1"]
+        );
         assert_eq!(list("<cloth1>"), ["cloth1"]);
         assert!(list("[]").is_empty() && list("none").is_empty());
         assert_eq!(meters("0.2 m", 3.0), Ok(0.2));
         assert_eq!(meters("20 cm", 3.0), Ok(0.2));
         assert_eq!(meters("0", 3.0), Ok(0.0));
-        assert!(meters("far", 3.0).is_err() && meters("5 m", 3.0).is_err() && meters("-1", 3.0).is_err());
-        assert_eq!((yes_no("Yes.", "force"), yes_no("false", "force")), (Ok(true), Ok(false)));
+        assert!(
+            meters("far", 3.0).is_err()
+                && meters("5 m", 3.0).is_err()
+                && meters("-1", 3.0).is_err()
+        );
+        assert_eq!(
+            (yes_no("Yes.", "force"), yes_no("false", "force")),
+            (Ok(true), Ok(false))
+        );
         assert!(yes_no("maybe", "force").unwrap_err().0.contains("force"));
         assert_eq!(number_in(" 64 ", 1..=64, "label"), Ok(64));
-        assert!(number_in("65", 1..=64, "label").unwrap_err().0.contains("65"));
+        assert!(number_in("65", 1..=64, "label")
+            .unwrap_err()
+            .0
+            .contains("65"));
     }
 
     #[test]
     fn sentences_split_on_full_stops_and_lines() {
         let got = sentences("Jump. Sit on the sofa1. Walk 0.5 m forward.").unwrap();
         assert_eq!(got, ["Jump", "Sit on the sofa1", "Walk 0.5 m forward"]);
-        let got = sentences("Clear instructions:\n1. Jump.\n2) Sit on the sofa1\n- Sleep on bed1.").unwrap();
+        let got = sentences("Clear instructions:\n1. Jump.\n2) Sit on the sofa1\n- Sleep on bed1.")
+            .unwrap();
         assert_eq!(got, ["Jump", "Sit on the sofa1", "Sleep on bed1"]);
         assert!(sentences("  \n").is_err());
     }

@@ -49,7 +49,10 @@ impl PngImage {
 
     /// The `data:` URL carrying the image inline.
     pub fn data_url(&self) -> String {
-        format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(&self.bytes))
+        format!(
+            "data:image/png;base64,{}",
+            base64::engine::general_purpose::STANDARD.encode(&self.bytes)
+        )
     }
 }
 
@@ -80,7 +83,10 @@ pub struct Message {
 impl Message {
     /// A text-only message.
     pub fn text(role: Role, text: impl Into<String>) -> Self {
-        Self { role, parts: vec![Part::Text(text.into())] }
+        Self {
+            role,
+            parts: vec![Part::Text(text.into())],
+        }
     }
 
     /// The text parts joined (images left out).
@@ -114,7 +120,9 @@ impl Message {
                     .iter()
                     .map(|p| match p {
                         Part::Text(t) => json!({"type": "text", "text": t}),
-                        Part::Image(i) => json!({"type": "image_url", "image_url": {"url": i.data_url()}}),
+                        Part::Image(i) => {
+                            json!({"type": "image_url", "image_url": {"url": i.data_url()}})
+                        }
                     })
                     .collect(),
             )
@@ -170,11 +178,19 @@ impl Conversation {
 /// completions (`choices[0].text`), Ollama's native `message.content`. Extra fields are ignored.
 pub fn answer_text(body: &Value) -> Result<String, String> {
     if let Some(err) = body.get("error") {
-        let msg = err.get("message").and_then(Value::as_str).map(str::to_string);
-        return Err(format!("server reported an error: {}", msg.unwrap_or_else(|| err.to_string())));
+        let msg = err
+            .get("message")
+            .and_then(Value::as_str)
+            .map(str::to_string);
+        return Err(format!(
+            "server reported an error: {}",
+            msg.unwrap_or_else(|| err.to_string())
+        ));
     }
     let choice = body.get("choices").and_then(|c| c.get(0));
-    let message = choice.and_then(|c| c.get("message")).or_else(|| body.get("message"));
+    let message = choice
+        .and_then(|c| c.get("message"))
+        .or_else(|| body.get("message"));
     let content = message
         .and_then(|m| m.get("content"))
         .or_else(|| choice.and_then(|c| c.get("text")))
@@ -213,14 +229,26 @@ mod tests {
         c.push(Message::text(Role::System, "be brief"));
         c.push(Message {
             role: Role::User,
-            parts: vec![Part::Text("look".into()), Part::Image(PngImage::new("v0", png()).unwrap())],
+            parts: vec![
+                Part::Text("look".into()),
+                Part::Image(PngImage::new("v0", png()).unwrap()),
+            ],
         });
         let body = c.request_body("m", 0.5, 10);
         assert_eq!(body["messages"][0]["content"], "be brief");
-        let url = body["messages"][1]["content"][1]["image_url"]["url"].as_str().unwrap();
+        let url = body["messages"][1]["content"][1]["image_url"]["url"]
+            .as_str()
+            .unwrap();
         let b64 = url.strip_prefix("data:image/png;base64,").unwrap();
-        assert_eq!(base64::engine::general_purpose::STANDARD.decode(b64).unwrap(), png());
-        assert!(PngImage::new("x", b"GIF89a".to_vec()).unwrap_err().contains("'x'"));
+        assert_eq!(
+            base64::engine::general_purpose::STANDARD
+                .decode(b64)
+                .unwrap(),
+            png()
+        );
+        assert!(PngImage::new("x", b"GIF89a".to_vec())
+            .unwrap_err()
+            .contains("'x'"));
     }
 
     #[test]
@@ -229,9 +257,14 @@ mod tests {
         let parts = json!({"choices": [{"message": {"content": [{"type": "text", "text": "b"}]}}]});
         let legacy = json!({"choices": [{"text": "c"}]});
         let ollama = json!({"model": "x", "message": {"content": "d"}, "done": true});
-        let got: Vec<String> = [openai, parts, legacy, ollama].iter().map(|b| answer_text(b).unwrap()).collect();
+        let got: Vec<String> = [openai, parts, legacy, ollama]
+            .iter()
+            .map(|b| answer_text(b).unwrap())
+            .collect();
         assert_eq!(got, ["a", "b", "c", "d"]);
-        assert!(answer_text(&json!({"error": {"message": "bad model"}})).unwrap_err().contains("bad model"));
+        assert!(answer_text(&json!({"error": {"message": "bad model"}}))
+            .unwrap_err()
+            .contains("bad model"));
         assert!(answer_text(&json!({"choices": []})).is_err());
         assert!(answer_text(&json!({"choices": [{"message": {"content": null}}]})).is_err());
     }

@@ -91,7 +91,10 @@ pub struct VlmClient {
 
 impl std::fmt::Debug for VlmClient {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("VlmClient").field("config", &self.config).field("key", &self.key).finish()
+        f.debug_struct("VlmClient")
+            .field("config", &self.config)
+            .field("key", &self.key)
+            .finish()
     }
 }
 
@@ -110,8 +113,17 @@ impl VlmClient {
             .timeout(config.request_timeout())
             .build()
             .map_err(|e| VlmError::Setup(e.to_string()))?;
-        let gate = Gate { in_flight: Mutex::new(0), freed: Condvar::new(), limit: config.concurrency };
-        Ok(Self { config, key, http, gate })
+        let gate = Gate {
+            in_flight: Mutex::new(0),
+            freed: Condvar::new(),
+            limit: config.concurrency,
+        };
+        Ok(Self {
+            config,
+            key,
+            http,
+            gate,
+        })
     }
 
     /// The settings in use.
@@ -134,12 +146,22 @@ impl VlmClient {
         loop {
             attempts += 1;
             let fault = match self.gate.run(|| self.attempt(&url, &body)) {
-                Attempt::Answer(text) => return Ok(Completion { text, attempts, latency: start.elapsed() }),
+                Attempt::Answer(text) => {
+                    return Ok(Completion {
+                        text,
+                        attempts,
+                        latency: start.elapsed(),
+                    })
+                }
                 Attempt::Fatal(e) => return Err(e),
                 Attempt::Retry(fault) => fault,
             };
             if attempts > c.max_retries {
-                return Err(VlmError::GaveUp { url, attempts, last: fault.reason });
+                return Err(VlmError::GaveUp {
+                    url,
+                    attempts,
+                    last: fault.reason,
+                });
             }
             let wait = fault.retry_after.map_or(c.backoff(attempts - 1), |d| {
                 d.min(Duration::from_secs_f64(c.backoff_max_s))
@@ -151,12 +173,22 @@ impl VlmClient {
 
     /// Asks `n` independent instances at once (n requests, not the `n` parameter, which many
     /// servers ignore); results are in instance order.
-    pub fn complete_many(&self, conversations: &[Conversation]) -> Vec<Result<Completion, VlmError>> {
+    pub fn complete_many(
+        &self,
+        conversations: &[Conversation],
+    ) -> Vec<Result<Completion, VlmError>> {
         std::thread::scope(|s| {
-            let handles: Vec<_> = conversations.iter().map(|c| s.spawn(move || self.complete(c))).collect();
+            let handles: Vec<_> = conversations
+                .iter()
+                .map(|c| s.spawn(move || self.complete(c)))
+                .collect();
             handles
                 .into_iter()
-                .map(|h| h.join().unwrap_or_else(|_| Err(VlmError::Setup("VLM request thread panicked".into()))))
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(VlmError::Setup("VLM request thread panicked".into()))
+                    })
+                })
                 .collect()
         })
     }
@@ -167,12 +199,19 @@ impl VlmClient {
             request = request.header(reqwest::header::AUTHORIZATION, key.bearer());
         }
         let retry = |reason: String, retry_after| {
-            Attempt::Retry(Retryable { reason: scrub(self.key.as_ref(), &reason), retry_after })
+            Attempt::Retry(Retryable {
+                reason: scrub(self.key.as_ref(), &reason),
+                retry_after,
+            })
         };
         let response = match request.send() {
             Ok(r) => r,
             Err(e) => {
-                let kind = if e.is_timeout() { "timed out" } else { "transport error" };
+                let kind = if e.is_timeout() {
+                    "timed out"
+                } else {
+                    "transport error"
+                };
                 return retry(format!("{kind}: {}", e.without_url()), None);
             }
         };
@@ -186,14 +225,23 @@ impl VlmClient {
             .map(Duration::from_secs_f64);
         let text = match response.text() {
             Ok(t) => t,
-            Err(e) => return retry(format!("reading the body failed: {}", e.without_url()), None),
+            Err(e) => {
+                return retry(
+                    format!("reading the body failed: {}", e.without_url()),
+                    None,
+                )
+            }
         };
         let excerpt = scrub(self.key.as_ref(), &excerpt(&text));
         if status == 429 || (500..600).contains(&status) {
             return retry(format!("HTTP {status}: {excerpt}"), retry_after);
         }
         if !(200..300).contains(&status) {
-            return Attempt::Fatal(VlmError::Rejected { url: url.to_string(), status, body: excerpt });
+            return Attempt::Fatal(VlmError::Rejected {
+                url: url.to_string(),
+                status,
+                body: excerpt,
+            });
         }
         let json: serde_json::Value = match serde_json::from_str(&text) {
             Ok(v) => v,
@@ -209,7 +257,17 @@ impl VlmClient {
 /// The first 200 characters of a body, for error messages; control characters become U+FFFD
 /// so a binary body cannot garble logs.
 fn excerpt(text: &str) -> String {
-    let mut s: String = text.chars().take(200).map(|c| if c.is_control() && c != '\n' { '\u{fffd}' } else { c }).collect();
+    let mut s: String = text
+        .chars()
+        .take(200)
+        .map(|c| {
+            if c.is_control() && c != '\n' {
+                '\u{fffd}'
+            } else {
+                c
+            }
+        })
+        .collect();
     if text.chars().count() > 200 {
         s.push('…');
     }

@@ -77,7 +77,10 @@ impl VlmConfig {
 
     /// Parses config text; `source_name` names it in errors.
     pub fn from_yaml(text: &str, source_name: &str) -> Result<Self, ConfigError> {
-        let err = |reason: String| ConfigError { source_name: source_name.to_string(), reason };
+        let err = |reason: String| ConfigError {
+            source_name: source_name.to_string(),
+            reason,
+        };
         let doc: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| err(e.to_string()))?;
         let section = ros_vlm_section(&doc).unwrap_or(doc);
         let config: Self = serde_yaml::from_value(section).map_err(|e| err(e.to_string()))?;
@@ -88,7 +91,10 @@ impl VlmConfig {
     /// Checks ranges so bad values fail at start, not mid-run.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.base_url.starts_with("http://") || self.base_url.starts_with("https://")) {
-            return Err(format!("base_url '{}' must start with http:// or https://", self.base_url));
+            return Err(format!(
+                "base_url '{}' must start with http:// or https://",
+                self.base_url
+            ));
         }
         if self.model.trim().is_empty() {
             return Err("model must not be empty".into());
@@ -98,19 +104,29 @@ impl VlmConfig {
             ("request_timeout_s", self.request_timeout_s),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be a positive number of seconds, got {v}"));
+                return Err(format!(
+                    "{name} must be a positive number of seconds, got {v}"
+                ));
             }
         }
-        for (name, v) in [("backoff_initial_s", self.backoff_initial_s), ("backoff_max_s", self.backoff_max_s)] {
+        for (name, v) in [
+            ("backoff_initial_s", self.backoff_initial_s),
+            ("backoff_max_s", self.backoff_max_s),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} must be a non-negative number of seconds, got {v}"));
+                return Err(format!(
+                    "{name} must be a non-negative number of seconds, got {v}"
+                ));
             }
         }
         if self.concurrency == 0 {
             return Err("concurrency must be at least 1".into());
         }
         if !(self.temperature.is_finite() && (0.0..=2.0).contains(&self.temperature)) {
-            return Err(format!("temperature must be in [0, 2], got {}", self.temperature));
+            return Err(format!(
+                "temperature must be in [0, 2], got {}",
+                self.temperature
+            ));
         }
         if self.max_tokens == 0 {
             return Err("max_tokens must be at least 1".into());
@@ -159,13 +175,19 @@ mod tests {
         assert_eq!((c.model.as_str(), c.max_tokens), ("qwen2.5-vl", 300));
         let plain = "base_url: http://127.0.0.1:8000/v1/\nmodel: m\n";
         let c = VlmConfig::from_yaml(plain, "t").unwrap();
-        assert_eq!(c.completions_url(), "http://127.0.0.1:8000/v1/chat/completions");
+        assert_eq!(
+            c.completions_url(),
+            "http://127.0.0.1:8000/v1/chat/completions"
+        );
     }
 
     #[test]
     fn bad_fields_are_named() {
         let e = VlmConfig::from_yaml("model: m\ntemprature: 0.1\n", "vlm.yaml").unwrap_err();
-        assert!(e.to_string().contains("vlm.yaml") && e.to_string().contains("temprature"), "{e}");
+        assert!(
+            e.to_string().contains("vlm.yaml") && e.to_string().contains("temprature"),
+            "{e}"
+        );
         let e = VlmConfig::from_yaml("concurrency: 0\n", "vlm.yaml").unwrap_err();
         assert!(e.to_string().contains("concurrency"), "{e}");
         let e = VlmConfig::from_yaml("base_url: ftp://x\n", "vlm.yaml").unwrap_err();
@@ -174,7 +196,11 @@ mod tests {
 
     #[test]
     fn backoff_doubles_and_is_capped() {
-        let c = VlmConfig { backoff_initial_s: 0.5, backoff_max_s: 3.0, ..Default::default() };
+        let c = VlmConfig {
+            backoff_initial_s: 0.5,
+            backoff_max_s: 3.0,
+            ..Default::default()
+        };
         let waits: Vec<f64> = (0..5).map(|r| c.backoff(r).as_secs_f64()).collect();
         assert_eq!(waits, vec![0.5, 1.0, 2.0, 3.0, 3.0]);
     }

@@ -111,10 +111,17 @@ pub struct Prompt {
 impl Prompt {
     /// Parses prompt text (`file` names it in errors).
     pub fn parse(stage: Stage, text: &str, file: &str) -> Result<Self, PromptError> {
-        let err = |reason: String| PromptError { file: file.to_string(), reason };
+        let err = |reason: String| PromptError {
+            file: file.to_string(),
+            reason,
+        };
         let mut sections: Vec<(Role, String)> = Vec::new();
         for line in text.lines() {
-            let header = line.trim().strip_prefix("---").and_then(|l| l.strip_suffix("---")).map(str::trim);
+            let header = line
+                .trim()
+                .strip_prefix("---")
+                .and_then(|l| l.strip_suffix("---"))
+                .map(str::trim);
             let role = match header {
                 Some("system") => Some(Role::System),
                 Some("user") => Some(Role::User),
@@ -150,20 +157,33 @@ impl Prompt {
 
     /// Placeholders used in any section (`images` included).
     pub fn placeholders(&self) -> BTreeSet<&str> {
-        self.sections.iter().flat_map(|(_, b)| template::placeholders(b)).collect()
+        self.sections
+            .iter()
+            .flat_map(|(_, b)| template::placeholders(b))
+            .collect()
     }
 
     /// The messages with `values` filled in and `images` placed at `{images}` (in the first
     /// section that has it). Errors on a missing value, on a value the prompt does not use,
     /// and on images given to a prompt without `{images}`.
-    pub fn render(&self, values: &[(&str, &str)], images: &[PngImage]) -> Result<Vec<Message>, TemplateError> {
+    pub fn render(
+        &self,
+        values: &[(&str, &str)],
+        images: &[PngImage],
+    ) -> Result<Vec<Message>, TemplateError> {
         let name = self.stage.name();
         let used = self.placeholders();
         if let Some((k, _)) = values.iter().find(|(k, _)| !used.contains(k)) {
-            return Err(TemplateError::Unused { template: name.into(), placeholder: k.to_string() });
+            return Err(TemplateError::Unused {
+                template: name.into(),
+                placeholder: k.to_string(),
+            });
         }
         if !images.is_empty() && !used.contains(IMAGES) {
-            return Err(TemplateError::Unused { template: name.into(), placeholder: IMAGES.into() });
+            return Err(TemplateError::Unused {
+                template: name.into(),
+                placeholder: IMAGES.into(),
+            });
         }
         let mut images_left = Some(images);
         let mut messages = Vec::new();
@@ -191,8 +211,14 @@ impl Prompt {
     }
 
     /// A conversation of just this prompt's messages.
-    pub fn conversation(&self, values: &[(&str, &str)], images: &[PngImage]) -> Result<Conversation, TemplateError> {
-        Ok(Conversation { messages: self.render(values, images)? })
+    pub fn conversation(
+        &self,
+        values: &[(&str, &str)],
+        images: &[PngImage],
+    ) -> Result<Conversation, TemplateError> {
+        Ok(Conversation {
+            messages: self.render(values, images)?,
+        })
     }
 }
 
@@ -240,7 +266,10 @@ impl Prompts {
                     Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                         Prompt::parse(s, s.shipped(), &format!("prompts/{}.txt", s.name()))
                     }
-                    Err(e) => Err(PromptError { file: path.display().to_string(), reason: e.to_string() }),
+                    Err(e) => Err(PromptError {
+                        file: path.display().to_string(),
+                        reason: e.to_string(),
+                    }),
                 }
             })
             .collect::<Result<_, _>>()?;
@@ -249,7 +278,10 @@ impl Prompts {
 
     /// The prompt of `stage`.
     pub fn get(&self, stage: Stage) -> &Prompt {
-        self.prompts.iter().find(|p| p.stage == stage).expect("every stage has a prompt")
+        self.prompts
+            .iter()
+            .find(|p| p.stage == stage)
+            .expect("every stage has a prompt")
     }
 }
 
@@ -268,10 +300,13 @@ mod tests {
 
     #[test]
     fn sections_and_images_are_placed() {
-        let text = "note\n--- system ---\nYou are {who}.\n--- user ---\nLook:\n{images}\nAt {what}?\n";
+        let text =
+            "note\n--- system ---\nYou are {who}.\n--- user ---\nLook:\n{images}\nAt {what}?\n";
         let p = Prompt::parse(Stage::Roles, text, "t.txt").unwrap();
         let img = PngImage::new("v", PNG_SIGNATURE.to_vec()).unwrap();
-        let m = p.render(&[("who", "a robot"), ("what", "it")], &[img.clone(), img]).unwrap();
+        let m = p
+            .render(&[("who", "a robot"), ("what", "it")], &[img.clone(), img])
+            .unwrap();
         assert_eq!(m.len(), 2);
         assert_eq!(m[0].joined_text(), "You are a robot.");
         assert_eq!(m[1].parts.len(), 4);
@@ -284,7 +319,10 @@ mod tests {
     #[test]
     fn malformed_prompt_files_are_named() {
         let e = Prompt::parse(Stage::Roles, "--- sytem ---\nx\n", "p/roles.txt").unwrap_err();
-        assert!(e.to_string().contains("p/roles.txt") && e.to_string().contains("sytem"), "{e}");
+        assert!(
+            e.to_string().contains("p/roles.txt") && e.to_string().contains("sytem"),
+            "{e}"
+        );
         assert!(Prompt::parse(Stage::Roles, "just text", "f").is_err());
         assert!(Prompt::parse(Stage::Roles, "--- user ---\n\n--- assistant ---\nx", "f").is_err());
     }

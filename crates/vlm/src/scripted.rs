@@ -67,7 +67,10 @@ pub struct Script {
 
 impl Default for Script {
     fn default() -> Self {
-        Self { rules: Vec::new(), fallback: Reply::Status(404, None) }
+        Self {
+            rules: Vec::new(),
+            fallback: Reply::Status(404, None),
+        }
     }
 }
 
@@ -96,16 +99,29 @@ impl Script {
     fn rule(mut self, text: &str, scope: Scope, replies: impl IntoIterator<Item = Reply>) -> Self {
         let replies: Vec<Reply> = replies.into_iter().collect();
         assert!(!replies.is_empty(), "a rule needs at least one reply");
-        self.rules.push(Rule { contains: text.to_string(), scope, replies, served: 0 });
+        self.rules.push(Rule {
+            contains: text.to_string(),
+            scope,
+            replies,
+            served: 0,
+        });
         self
     }
 
     /// The reply for a request and the index of the rule that gave it.
     fn reply_for(&mut self, request: &RecordedRequest) -> (Reply, Option<usize>) {
         let whole = request.all_text();
-        let last = request.messages.last().map(|(_, t)| t.as_str()).unwrap_or("");
+        let last = request
+            .messages
+            .last()
+            .map(|(_, t)| t.as_str())
+            .unwrap_or("");
         for (i, rule) in self.rules.iter_mut().enumerate() {
-            let text = if rule.scope == Scope::Whole { whole.as_str() } else { last };
+            let text = if rule.scope == Scope::Whole {
+                whole.as_str()
+            } else {
+                last
+            };
             if text.contains(&rule.contains) {
                 let reply = rule.replies[rule.served.min(rule.replies.len() - 1)].clone();
                 rule.served += 1;
@@ -138,12 +154,19 @@ pub struct RecordedRequest {
 impl RecordedRequest {
     /// All message texts joined.
     pub fn all_text(&self) -> String {
-        self.messages.iter().map(|(_, t)| t.as_str()).collect::<Vec<_>>().join("\n")
+        self.messages
+            .iter()
+            .map(|(_, t)| t.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
     }
 
     /// A header's value.
     pub fn header(&self, name: &str) -> Option<&str> {
-        self.headers.iter().find(|(k, _)| k == name).map(|(_, v)| v.as_str())
+        self.headers
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
     }
 }
 
@@ -178,7 +201,8 @@ impl ScriptedServer {
             while !stopping.load(Ordering::Relaxed) {
                 match listener.accept() {
                     Ok((stream, _)) => {
-                        let (script, reqs, load) = (script.clone(), reqs.clone(), server_load.clone());
+                        let (script, reqs, load) =
+                            (script.clone(), reqs.clone(), server_load.clone());
                         std::thread::spawn(move || serve(stream, &script, &reqs, &load));
                     }
                     Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
@@ -188,7 +212,13 @@ impl ScriptedServer {
                 }
             }
         });
-        Ok(Self { addr, requests, stop, load, accept: Some(accept) })
+        Ok(Self {
+            addr,
+            requests,
+            stop,
+            load,
+            accept: Some(accept),
+        })
     }
 
     /// The base URL to configure a client with (`http://127.0.0.1:<port>/v1`).
@@ -203,7 +233,10 @@ impl ScriptedServer {
 
     /// The requests received so far, in arrival order.
     pub fn requests(&self) -> Vec<RecordedRequest> {
-        self.requests.lock().unwrap_or_else(|e| e.into_inner()).clone()
+        self.requests
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
     }
 }
 
@@ -217,18 +250,37 @@ impl Drop for ScriptedServer {
 }
 
 /// Reads one HTTP/1.1 request, records it, answers from the script, closes.
-fn serve(stream: TcpStream, script: &Mutex<Script>, requests: &Mutex<Vec<RecordedRequest>>, load: &Load) {
+fn serve(
+    stream: TcpStream,
+    script: &Mutex<Script>,
+    requests: &Mutex<Vec<RecordedRequest>>,
+    load: &Load,
+) {
     let _ = stream.set_nonblocking(false);
     let _ = stream.set_read_timeout(Some(Duration::from_secs(10)));
-    let Some((path, headers, raw_body)) = read_request(&stream) else { return };
+    let Some((path, headers, raw_body)) = read_request(&stream) else {
+        return;
+    };
     let now = load.now.fetch_add(1, Ordering::SeqCst) + 1;
     load.peak.fetch_max(now, Ordering::SeqCst);
     let mut request = parse_body(path, headers, &raw_body);
-    let (mut reply, rule) = script.lock().unwrap_or_else(|e| e.into_inner()).reply_for(&request);
+    let (mut reply, rule) = script
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .reply_for(&request);
     resolve(&mut reply, &request.all_text());
     request.rule = rule;
-    let echoed: String = request.headers.iter().map(|(k, v)| format!("{k}: {v}\n")).collect();
-    let model = request.body.get("model").and_then(Value::as_str).unwrap_or("scripted").to_string();
+    let echoed: String = request
+        .headers
+        .iter()
+        .map(|(k, v)| format!("{k}: {v}\n"))
+        .collect();
+    let model = request
+        .body
+        .get("model")
+        .and_then(Value::as_str)
+        .unwrap_or("scripted")
+        .to_string();
     let seq = {
         let mut all = requests.lock().unwrap_or_else(|e| e.into_inner());
         all.push(request);
@@ -275,7 +327,11 @@ fn read_request(stream: &TcpStream) -> Option<RawRequest> {
             headers.push((k.trim().to_lowercase(), v.trim().to_string()));
         }
     }
-    let len: usize = headers.iter().find(|(k, _)| k == "content-length").and_then(|(_, v)| v.parse().ok()).unwrap_or(0);
+    let len: usize = headers
+        .iter()
+        .find(|(k, _)| k == "content-length")
+        .and_then(|(_, v)| v.parse().ok())
+        .unwrap_or(0);
     let mut body = vec![0u8; len];
     reader.read_exact(&mut body).ok()?;
     Some((path, headers, body))
@@ -285,8 +341,17 @@ fn parse_body(path: String, headers: Vec<(String, String)>, raw: &[u8]) -> Recor
     let body: Value = serde_json::from_slice(raw).unwrap_or(Value::Null);
     let mut messages = Vec::new();
     let mut images = Vec::new();
-    for m in body.get("messages").and_then(Value::as_array).into_iter().flatten() {
-        let role = m.get("role").and_then(Value::as_str).unwrap_or("").to_string();
+    for m in body
+        .get("messages")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+    {
+        let role = m
+            .get("role")
+            .and_then(Value::as_str)
+            .unwrap_or("")
+            .to_string();
         let text = match m.get("content") {
             Some(Value::String(s)) => s.clone(),
             Some(Value::Array(parts)) => {
@@ -295,9 +360,16 @@ fn parse_body(path: String, headers: Vec<(String, String)>, raw: &[u8]) -> Recor
                     if let Some(t) = p.get("text").and_then(Value::as_str) {
                         texts.push(t.to_string());
                     }
-                    let url = p.get("image_url").and_then(|u| u.get("url")).and_then(Value::as_str);
+                    let url = p
+                        .get("image_url")
+                        .and_then(|u| u.get("url"))
+                        .and_then(Value::as_str);
                     if let Some(b64) = url.and_then(|u| u.split_once("base64,")).map(|(_, b)| b) {
-                        images.push(base64::engine::general_purpose::STANDARD.decode(b64).unwrap_or_default());
+                        images.push(
+                            base64::engine::general_purpose::STANDARD
+                                .decode(b64)
+                                .unwrap_or_default(),
+                        );
                     }
                 }
                 texts.join("\n")
@@ -306,7 +378,15 @@ fn parse_body(path: String, headers: Vec<(String, String)>, raw: &[u8]) -> Recor
         };
         messages.push((role, text));
     }
-    RecordedRequest { path, headers, body, messages, images, rule: None, received: Instant::now() }
+    RecordedRequest {
+        path,
+        headers,
+        body,
+        messages,
+        images,
+        rule: None,
+        received: Instant::now(),
+    }
 }
 
 fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize, echoed: &str) {
@@ -324,8 +404,15 @@ fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize, echoed: &
             (200, String::new(), body.to_string())
         }
         Reply::Status(code, retry_after) => {
-            let extra = retry_after.as_ref().map(|r| format!("Retry-After: {r}\r\n")).unwrap_or_default();
-            (*code, extra, json!({"error": {"message": format!("scripted status {code}")}}).to_string())
+            let extra = retry_after
+                .as_ref()
+                .map(|r| format!("Retry-After: {r}\r\n"))
+                .unwrap_or_default();
+            (
+                *code,
+                extra,
+                json!({"error": {"message": format!("scripted status {code}")}}).to_string(),
+            )
         }
         Reply::Raw(body) => (200, String::new(), body.clone()),
         Reply::EchoHeaders(code) => (*code, String::new(), echoed.to_string()),
@@ -335,6 +422,8 @@ fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize, echoed: &
         "HTTP/1.1 {status} Scripted\r\nContent-Type: application/json\r\nContent-Length: {}\r\n{extra}Connection: close\r\n\r\n",
         body.len()
     );
-    let _ = stream.write_all(head.as_bytes()).and_then(|_| stream.write_all(body.as_bytes()));
+    let _ = stream
+        .write_all(head.as_bytes())
+        .and_then(|_| stream.write_all(body.as_bytes()));
     let _ = stream.flush();
 }

@@ -81,23 +81,34 @@ pub fn placeholders(template: &str) -> BTreeSet<&str> {
 pub fn fill(name: &str, template: &str, values: &[(&str, &str)]) -> Result<String, TemplateError> {
     let used = placeholders(template);
     if let Some((unused, _)) = values.iter().find(|(k, _)| !used.contains(k)) {
-        return Err(TemplateError::Unused { template: name.into(), placeholder: unused.to_string() });
+        return Err(TemplateError::Unused {
+            template: name.into(),
+            placeholder: unused.to_string(),
+        });
     }
     fill_used(name, template, values)
 }
 
 /// Fills the placeholders `template` has; values it does not use are allowed (for a prompt
 /// spread over several sections, checked as a whole by the caller).
-pub fn fill_used(name: &str, template: &str, values: &[(&str, &str)]) -> Result<String, TemplateError> {
+pub fn fill_used(
+    name: &str,
+    template: &str,
+    values: &[(&str, &str)],
+) -> Result<String, TemplateError> {
     let mut out = String::with_capacity(template.len());
     for piece in pieces(template) {
         match piece {
             Piece::Literal(t) => out.push_str(t),
             Piece::Placeholder(p) => {
-                let (_, v) = values.iter().find(|(k, _)| *k == p).ok_or_else(|| TemplateError::Missing {
-                    template: name.into(),
-                    placeholder: p.into(),
-                })?;
+                let (_, v) =
+                    values
+                        .iter()
+                        .find(|(k, _)| *k == p)
+                        .ok_or_else(|| TemplateError::Missing {
+                            template: name.into(),
+                            placeholder: p.into(),
+                        })?;
                 out.push_str(v);
             }
         }
@@ -112,15 +123,28 @@ mod tests {
     #[test]
     fn fills_named_placeholders_and_leaves_other_braces() {
         let t = "Do {instruction} near {objects}. Holding: {left hand: none} {} {X} {a1}";
-        let got = fill("t", t, &[("instruction", "sit"), ("objects", "sofa1"), ("a1", "z")]).unwrap();
-        assert_eq!(got, "Do sit near sofa1. Holding: {left hand: none} {} {X} z");
+        let got = fill(
+            "t",
+            t,
+            &[("instruction", "sit"), ("objects", "sofa1"), ("a1", "z")],
+        )
+        .unwrap();
+        assert_eq!(
+            got,
+            "Do sit near sofa1. Holding: {left hand: none} {} {X} z"
+        );
     }
 
     #[test]
     fn missing_and_unused_values_are_named() {
         let e = fill("refine", "{instruction} {objects}", &[("instruction", "x")]).unwrap_err();
         assert_eq!(e.to_string(), "prompt 'refine' needs a value for {objects}");
-        let e = fill("refine", "{instruction}", &[("instruction", "x"), ("objcts", "y")]).unwrap_err();
+        let e = fill(
+            "refine",
+            "{instruction}",
+            &[("instruction", "x"), ("objcts", "y")],
+        )
+        .unwrap_err();
         assert_eq!(e.to_string(), "prompt 'refine' has no placeholder {objcts}");
     }
 

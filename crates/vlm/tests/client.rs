@@ -2,7 +2,9 @@
 //! timeouts, garbage, concurrency, voting instances and key hygiene.
 
 use bibo_vlm::scripted::{Reply, Script, ScriptedServer};
-use bibo_vlm::{ApiKey, Conversation, Message, Part, PngImage, Role, VlmClient, VlmConfig, VlmError};
+use bibo_vlm::{
+    ApiKey, Conversation, Message, Part, PngImage, Role, VlmClient, VlmConfig, VlmError,
+};
 use std::time::{Duration, Instant};
 
 const KEY: &str = "sk-fake-client-test-0123456789";
@@ -35,7 +37,9 @@ fn test_png() -> Vec<u8> {
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
     let mut w = enc.write_header().unwrap();
-    let data: Vec<u8> = (0..2).flat_map(|y| (0..3).flat_map(move |x| [40 * x, 100 * y, 7])).collect();
+    let data: Vec<u8> = (0..2)
+        .flat_map(|y| (0..3).flat_map(move |x| [40 * x, 100 * y, 7]))
+        .collect();
     w.write_image_data(&data).unwrap();
     drop(w);
     out
@@ -46,29 +50,49 @@ fn question(text: &str) -> Conversation {
     c.push(Message::text(Role::System, "You are a test."));
     c.push(Message {
         role: Role::User,
-        parts: vec![Part::Text(text.into()), Part::Image(PngImage::new("view", test_png()).unwrap())],
+        parts: vec![
+            Part::Text(text.into()),
+            Part::Image(PngImage::new("view", test_png()).unwrap()),
+        ],
     });
     c
 }
 
 #[test]
 fn sends_prompt_text_png_images_model_and_key() {
-    let server = ScriptedServer::start(Script::new().on("Which marker", [Reply::answer(">>>2<<<")])).unwrap();
-    let got = client(&server, |_| {}).complete(&question("Which marker?")).unwrap();
+    let server =
+        ScriptedServer::start(Script::new().on("Which marker", [Reply::answer(">>>2<<<")]))
+            .unwrap();
+    let got = client(&server, |_| {})
+        .complete(&question("Which marker?"))
+        .unwrap();
     assert_eq!((got.text.as_str(), got.attempts), (">>>2<<<", 1));
     let reqs = server.requests();
     assert_eq!(reqs.len(), 1);
     let r = &reqs[0];
     assert_eq!(r.path, "/v1/chat/completions");
     assert_eq!(r.body["model"], "scripted-vlm");
-    assert_eq!(r.messages, [("system".into(), "You are a test.".into()), ("user".into(), "Which marker?".into())]);
-    assert_eq!(r.header("authorization"), Some(format!("Bearer {KEY}").as_str()));
+    assert_eq!(
+        r.messages,
+        [
+            ("system".into(), "You are a test.".into()),
+            ("user".into(), "Which marker?".into())
+        ]
+    );
+    assert_eq!(
+        r.header("authorization"),
+        Some(format!("Bearer {KEY}").as_str())
+    );
     let decoder = png::Decoder::new(std::io::Cursor::new(r.images[0].clone()));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
     let info = reader.next_frame(&mut buf).unwrap();
     assert_eq!((info.width, info.height), (3, 2));
-    assert_eq!(&buf[3 * (3 + 2)..3 * (3 + 2) + 3], &[80, 100, 7], "pixel (2, 1)");
+    assert_eq!(
+        &buf[3 * (3 + 2)..3 * (3 + 2) + 3],
+        &[80, 100, 7],
+        "pixel (2, 1)"
+    );
 }
 
 #[test]
@@ -82,65 +106,114 @@ fn no_key_means_no_authorization_header() {
 #[test]
 fn retries_500_and_429_then_succeeds() {
     let script = Script::new().otherwise(Reply::Status(500, None));
-    let script = script.on("flaky", [Reply::Status(500, None), Reply::Status(429, None), Reply::Status(503, None), Reply::answer("done")]);
+    let script = script.on(
+        "flaky",
+        [
+            Reply::Status(500, None),
+            Reply::Status(429, None),
+            Reply::Status(503, None),
+            Reply::answer("done"),
+        ],
+    );
     let server = ScriptedServer::start(script).unwrap();
-    let got = client(&server, |_| {}).complete(&question("flaky")).unwrap();
+    let got = client(&server, |_| {})
+        .complete(&question("flaky"))
+        .unwrap();
     assert_eq!((got.text.as_str(), got.attempts), ("done", 4));
     assert_eq!(server.requests().len(), 4);
 }
 
 #[test]
 fn retry_after_is_honoured_and_bounded() {
-    let script = Script::new().on("slow down", [Reply::Status(429, Some("0.4".into())), Reply::answer("ok")]);
+    let script = Script::new().on(
+        "slow down",
+        [Reply::Status(429, Some("0.4".into())), Reply::answer("ok")],
+    );
     let server = ScriptedServer::start(script).unwrap();
     let c = client(&server, |c| c.backoff_max_s = 5.0);
     c.complete(&question("slow down")).unwrap();
     let r = server.requests();
     let waited = r[1].received - r[0].received;
-    assert!(waited >= Duration::from_millis(400), "retried after {waited:?}, server asked for 0.4 s");
+    assert!(
+        waited >= Duration::from_millis(400),
+        "retried after {waited:?}, server asked for 0.4 s"
+    );
 
     // A huge Retry-After is capped at backoff_max_s.
-    let script = Script::new().on("slow down", [Reply::Status(429, Some("3600".into())), Reply::answer("ok")]);
+    let script = Script::new().on(
+        "slow down",
+        [Reply::Status(429, Some("3600".into())), Reply::answer("ok")],
+    );
     let server = ScriptedServer::start(script).unwrap();
     let start = Instant::now();
-    client(&server, |c| c.backoff_max_s = 0.1).complete(&question("slow down")).unwrap();
-    assert!(start.elapsed() < Duration::from_secs(30), "Retry-After: 3600 must be capped");
+    client(&server, |c| c.backoff_max_s = 0.1)
+        .complete(&question("slow down"))
+        .unwrap();
+    assert!(
+        start.elapsed() < Duration::from_secs(30),
+        "Retry-After: 3600 must be capped"
+    );
 }
 
 #[test]
 fn a_stalled_request_times_out_and_is_retried() {
-    let script = Script::new().on("stall", [Reply::Delay(Duration::from_secs(3), Box::new(Reply::answer("late"))), Reply::answer("on time")]);
+    let script = Script::new().on(
+        "stall",
+        [
+            Reply::Delay(Duration::from_secs(3), Box::new(Reply::answer("late"))),
+            Reply::answer("on time"),
+        ],
+    );
     let server = ScriptedServer::start(script).unwrap();
-    let got = client(&server, |c| c.request_timeout_s = 0.3).complete(&question("stall")).unwrap();
+    let got = client(&server, |c| c.request_timeout_s = 0.3)
+        .complete(&question("stall"))
+        .unwrap();
     assert_eq!((got.text.as_str(), got.attempts), ("on time", 2));
 }
 
 #[test]
 fn garbage_forever_gives_up_after_the_retry_budget() {
-    let server = ScriptedServer::start(Script::new().otherwise(Reply::Raw("<html>502 proxy".into()))).unwrap();
-    let err = client(&server, |_| {}).complete(&question("anything")).unwrap_err();
-    let VlmError::GaveUp { attempts, last, .. } = &err else { panic!("{err:?}") };
+    let server =
+        ScriptedServer::start(Script::new().otherwise(Reply::Raw("<html>502 proxy".into())))
+            .unwrap();
+    let err = client(&server, |_| {})
+        .complete(&question("anything"))
+        .unwrap_err();
+    let VlmError::GaveUp { attempts, last, .. } = &err else {
+        panic!("{err:?}")
+    };
     assert_eq!(*attempts, 4);
     assert!(last.contains("not JSON"), "{last}");
     assert_eq!(server.requests().len(), 4);
 
-    let server = ScriptedServer::start(Script::new().otherwise(Reply::Raw(r#"{"choices": []}"#.into()))).unwrap();
-    let err = client(&server, |_| {}).complete(&question("anything")).unwrap_err();
+    let server =
+        ScriptedServer::start(Script::new().otherwise(Reply::Raw(r#"{"choices": []}"#.into())))
+            .unwrap();
+    let err = client(&server, |_| {})
+        .complete(&question("anything"))
+        .unwrap_err();
     assert!(err.to_string().contains("choices[0]"), "{err}");
 }
 
 #[test]
 fn client_errors_are_not_retried() {
     let server = ScriptedServer::start(Script::new().otherwise(Reply::Status(400, None))).unwrap();
-    let err = client(&server, |_| {}).complete(&question("x")).unwrap_err();
-    assert!(matches!(err, VlmError::Rejected { status: 400, .. }), "{err:?}");
+    let err = client(&server, |_| {})
+        .complete(&question("x"))
+        .unwrap_err();
+    assert!(
+        matches!(err, VlmError::Rejected { status: 400, .. }),
+        "{err:?}"
+    );
     assert_eq!(server.requests().len(), 1);
 }
 
 #[test]
 fn an_echoed_key_is_scrubbed_from_errors() {
     let server = ScriptedServer::start(Script::new().otherwise(Reply::EchoHeaders(401))).unwrap();
-    let err = client(&server, |_| {}).complete(&question("x")).unwrap_err();
+    let err = client(&server, |_| {})
+        .complete(&question("x"))
+        .unwrap_err();
     let text = format!("{err} {err:?}");
     assert!(text.contains("authorization: Bearer <redacted>"), "{text}");
     assert!(!text.contains(KEY), "{text}");
@@ -152,7 +225,9 @@ fn an_echoed_key_is_scrubbed_from_errors() {
 fn other_server_dialects_are_read() {
     let ollama = r#"{"model":"llava","created_at":"x","message":{"role":"assistant","content":">>>1<<<"},"done":true}"#;
     let parts = r#"{"choices":[{"message":{"content":[{"type":"text","text":"skip()"}]}}],"extra":{"a":1}}"#;
-    let script = Script::new().on("ollama", [Reply::Raw(ollama.into())]).on("parts", [Reply::Raw(parts.into())]);
+    let script = Script::new()
+        .on("ollama", [Reply::Raw(ollama.into())])
+        .on("parts", [Reply::Raw(parts.into())]);
     let server = ScriptedServer::start(script).unwrap();
     let c = client(&server, |_| {});
     assert_eq!(c.complete(&question("ollama")).unwrap().text, ">>>1<<<");
@@ -162,24 +237,53 @@ fn other_server_dialects_are_read() {
 #[test]
 fn voting_instances_are_separate_concurrent_requests_under_the_limit() {
     let slow = |t: &str| Reply::Delay(Duration::from_millis(250), Box::new(Reply::answer(t)));
-    let script = Script::new().on("vote", [slow("a"), slow("b"), slow("a"), slow("c"), slow("a"), slow("d")]);
+    let script = Script::new().on(
+        "vote",
+        [
+            slow("a"),
+            slow("b"),
+            slow("a"),
+            slow("c"),
+            slow("a"),
+            slow("d"),
+        ],
+    );
     let server = ScriptedServer::start(script).unwrap();
     let c = client(&server, |c| c.concurrency = 2);
-    let asks: Vec<Conversation> = (0..6).map(|i| question(&format!("vote, instance {i}"))).collect();
-    let answers: Vec<String> = c.complete_many(&asks).into_iter().map(|r| r.unwrap().text).collect();
+    let asks: Vec<Conversation> = (0..6)
+        .map(|i| question(&format!("vote, instance {i}")))
+        .collect();
+    let answers: Vec<String> = c
+        .complete_many(&asks)
+        .into_iter()
+        .map(|r| r.unwrap().text)
+        .collect();
     let mut sorted = answers.clone();
     sorted.sort();
     assert_eq!(sorted, ["a", "a", "a", "b", "c", "d"]);
     let reqs = server.requests();
     assert_eq!(reqs.len(), 6);
-    assert!(reqs.iter().all(|r| r.body.get("n").is_none()), "instances are requests, not n=");
+    assert!(
+        reqs.iter().all(|r| r.body.get("n").is_none()),
+        "instances are requests, not n="
+    );
     assert_eq!(server.peak_in_flight(), 2, "concurrency limit 2");
 }
 
 #[test]
 fn a_reply_can_quote_a_number_from_the_prompt() {
-    let reply = Reply::NumberAfter { after: "- Label ".into(), answer: ">>>{}<<<".into() };
-    let server = ScriptedServer::start(Script::new().otherwise(Reply::Delay(Duration::from_millis(1), Box::new(reply)))).unwrap();
-    let got = client(&server, |_| {}).complete(&question("Markers:\n- Label 7 is in front\n- Label 2 is behind")).unwrap();
+    let reply = Reply::NumberAfter {
+        after: "- Label ".into(),
+        answer: ">>>{}<<<".into(),
+    };
+    let server = ScriptedServer::start(
+        Script::new().otherwise(Reply::Delay(Duration::from_millis(1), Box::new(reply))),
+    )
+    .unwrap();
+    let got = client(&server, |_| {})
+        .complete(&question(
+            "Markers:\n- Label 7 is in front\n- Label 2 is behind",
+        ))
+        .unwrap();
     assert_eq!(got.text, ">>>7<<<");
 }

@@ -35,7 +35,12 @@ const ACTIONS: [(&str, &str, &str, &str); 2] = [
 fn script(action: usize, delay: Duration) -> Script {
     let (refined, start, roles, details) = ACTIONS[action];
     let after = |r: Reply| Reply::Delay(delay, Box::new(r));
-    let number = |after_text: &str, answer: &str| after(Reply::NumberAfter { after: after_text.into(), answer: answer.into() });
+    let number = |after_text: &str, answer: &str| {
+        after(Reply::NumberAfter {
+            after: after_text.into(),
+            answer: answer.into(),
+        })
+    };
     Script::new()
         .on("Clear instructions:", [after(Reply::answer(refined))])
         // Started already (it is in the conversation): nothing more to do.
@@ -50,22 +55,48 @@ fn script(action: usize, delay: Duration) -> Script {
         .on("Give the target position", [after(Reply::answer("- Target Point: screen\n- Label: 36\n- Direction: out of the image\n- Distance: 0.3 m"))])
 }
 
-fn pipeline(server: &ScriptedServer, scene: &Arc<bibo_core::scene::Scene>, map: &ObstacleMap) -> Pipeline {
-    let config = VlmConfig { base_url: server.base_url(), model: "scripted".into(), api_key_env: String::new(), ..VlmConfig::default() };
-    let backend = VlmBackend::new(VlmClient::new(config, None).expect("client"), Prompts::shipped());
-    Pipeline::new(Box::new(backend), scene.clone(), map.clone(), PipelineParams::default())
+fn pipeline(
+    server: &ScriptedServer,
+    scene: &Arc<bibo_core::scene::Scene>,
+    map: &ObstacleMap,
+) -> Pipeline {
+    let config = VlmConfig {
+        base_url: server.base_url(),
+        model: "scripted".into(),
+        api_key_env: String::new(),
+        ..VlmConfig::default()
+    };
+    let backend = VlmBackend::new(
+        VlmClient::new(config, None).expect("client"),
+        Prompts::shipped(),
+    );
+    Pipeline::new(
+        Box::new(backend),
+        scene.clone(),
+        map.clone(),
+        PipelineParams::default(),
+    )
 }
 
 fn benches(c: &mut Criterion) {
-    let scene = Arc::new(bibo_scene::build_scene(&bibo_scene::GenOptions::default(), 1));
+    let scene = Arc::new(bibo_scene::build_scene(
+        &bibo_scene::GenOptions::default(),
+        1,
+    ));
     let map = ObstacleMap::build(&scene, &NavigatorParams::default()).expect("scene maps");
     let mut group = c.benchmark_group("vlm_plan");
     group.sample_size(10);
     for (k, (instruction, ..)) in ACTIONS.iter().enumerate() {
         for delay_ms in [0, 100] {
-            let server = ScriptedServer::start(script(k, Duration::from_millis(delay_ms))).expect("server");
+            let server =
+                ScriptedServer::start(script(k, Duration::from_millis(delay_ms))).expect("server");
             let out = pipeline(&server, &scene, &map).on_instruction(instruction);
-            assert_eq!(out.state, CompilerState::Running, "{instruction}: {:?}", out.log);
+            assert_eq!(
+                out.state,
+                CompilerState::Running,
+                "{instruction}: {:?}",
+                out.log
+            );
             let calls = server.requests().len();
             let images: usize = server.requests().iter().map(|r| r.images.len()).sum();
             println!("{instruction} (answers after {delay_ms} ms): {calls} VLM calls, {images} images sent");

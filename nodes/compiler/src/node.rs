@@ -83,10 +83,13 @@ pub fn make_backend(name: &str, params: &CompilerNodeParams) -> anyhow::Result<B
     match name {
         "offline" => Ok(Box::new(OfflinePlanner)),
         "vlm" => Ok(Box::new(
-            crate::vlm::VlmBackend::from_params(&params.vlm).map_err(|e| anyhow::anyhow!("compiler: {e}"))?,
+            crate::vlm::VlmBackend::from_params(&params.vlm)
+                .map_err(|e| anyhow::anyhow!("compiler: {e}"))?,
         )),
         other => {
-            anyhow::bail!("parameter backend: `{other}` is not a backend of this build (offline, vlm)")
+            anyhow::bail!(
+                "parameter backend: `{other}` is not a backend of this build (offline, vlm)"
+            )
         }
     }
 }

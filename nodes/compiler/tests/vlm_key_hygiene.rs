@@ -59,39 +59,82 @@ fn saved_steps_and_logs_never_contain_the_api_key() {
     let scene = scene();
     let script = Script::new()
         // The first refinement fails with the request's headers echoed (a leaky proxy).
-        .on("Clear instructions:", [Reply::EchoHeaders(503), Reply::answer("Sit on the sofa1.")])
+        .on(
+            "Clear instructions:",
+            [Reply::EchoHeaders(503), Reply::answer("Sit on the sofa1.")],
+        )
         .on("Details to give", [details()])
         .on_last("Position:", [Reply::answer("start(\"Sitting on sofa1.\")")])
         // Facing is refused for good, echoing the key into the stage's error.
         .on("which way should you face", [Reply::EchoHeaders(401)]);
     let script = sitting_on(script, &scene, "sofa1", vec![]);
     let server = ScriptedServer::start(script).unwrap();
-    let backend = VlmBackend::from_config(bibo_vlm::VlmConfig { api_key_env: KEY_VAR.into(), ..config(&server) }).unwrap();
+    let backend = VlmBackend::from_config(bibo_vlm::VlmConfig {
+        api_key_env: KEY_VAR.into(),
+        ..config(&server)
+    })
+    .unwrap();
     let mut pipeline = pipeline_with(backend, &scene);
     let out = pipeline.on_instruction("Sit on the sofa");
 
-    let CompilerState::Failed(why) = &out.state else { panic!("{:?}", out.state) };
-    assert!(why.contains("HTTP 401") && why.contains("authorization: Bearer <redacted>"), "{why}");
+    let CompilerState::Failed(why) = &out.state else {
+        panic!("{:?}", out.state)
+    };
+    assert!(
+        why.contains("HTTP 401") && why.contains("authorization: Bearer <redacted>"),
+        "{why}"
+    );
     let reqs = server.requests();
-    assert!(reqs.iter().all(|r| r.header("authorization") == Some(&format!("Bearer {KEY}"))), "the key is sent");
+    assert!(
+        reqs.iter()
+            .all(|r| r.header("authorization") == Some(&format!("Bearer {KEY}"))),
+        "the key is sent"
+    );
 
     let dir = std::env::temp_dir().join(format!("bibo-vlm-key-hygiene-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let step = StepWriter::new(&dir).unwrap().write("Sit on the sofa", &out).unwrap();
+    let step = StepWriter::new(&dir)
+        .unwrap()
+        .write("Sit on the sofa", &out)
+        .unwrap();
     let saved = files(&dir);
     assert!(saved.iter().any(|p| p.ends_with("plan.json")), "{saved:?}");
-    assert!(saved.iter().filter(|p| p.extension().is_some_and(|e| e == "png")).count() >= 3, "images saved: {saved:?}");
-    assert!(saved.iter().filter(|p| p.extension().is_some_and(|e| e == "txt")).count() >= 10, "prompts saved: {saved:?}");
+    assert!(
+        saved
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "png"))
+            .count()
+            >= 3,
+        "images saved: {saved:?}"
+    );
+    assert!(
+        saved
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "txt"))
+            .count()
+            >= 10,
+        "prompts saved: {saved:?}"
+    );
     let plan = std::fs::read_to_string(step.join("plan.json")).unwrap();
-    assert!(plan.contains("Bearer <redacted>"), "the echoed error is kept, scrubbed");
+    assert!(
+        plan.contains("Bearer <redacted>"),
+        "the echoed error is kept, scrubbed"
+    );
     for path in &saved {
         let bytes = std::fs::read(path).unwrap();
-        assert!(!bytes.windows(KEY.len()).any(|w| w == KEY.as_bytes()), "{} holds the key", path.display());
+        assert!(
+            !bytes.windows(KEY.len()).any(|w| w == KEY.as_bytes()),
+            "{} holds the key",
+            path.display()
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 
     let logged = String::from_utf8(logs.0.lock().unwrap().clone()).unwrap();
-    assert!(logged.contains("VLM request failed, retrying"), "the retry is logged:\n{logged}");
+    assert!(
+        logged.contains("VLM request failed, retrying"),
+        "the retry is logged:\n{logged}"
+    );
     assert!(logged.contains("<redacted>"), "{logged}");
     assert!(!logged.contains(KEY), "the log holds the key:\n{logged}");
 }

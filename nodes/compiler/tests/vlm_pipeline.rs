@@ -15,19 +15,48 @@ fn a_format_violation_is_asked_again_and_the_action_still_compiles() {
         .on("Clear instructions:", [Reply::answer("Sit on the sofa1.")])
         .on("Details to give", [details()])
         .on("which way should you face", [Reply::answer(">>>1<<<")])
-        .on_last("Position:", [Reply::answer("start(\"Sitting on sofa1.\")"), Reply::answer("skip()")]);
-    let script = sitting_on(script, &scene, "sofa1", vec![Reply::answer("I would stand in front of it.")]);
+        .on_last(
+            "Position:",
+            [
+                Reply::answer("start(\"Sitting on sofa1.\")"),
+                Reply::answer("skip()"),
+            ],
+        );
+    let script = sitting_on(
+        script,
+        &scene,
+        "sofa1",
+        vec![Reply::answer("I would stand in front of it.")],
+    );
     let server = ScriptedServer::start(script).unwrap();
     let mut p = pipeline(&server, &scene);
     let out = p.on_instruction("Sit on the sofa");
     assert_eq!(out.state, CompilerState::Running, "{:?}", out.log);
     assert_eq!(starts(&out.commands), ["sofa1"]);
-    let directions: Vec<_> = out.log.iter().filter(|l| l.stage == Stage::Direction).collect();
+    let directions: Vec<_> = out
+        .log
+        .iter()
+        .filter(|l| l.stage == Stage::Direction)
+        .collect();
     assert_eq!(directions.len(), 2, "asked again once");
-    assert!(directions[0].answer["error"].as_str().unwrap().contains("no marker number"), "{:?}", directions[0].answer);
-    let reqs: Vec<_> = server.requests().into_iter().filter(|r| r.all_text().contains("which marker should you stand at")).collect();
+    assert!(
+        directions[0].answer["error"]
+            .as_str()
+            .unwrap()
+            .contains("no marker number"),
+        "{:?}",
+        directions[0].answer
+    );
+    let reqs: Vec<_> = server
+        .requests()
+        .into_iter()
+        .filter(|r| r.all_text().contains("which marker should you stand at"))
+        .collect();
     assert_eq!(reqs.len(), 2);
-    assert_eq!(reqs[0].messages, reqs[1].messages, "a format violation is a plain rollback: the same question");
+    assert_eq!(
+        reqs[0].messages, reqs[1].messages,
+        "a format violation is a plain rollback: the same question"
+    );
     // One refine, two next-action rounds, 5 × (roles, details), 2 directions, one facing, one contact point.
     assert_eq!(server.requests().len(), 1 + 2 + 10 + 2 + 1 + 1);
 }
@@ -36,53 +65,108 @@ fn a_format_violation_is_asked_again_and_the_action_still_compiles() {
 fn a_conflict_reflects_with_the_reason_in_the_next_request() {
     let scene = scene();
     let script = Script::new()
-        .on("Clear instructions:", [Reply::answer("Sit on the sofa1. Sit on the chair1.")])
+        .on(
+            "Clear instructions:",
+            [Reply::answer("Sit on the sofa1. Sit on the chair1.")],
+        )
         .on("Details to give", [details()])
         .on("which way should you face", [Reply::answer(">>>1<<<")])
         .on("Reason: You are performing", [Reply::answer("skip()")])
-        .on_last("Position:", [Reply::answer("start(\"Sitting on sofa1.\")"), Reply::answer("start(\"Sitting on chair1.\")")])
-        .on("Sentence: Sitting on <chair1>", [Reply::answer("target: <chair1>")]);
+        .on_last(
+            "Position:",
+            [
+                Reply::answer("start(\"Sitting on sofa1.\")"),
+                Reply::answer("start(\"Sitting on chair1.\")"),
+            ],
+        )
+        .on(
+            "Sentence: Sitting on <chair1>",
+            [Reply::answer("target: <chair1>")],
+        );
     let script = sitting_on(script, &scene, "sofa1", vec![]);
     let server = ScriptedServer::start(script).unwrap();
     let mut p = pipeline(&server, &scene);
     let out = p.on_instruction("Sit on the sofa and on the chair");
     assert_eq!(out.state, CompilerState::Running, "{:?}", out.log);
-    assert_eq!(starts(&out.commands), ["sofa1"], "the chair conflicts with sitting on the sofa (both use the pelvis)");
-    let plans: Vec<_> = server.requests().into_iter().filter(|r| r.all_text().contains("Reply with exactly one command")).collect();
+    assert_eq!(
+        starts(&out.commands),
+        ["sofa1"],
+        "the chair conflicts with sitting on the sofa (both use the pelvis)"
+    );
+    let plans: Vec<_> = server
+        .requests()
+        .into_iter()
+        .filter(|r| r.all_text().contains("Reply with exactly one command"))
+        .collect();
     assert_eq!(plans.len(), 3);
     let last = &plans[2].messages;
-    let rejected = last.iter().position(|(role, text)| role == "assistant" && text == "start(\"Sitting on chair1.\")");
+    let rejected = last
+        .iter()
+        .position(|(role, text)| role == "assistant" && text == "start(\"Sitting on chair1.\")");
     let rejected = rejected.expect("the rejected start stays in the conversation");
     let reflection = &last[rejected + 1].1;
-    assert!(reflection.starts_with("The command could not be carried out."), "{reflection}");
-    assert!(reflection.contains("Reason: You are performing \"Sitting on sofa1.\""), "{reflection}");
-    assert!(reflection.contains("- stop \"Sitting on sofa1.\""), "{reflection}");
-    assert!(!plans[1].all_text().contains("Reason:"), "no reflection before the conflict");
+    assert!(
+        reflection.starts_with("The command could not be carried out."),
+        "{reflection}"
+    );
+    assert!(
+        reflection.contains("Reason: You are performing \"Sitting on sofa1.\""),
+        "{reflection}"
+    );
+    assert!(
+        reflection.contains("- stop \"Sitting on sofa1.\""),
+        "{reflection}"
+    );
+    assert!(
+        !plans[1].all_text().contains("Reason:"),
+        "no reflection before the conflict"
+    );
 }
 
 #[test]
 fn a_server_sending_garbage_forever_ends_in_a_failed_state() {
     let scene = scene();
-    let server = ScriptedServer::start(Script::new().otherwise(Reply::Raw("\u{0}\u{1}not json".into()))).unwrap();
+    let server =
+        ScriptedServer::start(Script::new().otherwise(Reply::Raw("\u{0}\u{1}not json".into())))
+            .unwrap();
     let mut p = pipeline(&server, &scene);
     let out = p.on_instruction("Sit on the sofa");
-    let CompilerState::Failed(why) = &out.state else { panic!("{:?}", out.state) };
-    assert!(why.contains("refine") && why.contains("after 2 attempts") && why.contains("not JSON"), "{why}");
+    let CompilerState::Failed(why) = &out.state else {
+        panic!("{:?}", out.state)
+    };
+    assert!(
+        why.contains("refine") && why.contains("after 2 attempts") && why.contains("not JSON"),
+        "{why}"
+    );
     assert!(out.commands.is_empty());
     assert_eq!(server.requests().len(), 2, "1 + max_retries");
-    assert!(!why.contains('\u{0}'), "control bytes of the body are not passed on: {why:?}");
-    assert_eq!(p.state(), CompilerState::Idle, "nothing had started: the previous (no) instruction carries on");
+    assert!(
+        !why.contains('\u{0}'),
+        "control bytes of the body are not passed on: {why:?}"
+    );
+    assert_eq!(
+        p.state(),
+        CompilerState::Idle,
+        "nothing had started: the previous (no) instruction carries on"
+    );
 }
 
 #[test]
 fn an_answer_never_in_format_ends_in_a_failed_state_after_the_re_asks() {
     let scene = scene();
-    let script = Script::new().on("Clear instructions:", [Reply::answer("Sit on the sofa1.")]).otherwise(Reply::answer("Lorem ipsum."));
+    let script = Script::new()
+        .on("Clear instructions:", [Reply::answer("Sit on the sofa1.")])
+        .otherwise(Reply::answer("Lorem ipsum."));
     let server = ScriptedServer::start(script).unwrap();
     let mut p = pipeline(&server, &scene);
     let out = p.on_instruction("Sit on the sofa");
-    let CompilerState::Failed(why) = &out.state else { panic!("{:?}", out.state) };
-    assert!(why.contains("next_action") && why.contains("no skip()"), "{why}");
+    let CompilerState::Failed(why) = &out.state else {
+        panic!("{:?}", out.state)
+    };
+    assert!(
+        why.contains("next_action") && why.contains("no skip()"),
+        "{why}"
+    );
     let retries = PipelineParams::default().format_retries;
     assert_eq!(server.requests().len(), 1 + 1 + retries);
 }

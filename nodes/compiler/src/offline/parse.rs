@@ -5,8 +5,8 @@ use bibo_core::scene::{Scene, SceneObject};
 use bibo_tasks::{Hand, InteractionType};
 
 use super::lexicon::{
-    default_family, family, rest_kind, FILLER, REST_PHRASES, INTENTS, KNOWN_CATEGORIES, NOUNS, SEQUENCE_MARKS,
-    SIMULTANEOUS_MARKS, VERBS,
+    default_family, family, rest_kind, FILLER, INTENTS, KNOWN_CATEGORIES, NOUNS, REST_PHRASES,
+    SEQUENCE_MARKS, SIMULTANEOUS_MARKS, VERBS,
 };
 
 /// One understood interaction.

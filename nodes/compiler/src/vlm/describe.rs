@@ -14,9 +14,17 @@ pub fn objects(scene: &Scene) -> String {
         .map(|o| {
             let n = object_number(scene, o.id).unwrap_or(0);
             let [x, y, _] = o.placement.position;
-            let children: Vec<&str> =
-                scene.objects.iter().filter(|c| c.parent == Some(o.id)).map(|c| c.name.as_str()).collect();
-            let containing = if children.is_empty() { String::new() } else { format!(", containing [{}]", children.join(", ")) };
+            let children: Vec<&str> = scene
+                .objects
+                .iter()
+                .filter(|c| c.parent == Some(o.id))
+                .map(|c| c.name.as_str())
+                .collect();
+            let containing = if children.is_empty() {
+                String::new()
+            } else {
+                format!(", containing [{}]", children.join(", "))
+            };
             format!("- {n}: {} ({x:.1}, {y:.1}){containing}", o.name)
         })
         .collect::<Vec<_>>()
@@ -25,7 +33,12 @@ pub fn objects(scene: &Scene) -> String {
 
 /// The refined instructions as a numbered list.
 pub fn numbered(lines: &[String]) -> String {
-    lines.iter().enumerate().map(|(i, l)| format!("{}. {l}", i + 1)).collect::<Vec<_>>().join("\n")
+    lines
+        .iter()
+        .enumerate()
+        .map(|(i, l)| format!("{}. {l}", i + 1))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// `(x, y)` in metres.
@@ -63,7 +76,11 @@ pub fn holding(agent: &AgentSnapshot) -> String {
 
 /// The agent's state for the details prompt ("holding nothing", "holding book1 and sitting ...").
 pub fn state(agent: &AgentSnapshot) -> String {
-    let held = if agent.held.is_empty() { "holding nothing".to_string() } else { format!("holding {}", agent.held.join(" and ")) };
+    let held = if agent.held.is_empty() {
+        "holding nothing".to_string()
+    } else {
+        format!("holding {}", agent.held.join(" and "))
+    };
     let doing: Vec<&str> = agent
         .actions
         .iter()
@@ -201,8 +218,15 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(position(&agent), "(1.2, -0.5)");
-        assert_eq!(actions(&[], &agent), "[(\"Sitting on sofa1.\", 3.0s, executing)]");
-        let done = ActionReport { progress: Progress::Done, action: "Standing.".into(), ..agent.actions[0].clone() };
+        assert_eq!(
+            actions(&[], &agent),
+            "[(\"Sitting on sofa1.\", 3.0s, executing)]"
+        );
+        let done = ActionReport {
+            progress: Progress::Done,
+            action: "Standing.".into(),
+            ..agent.actions[0].clone()
+        };
         assert!(actions(&[done], &agent).starts_with("[(\"Standing.\", 3.0s, done), (\"Sitting"));
         assert_eq!(holding(&agent), "{book1}");
         assert_eq!(state(&agent), "holding book1, and you are sitting on sofa1");
@@ -211,13 +235,22 @@ mod tests {
 
     #[test]
     fn label_texts() {
-        let labels: Vec<DirectionLabel> = [1, 2, 5].iter().map(|&n| DirectionLabel::new(n).unwrap()).collect();
+        let labels: Vec<DirectionLabel> = [1, 2, 5]
+            .iter()
+            .map(|&n| DirectionLabel::new(n).unwrap())
+            .collect();
         assert_eq!(
             direction_labels(&labels, "sofa1"),
             "- Label 1 is in front of the sofa1\n- Label 2 is at the front-left of the sofa1\n- Label 5 is behind the sofa1"
         );
         let f = facing_labels("tv1");
-        assert!(f.starts_with("- Arrow 1: 0°, facing the tv1\n- Arrow 2: 45°, turned 45° to the left"), "{f}");
-        assert!(f.contains("- Arrow 5: 180°, facing away from the tv1") && f.ends_with("turned 45° to the right of facing the tv1"));
+        assert!(
+            f.starts_with("- Arrow 1: 0°, facing the tv1\n- Arrow 2: 45°, turned 45° to the left"),
+            "{f}"
+        );
+        assert!(
+            f.contains("- Arrow 5: 180°, facing away from the tv1")
+                && f.ends_with("turned 45° to the right of facing the tv1")
+        );
     }
 }

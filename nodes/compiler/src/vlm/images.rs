@@ -3,7 +3,10 @@
 use crate::backend::StageError;
 use bibo_core::labels::DirectionLabel;
 use bibo_core::scene::{Scene, SceneObject};
-use bibo_render::{anchor_views, birds_eye, grid_view_with, multi_views, to_png, BirdsEyeOptions, GridOptions, GridView};
+use bibo_render::{
+    anchor_views, birds_eye, grid_view_with, multi_views, to_png, BirdsEyeOptions, GridOptions,
+    GridView,
+};
 use bibo_vlm::PngImage;
 
 fn png(name: String, bytes: Vec<u8>) -> Result<PngImage, StageError> {
@@ -16,21 +19,33 @@ fn render_error(what: &str, e: impl std::fmt::Display) -> StageError {
 
 /// The scene object called `name`.
 pub fn object<'a>(scene: &'a Scene, name: &str) -> Result<&'a SceneObject, StageError> {
-    scene.object(name).ok_or_else(|| StageError::Refused(format!("the scene has no object '{name}'")))
+    scene
+        .object(name)
+        .ok_or_else(|| StageError::Refused(format!("the scene has no object '{name}'")))
 }
 
 /// The labelled views from the room's corners (refinement, next action).
 pub fn scene_views(scene: &Scene) -> Result<Vec<PngImage>, StageError> {
-    multi_views(scene).iter().enumerate().map(|(k, v)| png(format!("scene_view_{}", k + 1), to_png(&v.image))).collect()
+    multi_views(scene)
+        .iter()
+        .enumerate()
+        .map(|(k, v)| png(format!("scene_view_{}", k + 1), to_png(&v.image)))
+        .collect()
 }
 
 /// The anchor seen from its unoccluded directions, with the direction markers.
 pub fn anchor_images(scene: &Scene, anchor: &SceneObject) -> Result<Vec<PngImage>, StageError> {
     let views = anchor_views(scene, anchor.id).map_err(|e| render_error("anchor views", e))?;
     if views.is_empty() {
-        return Err(StageError::Backend(format!("every view of {} is occluded", anchor.name)));
+        return Err(StageError::Backend(format!(
+            "every view of {} is occluded",
+            anchor.name
+        )));
     }
-    views.iter().map(|v| png(format!("anchor_view_{}", v.direction), to_png(&v.image))).collect()
+    views
+        .iter()
+        .map(|v| png(format!("anchor_view_{}", v.direction), to_png(&v.image)))
+        .collect()
 }
 
 /// The bird's-eye map with stand points along `direction` from the anchor, and each drawn
@@ -48,12 +63,23 @@ pub fn distance_map(
         ..BirdsEyeOptions::default()
     };
     let map = birds_eye(scene, &opts).map_err(|e| render_error("bird's-eye map", e))?;
-    let labels = map.distance_labels.iter().map(|d| (d.label, d.distance as f32)).collect();
-    Ok((png("birds_eye_distance".into(), to_png(&map.image))?, labels))
+    let labels = map
+        .distance_labels
+        .iter()
+        .map(|d| (d.label, d.distance as f32))
+        .collect();
+    Ok((
+        png("birds_eye_distance".into(), to_png(&map.image))?,
+        labels,
+    ))
 }
 
 /// The bird's-eye map with facing arrows at `stand`; arrow 1 faces `faced` (drawn red).
-pub fn facing_map(scene: &Scene, faced: &SceneObject, stand: [f32; 2]) -> Result<PngImage, StageError> {
+pub fn facing_map(
+    scene: &Scene,
+    faced: &SceneObject,
+    stand: [f32; 2],
+) -> Result<PngImage, StageError> {
     let opts = BirdsEyeOptions {
         target: Some(faced.id),
         anchor: Some(faced.id),
@@ -66,14 +92,29 @@ pub fn facing_map(scene: &Scene, faced: &SceneObject, stand: [f32; 2]) -> Result
 
 /// The side of `object` that `stand` is on (its direction label).
 pub fn side_of(object: &SceneObject, stand: [f32; 2]) -> DirectionLabel {
-    let local = object.placement.to_local([stand[0], stand[1], object.placement.position[2]]);
+    let local = object
+        .placement
+        .to_local([stand[0], stand[1], object.placement.position[2]]);
     DirectionLabel::nearest([local[0], local[1]])
 }
 
 /// The 8×8 grid view of `object` from the side the agent stands on.
-pub fn grid_image(scene: &Scene, object: &SceneObject, stand: [f32; 2]) -> Result<(PngImage, GridView), StageError> {
+pub fn grid_image(
+    scene: &Scene,
+    object: &SceneObject,
+    stand: [f32; 2],
+) -> Result<(PngImage, GridView), StageError> {
     let side = side_of(object, stand);
-    let view = grid_view_with(scene, object.id, &GridOptions { direction: u32::from(side.number()) })
-        .map_err(|e| render_error("grid view", e))?;
-    Ok((png(format!("grid_{}", side.side()), to_png(&view.image))?, view))
+    let view = grid_view_with(
+        scene,
+        object.id,
+        &GridOptions {
+            direction: u32::from(side.number()),
+        },
+    )
+    .map_err(|e| render_error("grid view", e))?;
+    Ok((
+        png(format!("grid_{}", side.side()), to_png(&view.image))?,
+        view,
+    ))
 }

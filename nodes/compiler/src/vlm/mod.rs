@@ -9,9 +9,9 @@ pub mod describe;
 pub mod images;
 
 use crate::backend::{
-    AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, Exchange, FacingQuery, InteractionKind,
-    JointAnswer, JointMode, JointQuery, NamedImage, PlanAnswer, PlanQuery, RefineAnswer, RefineQuery, ReflectionNote,
-    Stage, StageContext, StageError,
+    AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, Exchange, FacingQuery,
+    InteractionKind, JointAnswer, JointMode, JointQuery, NamedImage, PlanAnswer, PlanQuery,
+    RefineAnswer, RefineQuery, ReflectionNote, Stage, StageContext, StageError,
 };
 use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel};
 use bibo_vlm::answer::{marker, sentences, FormatError};
@@ -88,7 +88,13 @@ pub struct VlmBackend {
 impl VlmBackend {
     /// A backend asking through `client` with `prompts`.
     pub fn new(client: VlmClient, prompts: Prompts) -> Self {
-        Self { client, prompts, exchanges: Vec::new(), rounds: Vec::new(), rounds_for: Vec::new() }
+        Self {
+            client,
+            prompts,
+            exchanges: Vec::new(),
+            rounds: Vec::new(),
+            rounds_for: Vec::new(),
+        }
     }
 
     /// A backend for the endpoint `config` names: the API key from the environment variable
@@ -116,15 +122,34 @@ impl VlmBackend {
         &self.client
     }
 
-    fn render(&self, prompt: Prompt, values: &[(&str, &str)], images: &[PngImage]) -> Result<Vec<Message>, StageError> {
-        self.prompts.get(prompt).render(values, images).map_err(|e| StageError::Backend(e.to_string()))
+    fn render(
+        &self,
+        prompt: Prompt,
+        values: &[(&str, &str)],
+        images: &[PngImage],
+    ) -> Result<Vec<Message>, StageError> {
+        self.prompts
+            .get(prompt)
+            .render(values, images)
+            .map_err(|e| StageError::Backend(e.to_string()))
     }
 
     /// The reflection message explaining `note` (paper C.2, rule-based reflection).
     fn reflection(&self, note: &ReflectionNote) -> Result<Vec<Message>, StageError> {
-        let fixes = if note.fixes.is_empty() { vec!["try another action".to_string()] } else { note.fixes.clone() };
+        let fixes = if note.fixes.is_empty() {
+            vec!["try another action".to_string()]
+        } else {
+            note.fixes.clone()
+        };
         let solutions: Vec<String> = fixes.iter().map(|f| format!("- {f}")).collect();
-        self.render(Prompt::Reflection, &[("reason", &note.reason), ("solutions", &solutions.join("\n"))], &[])
+        self.render(
+            Prompt::Reflection,
+            &[
+                ("reason", &note.reason),
+                ("solutions", &solutions.join("\n")),
+            ],
+            &[],
+        )
     }
 
     /// A single-turn stage's conversation: its prompt, then the reflection notes this stage
@@ -138,14 +163,22 @@ impl VlmBackend {
         images: &[PngImage],
     ) -> Result<Conversation, StageError> {
         let mut messages = self.render(prompt, values, images)?;
-        for note in ctx.notes.iter().filter(|n| n.stage == stage && n.action == action) {
+        for note in ctx
+            .notes
+            .iter()
+            .filter(|n| n.stage == stage && n.action == action)
+        {
             messages.extend(self.reflection(note)?);
         }
         Ok(Conversation { messages })
     }
 
     /// Sends conversations concurrently (one request each) and keeps the exchanges.
-    fn ask(&mut self, stage: Stage, conversations: &[Conversation]) -> Vec<Result<String, StageError>> {
+    fn ask(
+        &mut self,
+        stage: Stage,
+        conversations: &[Conversation],
+    ) -> Vec<Result<String, StageError>> {
         let results = self.client.complete_many(conversations);
         let key = self.client.key().cloned();
         let scrub = |t: &str| bibo_vlm::secret::scrub(key.as_ref(), t);
@@ -157,24 +190,37 @@ impl VlmBackend {
                     Ok(c) => (c.text.clone(), Ok(c.text)),
                     Err(e) => {
                         let reason = scrub(&e.to_string());
-                        (format!("(no answer: {reason})"), Err(StageError::Backend(reason)))
+                        (
+                            format!("(no answer: {reason})"),
+                            Err(StageError::Backend(reason)),
+                        )
                     }
                 };
                 let images = conversation
                     .messages
                     .iter()
                     .flat_map(Message::images)
-                    .map(|i| NamedImage { name: format!("{}.png", i.name), png: i.bytes.clone() })
+                    .map(|i| NamedImage {
+                        name: format!("{}.png", i.name),
+                        png: i.bytes.clone(),
+                    })
                     .collect();
                 let prompt = scrub(&conversation.transcript(|i| format!("{}.png", i.name)));
-                self.exchanges.push(Exchange { stage, prompt, answer: scrub(&answer), images });
+                self.exchanges.push(Exchange {
+                    stage,
+                    prompt,
+                    answer: scrub(&answer),
+                    images,
+                });
                 out
             })
             .collect()
     }
 
     fn ask_one(&mut self, stage: Stage, conversation: Conversation) -> Result<String, StageError> {
-        self.ask(stage, &[conversation]).pop().expect("one answer per conversation")
+        self.ask(stage, &[conversation])
+            .pop()
+            .expect("one answer per conversation")
     }
 
     /// The next-action rounds matching `history`, in order (status text, answer).
@@ -182,13 +228,15 @@ impl VlmBackend {
         let mut cursor = 0;
         history
             .iter()
-            .map(|h| match self.rounds[cursor..].iter().position(|(_, a)| a == h) {
-                Some(i) => {
-                    cursor += i + 1;
-                    self.rounds[cursor - 1].clone()
-                }
-                None => ("(status not recorded)".to_string(), h.clone()),
-            })
+            .map(
+                |h| match self.rounds[cursor..].iter().position(|(_, a)| a == h) {
+                    Some(i) => {
+                        cursor += i + 1;
+                        self.rounds[cursor - 1].clone()
+                    }
+                    None => ("(status not recorded)".to_string(), h.clone()),
+                },
+            )
             .collect()
     }
 }
@@ -215,10 +263,18 @@ impl Backend for VlmBackend {
         let ctx = &query.ctx;
         let views = images::scene_views(&ctx.scene)?;
         let objects = describe::objects(&ctx.scene);
-        let values = [("instruction", ctx.instruction.as_str()), ("objects", objects.as_str())];
-        let conversation = self.single_turn(Stage::Refine, Prompt::Refine, (ctx, ""), &values, &views)?;
+        let values = [
+            ("instruction", ctx.instruction.as_str()),
+            ("objects", objects.as_str()),
+        ];
+        let conversation =
+            self.single_turn(Stage::Refine, Prompt::Refine, (ctx, ""), &values, &views)?;
         let text = self.ask_one(Stage::Refine, conversation)?;
-        let instructions = sentences(&text).map_err(format)?.into_iter().map(|s| format!("{s}.")).collect();
+        let instructions = sentences(&text)
+            .map_err(format)?
+            .into_iter()
+            .map(|s| format!("{s}."))
+            .collect();
         Ok(RefineAnswer { instructions })
     }
 
@@ -231,7 +287,10 @@ impl Backend for VlmBackend {
         let views = images::scene_views(&ctx.scene)?;
         let objects = describe::objects(&ctx.scene);
         let instructions = describe::numbered(&query.refined);
-        let values = [("objects", objects.as_str()), ("instruction", instructions.as_str())];
+        let values = [
+            ("objects", objects.as_str()),
+            ("instruction", instructions.as_str()),
+        ];
         let mut messages = self.render(Prompt::NextAction, &values, &views)?;
         let turn = |backend: &Self, status: &str| -> Result<Vec<Message>, StageError> {
             backend.render(Prompt::NextActionTurn, &[("status", status)], &[])
@@ -243,7 +302,10 @@ impl Backend for VlmBackend {
         // Rejected starts stay in the conversation with the reason (paper C.2 box "Explicit
         // Insertion of Reflection Results").
         for note in &ctx.notes {
-            messages.push(Message::text(Role::Assistant, command_text(&PlanAnswer::Start(note.action.clone()))));
+            messages.push(Message::text(
+                Role::Assistant,
+                command_text(&PlanAnswer::Start(note.action.clone())),
+            ));
             messages.extend(self.reflection(note)?);
         }
         let status = format!(
@@ -266,11 +328,35 @@ impl Backend for VlmBackend {
         let mut conversations = Vec::new();
         for k in 1..=query.instances {
             let instance = format!("VLM-{k}");
-            let roles = [("instance", instance.as_str()), ("caption", marked.as_str())];
-            let details = [("instance", instance.as_str()), ("caption", marked.as_str()), ("state", state.as_str())];
+            let roles = [
+                ("instance", instance.as_str()),
+                ("caption", marked.as_str()),
+            ];
+            let details = [
+                ("instance", instance.as_str()),
+                ("caption", marked.as_str()),
+                ("state", state.as_str()),
+            ];
             let pair = self
-                .single_turn(Stage::Attributes, Prompt::Roles, (ctx, &query.action), &roles, &[])
-                .and_then(|r| Ok((r, self.single_turn(Stage::Attributes, Prompt::Details, (ctx, &query.action), &details, &[])?)));
+                .single_turn(
+                    Stage::Attributes,
+                    Prompt::Roles,
+                    (ctx, &query.action),
+                    &roles,
+                    &[],
+                )
+                .and_then(|r| {
+                    Ok((
+                        r,
+                        self.single_turn(
+                            Stage::Attributes,
+                            Prompt::Details,
+                            (ctx, &query.action),
+                            &details,
+                            &[],
+                        )?,
+                    ))
+                });
             match pair {
                 Ok((r, d)) => {
                     conversations.push(r);
@@ -284,8 +370,10 @@ impl Backend for VlmBackend {
         texts
             .chunks(2)
             .map(|pair| {
-                let roles = answers::roles(pair[0].as_ref().map_err(Clone::clone)?, &names).map_err(format)?;
-                let details = answers::details(pair[1].as_ref().map_err(Clone::clone)?).map_err(format)?;
+                let roles = answers::roles(pair[0].as_ref().map_err(Clone::clone)?, &names)
+                    .map_err(format)?;
+                let details =
+                    answers::details(pair[1].as_ref().map_err(Clone::clone)?).map_err(format)?;
                 Ok(Attributes {
                     caption: details.caption,
                     roles,
@@ -304,13 +392,26 @@ impl Backend for VlmBackend {
         let labels = describe::direction_labels(&query.available, &query.anchor);
         let values = [
             ("anchor", query.anchor.as_str()),
-            ("marker_meaning", describe::marker_meaning(query.interaction)),
+            (
+                "marker_meaning",
+                describe::marker_meaning(query.interaction),
+            ),
             ("labels", labels.as_str()),
             ("caption", query.caption.as_str()),
         ];
-        let conversation = self.single_turn(Stage::Direction, Prompt::Direction, (ctx, &query.action), &values, &views)?;
+        let conversation = self.single_turn(
+            Stage::Direction,
+            Prompt::Direction,
+            (ctx, &query.action),
+            &values,
+            &views,
+        )?;
         let text = self.ask_one(Stage::Direction, conversation)?;
-        let valid: Vec<u32> = query.available.iter().map(|l| u32::from(l.number())).collect();
+        let valid: Vec<u32> = query
+            .available
+            .iter()
+            .map(|l| u32::from(l.number()))
+            .collect();
         let n = marker(&text, &valid).map_err(format)?;
         Ok(DirectionLabel::new(n as u8).expect("one of the available labels"))
     }
@@ -324,14 +425,23 @@ impl Backend for VlmBackend {
         let shown: Vec<(u32, DistanceLabel, f32)> = drawn
             .iter()
             .filter_map(|&(n, d)| {
-                let label = query.available.iter().find(|l| (l.gap() - d).abs() < DISTANCE_MATCH_M)?;
+                let label = query
+                    .available
+                    .iter()
+                    .find(|l| (l.gap() - d).abs() < DISTANCE_MATCH_M)?;
                 Some((n, *label, d))
             })
             .collect();
         if shown.is_empty() {
-            return Err(StageError::Backend(format!("no stand point along direction {} of {} is free", query.direction, query.anchor)));
+            return Err(StageError::Backend(format!(
+                "no stand point along direction {} of {} is free",
+                query.direction, query.anchor
+            )));
         }
-        let labels = describe::distance_labels(&shown.iter().map(|s| (s.0, s.2)).collect::<Vec<_>>(), &query.anchor);
+        let labels = describe::distance_labels(
+            &shown.iter().map(|s| (s.0, s.2)).collect::<Vec<_>>(),
+            &query.anchor,
+        );
         let objects = describe::objects(&ctx.scene);
         let values = [
             ("target", target.name.as_str()),
@@ -339,7 +449,13 @@ impl Backend for VlmBackend {
             ("labels", labels.as_str()),
             ("caption", query.caption.as_str()),
         ];
-        let conversation = self.single_turn(Stage::Distance, Prompt::Distance, (ctx, &query.action), &values, &[map])?;
+        let conversation = self.single_turn(
+            Stage::Distance,
+            Prompt::Distance,
+            (ctx, &query.action),
+            &values,
+            &[map],
+        )?;
         let text = self.ask_one(Stage::Distance, conversation)?;
         let valid: Vec<u32> = shown.iter().map(|s| s.0).collect();
         let n = marker(&text, &valid).map_err(format)?;
@@ -363,7 +479,13 @@ impl Backend for VlmBackend {
             ("labels", labels.as_str()),
             ("caption", query.caption.as_str()),
         ];
-        let conversation = self.single_turn(Stage::Facing, Prompt::Facing, (ctx, &query.action), &values, &map)?;
+        let conversation = self.single_turn(
+            Stage::Facing,
+            Prompt::Facing,
+            (ctx, &query.action),
+            &values,
+            &map,
+        )?;
         let text = self.ask_one(Stage::Facing, conversation)?;
         let valid: Vec<u32> = FacingLabel::all().map(|l| u32::from(l.number())).collect();
         let n = marker(&text, &valid).map_err(format)?;
@@ -385,7 +507,13 @@ impl Backend for VlmBackend {
             JointMode::Full => Prompt::JointTarget,
             JointMode::Surface => Prompt::ContactPoint,
         };
-        let conversation = self.single_turn(Stage::KeyJoint, prompt, (ctx, &query.action), &values, &[grid])?;
+        let conversation = self.single_turn(
+            Stage::KeyJoint,
+            prompt,
+            (ctx, &query.action),
+            &values,
+            &[grid],
+        )?;
         let text = self.ask_one(Stage::KeyJoint, conversation)?;
         let mut answer = match query.mode {
             JointMode::Full => {
@@ -411,9 +539,14 @@ impl Backend for VlmBackend {
                 }
             }
         };
-        let point = view.cell_point(u32::from(answer.cell.number())).ok_or_else(|| {
-            StageError::Format(format!("label {} is not on the {} in the picture", answer.cell, query.object))
-        })?;
+        let point = view
+            .cell_point(u32::from(answer.cell.number()))
+            .ok_or_else(|| {
+                StageError::Format(format!(
+                    "label {} is not on the {} in the picture",
+                    answer.cell, query.object
+                ))
+            })?;
         answer.surface_point = Some([point[0] as f32, point[1] as f32, point[2] as f32]);
         Ok(answer)
     }
@@ -433,15 +566,31 @@ mod tests {
 
     #[test]
     fn node_parameters_pick_the_section_file_and_overrides() {
-        let p = params("vlm: {model: m1, max_retries: 3}\nvlm_url: http://127.0.0.1:9/v1\n").unwrap();
+        let p =
+            params("vlm: {model: m1, max_retries: 3}\nvlm_url: http://127.0.0.1:9/v1\n").unwrap();
         let c = p.config().unwrap();
-        assert_eq!((c.model.as_str(), c.max_retries, c.base_url.as_str()), ("m1", 3, "http://127.0.0.1:9/v1"));
+        assert_eq!(
+            (c.model.as_str(), c.max_retries, c.base_url.as_str()),
+            ("m1", 3, "http://127.0.0.1:9/v1")
+        );
         let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/vlm.yaml");
-        let p = params(&format!("vlm_config: {}\nvlm_model: qwen2.5-vl\n", shipped.display())).unwrap();
+        let p = params(&format!(
+            "vlm_config: {}\nvlm_model: qwen2.5-vl\n",
+            shipped.display()
+        ))
+        .unwrap();
         assert_eq!(p.config().unwrap().model, "qwen2.5-vl");
         assert_eq!(params("").unwrap().config().unwrap(), VlmConfig::default());
-        assert!(params("vlm: {modle: x}").unwrap().config().unwrap_err().contains("modle"));
-        assert!(params("vlm_url: ftp://x").unwrap().config().unwrap_err().contains("base_url"));
+        assert!(params("vlm: {modle: x}")
+            .unwrap()
+            .config()
+            .unwrap_err()
+            .contains("modle"));
+        assert!(params("vlm_url: ftp://x")
+            .unwrap()
+            .config()
+            .unwrap_err()
+            .contains("base_url"));
         assert!(params("vlm_url: 3").is_err());
     }
 }

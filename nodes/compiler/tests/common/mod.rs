@@ -17,7 +17,10 @@ use std::sync::Arc;
 
 /// Generated living room 1 (sofa1, chair1, tv1, ...).
 pub fn scene() -> Arc<Scene> {
-    Arc::new(bibo_scene::build_scene(&bibo_scene::GenOptions::default(), 1)) // livingroom_0001
+    Arc::new(bibo_scene::build_scene(
+        &bibo_scene::GenOptions::default(),
+        1,
+    )) // livingroom_0001
 }
 
 /// The scripted server's endpoint with fast retries.
@@ -37,12 +40,23 @@ pub fn config(server: &ScriptedServer) -> VlmConfig {
 /// A pipeline over `backend` in `scene`.
 pub fn pipeline_with(backend: VlmBackend, scene: &Arc<Scene>) -> Pipeline {
     let map = ObstacleMap::build(scene, &NavigatorParams::default()).unwrap();
-    Pipeline::new(Box::new(backend), scene.clone(), map, PipelineParams::default())
+    Pipeline::new(
+        Box::new(backend),
+        scene.clone(),
+        map,
+        PipelineParams::default(),
+    )
 }
 
 /// A pipeline asking the scripted server, with no API key.
 pub fn pipeline(server: &ScriptedServer, scene: &Arc<Scene>) -> Pipeline {
-    pipeline_with(VlmBackend::new(VlmClient::new(config(server), None).unwrap(), Prompts::shipped()), scene)
+    pipeline_with(
+        VlmBackend::new(
+            VlmClient::new(config(server), None).unwrap(),
+            Prompts::shipped(),
+        ),
+        scene,
+    )
 }
 
 /// A direction marker of `object` on free floor, and a grid label on the object as seen from there.
@@ -56,22 +70,51 @@ pub fn free_labels(scene: &Scene, object: &str) -> (DirectionLabel, u32) {
         });
         [w[0], w[1]]
     };
-    let direction = DirectionLabel::all().find(|&l| map.is_free_at(stand(l))).expect("a free side");
+    let direction = DirectionLabel::all()
+        .find(|&l| map.is_free_at(stand(l)))
+        .expect("a free side");
     let side = side_of(o, stand(direction));
-    let grid = bibo_render::grid_view_with(scene, o.id, &bibo_render::GridOptions { direction: u32::from(side.number()) }).unwrap();
-    let cell = [36, 28, 37, 29].into_iter().chain(1..=64).find(|&n| grid.cell_point(n).is_some()).unwrap();
+    let grid = bibo_render::grid_view_with(
+        scene,
+        o.id,
+        &bibo_render::GridOptions {
+            direction: u32::from(side.number()),
+        },
+    )
+    .unwrap();
+    let cell = [36, 28, 37, 29]
+        .into_iter()
+        .chain(1..=64)
+        .find(|&n| grid.cell_point(n).is_some())
+        .unwrap();
     (direction, cell)
 }
 
 /// Answers for sitting on `object` (roles, details, pose, contact point).
-pub fn sitting_on(script: Script, scene: &Scene, object: &str, direction_replies: Vec<Reply>) -> Script {
+pub fn sitting_on(
+    script: Script,
+    scene: &Scene,
+    object: &str,
+    direction_replies: Vec<Reply>,
+) -> Script {
     let (direction, cell) = free_labels(scene, object);
     let mut direction_replies = direction_replies;
     direction_replies.push(Reply::answer(format!(">>>{}<<<", direction.number())));
     script
-        .on(&format!("Sentence: Sitting on <{object}>"), [Reply::answer(format!("target: <{object}>"))])
-        .on(&format!("The pictures show the {object} from several viewpoints"), direction_replies)
-        .on(&format!("touches the {object}"), [Reply::answer(format!("- Target Point: seat\n- Label: {cell}\n- Force: yes"))])
+        .on(
+            &format!("Sentence: Sitting on <{object}>"),
+            [Reply::answer(format!("target: <{object}>"))],
+        )
+        .on(
+            &format!("The pictures show the {object} from several viewpoints"),
+            direction_replies,
+        )
+        .on(
+            &format!("touches the {object}"),
+            [Reply::answer(format!(
+                "- Target Point: seat\n- Label: {cell}\n- Force: yes"
+            ))],
+        )
 }
 
 /// Details of a contact with the pelvis.
@@ -81,5 +124,9 @@ pub fn details() -> Reply {
 
 /// The anchors of the START commands.
 pub fn starts(commands: &[ActionCommand]) -> Vec<&str> {
-    commands.iter().filter(|c| c.op == ActionCommand::OP_START).map(|c| c.anchor_object.as_str()).collect()
+    commands
+        .iter()
+        .filter(|c| c.op == ActionCommand::OP_START)
+        .map(|c| c.anchor_object.as_str())
+        .collect()
 }
