@@ -215,20 +215,22 @@ fn secs(s: f64, what: &str) -> anyhow::Result<Duration> {
 }
 
 fn run(cli: Cli) -> anyhow::Result<i32> {
-    let shutdown = Shutdown::on_signals()?;
+    // Installed only by the commands that watch the flag: the others keep the default
+    // action, so Ctrl-C ends them at once instead of being swallowed.
+    let stop_flag = Shutdown::on_signals;
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
         Command::Run(args) => {
-            let (ending, summary) = bibo::run::run(&args.options()?, &shutdown)?;
+            let (ending, summary) = bibo::run::run(&args.options()?, &stop_flag()?)?;
             println!("{summary}");
             Ok(ending.exit_code())
         }
         Command::Render(cmd) => bibo::render::run(cmd),
         Command::Compiler(cmd) => bibo::compiler::run(cmd),
         Command::Online(cmd) => bibo::executor::run(cmd),
-        Command::Train(args) => bibo::train::train(args),
+        Command::Train(args) => bibo::train::train(args, &stop_flag()?),
         Command::Executor(cmd) => bibo::train::executor(cmd),
-        Command::Eval(args) => bibo::eval::run(&args, &shutdown),
+        Command::Eval(args) => bibo::eval::run(&args, &stop_flag()?),
         Command::Launch {
             file,
             args,
@@ -242,6 +244,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 settings.insert(k.to_string(), v.to_string());
             }
             let launch = LaunchFile::load(&file, &settings)?;
+            let shutdown = stop_flag()?;
             if in_process {
                 supervisor::run_in_process(&launch, &shutdown)?;
                 Ok(0)
@@ -265,12 +268,12 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             let entry = nodes::find(&exec)
                 .with_context(|| format!("no bibo node '{exec}' (see `bibo node --list`)"))?;
             let args = NodeArgs::parse(ros_args)?;
-            let node = BiboNode::new(entry.default_name, &args, shutdown)?;
+            let node = BiboNode::new(entry.default_name, &args, stop_flag()?)?;
             (entry.run)(node)?;
             Ok(0)
         }
         Command::Topic(cmd) => {
-            let mut node = tool_node(shutdown)?;
+            let mut node = tool_node(stop_flag()?)?;
             match cmd {
                 TopicCommand::List { show_types, wait } => {
                     topic::list(&node, secs(wait, "--wait")?, show_types)?
@@ -413,7 +416,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                         .unwrap_or_default();
                     PathBuf::from(format!("bibo_bag_{}", t.as_secs()))
                 });
-                let mut node = tool_node(shutdown)?;
+                let mut node = tool_node(stop_flag()?)?;
                 let opts = record::RecordOptions {
                     topics,
                     all,
@@ -432,7 +435,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 topics,
                 wait_matched,
             } => {
-                let mut node = tool_node(shutdown)?;
+                let mut node = tool_node(stop_flag()?)?;
                 let opts = play::PlayOptions {
                     rate,
                     clock,

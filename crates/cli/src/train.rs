@@ -3,6 +3,7 @@
 //! `bibo executor metrics`: reconstruction and control errors of a checkpoint.
 
 use std::io::{IsTerminal, Write};
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context as _};
@@ -12,6 +13,7 @@ use bibo_executor::metrics::{control_errors, reconstruction_mpjpe, MetricsOption
 use bibo_executor::text::TextEncoder;
 use bibo_executor::training::{load_split, Progress, RunOptions, Stage, TrainingRun};
 use bibo_executor::{ExecutorConfig, ExecutorModel};
+use bibo_runtime::Shutdown;
 use candle_core::Device;
 use clap::{Args, Subcommand, ValueEnum};
 
@@ -158,8 +160,9 @@ fn text_encoder(args: &DataArgs, device: &Device) -> anyhow::Result<TextEncoder>
     })
 }
 
-/// Runs `bibo train`.
-pub fn train(args: TrainArgs) -> anyhow::Result<i32> {
+/// Runs `bibo train`; a stop request (Ctrl-C, SIGTERM) ends it after the current step with
+/// a resumable checkpoint.
+pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     set_threads(args.threads);
     if args.batch == 0 {
         bail!("--batch must be positive");
@@ -235,15 +238,31 @@ pub fn train(args: TrainArgs) -> anyhow::Result<i32> {
         eprintln!("resumed at step {}", run.step());
     }
     let tty = std::io::stderr().is_terminal();
-    let summary = run.run(|p| print_progress(stage, p, tty))?;
+    let summary = run.run(|p| {
+        print_progress(stage, p, tty);
+        if shutdown.requested() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })?;
     if tty {
         eprintln!();
+    }
+    if summary.interrupted {
+        eprintln!(
+            "stopped at step {} of {}: continue with --resume {}",
+            summary.steps,
+            steps,
+            summary.checkpoint.display()
+        );
     }
     println!(
         "{}",
         serde_json::json!({
             "stage": stage.name(),
             "steps": summary.steps,
+            "interrupted": summary.interrupted,
             "batch": args.batch,
             "final_loss": summary.final_loss,
             "validation_loss": summary.validation_loss,
@@ -251,7 +270,7 @@ pub fn train(args: TrainArgs) -> anyhow::Result<i32> {
             "checkpoint": summary.checkpoint,
         })
     );
-    Ok(0)
+    Ok(if summary.interrupted { 130 } else { 0 })
 }
 
 fn print_progress(stage: Stage, p: &Progress, tty: bool) {

@@ -8,6 +8,7 @@
 //! latest model checkpoint).
 
 use std::collections::HashMap;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -91,15 +92,17 @@ pub struct Progress {
 pub struct RunSummary {
     /// The stage trained.
     pub stage: Stage,
-    /// Steps done (the total).
+    /// Steps done (the total, unless interrupted).
     pub steps: usize,
+    /// The progress callback stopped the run before the total (e.g. on Ctrl-C).
+    pub interrupted: bool,
     /// Mean training loss over the last up-to-100 steps of this run.
     pub final_loss: f32,
     /// Validation loss at the end.
     pub validation_loss: f32,
     /// Wall time of this run (seconds).
     pub wall_seconds: f64,
-    /// The final model checkpoint.
+    /// The final model checkpoint (the step's own file when interrupted).
     pub checkpoint: PathBuf,
 }
 
@@ -331,8 +334,12 @@ impl<'a> TrainingRun<'a> {
     }
 
     /// Trains until `options.steps`, calling `progress` after every step; writes the
-    /// checkpoints and returns the summary.
-    pub fn run(&mut self, mut progress: impl FnMut(&Progress)) -> Result<RunSummary> {
+    /// checkpoints and returns the summary. When `progress` breaks, the run stops there
+    /// and saves a resumable checkpoint of that step (not the stage's final file).
+    pub fn run(
+        &mut self,
+        mut progress: impl FnMut(&Progress) -> ControlFlow<()>,
+    ) -> Result<RunSummary> {
         std::fs::create_dir_all(&self.options.out_dir).map_err(|source| ExecutorError::Io {
             path: self.options.out_dir.clone(),
             source,
@@ -343,6 +350,7 @@ impl<'a> TrainingRun<'a> {
         let mut recent: Vec<f32> = Vec::new();
         let mut validation = None;
         let maker = BatchMaker::new(self.train, self.model);
+        let mut interrupted = false;
         while self.step() < total {
             let windows = maker.windows(self.options.batch, &mut self.data_rng);
             let report = match self.options.stage {
@@ -375,7 +383,7 @@ impl<'a> TrainingRun<'a> {
             }
             let elapsed = started.elapsed().as_secs_f64();
             let rate = (step - first) as f64 / elapsed.max(1e-9);
-            progress(&Progress {
+            let flow = progress(&Progress {
                 step,
                 total,
                 loss: report.loss,
@@ -383,24 +391,32 @@ impl<'a> TrainingRun<'a> {
                 steps_per_second: rate,
                 eta_seconds: (total - step) as f64 / rate.max(1e-9),
             });
+            if flow.is_break() && step < total {
+                interrupted = true;
+                break;
+            }
         }
         let validation_loss = self.validation_loss()?;
-        let checkpoint = self.save(self.step())?;
-        let latest = self
-            .options
-            .out_dir
-            .join(format!("{}.safetensors", self.options.stage.name()));
-        std::fs::copy(&checkpoint, &latest).map_err(|source| ExecutorError::Io {
-            path: latest.clone(),
-            source,
-        })?;
+        let mut checkpoint = self.save(self.step())?;
+        if !interrupted {
+            let latest = self
+                .options
+                .out_dir
+                .join(format!("{}.safetensors", self.options.stage.name()));
+            std::fs::copy(&checkpoint, &latest).map_err(|source| ExecutorError::Io {
+                path: latest.clone(),
+                source,
+            })?;
+            checkpoint = latest;
+        }
         Ok(RunSummary {
             stage: self.options.stage,
             steps: self.step(),
+            interrupted,
             final_loss: recent.iter().sum::<f32>() / recent.len().max(1) as f32,
             validation_loss,
             wall_seconds: started.elapsed().as_secs_f64(),
-            checkpoint: latest,
+            checkpoint,
         })
     }
 

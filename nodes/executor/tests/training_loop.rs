@@ -1,6 +1,7 @@
 //! The training loop on a small procedural corpus: loss goes down, checkpoints are written,
 //! and a resumed run continues the step count and ends where an uninterrupted run ends.
 
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use bibo_executor::config::{DiffusionConfig, TransformerConfig};
@@ -108,7 +109,12 @@ fn vae_training_lowers_the_validation_loss_and_writes_checkpoints() {
     let mut run = TrainingRun::new(&model, &train, &val, options(&out, 40)).unwrap();
     let before = run.validation_loss().unwrap();
     let mut seen = Vec::new();
-    let summary = run.run(|p| seen.push(p.step)).unwrap();
+    let summary = run
+        .run(|p| {
+            seen.push(p.step);
+            ControlFlow::Continue(())
+        })
+        .unwrap();
     assert_eq!(seen, (1..=40).collect::<Vec<_>>());
     assert_eq!(summary.steps, 40);
     assert!(
@@ -135,14 +141,14 @@ fn a_resumed_run_continues_the_step_count_and_matches_an_uninterrupted_one() {
     let straight = model(8, &dir);
     TrainingRun::new(&straight, &train, &val, options(&tmp.path().join("a"), 8))
         .unwrap()
-        .run(|_| {})
+        .run(|_| ControlFlow::Continue(()))
         .unwrap();
 
     let first = model(8, &dir);
     let out = tmp.path().join("b");
     TrainingRun::new(&first, &train, &val, options(&out, 3))
         .unwrap()
-        .run(|_| {})
+        .run(|_| ControlFlow::Continue(()))
         .unwrap();
     let ckpt = out.join("vae-000003.safetensors");
     let resumed = ExecutorModel::load(&ckpt, &Device::Cpu).unwrap();
@@ -150,7 +156,11 @@ fn a_resumed_run_continues_the_step_count_and_matches_an_uninterrupted_one() {
     run.resume_from(&ckpt).unwrap();
     assert_eq!(run.step(), 3);
     let mut steps = Vec::new();
-    run.run(|p| steps.push(p.step)).unwrap();
+    run.run(|p| {
+        steps.push(p.step);
+        ControlFlow::Continue(())
+    })
+    .unwrap();
     assert_eq!(steps, vec![4, 5, 6, 7, 8]);
     let (a, b) = (flat(&straight), flat(&resumed));
     let worst = a
@@ -162,6 +172,54 @@ fn a_resumed_run_continues_the_step_count_and_matches_an_uninterrupted_one() {
 }
 
 #[test]
+fn a_run_stopped_by_its_progress_callback_saves_a_resumable_checkpoint_of_that_step() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (train, val, dir) = data(&tmp.path().join("corpus"));
+    let straight = model(8, &dir);
+    TrainingRun::new(&straight, &train, &val, options(&tmp.path().join("a"), 8))
+        .unwrap()
+        .run(|_| ControlFlow::Continue(()))
+        .unwrap();
+
+    let stopped = model(8, &dir);
+    let out = tmp.path().join("b");
+    // Stops at step 5, which is no multiple of checkpoint_every (3).
+    let summary = TrainingRun::new(&stopped, &train, &val, options(&out, 8))
+        .unwrap()
+        .run(|p| {
+            if p.step == 5 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap();
+    assert!(summary.interrupted);
+    assert_eq!(summary.steps, 5);
+    assert_eq!(summary.checkpoint, out.join("vae-000005.safetensors"));
+    assert!(
+        !out.join("vae.safetensors").exists(),
+        "an interrupted run wrote the final file"
+    );
+
+    let resumed = ExecutorModel::load(&summary.checkpoint, &Device::Cpu).unwrap();
+    let mut run = TrainingRun::new(&resumed, &train, &val, options(&out, 8)).unwrap();
+    run.resume_from(&summary.checkpoint).unwrap();
+    let end = run.run(|_| ControlFlow::Continue(())).unwrap();
+    assert!(!end.interrupted);
+    let (a, b) = (flat(&straight), flat(&resumed));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0f32, f32::max);
+    assert!(
+        worst < 1e-5,
+        "stopped-and-resumed weights differ by {worst}"
+    );
+}
+
+#[test]
 fn resuming_a_vae_state_as_the_denoiser_is_an_error_naming_the_file() {
     let tmp = tempfile::tempdir().unwrap();
     let (train, val, dir) = data(&tmp.path().join("corpus"));
@@ -169,7 +227,7 @@ fn resuming_a_vae_state_as_the_denoiser_is_an_error_naming_the_file() {
     let out = tmp.path().join("run");
     TrainingRun::new(&m, &train, &val, options(&out, 3))
         .unwrap()
-        .run(|_| {})
+        .run(|_| ControlFlow::Continue(()))
         .unwrap();
     let ckpt = out.join("vae-000003.safetensors");
     let mut opts = options(&out, 6);
