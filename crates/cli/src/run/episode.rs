@@ -61,6 +61,8 @@ pub struct Episode {
     last_message: String,
     /// A failure reported before any action was planned (the planner's own status).
     planner_failure: Option<String>,
+    /// The latest frame number read from `/feedback` itself.
+    feedback_frame: Option<u32>,
     /// The frame at which the simulator started again from an earlier frame.
     restarted_at: Option<u32>,
     /// Frame and wall time (s) at which everything was last seen finished, if it still is.
@@ -147,12 +149,17 @@ impl Episode {
         self.frames = self.frames.max(s.frame);
     }
 
-    /// A simulator frame number (from `/feedback`). A frame well behind the latest means
-    /// the simulator was restarted: its world began again, so the episode cannot go on.
+    /// A simulator frame number (from `/feedback`). A frame well behind the latest
+    /// feedback frame means the simulator was restarted: its world began again, so the
+    /// episode cannot go on. (Only feedback counts: statuses of later frames may be read
+    /// before the feedback that preceded them.)
     pub fn on_frame(&mut self, frame: u32) {
-        if frame + 1 < self.frames && self.restarted_at.is_none() {
-            self.restarted_at = Some(self.frames);
+        if let Some(latest) = self.feedback_frame {
+            if frame + 1 < latest && self.restarted_at.is_none() {
+                self.restarted_at = Some(latest);
+            }
         }
+        self.feedback_frame = Some(self.feedback_frame.map_or(frame, |l| l.max(frame)));
         self.frames = self.frames.max(frame);
     }
 
@@ -316,6 +323,27 @@ mod tests {
                 "the simulator restarted after frame 36; the episode's world is gone".into()
             )
         );
+    }
+
+    #[test]
+    fn regression_statuses_read_before_older_feedback_looked_like_a_simulator_restart() {
+        let mut e = Episode::new(RULE);
+        e.on_command(&start("sit"));
+        e.on_frame(54);
+        // One poll: the state machine's statuses up to frame 63 are read first, then the
+        // feedback of frames 55..=63 that they answered.
+        for f in 55..=63 {
+            e.on_status(&status(
+                f,
+                AgentStatus::STATE_NAVIGATING,
+                &[("sit", ActionStatus::EXECUTING)],
+            ));
+        }
+        for f in 55..=63 {
+            e.on_frame(f);
+        }
+        assert_eq!(e.outcome(0.0), Outcome::Running);
+        assert_eq!(e.frames(), 63);
     }
 
     #[test]
