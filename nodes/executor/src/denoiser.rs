@@ -90,23 +90,6 @@ impl Denoiser {
             ));
         }
         let device = noisy.device();
-        // Executed tokens take positions 0..L_a, future tokens continue at L_a.. in time.
-        let positions: Vec<f32> = (0..executed + future).map(|i| i as f32).collect();
-        let pos = sinusoidal(&positions, self.hidden, device)?;
-        let time = sinusoidal(t, self.hidden, device)?;
-        let time = self
-            .time_mlp
-            .1
-            .forward(&self.time_mlp.0.forward(&time)?.silu()?)?;
-        let x = self
-            .latent_in
-            .forward(noisy)?
-            .broadcast_add(&pos.narrow(0, executed, future)?.unsqueeze(0)?)?
-            .broadcast_add(&time.unsqueeze(1)?)?;
-        let executed_tokens = self
-            .executed_in
-            .forward(cond.executed)?
-            .broadcast_add(&pos.narrow(0, 0, executed)?.unsqueeze(0)?)?;
         let keep = cond.keep.reshape((b, 1))?;
         let choose = |c: Tensor, null: &Tensor| -> Result<Tensor> {
             let drop = keep.affine(-1.0, 1.0)?;
@@ -118,6 +101,25 @@ impl Denoiser {
                 .forward(cond.control_values, cond.control_masks)?,
             &self.null_control,
         )?;
+        // Executed tokens take positions 0..L_a, future tokens continue at L_a.. in time.
+        let positions: Vec<f32> = (0..executed + future).map(|i| i as f32).collect();
+        let pos = sinusoidal(&positions, self.hidden, device)?;
+        let time = sinusoidal(t, self.hidden, device)?;
+        let time = self
+            .time_mlp
+            .1
+            .forward(&self.time_mlp.0.forward(&time)?.silu()?)?;
+        // The control token is also added to every query, like the timestep: through the
+        // cross-attention alone, CPU-length training learned to ignore location targets.
+        let x = self
+            .latent_in
+            .forward(noisy)?
+            .broadcast_add(&pos.narrow(0, executed, future)?.unsqueeze(0)?)?
+            .broadcast_add(&(time + &control)?.unsqueeze(1)?)?;
+        let executed_tokens = self
+            .executed_in
+            .forward(cond.executed)?
+            .broadcast_add(&pos.narrow(0, 0, executed)?.unsqueeze(0)?)?;
         let memory = Tensor::cat(
             &[
                 executed_tokens,

@@ -23,9 +23,8 @@ fn checkpoint() -> PathBuf {
         .unwrap_or_else(|| Path::new(REPO).join("models/executor/default.safetensors"))
 }
 
-#[test]
-#[ignore = "the shipped checkpoint is under-trained (models/executor/README.md); run once it is retrained"]
-fn walking_to_a_target_two_metres_ahead_ends_within_half_a_metre() {
+/// The shipped model and caption encoder, with the online extension seeded by `seed`.
+fn extender(seed: u64) -> OnlineExtender {
     let path = checkpoint();
     let model = ExecutorModel::load(&path, &Device::Cpu).unwrap_or_else(|e| {
         panic!("{e} (the trained checkpoint comes from `bibo train`; see docs/executor.md)")
@@ -33,13 +32,17 @@ fn walking_to_a_target_two_metres_ahead_ends_within_half_a_metre() {
     let text =
         TextEncoder::load(text_encoder_dir("", Path::new(REPO)).unwrap(), &Device::Cpu).unwrap();
     let params = OnlineParams {
-        seed: 11,
+        seed,
         ..OnlineParams::default()
     };
-    let mut ex = OnlineExtender::new(model, text, params).unwrap();
-    // Standing at (1, −1) facing +Y; the target is 2 m ahead.
+    OnlineExtender::new(model, text, params).unwrap()
+}
+
+/// Walks from (1, −1) facing +Y towards `target` for `chunks` chunks, each executed
+/// kinematically; returns the root (x, y) after each chunk.
+fn walk_towards(seed: u64, target: [f32; 2], chunks: usize) -> Vec<[f32; 2]> {
+    let mut ex = extender(seed);
     let yaw = std::f32::consts::FRAC_PI_2;
-    let target = [1.0, 1.0];
     ex.observe(0, bibo_sim::poses::standing_frame([1.0, -1.0], yaw))
         .unwrap();
     ex.set_command(Command {
@@ -50,7 +53,7 @@ fn walking_to_a_target_two_metres_ahead_ends_within_half_a_metre() {
     })
     .unwrap();
     let mut roots = Vec::new();
-    for _ in 0..CHUNKS {
+    for _ in 0..chunks {
         let chunk = ex.step().unwrap().expect("lockstep: a chunk is due");
         for (k, pose) in chunk.frames.iter().enumerate() {
             ex.observe(chunk.start_frame + k as i64, *pose).unwrap();
@@ -58,11 +61,40 @@ fn walking_to_a_target_two_metres_ahead_ends_within_half_a_metre() {
         let p = chunk.frames.last().unwrap()[Joint::Pelvis as usize];
         roots.push([p[0], p[1]]);
     }
-    let end = roots.last().unwrap();
-    let error = ((end[0] - target[0]).powi(2) + (end[1] - target[1]).powi(2)).sqrt();
+    roots
+}
+
+fn distance(a: [f32; 2], b: [f32; 2]) -> f32 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+#[test]
+fn walking_to_a_target_two_metres_ahead_ends_within_half_a_metre() {
+    // Standing at (1, −1) facing +Y; the target is 2 m ahead.
+    let target = [1.0, 1.0];
+    let roots = walk_towards(11, target, CHUNKS);
+    let end = *roots.last().unwrap();
+    let error = distance(end, target);
     assert!(
         error <= 0.5,
         "root ends at {end:?}, {error:.2} m from {target:?}; root after each chunk: {roots:?} ({})",
-        path.display()
+        checkpoint().display()
+    );
+}
+
+/// The first CPU-trained denoiser, which saw the control token only through cross-attention,
+/// walked the same path whatever the location target: ahead, left, right or behind.
+#[test]
+fn regression_location_targets_were_ignored_and_every_target_gave_the_same_walk() {
+    // Two metres to the agent's left and to its right (it faces +Y from (1, −1)).
+    let (left, right) = ([-1.0, -1.0], [3.0, -1.0]);
+    let to_left = walk_towards(11, left, 2);
+    let to_right = walk_towards(11, right, 2);
+    let (end_l, end_r) = (*to_left.last().unwrap(), *to_right.last().unwrap());
+    assert!(
+        distance(end_l, left) + 0.5 < distance(end_r, left)
+            && distance(end_r, right) + 0.5 < distance(end_l, right),
+        "each walk should end nearer its own target, by over 0.5 m: towards {left:?} ended at \
+         {end_l:?}, towards {right:?} at {end_r:?}"
     );
 }
