@@ -6,7 +6,7 @@
 //! allows for float reassociation in the multi-threaded matrix products).
 //!
 //! The feedback is paced so that a generation can only be triggered by the last frame of
-//! each burst (the command, then frames 1–29 with 10 frames left in the buffer), which makes
+//! each burst (the command, then frames 1–30 with 10 frames left in the buffer), which makes
 //! the triggers independent of how the node batches what arrives. Re-record (after a new
 //! checkpoint or a deliberate change) with `scripts/record-replay-bags.sh executor_replay`.
 
@@ -25,8 +25,9 @@ use std::time::{Duration, Instant};
 const DOMAIN_BASE: u16 = 212;
 /// Coordinates of replayed chunks may differ from the recording by this much, metres.
 const TOLERANCE: f32 = 1e-4;
-/// The last frame of the second burst: 40 generated − 29 − 1 = 10 frames left.
-const SECOND_TRIGGER_FRAME: u32 = 29;
+/// The last frame of the second burst: of the first chunk's frames 1..=40, frames 31..=40
+/// (10, the low-water mark) are left to execute.
+const SECOND_TRIGGER_FRAME: u32 = 30;
 
 fn bag_dir() -> PathBuf {
     let dir = bag_path();
@@ -122,8 +123,14 @@ fn record(d: u16) {
         || two(commands.get_subscription_count(node.ros_node_ref())),
         Duration::from_secs(30)
     ));
+    // /motion/raw is volatile: a chunk written before this reader matched the executor's
+    // writer is lost, and the recording then waits for it forever.
+    assert!(node.wait_matched(
+        || raw.get_publisher_count(node.ros_node_ref()),
+        Duration::from_secs(30)
+    ));
     std::thread::sleep(Duration::from_secs(1));
-    let next_chunk = || {
+    let next_chunk = |ex: &mut Proc| {
         let deadline = Instant::now() + Duration::from_secs(120);
         while Instant::now() < deadline {
             if let Some((c, _)) = raw.take().unwrap() {
@@ -131,18 +138,22 @@ fn record(d: u16) {
             }
             std::thread::sleep(Duration::from_millis(20));
         }
-        panic!("no chunk from the executor");
+        ex.drain(Duration::from_secs(1));
+        panic!(
+            "no chunk from the executor; it said:\n{}",
+            ex.seen.join("\n")
+        );
     };
     let stand = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
     fb.publish(feedback(0, &stand)).unwrap();
     std::thread::sleep(Duration::from_millis(300));
     commands.publish(walk()).unwrap();
-    let first = next_chunk();
+    let first = next_chunk(&mut ex);
     std::thread::sleep(Duration::from_millis(500));
     for f in 1..=SECOND_TRIGGER_FRAME {
         fb.publish(feedback(f, &joints_of(&first, f))).unwrap();
     }
-    next_chunk();
+    next_chunk(&mut ex);
     std::thread::sleep(Duration::from_secs(1));
     let status = rec.interrupt(Duration::from_secs(20));
     assert!(status.success(), "{}", rec.seen.join("\n"));
@@ -160,7 +171,6 @@ fn recorded<T: bibo_msgs::RosMessage>(topic: &str) -> Vec<T> {
 }
 
 #[test]
-#[ignore = "bags/executor_walk is not recorded yet: recording it got no chunk from the node (scripts/record-replay-bags.sh)"]
 fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
     if std::env::var_os("BIBO_REGENERATE_BAGS").is_some() {
         record(domain(DOMAIN_BASE));
@@ -169,7 +179,11 @@ fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
     let frames: Vec<SimFeedback> = recorded(topics::FEEDBACK.name);
     assert_eq!(chunks.len(), 2, "one chunk per trigger");
     assert_eq!(frames.len(), SECOND_TRIGGER_FRAME as usize + 1);
-    assert_eq!(chunks[1].start_frame, SECOND_TRIGGER_FRAME + 1);
+    // Buffer low: the second chunk continues the first.
+    assert_eq!(
+        chunks[1].start_frame,
+        chunks[0].start_frame + chunks[0].num_frames
+    );
 
     let d = domain(DOMAIN_BASE);
     let mut ex = bibo(d);
@@ -192,6 +206,10 @@ fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
     let out = node
         .subscription::<MotionChunk>(&topics::MOTION_RAW)
         .unwrap();
+    assert!(node.wait_matched(
+        || out.get_publisher_count(node.ros_node_ref()),
+        Duration::from_secs(30)
+    ));
     let mut play = bibo(d);
     play.args(["bag", "play", bag_dir().to_str().unwrap(), "--topics"])
         .args([topics::EXECUTOR_COMMAND.name, topics::FEEDBACK.name])

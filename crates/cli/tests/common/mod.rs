@@ -116,6 +116,17 @@ impl Proc {
         );
     }
 
+    /// Collects the lines printed within `window` into `seen` (for a failure message).
+    pub fn drain(&mut self, window: Duration) {
+        let deadline = Instant::now() + window;
+        while let Some(left) = deadline.checked_duration_since(Instant::now()) {
+            match self.lines.recv_timeout(left) {
+                Ok(l) => self.seen.push(l),
+                Err(_) => break,
+            }
+        }
+    }
+
     /// Waits until `n` lines containing `needle` were seen; returns them in order.
     pub fn wait_for_count(&mut self, needle: &str, n: usize, timeout: Duration) -> Vec<String> {
         let deadline = Instant::now() + timeout;
