@@ -10,4 +10,4 @@ cd "$root"
 scripts/setup-python.sh
 cargo build --release -q -p bibo
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-42} ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-exec target/release/bibo run "$@"
+exec "${CARGO_TARGET_DIR:-target}/release/bibo" run "$@"
