@@ -154,7 +154,9 @@ fn replaying_the_recorded_run_gives_the_recorded_executor_commands() {
             "/agent_status" => {}
             "/feedback" => {
                 let fb: SimFeedback = decode(&m.data).unwrap();
-                // As the node does: a frame sent again to a new reader is not answered.
+                // The simulator sends its latest frame again to each new reader; which
+                // copies the node saw is unknown, so each frame is answered once here and
+                // repeated commands are collapsed on both sides below.
                 if last_frame.replace(fb.frame) == Some(fb.frame) {
                     continue;
                 }
@@ -177,6 +179,16 @@ fn replaying_the_recorded_run_gives_the_recorded_executor_commands() {
         }
     }
     assert!(walked > 20, "the recording walks ({walked} walking frames)");
+    let strip = |c: &ExecutorCommand| ExecutorCommand {
+        header: Default::default(),
+        ..c.clone()
+    };
+    let collapse = |commands: &[ExecutorCommand]| {
+        let mut out: Vec<ExecutorCommand> = commands.iter().map(strip).collect();
+        out.dedup();
+        out
+    };
+    let (recorded, replayed) = (collapse(&recorded), collapse(&replayed));
     // The run stops the state machine before the simulator, so the last frames in the bag
     // went unanswered; every answered one is compared, in order.
     assert!(
@@ -186,10 +198,6 @@ fn replaying_the_recorded_run_gives_the_recorded_executor_commands() {
         recorded.len()
     );
     for (i, (got, want)) in replayed.iter().zip(&recorded).enumerate() {
-        let strip = |c: &ExecutorCommand| ExecutorCommand {
-            header: Default::default(),
-            ..c.clone()
-        };
-        assert_eq!(strip(got), strip(want), "executor command {i}");
+        assert_eq!(got, want, "executor command {i}");
     }
 }

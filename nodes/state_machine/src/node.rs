@@ -75,10 +75,6 @@ pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
     waits.add(&mut commands)?;
     waits.add(&mut feedback)?;
     tracing::info!("{} ready", node.fqn());
-    // The simulator sends its latest frame again to every new /feedback reader: that copy
-    // is no new frame, and answering it would put a command in the stream that depends on
-    // when readers joined (which bag replays cannot reproduce).
-    let mut last_frame = None;
     while !node.shutdown().requested() {
         waits.wait(Duration::from_millis(100))?;
         while let Some((command, _)) = commands.take().map_err(dds("reading action command"))? {
@@ -91,9 +87,6 @@ pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
             machine.handle_command(command);
         }
         while let Some((msg, _)) = feedback.take().map_err(dds("reading feedback"))? {
-            if last_frame.replace(msg.frame) == Some(msg.frame) {
-                continue;
-            }
             let frame = match AgentFeedback::from_msg(&msg) {
                 Ok(f) => f,
                 Err(e) => {

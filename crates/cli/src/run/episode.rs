@@ -221,6 +221,37 @@ impl Episode {
     }
 }
 
+/// Notices a graph whose simulator stopped producing frames (in lockstep it waits for
+/// motion, so a lost command or chunk would otherwise hold the run until its time limit).
+#[derive(Debug, Clone)]
+pub struct StallWatch {
+    frames: u32,
+    since_s: f64,
+    limit_s: f64,
+}
+
+impl StallWatch {
+    /// A watch that calls `limit_s` seconds without a new frame a stall; `now_s` starts it.
+    pub fn new(limit_s: f64, now_s: f64) -> Self {
+        StallWatch {
+            frames: 0,
+            since_s: now_s,
+            limit_s,
+        }
+    }
+
+    /// The frame count seen at wall time `now_s`; the frame it is stuck at once it has not
+    /// moved for the limit.
+    pub fn check(&mut self, frames: u32, now_s: f64) -> Option<u32> {
+        if frames != self.frames {
+            self.frames = frames;
+            self.since_s = now_s;
+            return None;
+        }
+        (now_s - self.since_s >= self.limit_s).then_some(frames)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -344,6 +375,16 @@ mod tests {
         }
         assert_eq!(e.outcome(0.0), Outcome::Running);
         assert_eq!(e.frames(), 63);
+    }
+
+    #[test]
+    fn frames_that_stop_advancing_are_a_stall_after_the_limit() {
+        let mut w = StallWatch::new(60.0, 0.0);
+        assert_eq!(w.check(0, 30.0), None);
+        assert_eq!(w.check(5, 40.0), None);
+        assert_eq!(w.check(5, 99.0), None);
+        assert_eq!(w.check(5, 100.0), Some(5));
+        assert_eq!(w.check(6, 101.0), None);
     }
 
     #[test]

@@ -18,7 +18,7 @@ use bibo_msgs::std_msgs::String as StringMsg;
 use bibo_msgs::{topics, ActionCommand, AgentStatus, SimFeedback};
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
-use episode::{Episode, Outcome, SettleRule};
+use episode::{Episode, Outcome, SettleRule, StallWatch};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -94,6 +94,8 @@ const MAX_STARTS: u32 = 5;
 const STARTUP_LIMIT: Duration = Duration::from_secs(120);
 /// Pause between the planner matching and the instruction (FINDINGS: early samples lag).
 const MATCH_SETTLE: Duration = Duration::from_millis(500);
+/// After the instruction, a run whose simulator makes no frame this long is stuck.
+const STALL_LIMIT: Duration = Duration::from_secs(60);
 
 fn dds<E: std::fmt::Debug>(what: &'static str) -> impl Fn(E) -> anyhow::Error {
     move |e| anyhow::anyhow!("{what}: {e:?}")
@@ -199,6 +201,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     let mut graph = Supervisor::start(&plan.launch, LogSink::File(Arc::new(Mutex::new(log))))?;
 
     let mut episode = Episode::new(opts.settle);
+    let mut stall: Option<StallWatch> = None;
     let mut judge = plan
         .task
         .as_ref()
@@ -288,7 +291,21 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         if opts.live || sent_at.is_none() {
             continue;
         }
-        match episode.outcome(started.elapsed().as_secs_f64()) {
+        let now_s = started.elapsed().as_secs_f64();
+        if let Some(frame) = stall
+            .get_or_insert_with(|| StallWatch::new(STALL_LIMIT.as_secs_f64(), now_s))
+            .check(episode.frames(), now_s)
+        {
+            break (
+                Ending::Failed,
+                format!(
+                    "no simulator frame after frame {frame} for {STALL_LIMIT:?}: the graph is \
+                     stuck (in lockstep the simulator waits for motion); see {}",
+                    log_path.display()
+                ),
+            );
+        }
+        match episode.outcome(now_s) {
             Outcome::Running => {}
             Outcome::Done => break (Ending::Done, "every action done".to_string()),
             Outcome::Failed(why) => break (Ending::Failed, why),
