@@ -137,7 +137,7 @@ fn bad_input_fails_at_once_with_one_clear_line() {
 }
 
 #[test]
-#[ignore = "the shipped checkpoint is under-trained (models/executor/README.md); run once it is retrained"]
+#[ignore = "the shipped checkpoint navigates but does not reach the seat and sit (docs/run.md, models/executor/README.md)"]
 fn sit_on_the_sofa_in_lockstep_meets_the_sit_criterion_within_the_frame_budget() {
     let d = domain(DOMAIN_BASE);
     let dir = temp("sit");
@@ -165,7 +165,6 @@ fn sit_on_the_sofa_in_lockstep_meets_the_sit_criterion_within_the_frame_budget()
 }
 
 #[test]
-#[ignore = "the shipped checkpoint is under-trained (models/executor/README.md); run once it is retrained"]
 fn killed_state_machine_and_executor_are_restarted_and_the_run_ends_with_a_clear_status() {
     let d = domain(DOMAIN_BASE);
     let dir = temp("faults");
