@@ -100,6 +100,31 @@ fn flat(model: &ExecutorModel) -> Vec<f32> {
         .collect()
 }
 
+/// A model trained `steps` steps without interruption, into `out`.
+fn trained_straight(
+    steps: usize,
+    dir: &HumanMl3dDir,
+    train: &SplitData,
+    val: &SplitData,
+    out: &Path,
+) -> ExecutorModel {
+    let m = model(steps, dir);
+    TrainingRun::new(&m, train, val, options(out, steps))
+        .unwrap()
+        .run(|_| ControlFlow::Continue(()))
+        .unwrap();
+    m
+}
+
+/// The largest difference between the two models' VAE weights.
+fn largest_difference(a: &ExecutorModel, b: &ExecutorModel) -> f32 {
+    flat(a)
+        .iter()
+        .zip(&flat(b))
+        .map(|(x, y)| (x - y).abs())
+        .fold(0f32, f32::max)
+}
+
 #[test]
 fn vae_training_lowers_the_validation_loss_and_writes_checkpoints() {
     let tmp = tempfile::tempdir().unwrap();
@@ -138,11 +163,7 @@ fn vae_training_lowers_the_validation_loss_and_writes_checkpoints() {
 fn a_resumed_run_continues_the_step_count_and_matches_an_uninterrupted_one() {
     let tmp = tempfile::tempdir().unwrap();
     let (train, val, dir) = data(&tmp.path().join("corpus"));
-    let straight = model(8, &dir);
-    TrainingRun::new(&straight, &train, &val, options(&tmp.path().join("a"), 8))
-        .unwrap()
-        .run(|_| ControlFlow::Continue(()))
-        .unwrap();
+    let straight = trained_straight(8, &dir, &train, &val, &tmp.path().join("a"));
 
     let first = model(8, &dir);
     let out = tmp.path().join("b");
@@ -162,12 +183,7 @@ fn a_resumed_run_continues_the_step_count_and_matches_an_uninterrupted_one() {
     })
     .unwrap();
     assert_eq!(steps, vec![4, 5, 6, 7, 8]);
-    let (a, b) = (flat(&straight), flat(&resumed));
-    let worst = a
-        .iter()
-        .zip(&b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0f32, f32::max);
+    let worst = largest_difference(&straight, &resumed);
     assert!(worst < 1e-5, "resumed weights differ by {worst}");
 }
 
@@ -175,11 +191,7 @@ fn a_resumed_run_continues_the_step_count_and_matches_an_uninterrupted_one() {
 fn a_run_stopped_by_its_progress_callback_saves_a_resumable_checkpoint_of_that_step() {
     let tmp = tempfile::tempdir().unwrap();
     let (train, val, dir) = data(&tmp.path().join("corpus"));
-    let straight = model(8, &dir);
-    TrainingRun::new(&straight, &train, &val, options(&tmp.path().join("a"), 8))
-        .unwrap()
-        .run(|_| ControlFlow::Continue(()))
-        .unwrap();
+    let straight = trained_straight(8, &dir, &train, &val, &tmp.path().join("a"));
 
     let stopped = model(8, &dir);
     let out = tmp.path().join("b");
@@ -207,12 +219,7 @@ fn a_run_stopped_by_its_progress_callback_saves_a_resumable_checkpoint_of_that_s
     run.resume_from(&summary.checkpoint).unwrap();
     let end = run.run(|_| ControlFlow::Continue(())).unwrap();
     assert!(!end.interrupted);
-    let (a, b) = (flat(&straight), flat(&resumed));
-    let worst = a
-        .iter()
-        .zip(&b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0f32, f32::max);
+    let worst = largest_difference(&straight, &resumed);
     assert!(
         worst < 1e-5,
         "stopped-and-resumed weights differ by {worst}"
