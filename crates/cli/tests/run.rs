@@ -102,6 +102,44 @@ fn node_starts(s: &Value, name: &str) -> u64 {
 }
 
 #[test]
+fn a_task_naming_an_object_the_scene_lacks_fails_at_once_with_the_planners_reason() {
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("missing_object");
+    let (scene, _) = living_room(&dir);
+    let task = dir.join("piano.json");
+    std::fs::write(
+        &task,
+        r#"{"scene": "livingroom_0000", "tasks": [
+            {"id": "play", "prompt": "sit at the piano", "mission": [[{"object": "piano1", "type": "sit"}]]}]}"#,
+    )
+    .unwrap();
+    let out_dir = dir.join("run");
+    let mut c = bibo(d);
+    c.args(["run", "--scene"])
+        .arg(&scene)
+        .arg("--task")
+        .arg(&task)
+        .arg("--out")
+        .arg(&out_dir)
+        .arg("play");
+    let started = Instant::now();
+    let out = run(c, Duration::from_secs(120));
+    let s = summary(&out_dir);
+    assert_eq!(s["ending"], "failed", "{s:#}\n{}", text(&out));
+    let reason = s["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("gt_planner") && reason.contains("piano1"),
+        "{reason}"
+    );
+    // Ended by the planner's verdict, not by the stall watch (60 s) or the time limit.
+    assert!(
+        started.elapsed() < Duration::from_secs(50),
+        "took {:?}",
+        started.elapsed()
+    );
+}
+
+#[test]
 fn bad_input_fails_at_once_with_one_clear_line() {
     let dir = temp("bad_input");
     let (scene, _) = living_room(&dir);

@@ -81,6 +81,27 @@ pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
     let mut instructions = node.subscription::<StringMsg>(&topics::INSTRUCTION)?;
     let mut statuses = node.subscription::<AgentStatus>(&topics::AGENT_STATUS)?;
     let commands = node.publisher::<ActionCommand>(&topics::ACTION_COMMAND)?;
+    let status_out = node.publisher::<AgentStatus>(&topics::AGENT_STATUS)?;
+    let text_out = node.publisher::<StringMsg>(&topics::STATUS_TEXT)?;
+    // An instruction that cannot become a mission fails like a compiler refusal: a failed
+    // agent status with no action, so a run ends at once with the reason.
+    let refuse = |node: &BiboNode, frame: u32, why: String| -> anyhow::Result<()> {
+        tracing::error!("{why}");
+        let message = format!("gt_planner: failed: {why}");
+        status_out
+            .publish(AgentStatus {
+                header: Header::world(node.now()),
+                frame,
+                state: AgentStatus::STATE_FAILED,
+                message: message.clone(),
+                ..Default::default()
+            })
+            .map_err(|e| anyhow::anyhow!("publishing agent status: {e:?}"))?;
+        text_out
+            .publish(StringMsg { data: message })
+            .map_err(|e| anyhow::anyhow!("publishing status text: {e:?}"))
+    };
+    let mut frame = 0u32;
     let mut waits = WaitSet::new()?;
     waits.add(&mut instructions)?;
     waits.add(&mut statuses)?;
@@ -111,14 +132,19 @@ pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
                 status.agent_pose.position.x as f32,
                 status.agent_pose.position.y as f32,
             ];
+            frame = status.frame;
             latest = Some(status);
         }
         if let Some(text) = wanted.take() {
             match find_task(&tasks, &text) {
-                None => tracing::warn!(
-                    "no task of {} is named {text:?}",
-                    params.task_file.display()
-                ),
+                None => refuse(
+                    &node,
+                    frame,
+                    format!(
+                        "no task of {} has the id or prompt {text:?}",
+                        params.task_file.display()
+                    ),
+                )?,
                 Some((id, task)) => match planner.plan(task, agent) {
                     Ok(steps) => {
                         tracing::info!("running task {id}: {} step(s)", steps.len());
@@ -127,7 +153,7 @@ pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
                         missing_for = 0;
                         run = Some(runner);
                     }
-                    Err(e) => tracing::error!("task {id}: {e}"),
+                    Err(e) => refuse(&node, frame, format!("task {id}: {e}"))?,
                 },
             }
         }
