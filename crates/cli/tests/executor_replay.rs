@@ -11,9 +11,7 @@
 //! checkpoint or a deliberate change) with `scripts/record-replay-bags.sh executor_replay`.
 
 mod common;
-use bibo::bag::BagReader;
 use bibo_core::skeleton::{JOINT_NAMES, NUM_JOINTS};
-use bibo_msgs::cdr::decode;
 use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion, Vector3};
 use bibo_msgs::{topics, ExecutorCommand, MotionChunk, SimFeedback};
 use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
@@ -85,16 +83,7 @@ fn record(d: u16) {
     if dir.exists() {
         std::fs::remove_dir_all(&dir).unwrap();
     }
-    let mut ex = bibo(d);
-    ex.args([
-        "node",
-        "executor",
-        "--ros-args",
-        "--params-file",
-        "config/executor.yaml",
-    ]);
-    let mut ex = Proc::spawn(ex);
-    ex.wait_for("ready", Duration::from_secs(120));
+    let mut ex = start_executor(d);
     let mut rec = bibo(d);
     rec.args(["bag", "record", "-o", dir.to_str().unwrap()])
         .args([
@@ -160,14 +149,22 @@ fn record(d: u16) {
 }
 
 fn recorded<T: bibo_msgs::RosMessage>(topic: &str) -> Vec<T> {
-    BagReader::open(&bag_dir())
-        .unwrap()
-        .messages()
-        .unwrap()
-        .into_iter()
-        .filter(|m| m.topic == topic)
-        .map(|m| decode(&m.data).unwrap())
-        .collect()
+    bag_messages(&bag_dir(), topic)
+}
+
+/// A `bibo node executor` with the shipped parameters on domain `d`, once it is ready.
+fn start_executor(d: u16) -> Proc {
+    let mut ex = bibo(d);
+    ex.args([
+        "node",
+        "executor",
+        "--ros-args",
+        "--params-file",
+        "config/executor.yaml",
+    ]);
+    let mut ex = Proc::spawn(ex);
+    ex.wait_for("ready", Duration::from_secs(120));
+    ex
 }
 
 #[test]
@@ -186,16 +183,7 @@ fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
     );
 
     let d = domain(DOMAIN_BASE);
-    let mut ex = bibo(d);
-    ex.args([
-        "node",
-        "executor",
-        "--ros-args",
-        "--params-file",
-        "config/executor.yaml",
-    ]);
-    let mut ex = Proc::spawn(ex);
-    ex.wait_for("ready", Duration::from_secs(120));
+    let ex = start_executor(d);
     std::env::set_var("ROS_DOMAIN_ID", d.to_string());
     let mut node = BiboNode::new(
         "executor_replay_check",

@@ -7,9 +7,7 @@
 //! change of the IK) with `scripts/record-replay-bags.sh`.
 
 mod common;
-use bibo::bag::BagReader;
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
-use bibo_msgs::cdr::decode;
 use bibo_msgs::geometry_msgs::Point;
 use bibo_msgs::{topics, JointTarget, MotionChunk};
 use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
@@ -107,14 +105,7 @@ fn record(d: u16) {
 }
 
 fn recorded(topic: &str) -> Vec<MotionChunk> {
-    BagReader::open(&bag_dir())
-        .unwrap()
-        .messages()
-        .unwrap()
-        .into_iter()
-        .filter(|m| m.topic == topic)
-        .map(|m| decode(&m.data).unwrap())
-        .collect()
+    bag_messages(&bag_dir(), topic)
 }
 
 #[test]

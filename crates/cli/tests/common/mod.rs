@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use std::io::{BufRead, BufReader};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::atomic::{AtomicU16, Ordering};
 use std::sync::mpsc;
@@ -277,4 +277,16 @@ pub fn instruct_until(domain: u16, text: &str, listener: &mut Proc, expect: &str
         "no reply containing {expect:?}; listener saw:\n{}",
         listener.seen.join("\n")
     );
+}
+
+/// The messages on `topic` of the bag in `dir`, decoded, in recorded order.
+pub fn bag_messages<T: bibo_msgs::RosMessage>(dir: &Path, topic: &str) -> Vec<T> {
+    bibo::bag::BagReader::open(dir)
+        .unwrap()
+        .messages()
+        .unwrap()
+        .into_iter()
+        .filter(|m| m.topic == topic)
+        .map(|m| bibo_msgs::cdr::decode(&m.data).unwrap())
+        .collect()
 }
