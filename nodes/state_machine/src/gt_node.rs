@@ -60,6 +60,10 @@ pub fn find_task<'t>(tasks: &'t [(String, Task)], text: &str) -> Option<&'t (Str
 /// Statuses in a row that must lack an action before it is sent again (a restart).
 const RESEND_AFTER_STATUSES: u32 = 10;
 
+/// `header.frame_id` of the planner's own `/agent_status` messages (its refusals), which
+/// it reads back on the same topic and must not take for the state machine's.
+pub const STATUS_FRAME: &str = "gt_planner";
+
 /// Runs the node until shutdown.
 pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
     let params: GtNodeParams = node.params()?;
@@ -90,7 +94,10 @@ pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
         let message = format!("gt_planner: failed: {why}");
         status_out
             .publish(AgentStatus {
-                header: Header::world(node.now()),
+                header: Header {
+                    frame_id: STATUS_FRAME.to_string(),
+                    ..Header::world(node.now())
+                },
                 frame,
                 state: AgentStatus::STATE_FAILED,
                 message: message.clone(),
@@ -128,6 +135,9 @@ pub fn run_gt_planner(mut node: BiboNode) -> anyhow::Result<()> {
         }
         let mut latest = None;
         while let Some((status, _)) = statuses.take().map_err(|e| anyhow::anyhow!("{e:?}"))? {
+            if status.header.frame_id == STATUS_FRAME {
+                continue;
+            }
             agent = [
                 status.agent_pose.position.x as f32,
                 status.agent_pose.position.y as f32,
