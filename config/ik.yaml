@@ -1,6 +1,7 @@
 # The IK node (paper D.5): FABRIK on shoulder-elbow-wrist towards the wrist targets.
 ik:
   ros__parameters:
+    enabled: true           # false: pass chunks through unrefined ("no IK" ablation)
     max_iterations: 50      # iteration cap
     tolerance: 0.001        # metres, wrist to target
     hand_offset: 0.08       # metres, hand beyond the wrist along the forearm

@@ -11,6 +11,7 @@ state_machine:
     walk_speed: 1.0                # m/s far from the waypoint
     slow_down_distance: 1.2        # m: full speed beyond this distance to the waypoint
     stop_distance: 0.2             # m: speed has fallen linearly to 0 here
+    speed_control: true            # false: send no speed target ("no speed control" ablation)
     turn_caption: "A person is slowly turning around in place."
     walk_caption: "A person is walking."
     idle_caption: "A person is standing still."

@@ -40,10 +40,10 @@ pub enum Planner {
 const ABLATIONS: [(&str, Option<&str>); 6] = [
     ("no voting", Some("compiler:instances=1")),
     ("no image labels", None),
-    ("executed motion only", None),
-    ("generated motion only", None),
-    ("no IK", None),
-    ("no speed control", None),
+    ("executed motion only", Some("executor:mode=executed_only")),
+    ("generated motion only", Some("executor:mode=generated_only")),
+    ("no IK", Some("ik:enabled=false")),
+    ("no speed control", Some("state_machine:speed_control=false")),
 ];
 
 /// The `bibo eval` command line.

@@ -244,7 +244,7 @@ fn bad_arguments_fail_at_once_with_the_flag_named() {
             &["--scenes", ".", "--domain-base", "230", "--jobs", "4"],
             "highest domain id 232",
         ),
-        (&["--scenes", ".", "--no-ik"], "ablation 'no IK'"),
+        (&["--scenes", ".", "--no-image-labels"], "ablation 'no image labels'"),
         (&["--scenes", &broken_set], "livingroom_0000/scene.json"),
     ];
     for (args, needle) in cases {

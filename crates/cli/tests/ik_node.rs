@@ -79,3 +79,22 @@ fn ik_node_puts_the_wrist_on_its_target_and_survives_bad_chunks() {
     );
     assert_eq!(refined.command_id, 3);
 }
+
+/// The "no IK" ablation (`enabled:=false`): the chunk comes back exactly as sent.
+#[test]
+fn disabled_ik_node_passes_chunks_through_unrefined() {
+    let d = domain(220);
+    let mut node = bibo(d);
+    node.args(["node", "ik", "--ros-args", "-p", "enabled:=false"]);
+    let mut node = Proc::spawn(node);
+    node.wait_for("disabled", Duration::from_secs(20));
+    let pose = bibo_sim::poses::standing_frame([1.0, 2.0], 0.3);
+    let s = pose[Joint::LeftShoulder as usize];
+    let sent = chunk(0, [s[0] + 0.3, s[1] + 0.1, s[2] - 0.15]);
+    let mut out = echo(d, "/motion/reference", 1);
+    std::thread::sleep(Duration::from_secs(1));
+    publish(d, &sent);
+    let line = out.wait_for("out: ", Duration::from_secs(30));
+    let passed: MotionChunk = serde_json::from_str(line.trim_start_matches("out: ")).unwrap();
+    assert_eq!(passed, sent);
+}

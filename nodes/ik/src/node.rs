@@ -12,6 +12,8 @@ use std::time::Duration;
 #[derive(Debug, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 struct IkParams {
+    /// false: chunks pass through unrefined (the paper's "w/o IK" ablation).
+    enabled: bool,
     max_iterations: usize,
     tolerance: f32,
     hand_offset: f32,
@@ -22,6 +24,7 @@ impl Default for IkParams {
     fn default() -> Self {
         let f = FabrikParams::default();
         IkParams {
+            enabled: true,
             max_iterations: f.max_iterations,
             tolerance: f.tolerance,
             hand_offset: f.hand_offset,
@@ -46,15 +49,21 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let mut waits = WaitSet::new()?;
     waits.add(&mut raw)?;
     tracing::info!(
-        "{} ready: {} -> {}",
+        "{} ready: {} -> {}{}",
         node.fqn(),
         topics::MOTION_RAW.name,
-        topics::MOTION_REFERENCE.name
+        topics::MOTION_REFERENCE.name,
+        if p.enabled { "" } else { " (disabled: chunks pass through unrefined)" }
     );
     while !node.shutdown().requested() {
         waits.wait(Duration::from_millis(100))?;
         while let Some((chunk, _)) = raw.take().map_err(|e| anyhow::anyhow!("{e:?}"))? {
-            match refiner.refine(&chunk) {
+            let refined = if p.enabled {
+                refiner.refine(&chunk)
+            } else {
+                Ok(chunk.clone())
+            };
+            match refined {
                 Ok(refined) => reference.publish(refined).map_err(|e| {
                     anyhow::anyhow!("publishing {}: {e:?}", topics::MOTION_REFERENCE.name)
                 })?,

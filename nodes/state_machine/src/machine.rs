@@ -425,8 +425,8 @@ impl<P: PathPlanner> StateMachine<P> {
             location: Point::from_f32([location[0], location[1], 0.0]),
             has_facing: true,
             facing: Vector3::from_f32([facing[0], facing[1], 0.0]),
-            has_speed: speed.is_some(),
-            speed: speed.unwrap_or_default(),
+            has_speed: speed.is_some() && self.params.speed_control,
+            speed: speed.filter(|_| self.params.speed_control).unwrap_or_default(),
             ..concurrent
         }
     }

@@ -22,6 +22,9 @@ pub struct StateMachineParams {
     pub slow_down_distance: f32,
     /// At this distance to the waypoint the speed has fallen linearly to 0, metres.
     pub stop_distance: f32,
+    /// Send the speed target while moving; false gives the paper's "w/o speed control"
+    /// ablation (location and facing only).
+    pub speed_control: bool,
     /// Caption of the turn-in-place command.
     pub turn_caption: String,
     /// Caption of the walking command.
@@ -69,6 +72,7 @@ impl Default for StateMachineParams {
             walk_speed: 1.0,
             slow_down_distance: 1.2,
             stop_distance: 0.2,
+            speed_control: true,
             turn_caption: "A person is slowly turning around in place.".into(),
             walk_caption: "A person is walking.".into(),
             idle_caption: "A person is standing still.".into(),

@@ -230,6 +230,24 @@ fn near(a: [f32; 2], b: [f32; 2], tol: f32) -> bool {
 const SIT_STAND: [f32; 2] = [2.4, 0.0];
 
 #[test]
+fn without_speed_control_the_walk_command_carries_no_speed_but_keeps_its_waypoint() {
+    let body = Body::standing([-2.0, 0.0], 0.0);
+    let mut with = machine();
+    with.handle_command(sit());
+    let controlled = with.update(&feedback(0, &body, &World::default())).command;
+    let mut without = machine_with(StateMachineParams {
+        speed_control: false,
+        ..StateMachineParams::default()
+    });
+    without.handle_command(sit());
+    let u = without.update(&feedback(0, &body, &World::default()));
+    assert_eq!(u.command.caption, WALK);
+    assert!(!u.command.has_speed, "{:?}", u.command);
+    assert!(u.command.has_location && u.command.has_facing);
+    assert!(near(loc(&u.command), loc(&controlled), 1e-6));
+}
+
+#[test]
 fn far_from_the_goal_and_facing_it_walks_at_full_speed_towards_a_waypoint() {
     let mut m = machine();
     m.handle_command(sit());
