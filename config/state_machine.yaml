@@ -8,6 +8,7 @@ state_machine:
     interaction_facing_deg: 45.0   # ... and facing within this many degrees
     waypoint_min_distance: 0.5     # m: steer to the first waypoint this far past the closest path point
     turn_in_place_deg: 45.0        # turn in place when the waypoint is off by more than this
+    turn_resume_deg: 20.0          # ... and once turning, until it is off by less than this
     walk_speed: 1.0                # m/s far from the waypoint
     slow_down_distance: 1.2        # m: full speed beyond this distance to the waypoint
     stop_distance: 0.2             # m: speed has fallen linearly to 0 here
@@ -29,3 +30,6 @@ state_machine:
     action_timeout_frames: 1200    # an action not done this long after it arrived failed
     replan_interval_frames: 20     # replan the path at least this often while navigating
     replan_goal_shift: 0.1         # m: replan at once when the goal moves this far
+    new_command_distance: 0.2      # m: a new command (the executor generates at once) when a target moved this far ...
+    new_command_facing_deg: 10.0   # ... or the facing turned this much ...
+    new_command_speed: 0.2         # ... or the speed changed this much (m/s), or the caption, signals or joints did

@@ -53,7 +53,11 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         node.fqn(),
         topics::MOTION_RAW.name,
         topics::MOTION_REFERENCE.name,
-        if p.enabled { "" } else { " (disabled: chunks pass through unrefined)" }
+        if p.enabled {
+            ""
+        } else {
+            " (disabled: chunks pass through unrefined)"
+        }
     );
     while !node.shutdown().requested() {
         waits.wait(Duration::from_millis(100))?;

@@ -60,6 +60,8 @@ pub struct StateMachine<P: PathPlanner> {
     path: Option<CachedPath>,
     last_command: Option<ExecutorCommand>,
     command_id: u32,
+    /// The last navigation step turned in place (for the turn's hysteresis).
+    turning: bool,
 }
 
 impl<P: PathPlanner> StateMachine<P> {
@@ -74,6 +76,7 @@ impl<P: PathPlanner> StateMachine<P> {
             path: None,
             last_command: None,
             command_id: 0,
+            turning: false,
         }
     }
 
@@ -132,6 +135,7 @@ impl<P: PathPlanner> StateMachine<P> {
         }
         let worlds = self.resolve_and_check(feedback);
         let (state, command) = self.command_for(feedback, &worlds);
+        self.turning &= state == AgentState::Navigating;
         let command = self.number(command);
         let status = self.status(feedback, state);
         let text = self.status_text(frame, state, &command);
@@ -298,8 +302,9 @@ impl<P: PathPlanner> StateMachine<P> {
         }
         match self.plan(lead, agent, location, feedback) {
             Ok(waypoints) => {
-                let step = navigation_step(&waypoints, agent, facing, &self.params)
+                let step = navigation_step(&waypoints, agent, facing, self.turning, &self.params)
                     .expect("a planned path has a goal");
+                self.turning = step.turn_in_place;
                 let caption = if step.turn_in_place {
                     &self.params.turn_caption
                 } else {
@@ -426,7 +431,9 @@ impl<P: PathPlanner> StateMachine<P> {
             has_facing: true,
             facing: Vector3::from_f32([facing[0], facing[1], 0.0]),
             has_speed: speed.is_some() && self.params.speed_control,
-            speed: speed.filter(|_| self.params.speed_control).unwrap_or_default(),
+            speed: speed
+                .filter(|_| self.params.speed_control)
+                .unwrap_or_default(),
             ..concurrent
         }
     }
@@ -514,14 +521,15 @@ impl<P: PathPlanner> StateMachine<P> {
         }
     }
 
-    /// Gives the command its id: a new id whenever its content changes.
+    /// Gives the command its id: a new id (which makes the executor generate at once)
+    /// whenever its content changes by more than the `new_command_*` tolerances since the
+    /// last new id. Without the tolerances the agent's own drift renumbered the idle and
+    /// turning commands every frame, and the executor regenerated every 10 frames.
     fn number(&mut self, mut command: ExecutorCommand) -> ExecutorCommand {
-        let same = self.last_command.as_ref().is_some_and(|last| {
-            ExecutorCommand {
-                command_id: command.command_id,
-                ..last.clone()
-            } == command
-        });
+        let same = self
+            .last_command
+            .as_ref()
+            .is_some_and(|last| same_command(last, &command, &self.params));
         if !same {
             self.command_id += 1;
             self.last_command = Some(command.clone());
@@ -591,4 +599,39 @@ impl<P: PathPlanner> StateMachine<P> {
         }
         text
     }
+}
+
+/// Whether `new` asks the executor for the same motion as `last`: the same caption, signals
+/// and target joints, with locations, facing and speed within the `new_command_*` tolerances.
+fn same_command(last: &ExecutorCommand, new: &ExecutorCommand, p: &StateMachineParams) -> bool {
+    let near = |a: &Point, b: &Point| distance3(a.to_f32(), b.to_f32()) <= p.new_command_distance;
+    let facing = |v: &Vector3| [v.x as f32, v.y as f32];
+    let targets_near = last.joint_targets.len() == new.joint_targets.len()
+        && last
+            .joint_targets
+            .iter()
+            .zip(&new.joint_targets)
+            .all(|(a, b)| {
+                near(&a.position, &b.position)
+                    && JointTarget {
+                        position: b.position.clone(),
+                        ..a.clone()
+                    } == *b
+            });
+    let rest_equal = ExecutorCommand {
+        header: new.header.clone(),
+        command_id: new.command_id,
+        location: new.location.clone(),
+        facing: new.facing.clone(),
+        speed: new.speed,
+        joint_targets: new.joint_targets.clone(),
+        ..last.clone()
+    } == *new;
+    rest_equal
+        && targets_near
+        && (!new.has_location || near(&last.location, &new.location))
+        && (!new.has_facing
+            || angle_between(facing(&last.facing), facing(&new.facing))
+                <= p.new_command_facing_deg.to_radians())
+        && (!new.has_speed || (last.speed - new.speed).abs() <= p.new_command_speed)
 }

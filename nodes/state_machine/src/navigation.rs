@@ -70,17 +70,24 @@ pub fn next_waypoint(
 }
 
 /// One navigation step along `path` for an agent at `agent` facing `facing`; `None` for an
-/// empty path.
+/// empty path. `turning`: the previous step turned in place, so turning goes on down to
+/// `turn_resume_deg` rather than stopping at `turn_in_place_deg`.
 pub fn navigation_step(
     path: &[[f32; 2]],
     agent: [f32; 2],
     facing: [f32; 2],
+    turning: bool,
     params: &StateMachineParams,
 ) -> Option<NavStep> {
     let waypoint = next_waypoint(path, agent, params)?;
     let to_waypoint = [waypoint[0] - agent[0], waypoint[1] - agent[1]];
     let heading = normalize2(to_waypoint).unwrap_or(facing);
-    let turn_in_place = angle_between(facing, heading) > params.turn_in_place_deg.to_radians();
+    let threshold = if turning {
+        params.turn_resume_deg
+    } else {
+        params.turn_in_place_deg
+    };
+    let turn_in_place = angle_between(facing, heading) > threshold.to_radians();
     Some(if turn_in_place {
         NavStep {
             turn_in_place,
@@ -134,16 +141,31 @@ mod tests {
     fn facing_off_by_more_than_45_degrees_turns_in_place_at_the_current_location() {
         let p = params();
         let path = [[0.0, 0.0], [0.0, 3.0]];
-        let step = navigation_step(&path, [0.0, 0.0], [1.0, 0.0], &p).unwrap();
+        let step = navigation_step(&path, [0.0, 0.0], [1.0, 0.0], false, &p).unwrap();
         assert!(step.turn_in_place);
         assert_eq!(step.location, [0.0, 0.0]);
         assert_eq!(step.speed, 0.0);
         assert!((step.facing[1] - 1.0).abs() < 1e-6);
         // 40° off: walk, at full speed (3 m away).
         let f = 40f32.to_radians();
-        let step = navigation_step(&path, [0.0, 0.0], [f.sin(), f.cos()], &p).unwrap();
+        let step = navigation_step(&path, [0.0, 0.0], [f.sin(), f.cos()], false, &p).unwrap();
         assert!(!step.turn_in_place);
         assert_eq!(step.location, [0.0, 3.0]);
         assert_eq!(step.speed, 1.0);
+    }
+
+    #[test]
+    fn once_turning_it_turns_on_below_45_degrees_until_under_20() {
+        let p = params();
+        let path = [[0.0, 0.0], [0.0, 3.0]];
+        let off = |deg: f32| [deg.to_radians().sin(), deg.to_radians().cos()];
+        let turning = |deg, was| {
+            navigation_step(&path, [0.0, 0.0], off(deg), was, &p)
+                .unwrap()
+                .turn_in_place
+        };
+        assert!(turning(30.0, true), "30° off while turning: go on turning");
+        assert!(!turning(30.0, false), "30° off while walking: walk on");
+        assert!(!turning(15.0, true), "15° off: the turn is done");
     }
 }

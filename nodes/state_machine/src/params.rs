@@ -16,6 +16,9 @@ pub struct StateMachineParams {
     pub waypoint_min_distance: f32,
     /// Turn in place when the facing error to the waypoint exceeds this, degrees.
     pub turn_in_place_deg: f32,
+    /// Once turning in place, go on turning until the error is under this, degrees: with a
+    /// single threshold an error hovering at it flipped between walking and turning.
+    pub turn_resume_deg: f32,
     /// Walking speed far from the waypoint, m/s.
     pub walk_speed: f32,
     /// Beyond this distance to the waypoint the agent walks at `walk_speed`, metres.
@@ -59,6 +62,13 @@ pub struct StateMachineParams {
     pub replan_interval_frames: u32,
     /// Replan at once when the goal moves more than this, metres.
     pub replan_goal_shift: f32,
+    /// A command is new (the executor generates at once) when a location or joint target
+    /// moved more than this since the last new command, metres ...
+    pub new_command_distance: f32,
+    /// ... or the facing turned more than this, degrees ...
+    pub new_command_facing_deg: f32,
+    /// ... or the speed changed more than this, m/s (or the caption, signals or joints did).
+    pub new_command_speed: f32,
 }
 
 impl Default for StateMachineParams {
@@ -69,6 +79,7 @@ impl Default for StateMachineParams {
             interaction_facing_deg: 45.0,
             waypoint_min_distance: 0.5,
             turn_in_place_deg: 45.0,
+            turn_resume_deg: 20.0,
             walk_speed: 1.0,
             slow_down_distance: 1.2,
             stop_distance: 0.2,
@@ -90,6 +101,9 @@ impl Default for StateMachineParams {
             action_timeout_frames: 1200,
             replan_interval_frames: 20,
             replan_goal_shift: 0.1,
+            new_command_distance: 0.2,
+            new_command_facing_deg: 10.0,
+            new_command_speed: 0.2,
         }
     }
 }
@@ -130,6 +144,19 @@ impl StateMachineParams {
             ),
             ("replan_goal_shift", self.replan_goal_shift),
         ];
+        let non_negative = [
+            ("new_command_distance", self.new_command_distance),
+            ("new_command_speed", self.new_command_speed),
+        ];
+        for (field, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ParamsError {
+                    field,
+                    value: value.to_string(),
+                    why: "must be a non-negative number",
+                });
+            }
+        }
         for (field, value) in positive {
             if !(value.is_finite() && value > 0.0) {
                 return Err(ParamsError {
@@ -142,6 +169,8 @@ impl StateMachineParams {
         for (field, value) in [
             ("interaction_facing_deg", self.interaction_facing_deg),
             ("turn_in_place_deg", self.turn_in_place_deg),
+            ("turn_resume_deg", self.turn_resume_deg),
+            ("new_command_facing_deg", self.new_command_facing_deg),
         ] {
             if !(value.is_finite() && (0.0..=180.0).contains(&value)) {
                 return Err(ParamsError {
@@ -159,6 +188,13 @@ impl StateMachineParams {
                 field: "stop_distance",
                 value: self.stop_distance.to_string(),
                 why: "must be non-negative and below slow_down_distance",
+            });
+        }
+        if self.turn_resume_deg > self.turn_in_place_deg {
+            return Err(ParamsError {
+                field: "turn_resume_deg",
+                value: self.turn_resume_deg.to_string(),
+                why: "must not exceed turn_in_place_deg",
             });
         }
         if self.replan_interval_frames == 0 {

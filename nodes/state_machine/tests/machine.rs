@@ -229,6 +229,27 @@ fn near(a: [f32; 2], b: [f32; 2], tol: f32) -> bool {
 /// World stand location of `sit()`: 0.6 m in front of the sofa (which faces −X).
 const SIT_STAND: [f32; 2] = [2.4, 0.0];
 
+/// The idle command holds the agent where it stands, so its location followed every
+/// centimetre of drift and got a new id, and the executor regenerated, every frame.
+#[test]
+fn regression_the_agents_drift_renumbered_the_idle_command_every_frame() {
+    let mut m = machine();
+    let id_at = |m: &mut StateMachine<Navigator>, frame, x: f32, yaw: f32| {
+        let u = m.update(&feedback(
+            frame,
+            &Body::standing([x, 0.0], yaw),
+            &World::default(),
+        ));
+        u.command.command_id
+    };
+    let first = id_at(&mut m, 0, 0.0, 0.0);
+    assert_eq!(id_at(&mut m, 1, 0.02, 0.0), first, "2 cm of drift");
+    assert_eq!(id_at(&mut m, 2, 0.15, 0.05), first, "15 cm and 3° in all");
+    let moved = id_at(&mut m, 3, 0.3, 0.0);
+    assert!(moved > first, "30 cm from where the command was given");
+    assert!(id_at(&mut m, 4, 0.3, 0.5) > moved, "turned by 29°");
+}
+
 #[test]
 fn without_speed_control_the_walk_command_carries_no_speed_but_keeps_its_waypoint() {
     let body = Body::standing([-2.0, 0.0], 0.0);
