@@ -111,7 +111,7 @@ pub enum ExecutorCommand {
     },
 }
 
-fn set_threads(threads: Option<usize>) {
+pub(crate) fn set_threads(threads: Option<usize>) {
     if let Some(n) = threads {
         // Read by candle's CPU backend when its thread pool starts, which is later.
         std::env::set_var("RAYON_NUM_THREADS", n.to_string());
@@ -119,7 +119,7 @@ fn set_threads(threads: Option<usize>) {
 }
 
 /// The corpus directory: `--data`, or the procedural corpus of the seed (generated if absent).
-fn corpus_dir(args: &DataArgs) -> anyhow::Result<HumanMl3dDir> {
+pub(crate) fn corpus_dir(args: &DataArgs) -> anyhow::Result<HumanMl3dDir> {
     let dir = match &args.data {
         Some(dir) => {
             if !dir.is_dir() {
@@ -153,7 +153,7 @@ fn corpus_dir(args: &DataArgs) -> anyhow::Result<HumanMl3dDir> {
     HumanMl3dDir::open(&dir).with_context(|| format!("--data {}", dir.display()))
 }
 
-fn text_encoder(args: &DataArgs, device: &Device) -> anyhow::Result<TextEncoder> {
+pub(crate) fn text_encoder(args: &DataArgs, device: &Device) -> anyhow::Result<TextEncoder> {
     Ok(match &args.text_encoder {
         Some(dir) => TextEncoder::load(dir, device)?,
         None => TextEncoder::locate(&std::env::current_dir()?, device)?,
@@ -214,11 +214,15 @@ pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         .context("loading the train split")?;
     let val_data = load_split(&dir, Some("val"), windows, encoder.as_ref())
         .context("loading the val split")?;
-    let (regular, moving, stance) = train_data.sampler.counts();
+    let n = train_data.sampler.counts();
     eprintln!(
-        "{}: {} train clips ({regular} windows, {moving} moving, {stance} stance), {} val clips, loaded in {:.1} s",
+        "{}: {} train clips ({} windows, {} moving, {} arriving, {} stance), {} val clips, loaded in {:.1} s",
         stage.name(),
         train_data.corpus.clips.len(),
+        n.regular,
+        n.moving,
+        n.arriving,
+        n.stance,
         val_data.corpus.clips.len(),
         started.elapsed().as_secs_f64()
     );

@@ -131,10 +131,19 @@ pub struct WindowOptions {
     pub moving_fraction: f64,
     /// Horizontal root travel (metres) that makes a window a moving one.
     pub moving_distance: f32,
+    /// Fraction of the other windows drawn among the arriving ones: the root travels at
+    /// least `moving_distance` over the prefix and stands still over the future's last
+    /// [`ARRIVAL_STILL_ROWS`] rows (walking up to a location and stopping there). Without
+    /// them a walker almost never stops at a location target under a walking caption.
+    pub arriving_fraction: f64,
 }
 
+/// Rows at the end of an arriving window's future over which its root moves under 5 cm.
+pub const ARRIVAL_STILL_ROWS: usize = 10;
+
 impl WindowOptions {
-    /// The default mix for prefix/future lengths: 20 % stance, half of the rest moving ≥ 0.5 m.
+    /// The default mix for prefix/future lengths: 20 % stance; of the rest 15 % arriving,
+    /// then half moving ≥ 0.5 m.
     pub fn new(prefix: usize, future: usize) -> Self {
         Self {
             prefix,
@@ -142,6 +151,7 @@ impl WindowOptions {
             stance_fraction: 0.2,
             moving_fraction: 0.5,
             moving_distance: 0.5,
+            arriving_fraction: 0.15,
         }
     }
 }
@@ -156,12 +166,26 @@ pub struct WindowPoses<'a> {
     pub future: &'a [Pose],
 }
 
+/// How many windows each pool of a [`WindowSampler`] holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WindowCounts {
+    /// Every window with a real prefix.
+    pub regular: usize,
+    /// Windows whose root travels over the future.
+    pub moving: usize,
+    /// Windows that walk in and stop.
+    pub arriving: usize,
+    /// Stance-prefix windows.
+    pub stance: usize,
+}
+
 /// A seeded sampler of windows over a corpus.
 #[derive(Debug, Clone)]
 pub struct WindowSampler {
     options: WindowOptions,
     regular: Vec<Window>,
     moving: Vec<Window>,
+    arriving: Vec<Window>,
     stance: Vec<Window>,
 }
 
@@ -173,8 +197,10 @@ impl WindowSampler {
             options,
             regular: Vec::new(),
             moving: Vec::new(),
+            arriving: Vec::new(),
             stance: Vec::new(),
         };
+        let still = ARRIVAL_STILL_ROWS.min(f);
         for (c, clip) in corpus.clips.iter().enumerate() {
             if clip.rows() >= f {
                 sampler.stance.push(Window {
@@ -199,6 +225,12 @@ impl WindowSampler {
                 {
                     sampler.moving.push(w);
                 }
+                let joints = &clip.joints;
+                let prefix_travel = root_travel(&joints[start - p], poses.reference);
+                let end_travel = root_travel(&poses.future[f - still], &poses.future[f - 1]);
+                if prefix_travel >= sampler.options.moving_distance && end_travel < 0.05 {
+                    sampler.arriving.push(w);
+                }
             }
         }
         if sampler.regular.is_empty() && sampler.stance.is_empty() {
@@ -215,19 +247,28 @@ impl WindowSampler {
         &self.options
     }
 
-    /// Number of (regular, moving, stance) windows available.
-    pub fn counts(&self) -> (usize, usize, usize) {
-        (self.regular.len(), self.moving.len(), self.stance.len())
+    /// Number of windows available per pool.
+    pub fn counts(&self) -> WindowCounts {
+        WindowCounts {
+            regular: self.regular.len(),
+            moving: self.moving.len(),
+            arriving: self.arriving.len(),
+            stance: self.stance.len(),
+        }
     }
 
     /// Draws one window: stance with probability `stance_fraction` (or when no regular
-    /// window exists), else a moving one with probability `moving_fraction`, else any.
+    /// window exists), else an arriving one with probability `arriving_fraction`, else a
+    /// moving one with probability `moving_fraction`, else any.
     pub fn sample(&self, rng: &mut SeededRng) -> Window {
         let o = &self.options;
         let stance = rng.uniform() < o.stance_fraction;
         let moving = rng.uniform() < o.moving_fraction;
+        let arriving = rng.uniform() < o.arriving_fraction;
         let pool = if (stance && !self.stance.is_empty()) || self.regular.is_empty() {
             &self.stance
+        } else if arriving && !self.arriving.is_empty() {
+            &self.arriving
         } else if moving && !self.moving.is_empty() {
             &self.moving
         } else {

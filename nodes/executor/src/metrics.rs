@@ -58,6 +58,7 @@ fn held_out_windows(
     let options = WindowOptions {
         stance_fraction: 0.0,
         moving_fraction: 0.0,
+        arriving_fraction: 0.0,
         ..WindowOptions::new(m.prefix_frames, m.future_frames)
     };
     let sampler = WindowSampler::new(&split.corpus, options)?;

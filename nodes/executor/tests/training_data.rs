@@ -8,7 +8,8 @@ use bibo_executor::control_table::{
 };
 use bibo_executor::data::HumanMl3dDir;
 use bibo_executor::dataset::{
-    window_poses, window_rows, MotionCorpus, WindowOptions, WindowPoses, WindowSampler,
+    window_poses, window_rows, MotionCorpus, WindowCounts, WindowOptions, WindowPoses,
+    WindowSampler,
 };
 use bibo_executor::rng::SeededRng;
 use bibo_motion::features::{layout, Pose};
@@ -73,10 +74,13 @@ fn moving_windows_travel_and_are_drawn_as_often_as_asked() {
     let options = WindowOptions {
         stance_fraction: 0.0,
         moving_fraction: 1.0,
+        arriving_fraction: 0.0,
         ..WindowOptions::new(20, 40)
     };
     let sampler = WindowSampler::new(&corpus, options).unwrap();
-    let (regular, moving, _) = sampler.counts();
+    let WindowCounts {
+        regular, moving, ..
+    } = sampler.counts();
     assert!(moving > 0 && moving < regular, "{moving} of {regular}");
     let mut rng = SeededRng::new(2);
     for _ in 0..300 {
@@ -84,6 +88,37 @@ fn moving_windows_travel_and_are_drawn_as_often_as_asked() {
         let t = window_targets(&window_poses(&corpus, &w, 40));
         let travel = (t.location[0].powi(2) + t.location[1].powi(2)).sqrt();
         assert!(travel >= 0.5, "window {w:?} travels {travel} m");
+    }
+}
+
+#[test]
+fn arriving_windows_walk_in_and_end_standing_still() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = corpus(tmp.path());
+    let options = WindowOptions {
+        stance_fraction: 0.0,
+        arriving_fraction: 1.0,
+        ..WindowOptions::new(20, 40)
+    };
+    let sampler = WindowSampler::new(&corpus, options).unwrap();
+    let n = sampler.counts();
+    assert!(n.arriving > 0 && n.arriving < n.regular, "{n:?}");
+    let mut rng = SeededRng::new(3);
+    for _ in 0..300 {
+        let w = sampler.sample(&mut rng);
+        let joints = &corpus.clips[w.clip].joints;
+        let (before, at) = (joints[w.start - 20][0], joints[w.start - 1][0]);
+        let prefix_travel = (at[0] - before[0]).hypot(at[2] - before[2]);
+        assert!(
+            prefix_travel >= 0.5,
+            "window {w:?}: prefix travels {prefix_travel} m"
+        );
+        let (a, b) = (joints[w.start + 30][0], joints[w.start + 39][0]);
+        let end_travel = (b[0] - a[0]).hypot(b[2] - a[2]);
+        assert!(
+            end_travel < 0.05,
+            "window {w:?}: still moves {end_travel} m at the end"
+        );
     }
 }
 

@@ -172,7 +172,8 @@ fn build(kind: Kind, s: &mut Script, body: &Body, rng: &mut Rng, t0: f64) -> (f6
         Kind::Walk => {
             let d = rng.range(3.0, 7.0);
             let stop = rng.chance(0.5);
-            one(walk(s, rng, t0, d, stop))
+            let (t, p) = walk(s, rng, t0, d, stop);
+            (t + hold_after(rng, stop), vec![p])
         }
         Kind::WalkBackward => {
             let d = rng.range(2.5, 5.0);
@@ -254,7 +255,7 @@ fn build(kind: Kind, s: &mut Script, body: &Body, rng: &mut Rng, t0: f64) -> (f6
             let d = rng.range(2.5, 4.5);
             let stop = rng.chance(0.5);
             let (t, p2) = walk(s, rng, t + 0.2, d, stop);
-            (t, vec![p1, p2])
+            (t + hold_after(rng, stop), vec![p1, p2])
         }
         Kind::WalkThenWave => {
             let d = rng.range(2.5, 4.0);
@@ -262,6 +263,17 @@ fn build(kind: Kind, s: &mut Script, body: &Body, rng: &mut Rng, t0: f64) -> (f6
             let (t, p2) = wave(s, body, rng, t + 0.3, false);
             (t, vec![p1, p2])
         }
+    }
+}
+
+/// Seconds a walk that `stop`s stands on before the clip ends: windows of a walker
+/// arriving and staying put teach the executor to stop at a location target under a
+/// walking caption, as the state machine's last waypoint asks.
+fn hold_after(rng: &mut Rng, stop: bool) -> f64 {
+    if stop {
+        rng.range(1.0, 2.5)
+    } else {
+        0.0
     }
 }
 
