@@ -41,23 +41,33 @@ const ABLATIONS: [(&str, Option<&str>); 6] = [
     ("no voting", Some("compiler:instances=1")),
     ("no image labels", None),
     ("executed motion only", Some("executor:mode=executed_only")),
-    ("generated motion only", Some("executor:mode=generated_only")),
+    (
+        "generated motion only",
+        Some("executor:mode=generated_only"),
+    ),
     ("no IK", Some("ik:enabled=false")),
-    ("no speed control", Some("state_machine:speed_control=false")),
+    (
+        "no speed control",
+        Some("state_machine:speed_control=false"),
+    ),
 ];
 
 /// The `bibo eval` command line.
 #[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct EvalArgs {
+    /// Motion quality (Table 3) instead of task success.
+    #[command(subcommand)]
+    pub command: Option<EvalCommand>,
     /// Directory of scene directories (each with scene.json and tasks.json).
-    #[arg(long)]
-    pub scenes: PathBuf,
+    #[arg(long, required = true)]
+    pub scenes: Option<PathBuf>,
     /// The planner.
     #[arg(long, value_enum, default_value_t = Planner::Gt)]
     pub planner: Planner,
     /// Output directory: results.jsonl, report.md, plots, episodes/.
-    #[arg(long)]
-    pub out: PathBuf,
+    #[arg(long, required = true)]
+    pub out: Option<PathBuf>,
     /// Episodes per task, each from a different sampled start pose.
     #[arg(long, default_value_t = 3)]
     pub repeats: u32,
@@ -117,7 +127,28 @@ struct Settings {
     repeats: u32,
 }
 
+/// `bibo eval` subcommands.
+#[derive(Debug, clap::Subcommand)]
+pub enum EvalCommand {
+    /// Table 3 (R-precision, FID, matching distance, diversity) on a corpus's test split.
+    Motion(crate::motion_eval::MotionArgs),
+    /// Train the text–motion evaluator that `bibo eval motion` uses.
+    Evaluator(crate::motion_eval::EvaluatorArgs),
+}
+
 impl EvalArgs {
+    fn scenes(&self) -> &Path {
+        self.scenes
+            .as_deref()
+            .expect("clap requires --scenes without a subcommand")
+    }
+
+    fn out(&self) -> &Path {
+        self.out
+            .as_deref()
+            .expect("clap requires --out without a subcommand")
+    }
+
     fn ablations(&self) -> Vec<(&'static str, Option<&'static str>)> {
         let on = [
             self.no_voting,
@@ -155,6 +186,11 @@ impl EvalArgs {
 
 /// Runs the evaluation; returns the process exit code (0 once every episode finished).
 pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
+    match &args.command {
+        Some(EvalCommand::Motion(m)) => return crate::motion_eval::motion(m),
+        Some(EvalCommand::Evaluator(e)) => return crate::motion_eval::train_evaluator(e, shutdown),
+        None => {}
+    }
     if args.jobs == 0 {
         anyhow::bail!("--jobs must be at least 1");
     }
@@ -172,16 +208,17 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         anyhow::bail!("--planner vlm needs --vlm-url and --vlm-model");
     }
     let params = args.params()?;
-    let episodes = episode_list(&args.scenes, args.repeats)?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("--out {}", args.out.display()))?;
+    let episodes = episode_list(args.scenes(), args.repeats)?;
+    std::fs::create_dir_all(args.out())
+        .with_context(|| format!("--out {}", args.out().display()))?;
     let settings = Settings {
         planner: args.planner,
         ablations: args.ablations().iter().map(|a| a.0.to_string()).collect(),
         params: params.clone(),
         repeats: args.repeats,
     };
-    check_settings(&args.out.join("eval.json"), &settings)?;
-    let mut store = ResultStore::open(&args.out.join("results.jsonl"))?;
+    check_settings(&args.out().join("eval.json"), &settings)?;
+    let mut store = ResultStore::open(&args.out().join("results.jsonl"))?;
     let todo: Vec<&EpisodeSpec> = episodes.iter().filter(|e| !store.has(&e.key())).collect();
     eprintln!(
         "[eval] {} episodes ({} finished before), {} jobs, planner {:?}",
@@ -224,7 +261,7 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         pool.stop_overdue(overdue);
         for (spec, summary, exit) in pool.reap()? {
             let mut result = classify_run(&spec, summary.as_ref(), &exit);
-            judge_bag(&episode_dir(&args.out, &spec), &spec, &mut result);
+            judge_bag(&episode_dir(args.out(), &spec), &spec, &mut result);
             store.append(result)?;
             progress(&store, &episodes, &pool, queue.len());
         }
@@ -234,7 +271,7 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         std::thread::sleep(POLL);
     }
     eprintln!();
-    let report = write_report(&store, &episodes, &settings, &args.out)?;
+    let report = write_report(&store, &episodes, &settings, args.out())?;
     eprintln!("[eval] report: {}", report.display());
     let finished = episodes.iter().filter(|e| store.has(&e.key())).count();
     Ok(if interrupted || finished < episodes.len() {
@@ -408,7 +445,7 @@ fn start_episode(
     spec: &EpisodeSpec,
     domain: u32,
 ) -> anyhow::Result<Running> {
-    let dir = episode_dir(&args.out, spec);
+    let dir = episode_dir(args.out(), spec);
     // A run left by an interrupted evaluation is started again from scratch.
     if dir.exists() {
         std::fs::remove_dir_all(&dir).with_context(|| format!("clearing {}", dir.display()))?;

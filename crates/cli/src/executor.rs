@@ -160,77 +160,71 @@ enum Executor {
     Physics(Box<Bridge>),
 }
 
-fn run_loop(mut ex: OnlineExtender, chunks: usize, physics: bool) -> anyhow::Result<RunFigures> {
-    let start = StartPose {
-        position: [0.0, 0.0],
-        yaw: 0.0,
-    };
-    let mut executor = if physics {
-        let scene = Scene {
-            name: "empty".into(),
-            room_type: RoomType::LivingRoom,
-            floor: vec![[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]],
-            wall_height: 2.5,
-            objects: Vec::new(),
+/// The online extension in lockstep with its executor, from a standing start at the origin
+/// facing +X: each [`Lockstep::chunk`] generates the due chunk and executes it.
+pub(crate) struct Lockstep {
+    executor: Executor,
+    /// The reference stream the simulator follows, by frame.
+    pub stream: BTreeMap<i64, WorldPose>,
+    /// The executed poses, from frame 0 (the reference itself when kinematic).
+    pub executed: Vec<WorldPose>,
+}
+
+impl Lockstep {
+    /// Starts `ex` (freshly made or restarted) standing; `physics`: bibo_sim in an empty room.
+    pub fn new(ex: &mut OnlineExtender, physics: bool) -> anyhow::Result<Self> {
+        let start = StartPose {
+            position: [0.0, 0.0],
+            yaw: 0.0,
         };
-        let config = SimConfig {
-            start,
-            ..SimConfig::default()
+        let executor = if physics {
+            let scene = Scene {
+                name: "empty".into(),
+                room_type: RoomType::LivingRoom,
+                floor: vec![[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]],
+                wall_height: 2.5,
+                objects: Vec::new(),
+            };
+            let config = SimConfig {
+                start,
+                ..SimConfig::default()
+            };
+            Executor::Physics(Box::new(Bridge::new(&scene, &config)?))
+        } else {
+            Executor::Kinematic
         };
-        Executor::Physics(Box::new(Bridge::new(&scene, &config)?))
-    } else {
-        Executor::Kinematic
-    };
-    let first = match &executor {
-        Executor::Physics(b) => b.initial_feedback().joints,
-        Executor::Kinematic => bibo_sim::poses::standing_frame(start.position, start.yaw),
-    };
-    ex.observe(0, first)?;
-    // The reference stream the simulator follows, by frame.
-    let mut stream: BTreeMap<i64, WorldPose> = BTreeMap::from([(0, first)]);
-    let mut figures = RunFigures {
-        at_transitions: Vec::new(),
-        inside: Vec::new(),
-        final_error: 0.0,
-    };
-    let [walk, turn] = commands();
-    let target = turn.location.expect("a location");
-    ex.set_command(walk)?;
-    let mut executed = 0i64;
-    for k in 0..chunks {
-        if k == chunks / 2 {
-            ex.set_command(turn.clone())?;
-        }
+        let first = match &executor {
+            Executor::Physics(b) => b.initial_feedback().joints,
+            Executor::Kinematic => bibo_sim::poses::standing_frame(start.position, start.yaw),
+        };
+        ex.observe(0, first)?;
+        Ok(Self {
+            executor,
+            stream: BTreeMap::from([(0, first)]),
+            executed: vec![first],
+        })
+    }
+
+    /// Generates the due chunk and executes its new frames; returns the chunk's first new
+    /// frame and how many of its frames it brought.
+    pub fn chunk(&mut self, ex: &mut OnlineExtender) -> anyhow::Result<(i64, usize)> {
         let trigger = ex
             .due()
             .context("lockstep: a chunk is due once the buffer ran out")?;
         let chunk = ex.generate(trigger)?;
+        let last_executed = self.executed.len() as i64 - 1;
         // Frames up to the last executed one are stale: the simulator drops them.
-        let first_new = chunk.start_frame.max(executed + 1);
+        let first_new = chunk.start_frame.max(last_executed + 1);
         let skip = (first_new - chunk.start_frame) as usize;
-        stream.split_off(&first_new);
+        self.stream.split_off(&first_new);
         for (i, pose) in chunk.frames.iter().enumerate().skip(skip) {
-            stream.insert(chunk.start_frame + i as i64, *pose);
+            self.stream.insert(chunk.start_frame + i as i64, *pose);
         }
-        if k > 0 {
-            figures.at_transitions.push(joint_acceleration(
-                &stream[&(first_new - 1)],
-                &stream[&first_new],
-                &stream[&(first_new + 1)],
-            ));
-        }
-        for f in first_new + 1..first_new + chunk.frames.len() as i64 - skip as i64 - 1 {
-            figures.inside.push(joint_acceleration(
-                &stream[&(f - 1)],
-                &stream[&f],
-                &stream[&(f + 1)],
-            ));
-        }
-        match &mut executor {
+        match &mut self.executor {
             Executor::Kinematic => {
-                for (&f, pose) in stream.range(first_new..) {
+                for (&f, pose) in self.stream.range(first_new..) {
                     ex.observe(f, *pose)?;
-                    executed = f;
+                    self.executed.push(*pose);
                 }
             }
             Executor::Physics(bridge) => {
@@ -241,12 +235,46 @@ fn run_loop(mut ex: OnlineExtender, chunks: usize, physics: bool) -> anyhow::Res
                 while let Some(fb) = bridge.step_queued() {
                     let fb = fb?;
                     ex.observe(fb.frame as i64, fb.joints)?;
-                    executed = fb.frame as i64;
+                    self.executed.push(fb.joints);
                 }
             }
         }
+        Ok((first_new, chunk.frames.len() - skip))
     }
-    let pelvis = stream.last_key_value().expect("frames").1[0];
+}
+
+fn run_loop(mut ex: OnlineExtender, chunks: usize, physics: bool) -> anyhow::Result<RunFigures> {
+    let mut run = Lockstep::new(&mut ex, physics)?;
+    let mut figures = RunFigures {
+        at_transitions: Vec::new(),
+        inside: Vec::new(),
+        final_error: 0.0,
+    };
+    let [walk, turn] = commands();
+    let target = turn.location.expect("a location");
+    ex.set_command(walk)?;
+    for k in 0..chunks {
+        if k == chunks / 2 {
+            ex.set_command(turn.clone())?;
+        }
+        let (first_new, new_frames) = run.chunk(&mut ex)?;
+        let stream = &run.stream;
+        if k > 0 {
+            figures.at_transitions.push(joint_acceleration(
+                &stream[&(first_new - 1)],
+                &stream[&first_new],
+                &stream[&(first_new + 1)],
+            ));
+        }
+        for f in first_new + 1..first_new + new_frames as i64 - 1 {
+            figures.inside.push(joint_acceleration(
+                &stream[&(f - 1)],
+                &stream[&f],
+                &stream[&(f + 1)],
+            ));
+        }
+    }
+    let pelvis = run.stream.last_key_value().expect("frames").1[0];
     figures.final_error =
         ((pelvis[0] - target[0]).powi(2) + (pelvis[1] - target[1]).powi(2)).sqrt();
     Ok(figures)

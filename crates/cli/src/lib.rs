@@ -7,6 +7,7 @@ pub mod dynamic;
 pub mod eval;
 pub mod executor;
 pub mod launch;
+pub mod motion_eval;
 pub mod nodes;
 pub mod render;
 pub mod run;

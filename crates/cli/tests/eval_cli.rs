@@ -12,15 +12,6 @@ use std::time::Duration;
 /// DDS domains of this file: `--domain-base` of the evaluation (2 jobs: 170 and 171).
 const DOMAIN_BASE: u16 = 170;
 
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bibo_eval_{name}_{}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// One generated living room whose tasks.json keeps only its first sit and first composite.
 fn scene_set(dir: &Path) -> PathBuf {
     let scenes = dir.join("scenes");
@@ -244,7 +235,10 @@ fn bad_arguments_fail_at_once_with_the_flag_named() {
             &["--scenes", ".", "--domain-base", "230", "--jobs", "4"],
             "highest domain id 232",
         ),
-        (&["--scenes", ".", "--no-image-labels"], "ablation 'no image labels'"),
+        (
+            &["--scenes", ".", "--no-image-labels"],
+            "ablation 'no image labels'",
+        ),
         (&["--scenes", &broken_set], "livingroom_0000/scene.json"),
     ];
     for (args, needle) in cases {

@@ -15,16 +15,6 @@ const DOMAIN_BASE: u16 = 204;
 /// Frames the sit regression may take (60 s of simulated time), instruction to criterion.
 const SIT_FRAME_BUDGET: u64 = 1200;
 
-/// A fresh temp directory for one test.
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("bibo_run_{name}_{}", std::process::id()));
-    if dir.exists() {
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// The default scene (seed 0, first living room) generated into `dir`, and its sofa task.
 fn living_room(dir: &Path) -> (PathBuf, String) {
     let (scene, task) = sofa_task(dir);

@@ -2,15 +2,18 @@
 //! each one ended as and where that is kept ([`results`]), the paper's Table 1 aggregation
 //! ([`table`]), the Markdown report and PNG plots ([`report`], [`plots`]), the PhysDiff
 //! plausibility metrics of executed motion ([`physics`]) and the transition discontinuity of
-//! generated motion ([`transition`]). No DDS here: `bibo eval` runs the
+//! generated motion ([`transition`]), and Table 3's text–motion metrics on evaluator
+//! embeddings ([`motion_quality`]) from the project's text–motion evaluator ([`text_motion`]). No DDS here: `bibo eval` runs the
 //! episodes as `bibo run` processes and feeds their summaries in.
 
 pub mod episodes;
+pub mod motion_quality;
 pub mod physics;
 pub mod plots;
 pub mod report;
 pub mod results;
 pub mod table;
+pub mod text_motion;
 pub mod transition;
 
 pub use episodes::{episode_list, EpisodeSpec};

@@ -392,6 +392,18 @@ impl OnlineExtender {
         })
     }
 
+    /// Forgets every frame, command and generation and takes `seed`, as a new extender
+    /// would, keeping the loaded model and caption cache.
+    pub fn restart(&mut self, seed: u64) {
+        self.params.seed = seed;
+        self.executed.clear();
+        self.reference.clear();
+        self.command = None;
+        self.command_pending = false;
+        self.last_generation_at = None;
+        self.generations = 0;
+    }
+
     /// The settings in use.
     pub fn params(&self) -> &OnlineParams {
         &self.params

@@ -190,6 +190,16 @@ pub fn signal(pid: u32, sig: i32) {
     }
 }
 
+/// A fresh, empty temp directory for one test of this process.
+pub fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("bibo_test_{name}_{}", std::process::id()));
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 /// Runs a command to completion with a time limit.
 pub fn run(mut cmd: Command, timeout: Duration) -> Output {
     let child = cmd
