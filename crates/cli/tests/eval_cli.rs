@@ -41,49 +41,13 @@ fn scene_set(dir: &Path) -> PathBuf {
     scenes
 }
 
-/// The shipped launch file, less any node this bibo does not have yet (the executor lands on
-/// another branch), with its config paths made absolute.
-fn launch_file(dir: &Path) -> PathBuf {
-    let list = run(
-        {
-            let mut c = bibo(0);
-            c.args(["node", "--list"]);
-            c
-        },
-        Duration::from_secs(20),
-    );
-    let built: Vec<String> = String::from_utf8_lossy(&list.stdout)
-        .lines()
-        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
-        .collect();
-    let shipped = std::fs::read_to_string(root().join("launch_yaml/bibo.launch.yaml")).unwrap();
-    let mut blocks = shipped.split("- node:\n");
-    let mut yaml = blocks.next().unwrap().to_string();
-    for block in blocks {
-        let exec = block
-            .lines()
-            .find_map(|l| l.trim().strip_prefix("exec: "))
-            .unwrap();
-        if built.iter().any(|b| b == exec) {
-            yaml.push_str("- node:\n");
-            yaml.push_str(block);
-        }
-    }
-    let path = dir.join("graph.launch.yaml");
-    let config = root().display().to_string();
-    std::fs::write(&path, yaml.replace("$(dirname)/..", &config)).unwrap();
-    path
-}
-
-fn eval(scenes: &Path, out: &Path, launch: &Path) -> std::process::Output {
+fn eval(scenes: &Path, out: &Path) -> std::process::Output {
     let mut c = bibo(0);
     c.arg("eval")
         .arg("--scenes")
         .arg(scenes)
         .arg("--out")
         .arg(out)
-        .arg("--launch")
-        .arg(launch)
         .args(["--planner", "gt", "--repeats", "1", "--jobs", "2"])
         .args(["--domain-base", &DOMAIN_BASE.to_string()])
         .args(["--max-frames", "1", "--time-limit", "20", "--record"]);
@@ -94,9 +58,8 @@ fn eval(scenes: &Path, out: &Path, launch: &Path) -> std::process::Output {
 fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those() {
     let dir = temp("budget");
     let scenes = scene_set(&dir);
-    let launch = launch_file(&dir);
     let out_dir = dir.join("out");
-    let out = eval(&scenes, &out_dir, &launch);
+    let out = eval(&scenes, &out_dir);
     let log = text(&out);
     assert!(out.status.success(), "{log}");
     assert!(
@@ -199,7 +162,7 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
         .unwrap()
         .modified()
         .unwrap();
-    let again = eval(&scenes, &out_dir, &launch);
+    let again = eval(&scenes, &out_dir);
     assert!(again.status.success(), "{}", text(&again));
     assert!(
         text(&again).contains("2 episodes (2 finished before)"),
