@@ -1,7 +1,8 @@
 //! `bibo online`: figures of the executor's online extension without DDS. `transitions` runs the
 //! extension in a lockstep loop (the reference fed back as executed motion, or executed by
 //! bibo_sim in an empty room) and measures the discontinuity where each new chunk takes
-//! over (paper Table 4), per extension mode.
+//! over (paper Table 4), per extension mode; `walk` measures the closed-loop walk to a
+//! target 2 m ahead over seeds.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -49,11 +50,38 @@ pub enum ExecutorTool {
         #[arg(long, default_value = "")]
         text_encoder_dir: String,
     },
+    /// Closed-loop walk to a target 2 m ahead ("A person is walking.", the reference fed
+    /// back as executed): the root's distance to the target after each chunk, per seed.
+    Walk {
+        /// The executor checkpoint.
+        #[arg(long, default_value = "models/executor/default.safetensors")]
+        checkpoint: PathBuf,
+        /// Chunks per run.
+        #[arg(long, default_value_t = 6)]
+        chunks: usize,
+        /// Runs (seeds 0..N).
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
+        #[arg(long, default_value = "")]
+        text_encoder_dir: String,
+    },
 }
 
 /// Runs a `bibo online` subcommand; returns the process exit code.
 pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
     match cmd {
+        ExecutorTool::Walk {
+            checkpoint,
+            chunks,
+            seeds,
+            text_encoder_dir: dir,
+        } => {
+            if chunks == 0 || seeds == 0 {
+                anyhow::bail!("--chunks and --seeds must be at least 1");
+            }
+            walk_figures(&checkpoint, chunks, seeds, &dir)
+        }
         ExecutorTool::Transitions {
             checkpoint,
             chunks,
@@ -115,6 +143,47 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
             Ok(0)
         }
     }
+}
+
+/// `bibo online walk`: prints the distance table and the share ending within 0.5 m.
+fn walk_figures(checkpoint: &Path, chunks: usize, seeds: u64, dir: &str) -> anyhow::Result<i32> {
+    let dir = text_encoder_dir(dir, Path::new("."))?;
+    let model = ExecutorModel::load(checkpoint, &Device::Cpu)
+        .with_context(|| format!("--checkpoint {}", checkpoint.display()))?;
+    let text = TextEncoder::load(&dir, &Device::Cpu)
+        .with_context(|| format!("text encoder {}", dir.display()))?;
+    let mut ex = OnlineExtender::new(model, text, OnlineParams::default())?;
+    let target = [2.0f32, 0.0];
+    println!(
+        "checkpoint {}, target 2 m ahead, distance (m) after each chunk",
+        checkpoint.display()
+    );
+    let mut ends = Vec::new();
+    for seed in 0..seeds {
+        ex.restart(seed);
+        let mut run = Lockstep::new(&mut ex, false)?;
+        ex.set_command(Command {
+            id: 1,
+            caption: "A person is walking.".into(),
+            location: Some(target),
+            ..Command::default()
+        })?;
+        let mut row = Vec::new();
+        for _ in 0..chunks {
+            run.chunk(&mut ex)?;
+            let p = run.executed.last().expect("frames")[0];
+            row.push((p[0] - target[0]).hypot(p[1] - target[1]));
+        }
+        let cells: Vec<String> = row.iter().map(|d| format!("{d:.2}")).collect();
+        println!("seed {seed}: {}", cells.join(" "));
+        ends.push(*row.last().expect("at least one chunk"));
+    }
+    let within = ends.iter().filter(|&&d| d <= 0.5).count();
+    println!(
+        "after {chunks} chunks: {within} of {seeds} within 0.5 m, mean {:.2} m",
+        mean(&ends)
+    );
+    Ok(0)
 }
 
 fn mean(v: &[f32]) -> f32 {

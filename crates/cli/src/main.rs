@@ -65,7 +65,7 @@ enum Command {
     /// The instruction compiler: offline accuracy figures.
     #[command(subcommand)]
     Compiler(bibo::compiler::CompilerCommand),
-    /// The executor's online extension: transition discontinuity per extension mode.
+    /// The executor's online extension: transition discontinuity per mode, closed-loop walk.
     #[command(subcommand)]
     Online(bibo::executor::ExecutorTool),
     /// Train the executor's VAE or denoiser.

@@ -69,7 +69,6 @@ fn distance(a: [f32; 2], b: [f32; 2]) -> f32 {
 }
 
 #[test]
-#[ignore = "the shipped checkpoint reaches the target (0.23 m after 3 chunks) but walks on past it under a walking caption: it ends 0.80 m away (models/executor/README.md)"]
 fn walking_to_a_target_two_metres_ahead_ends_within_half_a_metre() {
     // Standing at (1, −1) facing +Y; the target is 2 m ahead.
     let target = [1.0, 1.0];
