@@ -4,9 +4,9 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - executor_walk_0.mcap
   duration:
-    nanoseconds: 944285221
+    nanoseconds: 956878415
   starting_time:
-    nanoseconds_since_epoch: 1797186965459979446
+    nanoseconds_since_epoch: 1797196621139970280
   message_count: 34
   topics_with_message_count:
   - topic_metadata:

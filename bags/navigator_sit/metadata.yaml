@@ -4,10 +4,10 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - navigator_sit_0.mcap
   duration:
-    nanoseconds: 4254361177
+    nanoseconds: 3771318341
   starting_time:
-    nanoseconds_since_epoch: 1797188195679993137
-  message_count: 1215
+    nanoseconds_since_epoch: 1797196628953973103
+  message_count: 1229
   topics_with_message_count:
   - topic_metadata:
       name: /action_command
@@ -96,7 +96,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 412
+    message_count: 426
   compression_format: ''
   compression_mode: ''
   ros_distro: kilted
