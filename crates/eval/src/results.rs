@@ -76,7 +76,8 @@ pub struct EpisodeResult {
     pub success: bool,
     /// Per mission step, whether it was completed (steps complete in order).
     pub steps: Vec<bool>,
-    /// Simulator frames from the instruction to the end.
+    /// Simulator frames from the instruction to the outcome (every action ended, the run's
+    /// settle window after it left out), or to the end of a run cut short.
     pub frames: u32,
     /// Why it failed; `None` on success.
     pub failure: Option<Failure>,
@@ -128,7 +129,11 @@ pub fn classify_run(spec: &EpisodeSpec, summary: Option<&Value>, exit: &str) -> 
     let completed = task["completed_steps"].as_u64().unwrap_or(0) as usize;
     result.steps = (0..total).map(|i| i < completed).collect();
     result.success = task["success"].as_bool().unwrap_or(false);
-    result.frames = s["episode_frames"].as_u64().unwrap_or(0) as u32;
+    // Up to the outcome: the settle window after it is not part of the episode.
+    result.frames = s["frames_to_outcome"]
+        .as_u64()
+        .or(s["episode_frames"].as_u64())
+        .unwrap_or(0) as u32;
     result.wall_s = s["wall_s"].as_f64().unwrap_or(0.0);
     let failed_reasons: Vec<&str> = s["actions"]
         .as_array()
@@ -264,6 +269,9 @@ pub(crate) mod tests {
         assert!(ok.success && ok.failure.is_none());
         assert_eq!(ok.steps, vec![true, true]);
         assert_eq!(ok.frames, 300);
+        let mut settled = summary("done", "all done", json!([]), true, 2);
+        settled["frames_to_outcome"] = json!(120);
+        assert_eq!(classify_run(&s, Some(&settled), "").frames, 120);
         let fell = json!([{"status": "failed", "reason": "the humanoid fell"}]);
         let r = classify_run(
             &s,

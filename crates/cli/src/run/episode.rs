@@ -189,6 +189,12 @@ impl Episode {
         planner_failed || (idle && !self.actions.is_empty() && all_final)
     }
 
+    /// The frame from which every action had ended (the settle window's start), while the
+    /// episode stays finished.
+    pub fn ended_at(&self) -> Option<u32> {
+        self.settled_since.map(|(frame, _)| frame)
+    }
+
     /// The verdict at wall time `now_s` (seconds on any steady clock).
     pub fn outcome(&mut self, now_s: f64) -> Outcome {
         if let Some(frame) = self.restarted_at {
@@ -303,6 +309,11 @@ mod tests {
             &[("sit", ActionStatus::DONE)],
         ));
         assert_eq!(e.outcome(1.0), Outcome::Running);
+        assert_eq!(
+            e.ended_at(),
+            Some(100),
+            "the settle window starts at the last status"
+        );
         e.on_frame(139);
         assert_eq!(e.outcome(3.0), Outcome::Running, "39 frames are not 40");
         e.on_frame(140);

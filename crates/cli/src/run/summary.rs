@@ -84,6 +84,9 @@ pub struct RunSummary {
     pub frames: u32,
     /// Frames from the instruction to the end.
     pub episode_frames: u32,
+    /// Frames from the instruction until every action had ended: the settle window after
+    /// it (in which lockstep keeps simulating) left out; `null` when the run was cut first.
+    pub frames_to_outcome: Option<u32>,
     /// Wall seconds from starting the graph to stopping it.
     pub wall_s: f64,
     /// Wall seconds from the instruction to the end.
@@ -137,9 +140,13 @@ impl RunSummary {
     /// Puts the facts together.
     pub fn new(f: RunFacts<'_>) -> RunSummary {
         let frames = f.episode.frames();
-        let (episode_wall, episode_frames) = match f.since_instruction {
-            Some((wall, from)) => (wall.as_secs_f64(), frames.saturating_sub(from)),
-            None => (0.0, 0),
+        let (episode_wall, episode_frames, frames_to_outcome) = match f.since_instruction {
+            Some((wall, from)) => (
+                wall.as_secs_f64(),
+                frames.saturating_sub(from),
+                f.episode.ended_at().map(|end| end.saturating_sub(from)),
+            ),
+            None => (0.0, 0, None),
         };
         let rtf = if episode_wall > 0.0 {
             episode_frames as f64 / FPS / episode_wall
@@ -156,6 +163,7 @@ impl RunSummary {
             actions: f.episode.actions(),
             frames,
             episode_frames,
+            frames_to_outcome,
             wall_s: f.wall.as_secs_f64(),
             episode_wall_s: episode_wall,
             real_time_factor: rtf,
@@ -205,6 +213,13 @@ impl fmt::Display for RunSummary {
             self.episode_frames,
             self.episode_frames as f64 / FPS
         )?;
+        if let Some(n) = self.frames_to_outcome {
+            writeln!(
+                f,
+                "            every action had ended {n} frames after the instruction ({:.1} s simulated)",
+                n as f64 / FPS
+            )?;
+        }
         writeln!(
             f,
             "wall time:  {:.1} s in all, {:.1} s since the instruction; real-time factor {:.2}",
