@@ -20,10 +20,18 @@ fn evaluator_training_and_the_motion_table_end_to_end() {
 
     let evaluator = dir.join("evaluator.safetensors");
     let mut c = bibo(0);
-    c.args(["eval", "evaluator", "--steps", "60", "--batch", "16", "--data"])
-        .arg(&corpus)
-        .arg("--out")
-        .arg(&evaluator);
+    c.args([
+        "eval",
+        "evaluator",
+        "--steps",
+        "60",
+        "--batch",
+        "16",
+        "--data",
+    ])
+    .arg(&corpus)
+    .arg("--out")
+    .arg(&evaluator);
     let out = run(c, Duration::from_secs(300));
     assert!(out.status.success(), "{}", text(&out));
     assert!(evaluator.is_file());
@@ -45,7 +53,11 @@ fn evaluator_training_and_the_motion_table_end_to_end() {
     let names: Vec<&str> = rows.iter().map(|r| r["motion"].as_str().unwrap()).collect();
     assert_eq!(
         names,
-        ["real (test split)", "generated (kinematic loop)", "executed (bibo_sim)"]
+        [
+            "real (test split)",
+            "generated (kinematic loop)",
+            "executed (bibo_sim)"
+        ]
     );
     for r in rows {
         let q = &r["quality"];
@@ -73,6 +85,10 @@ fn evaluator_training_and_the_motion_table_end_to_end() {
         .arg(&table);
     let out = run(c, Duration::from_secs(60));
     assert!(!out.status.success());
-    assert!(text(&out).contains("evaluator.safetensors"), "{}", text(&out));
+    assert!(
+        text(&out).contains("evaluator.safetensors"),
+        "{}",
+        text(&out)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
