@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use bibo_eval::motion_quality::{motion_quality, MotionQuality};
+use bibo_eval::physics::frame_weighted;
 use bibo_eval::text_motion::{first_captions, train, EvaluatorConfig, TextMotionEvaluator};
 use bibo_eval::{plausibility, Plausibility, PlausibilityThresholds};
 use bibo_executor::dataset::MotionCorpus;
@@ -191,7 +192,9 @@ pub fn motion(args: &MotionArgs) -> anyhow::Result<i32> {
         rows.push(Row {
             motion: name,
             quality: quality(&embed(&motions)?, args.seed)?,
-            plausibility: mean_plausibility(&per_clip),
+            // Each clip on its own: every clip starts at the origin, so one concatenated motion
+            // would slide a foot at every boundary.
+            plausibility: frame_weighted(&per_clip),
         });
     }
     std::fs::create_dir_all(&args.out).with_context(|| format!("--out {}", args.out.display()))?;
@@ -204,25 +207,6 @@ pub fn motion(args: &MotionArgs) -> anyhow::Result<i32> {
     print!("{table}");
     eprintln!("wrote {} and {}", json.display(), md.display());
     Ok(0)
-}
-
-/// Frame-weighted mean of per-clip plausibility (clips are measured apart: each starts
-/// at the origin, so one concatenated motion would slide a foot at every boundary).
-fn mean_plausibility(clips: &[Plausibility]) -> Option<Plausibility> {
-    let frames: usize = clips.iter().map(|p| p.frames).sum();
-    if frames == 0 {
-        return None;
-    }
-    let mean = |f: fn(&Plausibility) -> f32| {
-        clips.iter().map(|p| f(p) * p.frames as f32).sum::<f32>() / frames as f32
-    };
-    Some(Plausibility {
-        penetration_m: mean(|p| p.penetration_m),
-        floating_m: mean(|p| p.floating_m),
-        skate_m: mean(|p| p.skate_m),
-        skate_ratio: mean(|p| p.skate_ratio),
-        frames,
-    })
 }
 
 fn markdown(rows: &[Row], args: &MotionArgs, clips: usize) -> String {

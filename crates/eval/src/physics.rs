@@ -104,6 +104,24 @@ pub fn plausibility(
     })
 }
 
+/// Frame-weighted means of several motions' metrics (episodes, clips); `None` without frames.
+pub fn frame_weighted(each: &[Plausibility]) -> Option<Plausibility> {
+    let frames: usize = each.iter().map(|p| p.frames).sum();
+    if frames == 0 {
+        return None;
+    }
+    let mean = |f: fn(&Plausibility) -> f32| {
+        each.iter().map(|p| f(p) * p.frames as f32).sum::<f32>() / frames as f32
+    };
+    Some(Plausibility {
+        penetration_m: mean(|p| p.penetration_m),
+        floating_m: mean(|p| p.floating_m),
+        skate_m: mean(|p| p.skate_m),
+        skate_ratio: mean(|p| p.skate_ratio),
+        frames,
+    })
+}
+
 /// What an episode's recorded frames say: whether every target was reached in order, and
 /// the executed motion's plausibility.
 pub fn judge_frames(

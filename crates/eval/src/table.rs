@@ -2,7 +2,7 @@
 //! Watch, Sit, Sleep, Touch, Lift) and of composite tasks per difficulty (Simple, Medium,
 //! Hard), plus the failure reasons and success by room size.
 
-use crate::physics::Plausibility;
+use crate::physics::{frame_weighted, Plausibility};
 use crate::results::{EpisodeResult, Failure};
 use bibo_tasks::{InteractionType, TaskKind};
 use std::collections::BTreeMap;
@@ -160,7 +160,7 @@ impl Table {
                 .add(r.success);
         }
         t.by_room_size = by_size.into_values().collect();
-        t.plausibility = weighted_plausibility(&measured);
+        t.plausibility = frame_weighted(&measured);
         t.discontinuity_mps2 =
             (!jumps.is_empty()).then(|| jumps.iter().sum::<f32>() / jumps.len() as f32);
         t.mean_success_frames = (succeeded > 0).then(|| frames as f64 / succeeded as f64);
@@ -171,24 +171,6 @@ impl Table {
     pub fn rate(&self, c: Column) -> Rate {
         self.columns.get(&c).copied().unwrap_or_default()
     }
-}
-
-/// Frame-weighted means of several episodes' metrics; `None` without frames.
-fn weighted_plausibility(each: &[Plausibility]) -> Option<Plausibility> {
-    let frames: usize = each.iter().map(|p| p.frames).sum();
-    if frames == 0 {
-        return None;
-    }
-    let mean = |f: fn(&Plausibility) -> f32| {
-        each.iter().map(|p| f(p) * p.frames as f32).sum::<f32>() / frames as f32
-    };
-    Some(Plausibility {
-        penetration_m: mean(|p| p.penetration_m),
-        floating_m: mean(|p| p.floating_m),
-        skate_m: mean(|p| p.skate_m),
-        skate_ratio: mean(|p| p.skate_ratio),
-        frames,
-    })
 }
 
 #[cfg(test)]
