@@ -236,6 +236,28 @@ fn generation_is_seeded_and_every_mode_gives_finite_frames() {
 }
 
 #[test]
+fn a_restarted_extender_generates_as_a_fresh_one_with_that_seed() {
+    let feed = |ex: &mut OnlineExtender| {
+        for (k, pose) in sliding(21, 0.4).into_iter().enumerate() {
+            ex.observe(k as i64, pose).unwrap();
+        }
+        ex.set_command(walk_command(1)).unwrap();
+        ex.step().unwrap().unwrap()
+    };
+    let mut used = extender(ExtensionMode::Full);
+    let first = feed(&mut used);
+    // More history and a second chunk, then forget it all.
+    used.set_command(walk_command(2)).unwrap();
+    for (k, pose) in first.frames.iter().enumerate() {
+        used.observe(first.start_frame + k as i64, *pose).unwrap();
+    }
+    used.step().unwrap();
+    used.restart(5);
+    assert_eq!(used.last_executed(), None);
+    assert_eq!(feed(&mut used), feed(&mut extender(ExtensionMode::Full)));
+}
+
+#[test]
 fn non_finite_commands_and_feedback_are_errors_naming_the_field() {
     let mut ex = extender(ExtensionMode::Full);
     let bad = Command {
