@@ -265,7 +265,8 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
             store.append(result)?;
             progress(&store, &episodes, &pool, queue.len());
         }
-        if pool.slots.iter().all(Option::is_none) {
+        // Slots are refilled at the top of the loop: all empty ends it only once the queue is.
+        if pool.slots.iter().all(Option::is_none) && queue.len() == 0 {
             break;
         }
         std::thread::sleep(POLL);

@@ -9,8 +9,10 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-/// DDS domains of this file: `--domain-base` of the evaluation (2 jobs: 170 and 171).
+/// DDS domains of this file: `--domain-base` of each evaluation (2 jobs each: 170 and 171,
+/// 174 and 175; the tests run at once).
 const DOMAIN_BASE: u16 = 170;
+const SAME_POLL_DOMAIN_BASE: u16 = 174;
 
 /// One generated living room whose tasks.json keeps only its first sit and first composite.
 fn scene_set(dir: &Path) -> PathBuf {
@@ -41,17 +43,39 @@ fn scene_set(dir: &Path) -> PathBuf {
     scenes
 }
 
-fn eval(scenes: &Path, out: &Path) -> std::process::Output {
+/// `bibo eval` of the two tasks, two jobs from `domain_base`, every episode cut after one
+/// frame; `extra` args.
+fn eval(scenes: &Path, out: &Path, domain_base: u16, extra: &[&str]) -> std::process::Output {
     let mut c = bibo(0);
     c.arg("eval")
         .arg("--scenes")
         .arg(scenes)
         .arg("--out")
         .arg(out)
-        .args(["--planner", "gt", "--repeats", "1", "--jobs", "2"])
-        .args(["--domain-base", &DOMAIN_BASE.to_string()])
-        .args(["--max-frames", "1", "--time-limit", "20", "--record"]);
+        .args(["--planner", "gt", "--jobs", "2"])
+        .args(["--domain-base", &domain_base.to_string()])
+        .args(["--max-frames", "1", "--time-limit", "20"])
+        .args(extra);
     run(c, Duration::from_secs(180))
+}
+
+/// Both jobs' episodes ending in the same poll left every slot empty, which ended the
+/// evaluation with episodes still queued (58 of 179 in a benchmark run).
+#[test]
+fn regression_two_episodes_ending_in_the_same_poll_ended_the_evaluation_early() {
+    let dir = temp("same_poll");
+    let scenes = scene_set(&dir);
+    let out_dir = dir.join("out");
+    let out = eval(
+        &scenes,
+        &out_dir,
+        SAME_POLL_DOMAIN_BASE,
+        &["--repeats", "3"],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    let results = std::fs::read_to_string(out_dir.join("results.jsonl")).unwrap();
+    assert_eq!(results.lines().count(), 6, "{results}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -59,7 +83,12 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
     let dir = temp("budget");
     let scenes = scene_set(&dir);
     let out_dir = dir.join("out");
-    let out = eval(&scenes, &out_dir);
+    let out = eval(
+        &scenes,
+        &out_dir,
+        DOMAIN_BASE,
+        &["--repeats", "1", "--record"],
+    );
     let log = text(&out);
     assert!(out.status.success(), "{log}");
     assert!(
@@ -162,7 +191,12 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
         .unwrap()
         .modified()
         .unwrap();
-    let again = eval(&scenes, &out_dir);
+    let again = eval(
+        &scenes,
+        &out_dir,
+        DOMAIN_BASE,
+        &["--repeats", "1", "--record"],
+    );
     assert!(again.status.success(), "{}", text(&again));
     assert!(
         text(&again).contains("2 episodes (2 finished before)"),
