@@ -15,7 +15,6 @@ use bibo_eval::{plausibility, Plausibility, PlausibilityThresholds};
 use bibo_executor::dataset::MotionCorpus;
 use bibo_executor::online::{feature_rows, Command, OnlineExtender, OnlineParams};
 use bibo_executor::ExecutorModel;
-use bibo_motion::FEATURE_DIM;
 use candle_core::Device;
 use clap::Args;
 use serde::Serialize;
@@ -175,12 +174,8 @@ pub fn motion(args: &MotionArgs) -> anyhow::Result<i32> {
             while run.executed.len() < frames + 1 {
                 run.chunk(&mut ex)?;
             }
-            // The motion after the standing start frame.
-            let poses = if physics {
-                &run.executed[1..=frames]
-            } else {
-                &run.stream.values().copied().collect::<Vec<_>>()[1..=frames]
-            };
+            // The motion after the standing start frame (kinematic: the reference itself).
+            let poses = &run.executed[1..=frames];
             let rows = feature_rows(poses, name)?;
             motions.push(rows.iter().flatten().copied().collect::<Vec<f32>>());
             if physics {
@@ -188,7 +183,6 @@ pub fn motion(args: &MotionArgs) -> anyhow::Result<i32> {
             }
         }
         eprintln!();
-        debug_assert!(motions.iter().all(|m| m.len() % FEATURE_DIM == 0));
         rows.push(Row {
             motion: name,
             quality: quality(&embed(&motions)?, args.seed)?,
