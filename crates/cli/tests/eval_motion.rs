@@ -1,8 +1,8 @@
 //! `bibo eval evaluator` and `bibo eval motion` end to end on a small generated corpus: the
 //! evaluator trains and saves, and Table 3 comes out with a row per motion source whose
-//! numbers are finite and come from the motions (real motion retrieves its own captions
-//! better than chance, the executed row carries its plausibility); a bad evaluator file is
-//! an error naming it.
+//! numbers are finite and come from the motions (another generation seed changes the
+//! generated row and leaves the real one as it was; the executed row carries its
+//! plausibility); a bad evaluator file is an error naming it.
 
 mod common;
 use common::*;
@@ -69,11 +69,37 @@ fn evaluator_training_and_the_motion_table_end_to_end() {
         // Three clips make no batch of 32.
         assert!(q["r_precision"].is_null(), "{r}");
     }
-    // Generated motion differs from the real clips, so it lies farther from them.
-    assert!(rows[1]["quality"]["fid"].as_f64() > rows[0]["quality"]["fid"].as_f64());
     assert!(rows[2]["plausibility"]["frames"].as_u64().unwrap() > 0);
     let md = std::fs::read_to_string(table.join("motion_quality.md")).unwrap();
     assert!(md.contains("| executed (bibo_sim) |"), "{md}");
+
+    // Another seed: other generated motion, so another generated row; the real row is the
+    // clips' own and stays. (Three samples are too few to compare FIDs across rows.)
+    let reseeded = dir.join("reseeded");
+    let mut c = bibo(0);
+    c.args(["eval", "motion", "--clips", "3", "--seed", "1", "--data"])
+        .arg(&corpus)
+        .arg("--evaluator")
+        .arg(&evaluator)
+        .arg("--out")
+        .arg(&reseeded);
+    let out = run(c, Duration::from_secs(600));
+    assert!(out.status.success(), "{}", text(&out));
+    let again: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(reseeded.join("motion_quality.json")).unwrap(),
+    )
+    .unwrap();
+    let quality = |rows: &serde_json::Value, i: usize, k: &str| rows[i]["quality"][k].clone();
+    let first = serde_json::Value::Array(rows.clone());
+    assert_eq!(quality(&again, 0, "fid"), quality(&first, 0, "fid"));
+    assert_eq!(
+        quality(&again, 0, "matching_distance"),
+        quality(&first, 0, "matching_distance")
+    );
+    assert_ne!(
+        quality(&again, 1, "matching_distance"),
+        quality(&first, 1, "matching_distance")
+    );
 
     std::fs::write(&evaluator, b"not safetensors").unwrap();
     let mut c = bibo(0);
