@@ -126,11 +126,6 @@ pub fn motion(args: &MotionArgs) -> anyhow::Result<i32> {
     let reference = MotionCorpus::load(&dir, Some("val"), 2).context("the val split")?;
     let model = ExecutorModel::load(&args.checkpoint, &device)
         .with_context(|| format!("--checkpoint {}", args.checkpoint.display()))?;
-    let params = OnlineParams {
-        seed: args.seed,
-        ..OnlineParams::default()
-    };
-    let mut ex = OnlineExtender::new(model, text_encoder(&args.data, &device)?, params)?;
 
     let embed = |clips: &[Vec<f32>]| -> anyhow::Result<Vec<Vec<f32>>> {
         evaluator.embed_motions(&clips.iter().map(Vec::as_slice).collect::<Vec<_>>())
@@ -143,6 +138,12 @@ pub fn motion(args: &MotionArgs) -> anyhow::Result<i32> {
     };
     let real_reference = embed(&features(&reference))?;
     let texts = evaluator.embed_texts(&first_captions(&test, &text)?)?;
+    // The caption encoder moves into the extender, its cache holding the captions above.
+    let params = OnlineParams {
+        seed: args.seed,
+        ..OnlineParams::default()
+    };
+    let mut ex = OnlineExtender::new(model, text, params)?;
     let quality = |motions: &[Vec<f32>], seed| {
         motion_quality(&texts, motions, &real_reference, seed).map_err(anyhow::Error::msg)
     };

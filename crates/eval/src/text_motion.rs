@@ -16,8 +16,10 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use bibo_executor::checkpoint::assign;
 use bibo_executor::dataset::MotionCorpus;
 use bibo_executor::text::TextEncoder;
+use bibo_executor::train::sorted_vars;
 use bibo_motion::FEATURE_DIM;
 use candle_core::{DType, Device, Module, Tensor, Var, D};
 use candle_nn::{conv1d, linear, Conv1d, Conv1dConfig, Linear, Optimizer, VarBuilder, VarMap};
@@ -200,46 +202,25 @@ impl TextMotionEvaluator {
         let (mean, std) = (stat("norm.mean")?, stat("norm.std")?);
         let evaluator =
             Self::new(config, mean, std, text_dim, device).map_err(|e| fail(e.to_string()))?;
-        let data = evaluator
-            .vars
-            .data()
-            .lock()
-            .expect("var map mutex poisoned");
-        for (name, var) in data.iter() {
-            let t = tensors
-                .get(name)
-                .ok_or_else(|| fail(format!("tensor {name} is missing")))?;
-            if t.dims() != var.dims() {
-                return Err(fail(format!(
-                    "tensor {name} has shape {:?}, the config needs {:?}",
-                    t.dims(),
-                    var.dims()
-                )));
-            }
-            var.set(t).map_err(|e| fail(e.to_string()))?;
-        }
-        drop(data);
+        assign(&evaluator.vars, "", &tensors).map_err(fail)?;
         Ok(evaluator)
     }
 
     /// Saves weights, normalisation and config as one safetensors file.
     pub fn save(&self, path: &Path) -> anyhow::Result<()> {
-        let mut tensors: HashMap<String, Tensor> = self
-            .vars
-            .data()
-            .lock()
-            .expect("var map mutex poisoned")
-            .iter()
-            .map(|(k, v)| (k.clone(), v.as_tensor().clone()))
+        let mut tensors: Vec<(String, Tensor)> = self
+            .parameters()
+            .into_iter()
+            .map(|(k, v)| (k, v.as_tensor().clone()))
             .collect();
-        tensors.insert(
+        tensors.push((
             "norm.mean".into(),
             Tensor::new(self.mean.as_slice(), &self.device)?,
-        );
-        tensors.insert(
+        ));
+        tensors.push((
             "norm.std".into(),
             Tensor::new(self.std.as_slice(), &self.device)?,
-        );
+        ));
         let meta = HashMap::from([
             ("config".to_string(), serde_json::to_string(&self.config)?),
             ("text_dim".to_string(), self.text_dim.to_string()),
@@ -247,29 +228,13 @@ impl TextMotionEvaluator {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir)?;
         }
-        candle_core::safetensors::save(&tensors, path)
-            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
-        // candle's save writes no metadata: rewrite the file with it.
-        let bytes = std::fs::read(path)?;
-        let loaded = safetensors::SafeTensors::deserialize(&bytes)?;
-        let views: Vec<(String, safetensors::tensor::TensorView)> = loaded.tensors();
-        safetensors::serialize_to_file(views, Some(meta), path)
-            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
-        Ok(())
+        safetensors::tensor::serialize_to_file(tensors, Some(meta), path)
+            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))
     }
 
     /// The trainable parameters, by name.
     pub fn parameters(&self) -> Vec<(String, Var)> {
-        let mut vars: Vec<_> = self
-            .vars
-            .data()
-            .lock()
-            .expect("var map mutex poisoned")
-            .iter()
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
-        vars.sort_by(|a, b| a.0.cmp(&b.0));
-        vars
+        sorted_vars(&self.vars)
     }
 
     /// A padded, normalised batch of raw feature clips (each rows × 263, row-major).

@@ -109,8 +109,8 @@ impl ExecutorModel {
 }
 
 /// Sets every variable of `vars` from `tensors[prefix + name]`; names a missing or
-/// mis-shaped tensor.
-fn assign(
+/// mis-shaped tensor. (Also loads the evaluator's weights, `crates/eval`.)
+pub fn assign(
     vars: &VarMap,
     prefix: &str,
     tensors: &HashMap<String, Tensor>,

@@ -64,16 +64,23 @@ struct ScheduledAdamW {
     step: usize,
 }
 
+/// The variables of a var map sorted by name, so their order does not depend on hash-map
+/// order.
+pub fn sorted_vars(vars: &VarMap) -> Vec<(String, Var)> {
+    let mut vars: Vec<(String, Var)> = vars
+        .data()
+        .lock()
+        .expect("var map mutex poisoned")
+        .iter()
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    vars.sort_by(|a, b| a.0.cmp(&b.0));
+    vars
+}
+
 impl ScheduledAdamW {
     fn new(vars: &VarMap) -> Result<Self> {
-        let mut vars: Vec<(String, Var)> = vars
-            .data()
-            .lock()
-            .expect("var map mutex poisoned")
-            .iter()
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
-        vars.sort_by(|a, b| a.0.cmp(&b.0));
+        let vars = sorted_vars(vars);
         let zeros = vars
             .iter()
             .map(|(_, v)| v.as_tensor().zeros_like())
