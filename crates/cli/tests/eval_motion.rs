@@ -6,7 +6,28 @@
 
 mod common;
 use common::*;
+use std::path::Path;
+use std::process::Output;
 use std::time::Duration;
+
+/// `bibo eval motion` on three test clips of `corpus` with `evaluator`, into `out`.
+fn motion_table(corpus: &Path, evaluator: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut c = bibo(0);
+    c.args(["eval", "motion", "--clips", "3", "--data"])
+        .arg(corpus)
+        .arg("--evaluator")
+        .arg(evaluator)
+        .arg("--out")
+        .arg(out)
+        .args(extra);
+    run(c, Duration::from_secs(600))
+}
+
+/// The rows of a written table.
+fn rows_of(out: &Path) -> Vec<serde_json::Value> {
+    let json = std::fs::read_to_string(out.join("motion_quality.json")).unwrap();
+    serde_json::from_str(&json).unwrap()
+}
 
 #[test]
 fn evaluator_training_and_the_motion_table_end_to_end() {
@@ -37,19 +58,9 @@ fn evaluator_training_and_the_motion_table_end_to_end() {
     assert!(evaluator.is_file());
 
     let table = dir.join("table");
-    let mut c = bibo(0);
-    c.args(["eval", "motion", "--clips", "3", "--physics", "--data"])
-        .arg(&corpus)
-        .arg("--evaluator")
-        .arg(&evaluator)
-        .arg("--out")
-        .arg(&table);
-    let out = run(c, Duration::from_secs(600));
+    let out = motion_table(&corpus, &evaluator, &table, &["--physics"]);
     assert!(out.status.success(), "{}", text(&out));
-    let rows: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(table.join("motion_quality.json")).unwrap())
-            .unwrap();
-    let rows = rows.as_array().unwrap();
+    let rows = rows_of(&table);
     let names: Vec<&str> = rows.iter().map(|r| r["motion"].as_str().unwrap()).collect();
     assert_eq!(
         names,
@@ -59,7 +70,7 @@ fn evaluator_training_and_the_motion_table_end_to_end() {
             "executed (bibo_sim)"
         ]
     );
-    for r in rows {
+    for r in &rows {
         let q = &r["quality"];
         assert_eq!(q["samples"], 3, "{r}");
         for k in ["fid", "matching_distance", "diversity"] {
@@ -76,40 +87,22 @@ fn evaluator_training_and_the_motion_table_end_to_end() {
     // Another seed: other generated motion, so another generated row; the real row is the
     // clips' own and stays. (Three samples are too few to compare FIDs across rows.)
     let reseeded = dir.join("reseeded");
-    let mut c = bibo(0);
-    c.args(["eval", "motion", "--clips", "3", "--seed", "1", "--data"])
-        .arg(&corpus)
-        .arg("--evaluator")
-        .arg(&evaluator)
-        .arg("--out")
-        .arg(&reseeded);
-    let out = run(c, Duration::from_secs(600));
+    let out = motion_table(&corpus, &evaluator, &reseeded, &["--seed", "1"]);
     assert!(out.status.success(), "{}", text(&out));
-    let again: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(reseeded.join("motion_quality.json")).unwrap(),
-    )
-    .unwrap();
-    let quality = |rows: &serde_json::Value, i: usize, k: &str| rows[i]["quality"][k].clone();
-    let first = serde_json::Value::Array(rows.clone());
-    assert_eq!(quality(&again, 0, "fid"), quality(&first, 0, "fid"));
+    let again = rows_of(&reseeded);
+    let quality = |rows: &[serde_json::Value], i: usize, k: &str| rows[i]["quality"][k].clone();
+    assert_eq!(quality(&again, 0, "fid"), quality(&rows, 0, "fid"));
     assert_eq!(
         quality(&again, 0, "matching_distance"),
-        quality(&first, 0, "matching_distance")
+        quality(&rows, 0, "matching_distance")
     );
     assert_ne!(
         quality(&again, 1, "matching_distance"),
-        quality(&first, 1, "matching_distance")
+        quality(&rows, 1, "matching_distance")
     );
 
     std::fs::write(&evaluator, b"not safetensors").unwrap();
-    let mut c = bibo(0);
-    c.args(["eval", "motion", "--clips", "3", "--data"])
-        .arg(&corpus)
-        .arg("--evaluator")
-        .arg(&evaluator)
-        .arg("--out")
-        .arg(&table);
-    let out = run(c, Duration::from_secs(60));
+    let out = motion_table(&corpus, &evaluator, &table, &[]);
     assert!(!out.status.success());
     assert!(
         text(&out).contains("evaluator.safetensors"),
