@@ -11,3 +11,4 @@ sim_bridge:
     dynamic_density: 50.0      # kg/m3 of dynamic (small) objects
     fall_height_drop: 0.3      # fallen: pelvis this many metres below the reference's
     fall_extra_tilt: 0.8       # fallen: torso tilted this many radians more than the reference's
+    answer_timeout: 5.0        # lockstep: seconds to wait for the executor's answer to a frame before stepping on

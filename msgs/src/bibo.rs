@@ -83,6 +83,36 @@ ros_message! {
 }
 
 impl MotionChunk {
+    /// The executor's answer to feedback frame `frame`: a chunk without frames starting at
+    /// `frame + 1`, sent after any motion generated for that frame. In lockstep the
+    /// simulator executes the next frame only once it has it, so a new command's motion
+    /// starts where the body is instead of after frames the simulator ran ahead.
+    pub fn answer(frame: u32, command_id: u32, fps: f32, header: Header) -> MotionChunk {
+        MotionChunk {
+            header,
+            command_id,
+            start_frame: frame + 1,
+            fps,
+            joint_names: bibo_core::skeleton::JOINT_NAMES
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            ..MotionChunk::default()
+        }
+    }
+
+    /// Whether this is an [answer](MotionChunk::answer) (no frames) rather than motion.
+    pub fn is_answer(&self) -> bool {
+        self.num_frames == 0
+    }
+
+    /// The feedback frame an [answer](MotionChunk::answer) answers.
+    pub fn answered_frame(&self) -> Option<u32> {
+        self.is_answer()
+            .then(|| self.start_frame.checked_sub(1))
+            .flatten()
+    }
+
     /// Frame `i` as joint positions, or `None` when the chunk is malformed or `i` is out of range.
     pub fn frame(&self, i: usize) -> Option<&[f32]> {
         let stride = self.joint_names.len() * 3;

@@ -410,6 +410,9 @@ fn judge_bag(run_dir: &Path, spec: &EpisodeSpec, result: &mut EpisodeResult) {
                 let c: MotionChunk = bibo_msgs::cdr::decode(&m.data)
                     .with_context(|| format!("{}: malformed CDR", at()))?;
                 c.validate().map_err(|e| anyhow::anyhow!("{}: {e}", at()))?;
+                if c.is_answer() {
+                    continue; // the executor's pacing answer carries no motion
+                }
                 if c.joint_names.iter().map(String::as_str).ne(JOINT_NAMES) {
                     anyhow::bail!("{}: joints are not the 22 HumanML3D joints in order", at());
                 }

@@ -55,7 +55,8 @@ fn executor_node_answers_a_command_with_a_chunk_after_the_executed_frame() {
     node.args(["-p", &format!("checkpoint:={}", checkpoint.display())]);
     let mut node = Proc::spawn(node);
     node.wait_for("ready", Duration::from_secs(60));
-    let mut out = echo(d, "/motion/raw", 1);
+    // The answer to frame 7 (no command yet), the chunk, the answer again after it.
+    let mut out = echo(d, "/motion/raw", 3);
     std::thread::sleep(Duration::from_secs(1));
 
     let pose = bibo_sim::poses::standing_frame([1.0, 2.0], 0.3);
@@ -93,8 +94,18 @@ fn executor_node_answers_a_command_with_a_chunk_after_the_executed_frame() {
         &serde_json::to_string(&command).unwrap(),
     );
 
-    let line = out.wait_for("out: ", Duration::from_secs(60));
-    let chunk: MotionChunk = serde_json::from_str(line.trim_start_matches("out: ")).unwrap();
+    let got: Vec<MotionChunk> = out
+        .wait_for_count("out: ", 3, Duration::from_secs(60))
+        .iter()
+        .map(|l| serde_json::from_str(l.trim_start_matches("out: ")).unwrap())
+        .collect();
+    assert_eq!(got[0].answered_frame(), Some(7), "{:?}", got[0]);
+    let chunk = &got[1];
+    assert_eq!(
+        got[2].answered_frame(),
+        Some(7),
+        "an answer follows the motion"
+    );
     assert_eq!(
         (chunk.command_id, chunk.start_frame, chunk.num_frames),
         (4, 8, 40)

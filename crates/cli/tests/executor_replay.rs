@@ -1,7 +1,7 @@
 //! Bag replay of the executor with a fixed seed: `bags/executor_walk` holds what a real
 //! `bibo node executor` (shipped checkpoint, seed 0) was fed — one walking command and the
 //! feedback of a body following the generated motion — and the two chunks it answered on
-//! `/motion/raw`. Played into a fresh executor with `bibo bag play`, the inputs give back the
+//! `/motion/raw` (besides its pacing answers). Played into a fresh executor with `bibo bag play`, the inputs give back the
 //! recorded chunks within 1e-4 m per coordinate (the generation is seeded; the tolerance
 //! allows for float reassociation in the multi-threaded matrix products).
 //!
@@ -122,8 +122,10 @@ fn record(d: u16) {
     let next_chunk = |ex: &mut Proc| {
         let deadline = Instant::now() + Duration::from_secs(120);
         while Instant::now() < deadline {
-            if let Some((c, _)) = raw.take().unwrap() {
-                return c;
+            match raw.take().unwrap() {
+                Some((c, _)) if !c.is_answer() => return c,
+                Some(_) => continue,
+                None => {}
             }
             std::thread::sleep(Duration::from_millis(20));
         }
@@ -172,7 +174,11 @@ fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
     if std::env::var_os("BIBO_REGENERATE_BAGS").is_some() {
         record(domain(DOMAIN_BASE));
     }
-    let chunks: Vec<MotionChunk> = recorded(topics::MOTION_RAW.name);
+    // The executor's pacing answers (chunks without frames) are not motion.
+    let chunks: Vec<MotionChunk> = recorded::<MotionChunk>(topics::MOTION_RAW.name)
+        .into_iter()
+        .filter(|c| !c.is_answer())
+        .collect();
     let frames: Vec<SimFeedback> = recorded(topics::FEEDBACK.name);
     assert_eq!(chunks.len(), 2, "one chunk per trigger");
     assert_eq!(frames.len(), SECOND_TRIGGER_FRAME as usize + 1);
@@ -204,15 +210,30 @@ fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
         .args(["--wait-matched", "10"]);
     let played = run(play, Duration::from_secs(120));
     assert!(played.status.success(), "{}", text(&played));
-    let mut replayed = Vec::new();
+    // Motion, and the answers in order: the last feedback frame's comes after the chunk
+    // generated for it (the simulator's lockstep pacing relies on that order).
+    let (mut replayed, mut answers) = (Vec::new(), Vec::new());
     let deadline = Instant::now() + Duration::from_secs(120);
-    while replayed.len() < chunks.len() && Instant::now() < deadline {
+    while answers.last() != Some(&(SECOND_TRIGGER_FRAME, chunks.len())) && Instant::now() < deadline
+    {
         match out.take().unwrap() {
-            Some((c, _)) => replayed.push(c),
+            Some((c, _)) => match c.answered_frame() {
+                Some(f) => answers.push((f, replayed.len())),
+                None => replayed.push(c),
+            },
             None => std::thread::sleep(Duration::from_millis(20)),
         }
     }
     assert_eq!(replayed.len(), chunks.len(), "{}", ex.seen.join("\n"));
+    assert_eq!(
+        answers.last(),
+        Some(&(SECOND_TRIGGER_FRAME, chunks.len())),
+        "answers (frame, chunks before it): {answers:?}"
+    );
+    assert!(
+        answers.windows(2).all(|w| w[0].0 <= w[1].0),
+        "answers go forward: {answers:?}"
+    );
     for (i, (got, want)) in replayed.iter().zip(&chunks).enumerate() {
         assert_eq!(
             (got.command_id, got.start_frame, got.num_frames),

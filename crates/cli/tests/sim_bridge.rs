@@ -162,6 +162,43 @@ fn late_joiners_get_the_scene_and_lockstep_executes_exactly_the_frames_sent() {
     }
 }
 
+/// Regression: lockstep ran a whole queued chunk at once, so the executor's motion for a
+/// new command arrived after the frames it was generated from and started away from the
+/// body. Once the executor answers, each frame waits for the answer to the one before.
+#[test]
+fn lockstep_runs_ahead_of_no_executor_answer() {
+    let d = domain(BASE);
+    let scene = TestScene::new("answers");
+    let _node = start_node(d, &scene, &["-p", "answer_timeout:=60.0"]);
+    let answer = |frame: u32| {
+        let a = bibo_msgs::MotionChunk::answer(frame, 1, 20.0, Default::default());
+        publish_chunk(d, &serde_json::to_string(&a).unwrap());
+    };
+    // Frames 0 to 3 and no more: the echo must time out one message short.
+    let mut feedback = echo(d, "/feedback", 5, 30);
+    feedback.wait_for(&frame_line(0), LONG);
+    answer(0);
+    publish_chunk(
+        d,
+        &serde_json::to_string(&motion_chunk(1, 20.0, &scene.standing(10))).unwrap(),
+    );
+    feedback.wait_for(&frame_line(1), LONG);
+    feedback.drain(Duration::from_secs(1));
+    assert!(
+        !feedback.seen.iter().any(|l| l.contains(&frame_line(2))),
+        "frame 2 ran before frame 1 was answered"
+    );
+    answer(1);
+    feedback.wait_for(&frame_line(2), LONG);
+    answer(2);
+    feedback.wait_for("received 4 of 5", LONG);
+    let frames: Vec<u64> = messages(&feedback)
+        .iter()
+        .map(|m| m["frame"].as_u64().unwrap())
+        .collect();
+    assert_eq!(frames, vec![0, 1, 2, 3]);
+}
+
 #[test]
 fn malformed_chunks_are_rejected_by_field_and_the_node_keeps_running() {
     let d = domain(BASE);

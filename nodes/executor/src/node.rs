@@ -164,12 +164,8 @@ pub fn feedback_pose(msg: &SimFeedback) -> Result<WorldPose, String> {
 pub fn motion_chunk(chunk: &Chunk, command: &ExecutorCommand) -> anyhow::Result<MotionChunk> {
     let start = u32::try_from(chunk.start_frame)
         .with_context(|| format!("chunk start frame {}", chunk.start_frame))?;
-    let nanos = (start as f64 / FPS as f64 * 1e9).round() as u64;
     Ok(MotionChunk {
-        header: Header::world(Time {
-            sec: (nanos / 1_000_000_000) as i32,
-            nanosec: (nanos % 1_000_000_000) as u32,
-        }),
+        header: frame_header(start),
         command_id: chunk.command_id,
         start_frame: start,
         fps: FPS,
@@ -178,6 +174,15 @@ pub fn motion_chunk(chunk: &Chunk, command: &ExecutorCommand) -> anyhow::Result<
         positions: chunk.frames.iter().flatten().flatten().copied().collect(),
         joint_targets: command.joint_targets.clone(),
         use_ik: command.use_ik,
+    })
+}
+
+/// A header stamped with the time of a 20 fps frame.
+fn frame_header(frame: u32) -> Header {
+    let nanos = (frame as f64 / FPS as f64 * 1e9).round() as u64;
+    Header::world(Time {
+        sec: (nanos / 1_000_000_000) as i32,
+        nanosec: (nanos % 1_000_000_000) as u32,
     })
 }
 
@@ -215,6 +220,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     );
     let mut current: Option<ExecutorCommand> = None;
     let mut failed = None;
+    let mut answered = None;
     while !node.shutdown().requested() {
         waits.wait(Duration::from_millis(100))?;
         while let Some((msg, _)) = feedback.take().map_err(dds("reading feedback"))? {
@@ -243,38 +249,63 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
                 )),
             }
         }
-        let Some(msg) = current.as_ref() else {
-            continue;
-        };
-        // After a failure, retry only once the frame or the command changed.
-        let attempt = (extender.last_executed(), msg.command_id);
-        if failed == Some(attempt) {
-            continue;
+        let mut generated = false;
+        if let Some(msg) = current.as_ref() {
+            if let Some(chunk) = generate(&pool, &mut extender, msg, &mut failed, &say)? {
+                motion.publish(chunk).map_err(dds("publishing motion"))?;
+                generated = true;
+            }
         }
-        let started = Instant::now();
-        match pool.install(|| extender.step()) {
-            Ok(Some(chunk)) => {
-                tracing::info!(
-                    "command {}: frames {}..{} ({:?}) in {:.0} ms",
-                    chunk.command_id,
-                    chunk.start_frame,
-                    chunk.start_frame + chunk.frames.len() as i64,
-                    chunk.trigger,
-                    started.elapsed().as_secs_f64() * 1e3
-                );
-                motion
-                    .publish(motion_chunk(&chunk, msg)?)
-                    .map_err(dds("publishing motion"))?;
-            }
-            Ok(None) => {}
-            Err(e) => {
-                failed = Some(attempt);
-                say(format!(
-                    "executor: generation for command {} failed: {e}",
-                    msg.command_id
-                ))
-            }
+        // Answer each new frame seen, and again after motion generated for an answered one
+        // (a command arriving after its frame): lockstep paces on the answers.
+        let seen = extender.last_executed().and_then(|f| u32::try_from(f).ok());
+        if seen.is_some() && (seen != answered || generated) {
+            let frame = seen.unwrap_or_default();
+            let id = current.as_ref().map_or(0, |c| c.command_id);
+            motion
+                .publish(MotionChunk::answer(frame, id, FPS, frame_header(frame)))
+                .map_err(dds("publishing an answer"))?;
+            answered = seen;
         }
     }
     Ok(())
+}
+
+/// Runs one generation if one is due for the current command, giving its `/motion/raw`
+/// chunk; a failed generation is said on `/status_text` and retried only once the frame or
+/// the command changed.
+fn generate(
+    pool: &rayon::ThreadPool,
+    extender: &mut OnlineExtender,
+    msg: &ExecutorCommand,
+    failed: &mut Option<(Option<i64>, u32)>,
+    say: &impl Fn(String),
+) -> anyhow::Result<Option<MotionChunk>> {
+    let attempt = (extender.last_executed(), msg.command_id);
+    if *failed == Some(attempt) {
+        return Ok(None);
+    }
+    let started = Instant::now();
+    match pool.install(|| extender.step()) {
+        Ok(Some(chunk)) => {
+            tracing::info!(
+                "command {}: frames {}..{} ({:?}) in {:.0} ms",
+                chunk.command_id,
+                chunk.start_frame,
+                chunk.start_frame + chunk.frames.len() as i64,
+                chunk.trigger,
+                started.elapsed().as_secs_f64() * 1e3
+            );
+            Ok(Some(motion_chunk(&chunk, msg)?))
+        }
+        Ok(None) => Ok(None),
+        Err(e) => {
+            *failed = Some(attempt);
+            say(format!(
+                "executor: generation for command {} failed: {e}",
+                msg.command_id
+            ));
+            Ok(None)
+        }
+    }
 }

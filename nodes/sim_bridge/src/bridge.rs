@@ -75,8 +75,16 @@ impl Bridge {
 
     /// Checks a chunk and queues its frames that are not executed yet. Nothing is queued
     /// when any frame is malformed or when the chunk would leave a gap after the queue.
+    /// A chunk without frames (an executor's answer) changes nothing.
     pub fn accept(&mut self, chunk: &MotionChunk) -> Result<Accepted, ChunkError> {
         let frames = chunk_frames(chunk, self.world.config().motion_fps)?;
+        if frames.is_empty() {
+            return Ok(Accepted {
+                queued: 0,
+                stale: 0,
+                replaced: 0,
+            });
+        }
         for (i, frame) in frames.iter().enumerate() {
             retarget_grounded(frame)
                 .map_err(|e| ChunkError::new(format!("positions (frame {i})"), e.to_string()))?;
@@ -207,6 +215,17 @@ mod tests {
             .unwrap()
             .unwrap();
         assert_eq!(fb.frame, 5);
+    }
+
+    #[test]
+    fn an_executor_answer_without_frames_keeps_the_queued_motion() {
+        let mut b = bridge();
+        b.accept(&motion_chunk(1, 20.0, &frames(4, 0.0))).unwrap();
+        b.step_queued().unwrap().unwrap(); // frame 1
+        let answer = MotionChunk::answer(1, 7, 20.0, Default::default());
+        let got = b.accept(&answer).unwrap();
+        assert_eq!(got.queued + got.stale + got.replaced, 0);
+        assert_eq!(b.pending(), 3);
     }
 
     #[test]

@@ -17,6 +17,7 @@
 
 #![warn(missing_docs)]
 
+pub mod answers;
 pub mod body;
 pub mod bridge;
 pub mod config;

@@ -14,6 +14,7 @@ use bibo_runtime::BiboNode;
 use ros2_client::{Publisher, Subscription};
 use serde::Deserialize;
 
+use crate::answers::AnswerGate;
 use crate::bridge::Bridge;
 use crate::convert::{frame_time, scene_description, sim_feedback};
 use crate::feedback::Feedback;
@@ -54,6 +55,8 @@ pub struct SimBridgeParams {
     pub fall_height_drop: f32,
     /// Fall flag: torso tilted this much more than the reference's, radians.
     pub fall_extra_tilt: f32,
+    /// Lockstep: seconds to wait for the executor's answer to a frame before stepping on.
+    pub answer_timeout: f64,
 }
 
 impl Default for SimBridgeParams {
@@ -70,6 +73,7 @@ impl Default for SimBridgeParams {
             dynamic_density: sim.dynamic_density,
             fall_height_drop: sim.fall_height_drop,
             fall_extra_tilt: sim.fall_extra_tilt,
+            answer_timeout: 5.0,
         }
     }
 }
@@ -143,10 +147,10 @@ impl Outputs {
     }
 }
 
-/// Queues every chunk waiting on `/motion/reference`, logging the ones refused. A sample
-/// that does not even decode is logged and skipped too, so a broken publisher cannot stop
-/// the simulator.
-fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge) {
+/// Queues every chunk waiting on `/motion/reference`, logging the ones refused, and notes
+/// the executor's answers. A sample that does not even decode is logged and skipped too, so
+/// a broken publisher cannot stop the simulator.
+fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge, gate: &mut AnswerGate) {
     loop {
         let chunk = match motion.take() {
             Ok(Some((chunk, _))) => chunk,
@@ -156,6 +160,10 @@ fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge) {
                 return;
             }
         };
+        if let Some(frame) = chunk.answered_frame() {
+            gate.answer(frame as u64);
+            continue;
+        }
         match bridge.accept(&chunk) {
             Ok(a) => tracing::debug!(
                 "chunk of command {} from frame {}: {} queued, {} stale, {} replaced",
@@ -201,18 +209,24 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let mut next_scene_markers = Instant::now();
     let mut latest = bridge.initial_feedback().clone();
     let mut feedback_readers = 0;
+    let mut gate = AnswerGate::new(Duration::from_secs_f64(params.answer_timeout.max(0.0)));
     while !node.shutdown().requested() {
         let timeout = match params.mode {
             Mode::Lockstep => Duration::from_millis(100),
             Mode::Realtime => next_tick.saturating_duration_since(Instant::now()),
         };
         waits.wait(timeout.min(Duration::from_millis(100)))?;
-        take_chunks(&motion, &mut bridge);
+        take_chunks(&motion, &mut bridge, &mut gate);
         match params.mode {
             Mode::Lockstep => {
-                while let Some(fb) = bridge.step_queued() {
+                while bridge.pending() > 0 && gate.may_step(bridge.next_frame(), Instant::now()) {
+                    let Some(fb) = bridge.step_queued() else {
+                        break;
+                    };
                     latest = fb?;
                     out.frame(&latest, fps)?;
+                    // The answer to this frame may be on its way already.
+                    take_chunks(&motion, &mut bridge, &mut gate);
                 }
             }
             Mode::Realtime => {
@@ -227,11 +241,12 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
                 }
             }
         }
-        // In lockstep the simulator waits for motion and volatile QoS replays nothing, so a
-        // new /feedback reader (an executor started late, or restarted mid-run) would wait
-        // forever: while no motion is queued, it gets the latest frame again.
+        // In lockstep the simulator waits for motion or an answer, and volatile QoS replays
+        // nothing, so a new /feedback reader (an executor started late, or restarted
+        // mid-run) would wait forever: here the simulator is waiting, so it gets the latest
+        // frame again.
         let readers = out.feedback.get_subscription_count(node.ros_node_ref());
-        if params.mode == Mode::Lockstep && readers > feedback_readers && bridge.pending() == 0 {
+        if params.mode == Mode::Lockstep && readers > feedback_readers {
             out.frame(&latest, fps)?;
         }
         feedback_readers = readers;
