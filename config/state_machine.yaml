@@ -9,6 +9,7 @@ state_machine:
     waypoint_min_distance: 0.5     # m: steer to the first waypoint this far past the closest path point
     turn_in_place_deg: 45.0        # turn in place when the waypoint is off by more than this
     turn_resume_deg: 20.0          # ... and once turning, until it is off by less than this
+    turn_step_deg: 90.0            # a turn in place is commanded at most this far ahead, the same way round
     walk_speed: 1.0                # m/s far from the waypoint
     slow_down_distance: 1.2        # m: full speed beyond this distance to the waypoint
     stop_distance: 0.2             # m: speed has fallen linearly to 0 here

@@ -18,8 +18,11 @@ use bibo_sim::bridge::Bridge;
 use bibo_sim::config::StartPose;
 use bibo_sim::convert::motion_chunk;
 use bibo_sim::SimConfig;
+use bibo_state_machine::feedback::facing_of;
+use bibo_state_machine::turn::{rotated, signed_angle, TurnInPlace};
 use candle_core::Device;
 use clap::Subcommand;
+use std::f32::consts::PI;
 
 /// The `bibo online` subcommands.
 #[derive(Debug, Subcommand)]
@@ -46,6 +49,36 @@ pub enum ExecutorTool {
             default_value = "full,executed_only,generated_only,no_joint_decoding"
         )]
         modes: Vec<String>,
+        /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
+        #[arg(long, default_value = "")]
+        text_encoder_dir: String,
+    },
+    /// Closed-loop turn in place from facing +X to `--angle` degrees, commanded as the
+    /// state machine does (from the start spot, at most `--step` degrees ahead, the same way
+    /// round; `--step 0`: the final facing at once): facing error and drift after each chunk.
+    Turn {
+        /// The executor checkpoint.
+        #[arg(long, default_value = "models/executor/default.safetensors")]
+        checkpoint: PathBuf,
+        /// The final facing, degrees counter-clockwise from +X.
+        #[arg(long, default_value_t = 180.0, allow_hyphen_values = true)]
+        angle: f32,
+        /// Largest commanded facing change ahead of the current facing, degrees; 0: none.
+        #[arg(long, default_value_t = 90.0)]
+        step: f32,
+        /// The caption of the turn.
+        #[arg(long, default_value = "A person is slowly turning around in place.")]
+        caption: String,
+        /// Chunks per run.
+        #[arg(long, default_value_t = 4)]
+        chunks: usize,
+        /// Runs (seeds 0..N).
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// Execute the motion with bibo_sim (rapier, empty room) instead of feeding the
+        /// reference back unchanged.
+        #[arg(long)]
+        physics: bool,
         /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
         #[arg(long, default_value = "")]
         text_encoder_dir: String,
@@ -81,6 +114,22 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
                 anyhow::bail!("--chunks and --seeds must be at least 1");
             }
             walk_figures(&checkpoint, chunks, seeds, &dir)
+        }
+        ExecutorTool::Turn {
+            checkpoint,
+            angle,
+            step,
+            caption,
+            chunks,
+            seeds,
+            physics,
+            text_encoder_dir: dir,
+        } => {
+            if chunks == 0 || seeds == 0 || !(step >= 0.0) {
+                anyhow::bail!("--chunks and --seeds must be at least 1, --step not negative");
+            }
+            let ex = extender(&checkpoint, &dir)?;
+            turn_figures(ex, angle, step, &caption, chunks, seeds, physics)
         }
         ExecutorTool::Transitions {
             checkpoint,
@@ -145,14 +194,70 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
     }
 }
 
-/// `bibo online walk`: prints the distance table and the share ending within 0.5 m.
-fn walk_figures(checkpoint: &Path, chunks: usize, seeds: u64, dir: &str) -> anyhow::Result<i32> {
+/// The online extension of `checkpoint` with the default parameters.
+fn extender(checkpoint: &Path, dir: &str) -> anyhow::Result<OnlineExtender> {
     let dir = text_encoder_dir(dir, Path::new("."))?;
     let model = ExecutorModel::load(checkpoint, &Device::Cpu)
         .with_context(|| format!("--checkpoint {}", checkpoint.display()))?;
     let text = TextEncoder::load(&dir, &Device::Cpu)
         .with_context(|| format!("text encoder {}", dir.display()))?;
-    let mut ex = OnlineExtender::new(model, text, OnlineParams::default())?;
+    Ok(OnlineExtender::new(model, text, OnlineParams::default())?)
+}
+
+/// `bibo online turn`: prints facing error (degrees) and drift (m) after each chunk.
+fn turn_figures(
+    mut ex: OnlineExtender,
+    angle: f32,
+    step: f32,
+    caption: &str,
+    chunks: usize,
+    seeds: u64,
+    physics: bool,
+) -> anyhow::Result<i32> {
+    let goal = rotated([1.0, 0.0], angle.to_radians());
+    let max_step = if step > 0.0 { step.to_radians() } else { PI };
+    println!("turn from +X to {angle}°, step {step}°, {caption:?}: facing error (°) / drift (m) after each chunk");
+    let (mut errors, mut drifts) = (Vec::new(), Vec::new());
+    for seed in 0..seeds {
+        ex.restart(seed);
+        let mut run = Lockstep::new(&mut ex, physics)?;
+        let start = run.executed[0];
+        let turn = TurnInPlace::begin([start[0][0], start[0][1]], facing_of(&start), goal);
+        let mut row = Vec::new();
+        for k in 0..chunks {
+            let now = *run.executed.last().expect("frames");
+            ex.set_command(Command {
+                id: k as u32 + 1,
+                caption: caption.into(),
+                location: Some(turn.anchor),
+                facing: Some(turn.command_facing(facing_of(&now), goal, max_step)),
+                speed: Some(0.0),
+                ..Command::default()
+            })?;
+            run.chunk(&mut ex)?;
+            let end = *run.executed.last().expect("frames");
+            let error = signed_angle(facing_of(&end), goal).abs().to_degrees();
+            let drift = (end[0][0] - turn.anchor[0]).hypot(end[0][1] - turn.anchor[1]);
+            row.push(format!("{error:.0}°/{drift:.2}"));
+            if k + 1 == chunks {
+                errors.push(error);
+                drifts.push(drift);
+            }
+        }
+        println!("seed {seed}: {}", row.join(" "));
+    }
+    let within = errors.iter().filter(|&&e| e <= 20.0).count();
+    println!(
+        "after {chunks} chunks: {within} of {seeds} within 20°, mean error {:.0}°, mean drift {:.2} m",
+        mean(&errors),
+        mean(&drifts)
+    );
+    Ok(0)
+}
+
+/// `bibo online walk`: prints the distance table and the share ending within 0.5 m.
+fn walk_figures(checkpoint: &Path, chunks: usize, seeds: u64, dir: &str) -> anyhow::Result<i32> {
+    let mut ex = extender(checkpoint, dir)?;
     let target = [2.0f32, 0.0];
     println!(
         "checkpoint {}, target 2 m ahead, distance (m) after each chunk",

@@ -50,6 +50,17 @@ pub struct ContactForce {
     pub force: [f32; 3],
 }
 
+/// Horizontal facing of world joint positions (Z up), from hips and shoulders.
+pub fn facing_of(joints: &[[f32; 3]; NUM_JOINTS]) -> [f32; 2] {
+    let j = |joint: Joint| joints[joint as usize];
+    let across: [f32; 2] = std::array::from_fn(|k| {
+        j(Joint::LeftHip)[k] - j(Joint::RightHip)[k] + j(Joint::LeftShoulder)[k]
+            - j(Joint::RightShoulder)[k]
+    });
+    // Left = +Y when facing +X: forward = across × up.
+    normalize2([across[1], -across[0]]).unwrap_or([1.0, 0.0])
+}
+
 /// One frame of the agent and the dynamic objects, world frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AgentFeedback {
@@ -139,13 +150,7 @@ impl AgentFeedback {
     /// it): the right-to-left across vector turned a quarter to the front. Defaults to +X
     /// when the joints are degenerate.
     pub fn facing(&self) -> [f32; 2] {
-        let j = |joint: Joint| self.joints[joint as usize];
-        let across: [f32; 2] = std::array::from_fn(|k| {
-            j(Joint::LeftHip)[k] - j(Joint::RightHip)[k] + j(Joint::LeftShoulder)[k]
-                - j(Joint::RightShoulder)[k]
-        });
-        // Z up and left = +Y when facing +X: forward = across × up.
-        normalize2([across[1], -across[0]]).unwrap_or([1.0, 0.0])
+        facing_of(&self.joints)
     }
 
     /// Largest contact force magnitude on joint `body` from `object` (any object if `None`).

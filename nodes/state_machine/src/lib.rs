@@ -27,6 +27,7 @@ pub mod mission;
 pub mod navigation;
 pub mod params;
 pub mod planner;
+pub mod turn;
 
 pub use feedback::{AgentFeedback, FeedbackError};
 pub use machine::{AgentState, StateMachine, Update};

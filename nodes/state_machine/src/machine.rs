@@ -15,6 +15,7 @@ use crate::merge::merge_captions;
 use crate::navigation::navigation_step;
 use crate::params::StateMachineParams;
 use crate::planner::PathPlanner;
+use crate::turn::TurnInPlace;
 
 /// The state the agent is in this frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,8 +61,10 @@ pub struct StateMachine<P: PathPlanner> {
     path: Option<CachedPath>,
     last_command: Option<ExecutorCommand>,
     command_id: u32,
-    /// The last navigation step turned in place (for the turn's hysteresis).
-    turning: bool,
+    /// The turn in place in progress (also the navigation's turn hysteresis).
+    turn: Option<TurnInPlace>,
+    /// This frame's command is a turn in place (else the turn ends).
+    turned: bool,
 }
 
 impl<P: PathPlanner> StateMachine<P> {
@@ -76,7 +79,8 @@ impl<P: PathPlanner> StateMachine<P> {
             path: None,
             last_command: None,
             command_id: 0,
-            turning: false,
+            turn: None,
+            turned: false,
         }
     }
 
@@ -134,8 +138,11 @@ impl<P: PathPlanner> StateMachine<P> {
             self.fail_active(frame, "the humanoid fell");
         }
         let worlds = self.resolve_and_check(feedback);
+        self.turned = false;
         let (state, command) = self.command_for(feedback, &worlds);
-        self.turning &= state == AgentState::Navigating;
+        if !self.turned {
+            self.turn = None;
+        }
         let command = self.number(command);
         let status = self.status(feedback, state);
         let text = self.status_text(frame, state, &command);
@@ -289,36 +296,27 @@ impl<P: PathPlanner> StateMachine<P> {
         if distance < p.interaction_distance {
             // Arrived but facing the wrong way: turn towards the action's facing.
             self.path = None;
-            let caption = p.turn_caption.clone();
-            let command = self.moving_command(
-                feedback,
-                worlds,
-                caption,
-                agent,
-                world.facing.unwrap_or(facing),
-                Some(0.0),
-            );
+            let command = self.turn_command(feedback, worlds, world.facing.unwrap_or(facing));
             return (AgentState::Navigating, command);
         }
         match self.plan(lead, agent, location, feedback) {
             Ok(waypoints) => {
-                let step = navigation_step(&waypoints, agent, facing, self.turning, &self.params)
+                let turning = self.turn.is_some();
+                let step = navigation_step(&waypoints, agent, facing, turning, &self.params)
                     .expect("a planned path has a goal");
-                self.turning = step.turn_in_place;
-                let caption = if step.turn_in_place {
-                    &self.params.turn_caption
+                let command = if step.turn_in_place {
+                    self.turn_command(feedback, worlds, step.facing)
                 } else {
-                    &self.params.walk_caption
-                }
-                .clone();
-                let command = self.moving_command(
-                    feedback,
-                    worlds,
-                    caption,
-                    step.location,
-                    step.facing,
-                    Some(step.speed),
-                );
+                    let caption = self.params.walk_caption.clone();
+                    self.moving_command(
+                        feedback,
+                        worlds,
+                        caption,
+                        step.location,
+                        step.facing,
+                        Some(step.speed),
+                    )
+                };
                 (AgentState::Navigating, command)
             }
             Err(reason) => {
@@ -410,6 +408,24 @@ impl<P: PathPlanner> StateMachine<P> {
             speed: 0.0,
             ..Default::default()
         }
+    }
+
+    /// Turning in place towards `goal`: from where the turn began, at most `turn_step_deg`
+    /// ahead, the same way round (see [`crate::turn`]).
+    fn turn_command(
+        &mut self,
+        feedback: &AgentFeedback,
+        worlds: &[Option<WorldAction>],
+        goal: [f32; 2],
+    ) -> ExecutorCommand {
+        let (agent, facing) = (feedback.position(), feedback.facing());
+        let turn = *self
+            .turn
+            .get_or_insert_with(|| TurnInPlace::begin(agent, facing, goal));
+        self.turned = true;
+        let toward = turn.command_facing(facing, goal, self.params.turn_step_deg.to_radians());
+        let caption = self.params.turn_caption.clone();
+        self.moving_command(feedback, worlds, caption, turn.anchor, toward, Some(0.0))
     }
 
     /// Walking or turning, merged with the executing actions that may run meanwhile.

@@ -19,6 +19,8 @@ pub struct StateMachineParams {
     /// Once turning in place, go on turning until the error is under this, degrees: with a
     /// single threshold an error hovering at it flipped between walking and turning.
     pub turn_resume_deg: f32,
+    /// A turn in place is commanded at most this far ahead of the current facing, degrees.
+    pub turn_step_deg: f32,
     /// Walking speed far from the waypoint, m/s.
     pub walk_speed: f32,
     /// Beyond this distance to the waypoint the agent walks at `walk_speed`, metres.
@@ -80,6 +82,7 @@ impl Default for StateMachineParams {
             waypoint_min_distance: 0.5,
             turn_in_place_deg: 45.0,
             turn_resume_deg: 20.0,
+            turn_step_deg: 90.0,
             walk_speed: 1.0,
             slow_down_distance: 1.2,
             stop_distance: 0.2,
@@ -128,6 +131,7 @@ impl StateMachineParams {
             ("interaction_distance", self.interaction_distance),
             ("waypoint_min_distance", self.waypoint_min_distance),
             ("walk_speed", self.walk_speed),
+            ("turn_step_deg", self.turn_step_deg),
             ("approach_distance", self.approach_distance),
             ("start_position_error", self.start_position_error),
             ("force_retarget_distance", self.force_retarget_distance),
@@ -170,6 +174,7 @@ impl StateMachineParams {
             ("interaction_facing_deg", self.interaction_facing_deg),
             ("turn_in_place_deg", self.turn_in_place_deg),
             ("turn_resume_deg", self.turn_resume_deg),
+            ("turn_step_deg", self.turn_step_deg),
             ("new_command_facing_deg", self.new_command_facing_deg),
         ] {
             if !(value.is_finite() && (0.0..=180.0).contains(&value)) {

@@ -314,9 +314,28 @@ fn facing_away_from_the_waypoint_turns_in_place() {
         u.command.location
     );
     assert_eq!(u.command.speed, 0.0);
+    // A half turn is commanded a quarter at a time, then the goal once within a step.
+    let quarter = [u.command.facing.x as f32, u.command.facing.y as f32];
+    assert!(
+        quarter[0].abs() < 1e-4 && (quarter[1].abs() - 1.0).abs() < 1e-4,
+        "a quarter turn first: {:?}",
+        u.command.facing
+    );
+    let yaw = quarter[1].atan2(quarter[0]);
+    let u = m.update(&feedback(
+        1,
+        &Body::standing([-2.1, 0.05], yaw),
+        &World::default(),
+    ));
+    assert_eq!(u.command.caption, TURN);
+    assert!(
+        near(loc(&u.command), [-2.0, 0.0], 1e-4),
+        "the turn keeps its spot as the body drifts: {:?}",
+        u.command.location
+    );
     assert!(
         u.command.facing.x > 0.7,
-        "turns towards +X: {:?}",
+        "then towards +X: {:?}",
         u.command.facing
     );
 }
@@ -440,7 +459,12 @@ fn arrived_but_facing_wrong_turns_towards_the_action_facing() {
     ));
     assert_eq!(u.command.caption, TURN);
     assert_eq!(status_of(&u, "sit").status, ActionStatus::PENDING);
-    assert!((u.command.facing.x + 1.0).abs() < 1e-5);
+    // Towards −X from +X: a quarter turn first.
+    assert!(
+        u.command.facing.x.abs() < 1e-5 && (u.command.facing.y.abs() - 1.0).abs() < 1e-5,
+        "{:?}",
+        u.command.facing
+    );
 }
 
 /// Executes `sit()` at the stand location for `frames` frames with the given hips and world.
