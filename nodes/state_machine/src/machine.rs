@@ -419,13 +419,15 @@ impl<P: PathPlanner> StateMachine<P> {
         goal: [f32; 2],
     ) -> ExecutorCommand {
         let (agent, facing) = (feedback.position(), feedback.facing());
-        let turn = *self
+        let step = self.params.turn_step_deg.to_radians();
+        let turn = self
             .turn
             .get_or_insert_with(|| TurnInPlace::begin(agent, facing, goal));
+        let toward = turn.command_facing(facing, goal, step);
+        let anchor = turn.anchor;
         self.turned = true;
-        let toward = turn.command_facing(facing, goal, self.params.turn_step_deg.to_radians());
         let caption = self.params.turn_caption.clone();
-        self.moving_command(feedback, worlds, caption, turn.anchor, toward, Some(0.0))
+        self.moving_command(feedback, worlds, caption, anchor, toward, Some(0.0))
     }
 
     /// Walking or turning, merged with the executing actions that may run meanwhile.

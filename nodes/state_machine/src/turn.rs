@@ -1,5 +1,7 @@
 //! Turning in place as commands the executor can follow: at most `turn_step_deg` ahead of
-//! the current facing, always the same way round, at the spot where the turn began.
+//! the current facing, always the same way round, at the spot where the turn began. An
+//! intermediate facing is held until the body is halfway there, so the command does not
+//! move with every degree turned (each change makes the executor generate again).
 //!
 //! With the final facing as the target, a turn of about 180° is ambiguous: the generated
 //! motion started one way, the target crossed to the other side as the body drifted, and it
@@ -15,6 +17,8 @@ pub struct TurnInPlace {
     pub anchor: [f32; 2],
     /// +1 counter-clockwise (to the left), −1 clockwise.
     pub sense: f32,
+    /// The intermediate facing being commanded, if any.
+    pub waypoint: Option<[f32; 2]>,
 }
 
 /// Signed angle from floor direction `a` to `b`, radians in (−π, π].
@@ -41,21 +45,32 @@ impl TurnInPlace {
         TurnInPlace {
             anchor: agent,
             sense,
+            waypoint: None,
         }
     }
 
-    /// The facing to command now: `goal` once within `max_step` radians, else `max_step`
-    /// ahead of `facing` in the turn's sense. Past the goal by less than a right angle (an
-    /// overshoot) it turns back; farther round it keeps its sense.
-    pub fn command_facing(&self, facing: [f32; 2], goal: [f32; 2], max_step: f32) -> [f32; 2] {
+    /// The facing to command now: `goal` once within `max_step` radians, else an
+    /// intermediate facing `max_step` ahead in the turn's sense, renewed once the body is
+    /// within half a step of it. Past the goal by less than a right angle (an overshoot) it
+    /// turns back; farther round it keeps its sense.
+    pub fn command_facing(&mut self, facing: [f32; 2], goal: [f32; 2], max_step: f32) -> [f32; 2] {
         let mut angle = signed_angle(facing, goal);
         if angle * self.sense < 0.0 && angle.abs() > PI / 2.0 {
             angle += self.sense * TAU;
         }
         if angle.abs() <= max_step {
+            self.waypoint = None;
             return goal;
         }
-        rotated(facing, angle.clamp(-max_step, max_step))
+        let reached = |w: [f32; 2]| signed_angle(facing, w).abs() <= max_step / 2.0;
+        match self.waypoint {
+            Some(w) if !reached(w) => w,
+            _ => {
+                let w = rotated(facing, angle.clamp(-max_step, max_step));
+                self.waypoint = Some(w);
+                w
+            }
+        }
     }
 }
 
@@ -75,20 +90,26 @@ mod tests {
     #[test]
     fn a_half_turn_goes_on_the_same_way_round_when_the_goal_crosses_behind() {
         // Facing 0°, goal 170°: counter-clockwise, 90° at a time.
-        let turn = TurnInPlace::begin([1.0, 2.0], dir(0.0), dir(170.0));
+        let step = 90f32.to_radians();
+        let mut turn = TurnInPlace::begin([1.0, 2.0], dir(0.0), dir(170.0));
         assert_eq!(turn.sense, 1.0);
-        assert!(
-            (deg_of(turn.command_facing(dir(0.0), dir(170.0), 90f32.to_radians())) - 90.0).abs()
-                < 1e-3
-        );
-        // The body drifted and the goal is now at −170° from a facing of 5°: keep turning left.
-        let c = turn.command_facing(dir(5.0), dir(-170.0), 90f32.to_radians());
+        let mut at =
+            |facing: f32, goal: f32| deg_of(turn.command_facing(dir(facing), dir(goal), step));
+        assert!((at(0.0, 170.0) - 90.0).abs() < 1e-3);
+        // Held while the body turns towards it ...
+        assert!((at(30.0, 170.0) - 90.0).abs() < 1e-3);
+        // ... renewed from the facing once within half a step.
+        assert!((at(50.0, 175.0) - 140.0).abs() < 1e-3);
+        // The body drifted back and the goal is now at −170° from a facing of 5°: still to
+        // the left.
+        let mut turn = TurnInPlace::begin([1.0, 2.0], dir(0.0), dir(170.0));
+        let c = turn.command_facing(dir(5.0), dir(-170.0), step);
         assert!((deg_of(c) - 95.0).abs() < 1e-3, "{}", deg_of(c));
     }
 
     #[test]
     fn within_a_step_the_goal_itself_is_commanded_and_an_overshoot_turns_back() {
-        let turn = TurnInPlace::begin([0.0, 0.0], dir(0.0), dir(120.0));
+        let mut turn = TurnInPlace::begin([0.0, 0.0], dir(0.0), dir(120.0));
         let step = 90f32.to_radians();
         assert_eq!(turn.command_facing(dir(60.0), dir(120.0), step), dir(120.0));
         // Past the goal by 30°: back to it, not on round the long way.
