@@ -12,7 +12,7 @@
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 use rapier3d::math::{Mat3, Rot3, Vec3};
 
-use crate::body::{rest_offset, LINKS, NUM_LINKS};
+use crate::body::{rest_offset, ANKLE_HEIGHT, LINKS, NUM_LINKS};
 use crate::error::SimError;
 
 /// One frame of joint positions: 22 joints × (x, y, z) in the Z-up world, HumanML3D order.
@@ -161,18 +161,34 @@ pub fn retarget(frame: &JointPositions) -> Result<LinkPose, SimError> {
 }
 
 /// Fits link rotations to a frame, then shifts the root vertically so the simulator's lower
-/// ankle is as high as the reference's lower ankle.
+/// ankle is as high as the reference's lower ankle, and higher where that would put an
+/// ankle or a toe below its height over the sole (into the floor).
 ///
 /// Rotations carry over between skeletons but the pelvis height does not: a reference
 /// skeleton with longer legs would otherwise hold our feet in the air (and shorter legs push
 /// them into the floor). Matching the lower ankle keeps feet on the floor standing, walking
-/// and sitting; on our own skeleton the shift is zero.
+/// and sitting; on our own skeleton the shift is zero. Generated motion sags its feet into
+/// the floor (ankles at 1–8 cm instead of 9, toes pointed 8 cm deep); followed there, the
+/// feet fought the floor contact until the body jumped and fell, so the reference is lifted
+/// onto the floor.
 pub fn retarget_grounded(frame: &JointPositions) -> Result<LinkPose, SimError> {
     let mut pose = retarget(frame)?;
     let ours = joint_positions(&pose);
     let lower =
         |f: &JointPositions| f[Joint::LeftAnkle as usize][2].min(f[Joint::RightAnkle as usize][2]);
-    pose.root.z += lower(frame) - lower(&ours);
+    let shift = lower(frame) - lower(&ours);
+    pose.root.z += shift;
+    let toe_height = ANKLE_HEIGHT + rest_offset(Joint::LeftFoot, Joint::LeftAnkle)[2];
+    let clearance = [
+        (Joint::LeftAnkle, ANKLE_HEIGHT),
+        (Joint::RightAnkle, ANKLE_HEIGHT),
+        (Joint::LeftFoot, toe_height),
+        (Joint::RightFoot, toe_height),
+    ]
+    .iter()
+    .map(|&(j, height)| ours[j as usize][2] + shift - height)
+    .fold(f32::INFINITY, f32::min);
+    pose.root.z -= clearance.min(0.0);
     Ok(pose)
 }
 
@@ -243,6 +259,28 @@ mod tests {
                 (Vec3::from_array(fk[b as usize]) - Vec3::from_array(fk[a as usize])).normalize();
             assert!(want.dot(got) > 0.9999, "{a:?}->{b:?}: {want} vs {got}");
         }
+    }
+
+    /// Regression: a generated walk with its ankles 7 cm in the floor (or a toe pointed
+    /// into it) drove our feet into it; the body jumped off the floor contact and fell
+    /// (`bibo run "have a rest"`, frames 143 and 331).
+    #[test]
+    fn a_reference_with_its_feet_in_the_floor_is_lifted_onto_it() {
+        let frame = rest_frame(Vec3::new(0.0, 0.0, 0.96 - 0.07), 0.0);
+        let pose = retarget_grounded(&frame).unwrap();
+        let ours = joint_positions(&pose);
+        for ankle in [Joint::LeftAnkle, Joint::RightAnkle] {
+            assert!((ours[ankle as usize][2] - ANKLE_HEIGHT).abs() < 1e-4);
+        }
+        assert!((pose.root.z - 0.96).abs() < 1e-4, "{}", pose.root.z);
+        // The right toe 5 cm lower than at rest (foot pitched down): lifted until it is at
+        // its rest height over the sole, the ankles then above theirs.
+        let mut frame = rest_frame(Vec3::new(0.0, 0.0, 0.96), 0.0);
+        frame[Joint::RightFoot as usize][2] -= 0.05;
+        let ours = joint_positions(&retarget_grounded(&frame).unwrap());
+        let toe_rest = ANKLE_HEIGHT + rest_offset(Joint::RightFoot, Joint::RightAnkle)[2];
+        assert!((ours[Joint::RightFoot as usize][2] - toe_rest).abs() < 1e-3);
+        assert!(ours[Joint::LeftAnkle as usize][2] > ANKLE_HEIGHT + 0.01);
     }
 
     #[test]
