@@ -12,8 +12,9 @@
 //!   touch: one wrist; lift: both wrists; watch, reach: none) are the ones the interaction
 //!   needs;
 //! - **pose**: the stand point is on free floor and fits the interaction: non-distal within
-//!   [`REACH_FROM_SURFACE`] of the target's footprint, facing it within 45° (sit, sleep: facing
-//!   away from it within 45°); distal in front of the target (its +X half-plane), 0.5–3 m from
+//!   [`REACH_FROM_SURFACE`] of the target's footprint, facing it within 45° (sit: the way the
+//!   seat faces within 45°, as the sit criterion's torso; sleep: away from the bed within
+//!   45°); distal in front of the target (its +X half-plane), 0.5–3 m from
 //!   its footprint and facing it within 30°.
 
 use std::sync::Arc;
@@ -140,9 +141,12 @@ pub fn pose_fits(
             let local = target.placement.to_local(stand);
             local[0] > 0.0 && (0.5..=3.0).contains(&gap) && angle <= 30.0
         }
-        InteractionType::Sit | InteractionType::Sleep => {
-            gap <= REACH_FROM_SURFACE && angle >= 135.0
+        InteractionType::Sit => {
+            let front = target.placement.front();
+            gap <= REACH_FROM_SURFACE
+                && angle_between([facing[0], facing[1]], front).to_degrees() <= 45.0
         }
+        InteractionType::Sleep => gap <= REACH_FROM_SURFACE && angle >= 135.0,
         _ => gap <= REACH_FROM_SURFACE && angle <= 45.0,
     }
 }

@@ -9,11 +9,12 @@
 //!   distal; reach: non-contact) with the ground-truth planner's key joints and captions;
 //! - pose: direction labels by preference per interaction (seats from the front, beds from
 //!   the side, others nearest the agent), a viewing distance near 1.5 m, facing the anchor
-//!   (away from it to sit or lie down); while other actions go on, the label nearest the
-//!   agent's pose;
+//!   (the way the seat faces to sit, away from the bed to lie down); while other actions go
+//!   on, the label nearest the agent's pose;
 //! - key joints: the ground-truth planner's target point
 //!   ([`bibo_state_machine::gt_planner::key_joint_targets`]), answered as the grid cell whose
-//!   back-projected point lies nearest to it.
+//!   back-projected point lies nearest to it; a seat's hips go right behind the stand point
+//!   (or towards the step's other objects).
 
 pub mod lexicon;
 pub mod parse;
@@ -368,7 +369,14 @@ impl Backend for OfflinePlanner {
         Ok(if ongoing {
             // Keep facing as the ongoing action (e.g. seated).
             nearest_facing(query.stand, [centre[0], centre[1]], query.ctx.agent.facing)
-        } else if matches!(kind, InteractionType::Sit | InteractionType::Sleep) {
+        } else if kind == InteractionType::Sit {
+            // The way the seat faces: from a diagonal stand point, "away" is 45° off it.
+            nearest_facing(
+                query.stand,
+                [centre[0], centre[1]],
+                object(scene, faced)?.placement.front(),
+            )
+        } else if kind == InteractionType::Sleep {
             FacingLabel::AWAY
         } else {
             FacingLabel::TOWARDS
@@ -401,9 +409,10 @@ impl Backend for OfflinePlanner {
                 ))
             })?;
         if c.kind == InteractionType::Sit {
-            if let Some(hips) =
-                Self::partners(&query.ctx, o).and_then(|partner| Self::hips_near(o, local, partner))
-            {
+            // Near the other objects of the step, else right behind the stand point (not
+            // the seat's middle, which a diagonal stand point leaves half a metre aside).
+            let partner = Self::partners(&query.ctx, o).unwrap_or([local[0], local[1]]);
+            if let Some(hips) = Self::hips_near(o, local, partner) {
                 point = hips;
             }
         }
