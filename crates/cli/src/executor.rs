@@ -9,11 +9,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use bibo_core::scene::{RoomType, Scene};
-use bibo_core::skeleton::NUM_JOINTS;
+use bibo_core::skeleton::{Joint, NUM_JOINTS};
 use bibo_executor::node::{text_encoder_dir, FPS};
 use bibo_executor::online::{Command, ExtensionMode, OnlineExtender, OnlineParams, WorldPose};
 use bibo_executor::text::TextEncoder;
 use bibo_executor::ExecutorModel;
+use bibo_ik::root::shift_to_pelvis_target;
 use bibo_sim::bridge::Bridge;
 use bibo_sim::config::StartPose;
 use bibo_sim::convert::motion_chunk;
@@ -83,6 +84,40 @@ pub enum ExecutorTool {
         #[arg(long, default_value = "")]
         text_encoder_dir: String,
     },
+    /// Closed-loop sit from standing at the origin facing +X, the hips target `--behind`
+    /// metres behind at `--height` (as the state machine sends a sit: location the stand
+    /// point, facing +X): the lowest pelvis of each run and its distance to the target.
+    Sit {
+        /// The executor checkpoint.
+        #[arg(long, default_value = "models/executor/default.safetensors")]
+        checkpoint: PathBuf,
+        /// How far behind the stand point the hips target lies, metres.
+        #[arg(long, default_value_t = 0.4)]
+        behind: f32,
+        /// The hips target's height, metres.
+        #[arg(long, default_value_t = 0.45)]
+        height: f32,
+        /// The caption of the sit.
+        #[arg(long, default_value = "A person sits down on the sofa.")]
+        caption: String,
+        /// Apply the IK node's root refinement with this largest shift, metres (0: none,
+        /// the executor's own motion).
+        #[arg(long, default_value_t = 0.0)]
+        pelvis_max_shift: f32,
+        /// Chunks per run.
+        #[arg(long, default_value_t = 2)]
+        chunks: usize,
+        /// Runs (seeds 0..N).
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// Execute the motion with bibo_sim (rapier, empty room) instead of feeding the
+        /// reference back unchanged.
+        #[arg(long)]
+        physics: bool,
+        /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
+        #[arg(long, default_value = "")]
+        text_encoder_dir: String,
+    },
     /// Closed-loop walk to a target 2 m ahead ("A person is walking.", the reference fed
     /// back as executed): the root's distance to the target after each chunk, per seed.
     Walk {
@@ -130,6 +165,27 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
             }
             let ex = extender(&checkpoint, &dir)?;
             turn_figures(ex, angle, step, &caption, chunks, seeds, physics)
+        }
+        ExecutorTool::Sit {
+            checkpoint,
+            behind,
+            height,
+            caption,
+            pelvis_max_shift,
+            chunks,
+            seeds,
+            physics,
+            text_encoder_dir: dir,
+        } => {
+            if chunks == 0 || seeds == 0 || !(pelvis_max_shift >= 0.0) {
+                anyhow::bail!(
+                    "--chunks and --seeds must be at least 1, --pelvis-max-shift not negative"
+                );
+            }
+            let ex = extender(&checkpoint, &dir)?;
+            let target = [-behind, 0.0, height];
+            let refine = (pelvis_max_shift > 0.0).then_some(([-behind, 0.0], pelvis_max_shift));
+            sit_figures(ex, target, refine, &caption, chunks, seeds, physics)
         }
         ExecutorTool::Transitions {
             checkpoint,
@@ -222,7 +278,7 @@ fn turn_figures(
         ex.restart(seed);
         let mut run = Lockstep::new(&mut ex, physics)?;
         let start = run.executed[0];
-        let turn = TurnInPlace::begin([start[0][0], start[0][1]], facing_of(&start), goal);
+        let mut turn = TurnInPlace::begin([start[0][0], start[0][1]], facing_of(&start), goal);
         let mut row = Vec::new();
         for k in 0..chunks {
             let now = *run.executed.last().expect("frames");
@@ -251,6 +307,58 @@ fn turn_figures(
         "after {chunks} chunks: {within} of {seeds} within 20°, mean error {:.0}°, mean drift {:.2} m",
         mean(&errors),
         mean(&drifts)
+    );
+    Ok(0)
+}
+
+/// `bibo online sit`: prints, per seed, where the pelvis was lowest and how far that is
+/// from the hips target.
+fn sit_figures(
+    mut ex: OnlineExtender,
+    target: [f32; 3],
+    refine: Option<([f32; 2], f32)>,
+    caption: &str,
+    chunks: usize,
+    seeds: u64,
+    physics: bool,
+) -> anyhow::Result<i32> {
+    println!("sit, hips target {target:?} from standing at the origin facing +X, {caption:?}");
+    let mut misses = Vec::new();
+    for seed in 0..seeds {
+        ex.restart(seed);
+        let mut run = Lockstep::new(&mut ex, physics)?;
+        run.pelvis_target = refine;
+        ex.set_command(Command {
+            id: 1,
+            caption: caption.into(),
+            location: Some([0.0, 0.0]),
+            facing: Some([1.0, 0.0]),
+            joint_targets: vec![(Joint::Pelvis, target)],
+            ..Command::default()
+        })?;
+        for _ in 0..chunks {
+            run.chunk(&mut ex)?;
+        }
+        let low = run
+            .executed
+            .iter()
+            .map(|p| p[0])
+            .min_by(|a, b| a[2].total_cmp(&b[2]))
+            .expect("frames");
+        let miss = (0..3)
+            .map(|k| (low[k] - target[k]).powi(2))
+            .sum::<f32>()
+            .sqrt();
+        println!(
+            "seed {seed}: lowest pelvis ({:.2}, {:.2}, {:.2}), {miss:.2} m from the target",
+            low[0], low[1], low[2]
+        );
+        misses.push(miss);
+    }
+    let within = misses.iter().filter(|&&m| m <= 0.25).count();
+    println!(
+        "{within} of {seeds} within 0.25 m, mean {:.2} m",
+        mean(&misses)
     );
     Ok(0)
 }
@@ -342,6 +450,8 @@ pub(crate) struct Lockstep {
     pub stream: BTreeMap<i64, WorldPose>,
     /// The executed poses, from frame 0 (the reference itself when kinematic).
     pub executed: Vec<WorldPose>,
+    /// The IK node's root refinement applied to each chunk: pelvis target, largest shift.
+    pub pelvis_target: Option<([f32; 2], f32)>,
 }
 
 impl Lockstep {
@@ -376,6 +486,7 @@ impl Lockstep {
             executor,
             stream: BTreeMap::from([(0, first)]),
             executed: vec![first],
+            pelvis_target: None,
         })
     }
 
@@ -385,7 +496,20 @@ impl Lockstep {
         let trigger = ex
             .due()
             .context("lockstep: a chunk is due once the buffer ran out")?;
-        let chunk = ex.generate(trigger)?;
+        let mut chunk = ex.generate(trigger)?;
+        if let Some((target, max_shift)) = self.pelvis_target {
+            let mut flat: Vec<f32> = chunk.frames.iter().flatten().flatten().copied().collect();
+            shift_to_pelvis_target(&mut flat, chunk.frames.len(), NUM_JOINTS, target, max_shift);
+            for (frame, values) in chunk
+                .frames
+                .iter_mut()
+                .zip(flat.chunks_exact(NUM_JOINTS * 3))
+            {
+                for (joint, xyz) in frame.iter_mut().zip(values.chunks_exact(3)) {
+                    joint.copy_from_slice(xyz);
+                }
+            }
+        }
         let last_executed = self.executed.len() as i64 - 1;
         // Frames up to the last executed one are stale: the simulator drops them.
         let first_new = chunk.start_frame.max(last_executed + 1);

@@ -49,3 +49,32 @@ fn online_turn_refuses_a_negative_step_and_a_missing_checkpoint() {
     assert!(!out.status.success());
     assert!(text(&out).contains("no/such.safetensors"), "{}", text(&out));
 }
+
+#[test]
+fn online_sit_with_the_root_refinement_ends_nearer_its_target() {
+    // One seed, kinematic: the refined chunk's last pelvis is on the target (the raw sit
+    // ends about 0.4 m behind it).
+    let miss = |shift: &str| -> f32 {
+        let out = online(&[
+            "sit",
+            "--seeds",
+            "1",
+            "--chunks",
+            "1",
+            "--pelvis-max-shift",
+            shift,
+        ]);
+        assert!(out.status.success(), "{}", text(&out));
+        let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+        assert!(stdout.contains("within 0.25 m"), "{stdout}");
+        let row = stdout
+            .lines()
+            .find(|l| l.starts_with("seed 0:"))
+            .unwrap()
+            .to_string();
+        let m = row.split("), ").nth(1).unwrap().split(' ').next().unwrap();
+        m.parse().unwrap_or_else(|_| panic!("{row}"))
+    };
+    let (raw, refined) = (miss("0"), miss("0.6"));
+    assert!(refined < raw, "refined {refined} m, raw {raw} m");
+}

@@ -4,11 +4,14 @@
 //!
 //! - [`fabrik`]: the solver on one chain.
 //! - [`refine`]: applying it to a motion chunk's frames, arm by arm, with blending.
+//! - [`root`]: moving a chunk on the floor so the pelvis ends on its target (sitting,
+//!   lying down).
 //! - [`node`]: the ROS 2 wiring, `/motion/raw` → `/motion/reference`.
 
 pub mod fabrik;
 pub mod node;
 pub mod refine;
+pub mod root;
 
 pub use fabrik::{solve, ArmChain, FabrikParams, Solution};
 pub use refine::{Arm, RefineError, RefineParams, Refiner};

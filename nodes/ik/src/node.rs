@@ -18,6 +18,7 @@ struct IkParams {
     tolerance: f32,
     hand_offset: f32,
     blend_frames: u32,
+    pelvis_max_shift: f32,
 }
 
 impl Default for IkParams {
@@ -29,6 +30,7 @@ impl Default for IkParams {
             tolerance: f.tolerance,
             hand_offset: f.hand_offset,
             blend_frames: RefineParams::default().blend_frames,
+            pelvis_max_shift: RefineParams::default().pelvis_max_shift,
         }
     }
 }
@@ -43,6 +45,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
             hand_offset: p.hand_offset,
         },
         blend_frames: p.blend_frames,
+        pelvis_max_shift: p.pelvis_max_shift,
     });
     let mut raw = node.subscription::<MotionChunk>(&topics::MOTION_RAW)?;
     let reference = node.publisher::<MotionChunk>(&topics::MOTION_REFERENCE)?;

@@ -1,8 +1,10 @@
 //! IK refinement of a motion chunk: only arms with an active wrist target, and only when
 //! the command asks for IK, are changed; each arm blends in and out over a few frames so
-//! switching IK on or off never makes the hand jump.
+//! switching IK on or off never makes the hand jump. A pelvis target moves the whole chunk
+//! on the floor first ([`crate::root`]).
 
 use crate::fabrik::{self, ArmChain, FabrikParams};
+use crate::root::shift_to_pelvis_target;
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
 use bibo_msgs::MotionChunk;
 use std::collections::BTreeMap;
@@ -43,6 +45,8 @@ pub struct RefineParams {
     pub fabrik: FabrikParams,
     /// Frames over which IK blends in or out (at 20 fps, 6 frames = 0.3 s).
     pub blend_frames: u32,
+    /// Largest floor offset that moves a chunk's pelvis onto its target, metres; 0: off.
+    pub pelvis_max_shift: f32,
 }
 
 impl Default for RefineParams {
@@ -50,6 +54,7 @@ impl Default for RefineParams {
         RefineParams {
             fabrik: FabrikParams::default(),
             blend_frames: 6,
+            pelvis_max_shift: 0.6,
         }
     }
 }
@@ -97,8 +102,13 @@ impl Refiner {
             ));
         }
         let mut targets = [None, None];
+        let mut pelvis = None;
         for (index, t) in chunk.joint_targets.iter().enumerate() {
             let arm = match t.joint as usize {
+                j if j == Joint::Pelvis as usize => {
+                    pelvis = Some((index, t.position.to_f32()));
+                    continue;
+                }
                 j if j == Joint::LeftWrist as usize => Arm::Left,
                 j if j == Joint::RightWrist as usize => Arm::Right,
                 _ => continue,
@@ -119,6 +129,21 @@ impl Refiner {
         }
         let step = 1.0 / self.params.blend_frames.max(1) as f32;
         let mut out = chunk.clone();
+        if let Some((index, p)) = pelvis.filter(|_| self.params.pelvis_max_shift > 0.0) {
+            if !p.iter().all(|v| v.is_finite()) {
+                return Err(RefineError::Target {
+                    index,
+                    why: format!("position {p:?} is not finite"),
+                });
+            }
+            shift_to_pelvis_target(
+                &mut out.positions,
+                chunk.num_frames as usize,
+                JOINT_NAMES.len(),
+                [p[0], p[1]],
+                self.params.pelvis_max_shift,
+            );
+        }
         for i in 0..chunk.num_frames as usize {
             let frame = chunk.start_frame + i as u32;
             let before = frame

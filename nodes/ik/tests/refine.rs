@@ -141,3 +141,38 @@ fn malformed_chunks_and_targets_are_errors() {
         .to_string()
         .contains("joint_names"));
 }
+
+#[test]
+fn a_pelvis_target_moves_the_chunk_so_its_last_pelvis_is_on_it() {
+    let mut chunk = standing_chunk(10, 40, None, false);
+    let hips = JointTarget {
+        joint: Joint::Pelvis as u8,
+        position: Point::from_f32([-0.3, 0.2, 0.45]),
+        exert_force: false,
+        object: "sofa1".into(),
+    };
+    chunk.joint_targets.push(hips);
+    let mut r = Refiner::new(RefineParams::default());
+    let out = r.refine(&chunk).unwrap();
+    let last = joint(&out, 39, Joint::Pelvis);
+    assert!(
+        dist([last[0], last[1], 0.0], [-0.3, 0.2, 0.0]) < 1e-5,
+        "{last:?}"
+    );
+    // Heights stay; the first frame joins the motion already executed.
+    assert_eq!(last[2], joint(&chunk, 39, Joint::Pelvis)[2]);
+    assert_eq!(&out.positions[..STRIDE], &chunk.positions[..STRIDE]);
+    // Switched off, nothing moves; a non-finite target is an error naming it.
+    let mut off = Refiner::new(RefineParams {
+        pelvis_max_shift: 0.0,
+        ..RefineParams::default()
+    });
+    assert_eq!(off.refine(&chunk).unwrap().positions, chunk.positions);
+    let mut nan = chunk.clone();
+    nan.joint_targets[0].position = Point::from_f32([f32::NAN, 0.0, 0.45]);
+    assert!(r
+        .refine(&nan)
+        .unwrap_err()
+        .to_string()
+        .contains("joint_targets[0]"));
+}
