@@ -119,11 +119,10 @@ fn instruction_yields_the_offline_plan_and_done_status_stops_it() {
             (p[0] - x).abs() < 1e-3 && (p[1] - y).abs() < 1e-3
         });
     assert!(label.is_some(), "{:?}", start.location);
-    // Facing away from the sofa to sit down (facing arrow 5).
-    let n = x.hypot(y);
+    // Facing the way the sofa faces (its +X) to sit down.
     let (fx, fy) = (start.facing.x as f32, start.facing.y as f32);
     assert!(
-        (fx - x / n).abs() < 1e-3 && (fy - y / n).abs() < 1e-3,
+        (fx - 1.0).abs() < 1e-3 && fy.abs() < 1e-3,
         "{:?}",
         start.facing
     );
