@@ -58,9 +58,6 @@ pub enum ExecutorTool {
     /// state machine does (from the start spot, at most `--step` degrees ahead, the same way
     /// round; `--step 0`: the final facing at once): facing error and drift after each chunk.
     Turn {
-        /// The executor checkpoint.
-        #[arg(long, default_value = "models/executor/default.safetensors")]
-        checkpoint: PathBuf,
         /// The final facing, degrees counter-clockwise from +X.
         #[arg(long, default_value_t = 180.0, allow_hyphen_values = true)]
         angle: f32,
@@ -73,24 +70,13 @@ pub enum ExecutorTool {
         /// Chunks per run.
         #[arg(long, default_value_t = 4)]
         chunks: usize,
-        /// Runs (seeds 0..N).
-        #[arg(long, default_value_t = 10)]
-        seeds: u64,
-        /// Execute the motion with bibo_sim (rapier, empty room) instead of feeding the
-        /// reference back unchanged.
-        #[arg(long)]
-        physics: bool,
-        /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
-        #[arg(long, default_value = "")]
-        text_encoder_dir: String,
+        #[command(flatten)]
+        run: ClosedLoop,
     },
     /// Closed-loop sit from standing at the origin facing +X, the hips target `--behind`
     /// metres behind at `--height` (as the state machine sends a sit: location the stand
     /// point, facing +X): the lowest pelvis of each run and its distance to the target.
     Sit {
-        /// The executor checkpoint.
-        #[arg(long, default_value = "models/executor/default.safetensors")]
-        checkpoint: PathBuf,
         /// How far behind the stand point the hips target lies, metres.
         #[arg(long, default_value_t = 0.4)]
         behind: f32,
@@ -107,16 +93,8 @@ pub enum ExecutorTool {
         /// Chunks per run.
         #[arg(long, default_value_t = 2)]
         chunks: usize,
-        /// Runs (seeds 0..N).
-        #[arg(long, default_value_t = 10)]
-        seeds: u64,
-        /// Execute the motion with bibo_sim (rapier, empty room) instead of feeding the
-        /// reference back unchanged.
-        #[arg(long)]
-        physics: bool,
-        /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
-        #[arg(long, default_value = "")]
-        text_encoder_dir: String,
+        #[command(flatten)]
+        run: ClosedLoop,
     },
     /// Closed-loop walk to a target 2 m ahead ("A person is walking.", the reference fed
     /// back as executed): the root's distance to the target after each chunk, per seed.
@@ -136,6 +114,24 @@ pub enum ExecutorTool {
     },
 }
 
+/// The options of `bibo online turn` and `bibo online sit`.
+#[derive(Debug, clap::Args)]
+pub struct ClosedLoop {
+    /// The executor checkpoint.
+    #[arg(long, default_value = "models/executor/default.safetensors")]
+    checkpoint: PathBuf,
+    /// Runs (seeds 0..N).
+    #[arg(long, default_value_t = 10)]
+    seeds: u64,
+    /// Execute the motion with bibo_sim (rapier, empty room) instead of feeding the
+    /// reference back unchanged.
+    #[arg(long)]
+    physics: bool,
+    /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
+    #[arg(long, default_value = "")]
+    text_encoder_dir: String,
+}
+
 /// Runs a `bibo online` subcommand; returns the process exit code.
 pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
     match cmd {
@@ -151,41 +147,35 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
             walk_figures(&checkpoint, chunks, seeds, &dir)
         }
         ExecutorTool::Turn {
-            checkpoint,
             angle,
             step,
             caption,
             chunks,
-            seeds,
-            physics,
-            text_encoder_dir: dir,
+            run,
         } => {
-            if chunks == 0 || seeds == 0 || !(step >= 0.0) {
+            if chunks == 0 || run.seeds == 0 || !(step >= 0.0) {
                 anyhow::bail!("--chunks and --seeds must be at least 1, --step not negative");
             }
-            let ex = extender(&checkpoint, &dir)?;
-            turn_figures(ex, angle, step, &caption, chunks, seeds, physics)
+            let ex = extender(&run.checkpoint, &run.text_encoder_dir)?;
+            turn_figures(ex, angle, step, &caption, chunks, run.seeds, run.physics)
         }
         ExecutorTool::Sit {
-            checkpoint,
             behind,
             height,
             caption,
             pelvis_max_shift,
             chunks,
-            seeds,
-            physics,
-            text_encoder_dir: dir,
+            run,
         } => {
-            if chunks == 0 || seeds == 0 || !(pelvis_max_shift >= 0.0) {
+            if chunks == 0 || run.seeds == 0 || !(pelvis_max_shift >= 0.0) {
                 anyhow::bail!(
                     "--chunks and --seeds must be at least 1, --pelvis-max-shift not negative"
                 );
             }
-            let ex = extender(&checkpoint, &dir)?;
+            let ex = extender(&run.checkpoint, &run.text_encoder_dir)?;
             let target = [-behind, 0.0, height];
             let refine = (pelvis_max_shift > 0.0).then_some(([-behind, 0.0], pelvis_max_shift));
-            sit_figures(ex, target, refine, &caption, chunks, seeds, physics)
+            sit_figures(ex, target, refine, &caption, chunks, run.seeds, run.physics)
         }
         ExecutorTool::Transitions {
             checkpoint,
