@@ -91,7 +91,7 @@ impl MotionChunk {
         MotionChunk {
             header,
             command_id,
-            start_frame: frame + 1,
+            start_frame: frame.saturating_add(1),
             fps,
             joint_names: bibo_core::skeleton::JOINT_NAMES
                 .iter()

@@ -81,6 +81,12 @@ impl Default for SimBridgeParams {
 impl SimBridgeParams {
     /// Loads the scene, samples the start pose and builds the world with frame 0 executed.
     pub fn build(&self) -> anyhow::Result<(Scene, Bridge)> {
+        if !(self.answer_timeout.is_finite() && (0.0..=86_400.0).contains(&self.answer_timeout)) {
+            anyhow::bail!(
+                "parameter answer_timeout: {} is not a number of seconds in [0, 86400]",
+                self.answer_timeout
+            );
+        }
         if self.scene_dir.is_empty() {
             anyhow::bail!(
                 "parameter scene_dir is not set (e.g. -p scene_dir:=scenes/livingroom_0000)"
@@ -209,7 +215,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let mut next_scene_markers = Instant::now();
     let mut latest = bridge.initial_feedback().clone();
     let mut feedback_readers = 0;
-    let mut gate = AnswerGate::new(Duration::from_secs_f64(params.answer_timeout.max(0.0)));
+    let mut gate = AnswerGate::new(Duration::from_secs_f64(params.answer_timeout));
     while !node.shutdown().requested() {
         let timeout = match params.mode {
             Mode::Lockstep => Duration::from_millis(100),
@@ -290,6 +296,18 @@ mod tests {
             err.starts_with("parameter scene_dir: /no/such/scene/scene.json"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn a_negative_or_endless_answer_timeout_is_an_error_naming_it() {
+        for bad in [-1.0, f64::NAN, 1e30] {
+            let p = SimBridgeParams {
+                answer_timeout: bad,
+                ..SimBridgeParams::default()
+            };
+            let err = p.build().err().unwrap().to_string();
+            assert!(err.starts_with("parameter answer_timeout"), "{err}");
+        }
     }
 
     #[test]
