@@ -105,12 +105,9 @@ impl Refiner {
         let mut pelvis = None;
         for (index, t) in chunk.joint_targets.iter().enumerate() {
             let arm = match t.joint as usize {
-                j if j == Joint::Pelvis as usize => {
-                    pelvis = Some((index, t.position.to_f32()));
-                    continue;
-                }
-                j if j == Joint::LeftWrist as usize => Arm::Left,
-                j if j == Joint::RightWrist as usize => Arm::Right,
+                j if j == Joint::Pelvis as usize => None,
+                j if j == Joint::LeftWrist as usize => Some(Arm::Left),
+                j if j == Joint::RightWrist as usize => Some(Arm::Right),
                 _ => continue,
             };
             let p = t.position.to_f32();
@@ -120,7 +117,10 @@ impl Refiner {
                     why: format!("position {p:?} is not finite"),
                 });
             }
-            targets[arm as usize] = Some(p);
+            match arm {
+                Some(arm) => targets[arm as usize] = Some(p),
+                None => pelvis = Some(p),
+            }
         }
         for arm in Arm::BOTH {
             if let Some(t) = targets[arm as usize] {
@@ -129,13 +129,7 @@ impl Refiner {
         }
         let step = 1.0 / self.params.blend_frames.max(1) as f32;
         let mut out = chunk.clone();
-        if let Some((index, p)) = pelvis.filter(|_| self.params.pelvis_max_shift > 0.0) {
-            if !p.iter().all(|v| v.is_finite()) {
-                return Err(RefineError::Target {
-                    index,
-                    why: format!("position {p:?} is not finite"),
-                });
-            }
+        if let Some(p) = pelvis.filter(|_| self.params.pelvis_max_shift > 0.0) {
             shift_to_pelvis_target(
                 &mut out.positions,
                 chunk.num_frames as usize,

@@ -39,11 +39,6 @@ impl AnswerGate {
         self.paused = false;
     }
 
-    /// The last feedback frame answered, if the executor answers at all.
-    pub fn answered(&self) -> Option<u64> {
-        self.answered
-    }
-
     /// Whether frame `next` may be executed at `now`: its previous frame was answered, the
     /// executor does not answer, or it has been silent for longer than the timeout.
     pub fn may_step(&mut self, next: u64, now: Instant) -> bool {
@@ -91,7 +86,7 @@ mod tests {
         assert!(gate.may_step(6, now));
         // An answer to an older frame (a late duplicate) does not move the gate back.
         gate.answer(2);
-        assert_eq!(gate.answered(), Some(5));
+        assert!(gate.may_step(6, now) && !gate.may_step(7, now));
     }
 
     #[test]
