@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use bibo_core::labels::DirectionLabel;
 use bibo_msgs::{topics, ActionCommand, ActionStatus, AgentStatus};
-use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
+use bibo_runtime::BiboNode;
 use bibo_scene::{generate_scenes, GenOptions};
 use common::{bibo, domain, instruct, Proc};
 
@@ -52,9 +52,7 @@ fn start_compiler(domain: u16, dir: &std::path::Path, output: &std::path::Path) 
 
 /// This test's own DDS participant on `domain`.
 fn script_node(domain: u16) -> BiboNode {
-    std::env::set_var("ROS_DOMAIN_ID", domain.to_string());
-    std::env::remove_var("BIBO_DDS_NETWORKS");
-    BiboNode::new("script", &NodeArgs::default(), Shutdown::new()).unwrap()
+    common::test_node("script", domain)
 }
 
 #[test]

@@ -14,7 +14,6 @@ mod common;
 use bibo_core::skeleton::{JOINT_NAMES, NUM_JOINTS};
 use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion, Vector3};
 use bibo_msgs::{topics, ExecutorCommand, MotionChunk, SimFeedback};
-use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
 use common::*;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -94,8 +93,7 @@ fn record(d: u16) {
     let mut rec = Proc::spawn(rec);
     rec.wait_for("recording 3 topic(s)", Duration::from_secs(20));
 
-    std::env::set_var("ROS_DOMAIN_ID", d.to_string());
-    let mut node = BiboNode::new("executor_feeder", &NodeArgs::default(), Shutdown::new()).unwrap();
+    let mut node = test_node("executor_feeder", d);
     let commands = node
         .publisher::<ExecutorCommand>(&topics::EXECUTOR_COMMAND)
         .unwrap();
@@ -190,13 +188,7 @@ fn replaying_the_recorded_inputs_gives_the_recorded_chunks() {
 
     let d = domain(DOMAIN_BASE);
     let ex = start_executor(d);
-    std::env::set_var("ROS_DOMAIN_ID", d.to_string());
-    let mut node = BiboNode::new(
-        "executor_replay_check",
-        &NodeArgs::default(),
-        Shutdown::new(),
-    )
-    .unwrap();
+    let mut node = test_node("executor_replay_check", d);
     let out = node
         .subscription::<MotionChunk>(&topics::MOTION_RAW)
         .unwrap();

@@ -10,7 +10,6 @@ mod common;
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
 use bibo_msgs::geometry_msgs::Point;
 use bibo_msgs::{topics, JointTarget, MotionChunk};
-use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
 use common::*;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -84,8 +83,7 @@ fn record(d: u16) {
     let mut rec = Proc::spawn(rec);
     rec.wait_for("recording 2 topic(s)", Duration::from_secs(20));
 
-    std::env::set_var("ROS_DOMAIN_ID", d.to_string());
-    let mut node = BiboNode::new("ik_bag_feeder", &NodeArgs::default(), Shutdown::new()).unwrap();
+    let mut node = test_node("ik_bag_feeder", d);
     let raw = node.publisher::<MotionChunk>(&topics::MOTION_RAW).unwrap();
     let both = || {
         raw.get_subscription_count(node.ros_node_ref())
@@ -133,8 +131,7 @@ fn replaying_the_recorded_raw_motion_gives_the_recorded_reference() {
     let mut ik = Proc::spawn(ik);
     ik.wait_for("ready", Duration::from_secs(20));
     // Read the output as CDR in this process: a JSON detour would round the f64 targets.
-    std::env::set_var("ROS_DOMAIN_ID", d.to_string());
-    let mut node = BiboNode::new("ik_replay_check", &NodeArgs::default(), Shutdown::new()).unwrap();
+    let mut node = test_node("ik_replay_check", d);
     let out = node
         .subscription::<MotionChunk>(&topics::MOTION_REFERENCE)
         .unwrap();

@@ -49,11 +49,23 @@ pub struct BiboNode {
 }
 
 impl BiboNode {
-    /// Starts a node named `default_name` unless `args` renames it.
+    /// Starts a node named `default_name` unless `args` renames it, on the DDS domain and
+    /// networks of the environment (`ROS_DOMAIN_ID`, `BIBO_DDS_NETWORKS`).
     pub fn new(
         default_name: &str,
         args: &NodeArgs,
         shutdown: Shutdown,
+    ) -> Result<BiboNode, NodeError> {
+        Self::on(default_name, args, shutdown, &DdsConfig::from_env()?)
+    }
+
+    /// [`BiboNode::new`] on the given domain and networks, whatever the environment says
+    /// (threads of one process, e.g. parallel tests, each on their own domain).
+    pub fn on(
+        default_name: &str,
+        args: &NodeArgs,
+        shutdown: Shutdown,
+        dds: &DdsConfig,
     ) -> Result<BiboNode, NodeError> {
         let name = args
             .name
@@ -66,7 +78,7 @@ impl BiboNode {
             node: fqn.clone(),
             what,
         };
-        let context = DdsConfig::from_env()?.create_context()?;
+        let context = dds.create_context()?;
         let node_name =
             NodeName::new(&namespace, &name).map_err(|e| create(format!("bad name: {e:?}")))?;
         let mut node = context

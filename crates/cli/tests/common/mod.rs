@@ -300,3 +300,14 @@ pub fn bag_messages<T: bibo_msgs::RosMessage>(dir: &Path, topic: &str) -> Vec<T>
         .map(|m| bibo_msgs::cdr::decode(&m.data).unwrap())
         .collect()
 }
+
+/// The test's own DDS participant named `name` on `domain`, loopback only (not through
+/// `ROS_DOMAIN_ID`: tests of one binary run in parallel threads of one process).
+pub fn test_node(name: &str, domain: u16) -> bibo_runtime::BiboNode {
+    let dds = bibo_runtime::context::DdsConfig {
+        domain_id: domain,
+        networks: vec![std::net::Ipv4Addr::LOCALHOST],
+    };
+    let args = bibo_runtime::NodeArgs::default();
+    bibo_runtime::BiboNode::on(name, &args, bibo_runtime::Shutdown::new(), &dds).unwrap()
+}
