@@ -10,5 +10,6 @@ executor:
     replan_on_command: true             # a new command's chunk starts after the last executed frame, replacing the queue
     max_reach: 2.5                      # metres; farther location targets are pulled in to this distance
     resync_distance: 0.3                # metres the agent may drift from the reference before chunks are re-placed at it
+    candidates: 4                       # futures drawn per generation, the one ending closest to the command's targets kept (1: the paper)
     seed: 0                             # seed of the generations
     threads: 2                          # threads of the model's matrix products (0: all cores)

@@ -96,21 +96,14 @@ pub enum ExecutorTool {
         #[command(flatten)]
         run: ClosedLoop,
     },
-    /// Closed-loop walk to a target 2 m ahead ("A person is walking.", the reference fed
-    /// back as executed): the root's distance to the target after each chunk, per seed.
+    /// Closed-loop walk to a target 2 m ahead ("A person is walking."): the root's distance
+    /// to the target after each chunk, per seed.
     Walk {
-        /// The executor checkpoint.
-        #[arg(long, default_value = "models/executor/default.safetensors")]
-        checkpoint: PathBuf,
         /// Chunks per run.
         #[arg(long, default_value_t = 6)]
         chunks: usize,
-        /// Runs (seeds 0..N).
-        #[arg(long, default_value_t = 10)]
-        seeds: u64,
-        /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
-        #[arg(long, default_value = "")]
-        text_encoder_dir: String,
+        #[command(flatten)]
+        run: ClosedLoop,
     },
 }
 
@@ -130,21 +123,19 @@ pub struct ClosedLoop {
     /// The MiniLM directory (default: $BIBO_TEXT_ENCODER_DIR or the package in .venv).
     #[arg(long, default_value = "")]
     text_encoder_dir: String,
+    /// Futures drawn per generation, the one closest to the command's targets kept.
+    #[arg(long, default_value_t = OnlineParams::default().candidates)]
+    candidates: usize,
 }
 
 /// Runs a `bibo online` subcommand; returns the process exit code.
 pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
     match cmd {
-        ExecutorTool::Walk {
-            checkpoint,
-            chunks,
-            seeds,
-            text_encoder_dir: dir,
-        } => {
-            if chunks == 0 || seeds == 0 {
+        ExecutorTool::Walk { chunks, run } => {
+            if chunks == 0 || run.seeds == 0 {
                 anyhow::bail!("--chunks and --seeds must be at least 1");
             }
-            walk_figures(&checkpoint, chunks, seeds, &dir)
+            walk_figures(&run, chunks)
         }
         ExecutorTool::Turn {
             angle,
@@ -156,7 +147,7 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
             if chunks == 0 || run.seeds == 0 || !(step >= 0.0) {
                 anyhow::bail!("--chunks and --seeds must be at least 1, --step not negative");
             }
-            let ex = extender(&run.checkpoint, &run.text_encoder_dir)?;
+            let ex = extender(&run)?;
             turn_figures(ex, angle, step, &caption, chunks, run.seeds, run.physics)
         }
         ExecutorTool::Sit {
@@ -172,7 +163,7 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
                     "--chunks and --seeds must be at least 1, --pelvis-max-shift not negative"
                 );
             }
-            let ex = extender(&run.checkpoint, &run.text_encoder_dir)?;
+            let ex = extender(&run)?;
             let target = [-behind, 0.0, height];
             let refine = (pelvis_max_shift > 0.0).then_some(([-behind, 0.0], pelvis_max_shift));
             sit_figures(ex, target, refine, &caption, chunks, run.seeds, run.physics)
@@ -240,14 +231,18 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
     }
 }
 
-/// The online extension of `checkpoint` with the default parameters.
-fn extender(checkpoint: &Path, dir: &str) -> anyhow::Result<OnlineExtender> {
-    let dir = text_encoder_dir(dir, Path::new("."))?;
-    let model = ExecutorModel::load(checkpoint, &Device::Cpu)
-        .with_context(|| format!("--checkpoint {}", checkpoint.display()))?;
+/// The online extension of `run.checkpoint`, drawing `run.candidates` futures.
+fn extender(run: &ClosedLoop) -> anyhow::Result<OnlineExtender> {
+    let dir = text_encoder_dir(&run.text_encoder_dir, Path::new("."))?;
+    let model = ExecutorModel::load(&run.checkpoint, &Device::Cpu)
+        .with_context(|| format!("--checkpoint {}", run.checkpoint.display()))?;
     let text = TextEncoder::load(&dir, &Device::Cpu)
         .with_context(|| format!("text encoder {}", dir.display()))?;
-    Ok(OnlineExtender::new(model, text, OnlineParams::default())?)
+    let params = OnlineParams {
+        candidates: run.candidates,
+        ..OnlineParams::default()
+    };
+    Ok(OnlineExtender::new(model, text, params)?)
 }
 
 /// `bibo online turn`: prints facing error (degrees) and drift (m) after each chunk.
@@ -354,17 +349,19 @@ fn sit_figures(
 }
 
 /// `bibo online walk`: prints the distance table and the share ending within 0.5 m.
-fn walk_figures(checkpoint: &Path, chunks: usize, seeds: u64, dir: &str) -> anyhow::Result<i32> {
-    let mut ex = extender(checkpoint, dir)?;
+fn walk_figures(run_args: &ClosedLoop, chunks: usize) -> anyhow::Result<i32> {
+    let mut ex = extender(run_args)?;
+    let (seeds, physics) = (run_args.seeds, run_args.physics);
     let target = [2.0f32, 0.0];
     println!(
-        "checkpoint {}, target 2 m ahead, distance (m) after each chunk",
-        checkpoint.display()
+        "checkpoint {}, {} candidates, target 2 m ahead, distance (m) after each chunk",
+        run_args.checkpoint.display(),
+        run_args.candidates
     );
     let mut ends = Vec::new();
     for seed in 0..seeds {
         ex.restart(seed);
-        let mut run = Lockstep::new(&mut ex, false)?;
+        let mut run = Lockstep::new(&mut ex, physics)?;
         ex.set_command(Command {
             id: 1,
             caption: "A person is walking.".into(),

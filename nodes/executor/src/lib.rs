@@ -22,6 +22,7 @@ pub mod node;
 pub mod online;
 pub mod params;
 pub mod rng;
+pub mod selection;
 pub mod text;
 pub mod train;
 pub mod training;

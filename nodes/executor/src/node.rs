@@ -47,6 +47,8 @@ pub struct ExecutorNodeParams {
     pub seed: u64,
     /// Metres the agent may drift from the reference before chunks are re-placed at it.
     pub resync_distance: f32,
+    /// Futures drawn per generation; the one closest to the command's targets is kept.
+    pub candidates: usize,
     /// Threads of the model's matrix products; 0: all cores.
     pub threads: usize,
 }
@@ -66,6 +68,7 @@ impl Default for ExecutorNodeParams {
             max_reach: online.max_reach,
             seed: online.seed,
             resync_distance: online.resync_distance,
+            candidates: online.candidates,
             threads: 0,
         }
     }
@@ -86,6 +89,7 @@ impl ExecutorNodeParams {
             max_reach: self.max_reach,
             seed: self.seed,
             resync_distance: self.resync_distance,
+            candidates: self.candidates,
         })
     }
 

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::{ControlInput, KEY_JOINT_COUNT};
 use crate::model::{Decoding, ExecutorModel, GenerationRequest};
 use crate::rng::SeededRng;
+use crate::selection::{best_candidate, control_cost};
 use crate::text::TextEncoder;
 use crate::{ExecutorError, Result};
 
@@ -115,6 +116,9 @@ pub struct OnlineParams {
     /// When the agent's root is farther than this (metres) from the reference's, the next
     /// chunk is placed at the agent instead of continuing the reference in place.
     pub resync_distance: f32,
+    /// Futures drawn per generation (one batch, different noise); the one whose end best
+    /// meets the command's targets is kept (`selection`). 1: the paper's single draw.
+    pub candidates: usize,
 }
 
 impl Default for OnlineParams {
@@ -125,6 +129,7 @@ impl Default for OnlineParams {
             max_reach: 2.5,
             seed: 0,
             resync_distance: 0.3,
+            candidates: 4,
         }
     }
 }
@@ -222,7 +227,7 @@ impl RootFrame {
     }
 
     /// A world vector on the floor plane in this frame's heading axes (+X forward, +Y left).
-    fn rotate_in(&self, d: [f32; 2]) -> [f32; 2] {
+    pub(crate) fn rotate_in(&self, d: [f32; 2]) -> [f32; 2] {
         let (s, c) = self.heading.sin_cos();
         [c * d[0] + s * d[1], -s * d[0] + c * d[1]]
     }
@@ -367,6 +372,9 @@ impl OnlineExtender {
                     text.dim()
                 ),
             ));
+        }
+        if params.candidates == 0 {
+            return Err(ExecutorError::input("candidates", "must be at least 1"));
         }
         for (name, v) in [
             ("max_reach", params.max_reach),
@@ -564,31 +572,41 @@ impl OnlineExtender {
                 &device,
             )
         };
-        let executed = tensor(condition)?;
-        let previous = tensor(previous)?;
+        let n = self.params.candidates;
+        let executed = tensor(condition)?.repeat((n, 1, 1))?;
+        let previous = tensor(previous)?.repeat((n, 1, 1))?;
         let caption = Tensor::from_vec(
             self.text.embed(&command.caption)?,
             (1, self.text.dim()),
             &device,
-        )?;
+        )?
+        .repeat((n, 1))?;
         let seed =
             SeededRng::new(self.params.seed ^ self.generations.wrapping_mul(0x9E37_79B9_7F4A_7C15))
                 .next_u64();
-        let future = self.model.generate_decoding(
+        let futures = self.model.generate_decoding(
             &GenerationRequest {
                 executed: &executed,
                 previous: &previous,
                 caption: &caption,
-                controls: std::slice::from_ref(&control),
+                controls: &vec![control.clone(); n],
                 seed,
             },
             decoding,
         )?;
-        crate::model::check_finite("generated motion", &future)?;
-        let future: Vec<f32> = future.flatten_all()?.to_vec1()?;
-        let mut rows = anchor_row.to_vec();
-        rows.extend_from_slice(&future);
-        let frames: Vec<WorldPose> = poses_from_rows(rows, anchor)[1..].to_vec();
+        crate::model::check_finite("generated motion", &futures)?;
+        let mut candidates = Vec::with_capacity(n);
+        for b in 0..n {
+            let future: Vec<f32> = futures.get(b)?.flatten_all()?.to_vec1()?;
+            let mut rows = anchor_row.to_vec();
+            rows.extend_from_slice(&future);
+            let frames: Vec<WorldPose> = poses_from_rows(rows, anchor)[1..].to_vec();
+            let cost = control_cost(&control, anchor, &frames);
+            candidates.push((future, frames, cost));
+        }
+        let costs: Vec<f32> = candidates.iter().map(|c| c.2).collect();
+        let best = best_candidate(&costs).expect("at least one candidate");
+        let (future, frames, _) = candidates.swap_remove(best);
         self.reference.split_off(&start);
         for (k, pose) in frames.iter().enumerate() {
             let row: [f32; FEATURE_DIM] = future[k * FEATURE_DIM..(k + 1) * FEATURE_DIM]

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use bibo_core::skeleton::Joint;
 use bibo_executor::node::text_encoder_dir;
-use bibo_executor::online::{Command, OnlineExtender, OnlineParams};
+use bibo_executor::online::{Command, OnlineExtender, OnlineParams, RootFrame};
+use bibo_executor::selection::control_cost;
 use bibo_executor::text::TextEncoder;
 use bibo_executor::ExecutorModel;
 use candle_core::Device;
@@ -25,6 +26,11 @@ fn checkpoint() -> PathBuf {
 
 /// The shipped model and caption encoder, with the online extension seeded by `seed`.
 fn extender(seed: u64) -> OnlineExtender {
+    extender_drawing(seed, OnlineParams::default().candidates)
+}
+
+/// [`extender`] drawing `candidates` futures per generation.
+fn extender_drawing(seed: u64, candidates: usize) -> OnlineExtender {
     let path = checkpoint();
     let model = ExecutorModel::load(&path, &Device::Cpu).unwrap_or_else(|e| {
         panic!("{e} (the trained checkpoint comes from `bibo train`; see docs/executor.md)")
@@ -33,6 +39,7 @@ fn extender(seed: u64) -> OnlineExtender {
         TextEncoder::load(text_encoder_dir("", Path::new(REPO)).unwrap(), &Device::Cpu).unwrap();
     let params = OnlineParams {
         seed,
+        candidates,
         ..OnlineParams::default()
     };
     OnlineExtender::new(model, text, params).unwrap()
@@ -96,5 +103,44 @@ fn regression_location_targets_were_ignored_and_every_target_gave_the_same_walk(
             && distance(end_r, right) + 0.5 < distance(end_l, right),
         "each walk should end nearer its own target, by over 0.5 m: towards {left:?} ended at \
          {end_l:?}, towards {right:?} at {end_r:?}"
+    );
+}
+
+/// Best of four draws: for a quarter turn in place, the kept chunk misses the command's
+/// targets by no more than the single draw from the same first noise, and by less over
+/// several seeds.
+#[test]
+fn four_candidates_keep_the_chunk_closest_to_the_targets() {
+    let start = bibo_sim::poses::standing_frame([1.0, -1.0], std::f32::consts::FRAC_PI_2);
+    let turn = Command {
+        id: 1,
+        caption: "A person is slowly turning around in place.".into(),
+        location: Some([1.0, -1.0]),
+        facing: Some([-1.0, 0.0]),
+        speed: Some(0.0),
+        ..Command::default()
+    };
+    let cost = |seed: u64, candidates: usize| {
+        let mut ex = extender_drawing(seed, candidates);
+        ex.observe(0, start).unwrap();
+        ex.set_command(turn.clone()).unwrap();
+        let chunk = ex.step().unwrap().expect("a chunk is due");
+        let anchor = RootFrame::of(&start);
+        let control = anchor.control(&turn, ex.params().max_reach);
+        control_cost(&control, anchor, &chunk.frames)
+    };
+    let (mut single, mut best) = (0.0, 0.0);
+    for seed in 0..4 {
+        let (one, four) = (cost(seed, 1), cost(seed, 4));
+        assert!(
+            four <= one + 1e-3,
+            "seed {seed}: best of 4 costs {four}, one draw {one}"
+        );
+        single += one;
+        best += four;
+    }
+    assert!(
+        best < single,
+        "best of 4 {best} vs one draw {single} over 4 seeds"
     );
 }
