@@ -6,6 +6,7 @@ state_machine:
     fps: 20.0                      # feedback frame rate
     interaction_distance: 0.5      # m: enter Interaction this close to the stand location ...
     interaction_facing_deg: 45.0   # ... and facing within this many degrees
+    arrival_leave_distance: 1.0    # m: once that close, stay arrived (turn to the action's facing, close in) until this far
     waypoint_min_distance: 0.5     # m: steer to the first waypoint this far past the closest path point
     turn_in_place_deg: 45.0        # turn in place when the waypoint is off by more than this
     turn_resume_deg: 20.0          # ... and once turning, until it is off by less than this
@@ -19,6 +20,7 @@ state_machine:
     idle_caption: "A person is standing still."
     approach_distance: 0.3         # m: non-distal actions close in to this distance of the object
     start_position_error: 0.2      # m: ... and start executing under this position error
+    approach_pelvis_target: true   # closing in also sends a pelvis target there, which the IK root refinement follows
     force_retarget_distance: 0.1   # m: force contacts retarget from the surface to the centre
     completion_check_frames: 60    # completion is checked after this many executed frames
     contact_target_distance: 0.25  # m: contact done within this of the target ...

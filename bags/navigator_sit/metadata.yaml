@@ -4,10 +4,10 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - navigator_sit_0.mcap
   duration:
-    nanoseconds: 5125125439
+    nanoseconds: 6849267867
   starting_time:
-    nanoseconds_since_epoch: 1797208192091316231
-  message_count: 1206
+    nanoseconds_since_epoch: 1797215942810787422
+  message_count: 1208
   topics_with_message_count:
   - topic_metadata:
       name: /action_command
@@ -52,7 +52,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 401
+    message_count: 402
   - topic_metadata:
       name: /executor_command
       type: bibo_msgs/msg/ExecutorCommand
@@ -74,7 +74,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 401
+    message_count: 402
   - topic_metadata:
       name: /feedback
       type: bibo_msgs/msg/SimFeedback

@@ -130,10 +130,11 @@ impl Body {
                 ];
             }
         }
+        // The sit's pelvis target names the sofa; the approach's (closing in) names nothing.
         self.sitting = c
             .joint_targets
             .iter()
-            .any(|t| t.joint == Joint::Pelvis as u8);
+            .any(|t| t.joint == Joint::Pelvis as u8 && !t.object.is_empty());
     }
 
     fn feedback(&self, frame: u32) -> SimFeedback {

@@ -8,10 +8,23 @@ use crate::feedback::AgentFeedback;
 use crate::geometry::{distance3, distance_to_object};
 use crate::params::StateMachineParams;
 
+/// The joints whose distance to the surface stands for a key joint's: the pelvis target's
+/// are the pelvis and the hips. Seated, the pelvis joint rides 0.165 m above the seat and
+/// the hip joints 0.075 m (docs/simulator.md, "Sit: the hips"), and the paper's rule is
+/// "hips within 0.1 m of the seat", as the evaluator's sit criterion reads it.
+fn surface_joints(joint: usize) -> Vec<usize> {
+    if joint == Joint::Pelvis as usize {
+        vec![joint, Joint::LeftHip as usize, Joint::RightHip as usize]
+    } else {
+        vec![joint]
+    }
+}
+
 /// Whether `action` (resolved to `world`) has completed by `feedback.frame`.
 ///
 /// - contact: every key joint is under force from its object, within
-///   `contact_target_distance` of its target and `contact_surface_distance` of the surface;
+///   `contact_target_distance` of its target and `contact_surface_distance` of the surface
+///   (for the pelvis: it or a hip joint);
 /// - non-contact: every key joint within `non_contact_distance` of its target;
 /// - distal: executed more than `distal_frames`;
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
@@ -41,9 +54,9 @@ pub fn is_complete(
             let p = joint(t.joint);
             let object = t.object.as_deref();
             let near_surface = match object.and_then(|name| locate(scene, feedback, name)) {
-                Some((o, placement)) => {
-                    distance_to_object(o, &placement, p) <= params.contact_surface_distance
-                }
+                Some((o, placement)) => surface_joints(t.joint).iter().any(|&j| {
+                    distance_to_object(o, &placement, joint(j)) <= params.contact_surface_distance
+                }),
                 None => false,
             };
             feedback.force_on(t.joint, object) >= params.contact_min_force

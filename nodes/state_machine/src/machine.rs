@@ -2,6 +2,7 @@
 //! into one executor command per frame, and reports how they are going.
 
 use bibo_core::scene::Scene;
+use bibo_core::skeleton::Joint;
 use bibo_msgs::geometry_msgs::{Point, Vector3};
 use bibo_msgs::{ActionCommand, AgentStatus, ExecutorCommand, JointTarget};
 
@@ -65,6 +66,9 @@ pub struct StateMachine<P: PathPlanner> {
     turn: Option<TurnInPlace>,
     /// This frame's command is a turn in place (else the turn ends).
     turned: bool,
+    /// The action whose stand location the agent has arrived at (see
+    /// `arrival_leave_distance`).
+    arrived: Option<String>,
 }
 
 impl<P: PathPlanner> StateMachine<P> {
@@ -81,6 +85,7 @@ impl<P: PathPlanner> StateMachine<P> {
             command_id: 0,
             turn: None,
             turned: false,
+            arrived: None,
         }
     }
 
@@ -263,9 +268,11 @@ impl<P: PathPlanner> StateMachine<P> {
         let distance = distance2(agent, location);
         let facing_error = world.facing.map_or(0.0, |f| angle_between(facing, f));
         let p = &self.params;
-        if distance < p.interaction_distance
-            && facing_error <= p.interaction_facing_deg.to_radians()
-        {
+        let id = self.actions[lead].id();
+        let arrived = distance < p.interaction_distance
+            || (self.arrived.as_deref() == Some(id) && distance < p.arrival_leave_distance);
+        self.arrived = arrived.then(|| id.to_string());
+        if arrived && facing_error <= p.interaction_facing_deg.to_radians() {
             self.path = None;
             let approach = self.approach_location(lead, location, feedback);
             let error = distance2(agent, approach);
@@ -283,7 +290,7 @@ impl<P: PathPlanner> StateMachine<P> {
             // No speed limit here: the navigation ramp reaches 0 at 0.2 m, exactly where the
             // action would start, so a ramped approach would never arrive.
             let caption = self.params.walk_caption.clone();
-            let command = self.moving_command(
+            let mut command = self.moving_command(
                 feedback,
                 worlds,
                 caption,
@@ -291,9 +298,23 @@ impl<P: PathPlanner> StateMachine<P> {
                 world.facing.unwrap_or(facing),
                 None,
             );
+            let pelvis = Joint::Pelvis as usize;
+            if self.params.approach_pelvis_target
+                && !command
+                    .joint_targets
+                    .iter()
+                    .any(|t| t.joint as usize == pelvis)
+            {
+                let height = feedback.joints[pelvis][2];
+                command.joint_targets.push(JointTarget {
+                    joint: pelvis as u8,
+                    position: Point::from_f32([approach[0], approach[1], height]),
+                    ..Default::default()
+                });
+            }
             return (AgentState::Interacting, command);
         }
-        if distance < p.interaction_distance {
+        if arrived {
             // Arrived but facing the wrong way: turn towards the action's facing.
             self.path = None;
             let command = self.turn_command(feedback, worlds, world.facing.unwrap_or(facing));

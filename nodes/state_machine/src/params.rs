@@ -12,6 +12,11 @@ pub struct StateMachineParams {
     pub interaction_distance: f32,
     /// ... and within this facing error, degrees.
     pub interaction_facing_deg: f32,
+    /// Once within `interaction_distance`, the agent stays arrived (turning to the action's
+    /// facing, closing in) until farther than this, metres: a turn in place drifts 0.2–0.5 m,
+    /// which without the margin sent the agent back to navigating, round and round.
+    /// `interaction_distance` gives the paper's single threshold.
+    pub arrival_leave_distance: f32,
     /// The navigation waypoint is the first one farther than this from the path start, metres.
     pub waypoint_min_distance: f32,
     /// Turn in place when the facing error to the waypoint exceeds this, degrees.
@@ -40,6 +45,10 @@ pub struct StateMachineParams {
     pub approach_distance: f32,
     /// A non-distal action starts executing once the position error is under this, metres.
     pub start_position_error: f32,
+    /// Closing in, the command also carries a pelvis target over the approach point (at the
+    /// pelvis's height), which the IK node's root refinement follows: the executor walks
+    /// forwards where a side or back step is needed. false: location and facing only (the paper).
+    pub approach_pelvis_target: bool,
     /// A force contact retargets from the surface point to the object centre within this, metres.
     pub force_retarget_distance: f32,
     /// Completion is first checked after this many frames of execution.
@@ -79,6 +88,7 @@ impl Default for StateMachineParams {
             fps: 20.0,
             interaction_distance: 0.5,
             interaction_facing_deg: 45.0,
+            arrival_leave_distance: 1.0,
             waypoint_min_distance: 0.5,
             turn_in_place_deg: 45.0,
             turn_resume_deg: 20.0,
@@ -92,6 +102,7 @@ impl Default for StateMachineParams {
             idle_caption: "A person is standing still.".into(),
             approach_distance: 0.3,
             start_position_error: 0.2,
+            approach_pelvis_target: true,
             force_retarget_distance: 0.1,
             completion_check_frames: 60,
             contact_target_distance: 0.25,
@@ -193,6 +204,15 @@ impl StateMachineParams {
                 field: "stop_distance",
                 value: self.stop_distance.to_string(),
                 why: "must be non-negative and below slow_down_distance",
+            });
+        }
+        if !(self.arrival_leave_distance.is_finite()
+            && self.arrival_leave_distance >= self.interaction_distance)
+        {
+            return Err(ParamsError {
+                field: "arrival_leave_distance",
+                value: self.arrival_leave_distance.to_string(),
+                why: "must be at least interaction_distance",
             });
         }
         if self.turn_resume_deg > self.turn_in_place_deg {

@@ -467,6 +467,69 @@ fn arrived_but_facing_wrong_turns_towards_the_action_facing() {
     );
 }
 
+/// A turn in place drifts 0.2–0.5 m: stepping out of the 0.5 m circle sent the agent back
+/// to navigating (walk away, turn round, walk back) until the action timed out.
+#[test]
+fn regression_a_turn_drifting_out_of_the_arrival_circle_sent_the_agent_back_to_navigating() {
+    let arrive_then_drift = |params: StateMachineParams| {
+        let mut m = machine_with(params);
+        m.handle_command(sit());
+        // Arrived facing +X, the wrong way (the sit faces −X from here): turn.
+        let u = m.update(&feedback(
+            0,
+            &Body::standing(SIT_STAND, 0.0),
+            &World::default(),
+        ));
+        assert_eq!(u.command.caption, TURN);
+        // The turn drifted 0.7 m towards the room, still facing +X.
+        m.update(&feedback(
+            1,
+            &Body::standing([SIT_STAND[0] - 0.7, 0.0], 0.0),
+            &World::default(),
+        ))
+    };
+    let u = arrive_then_drift(StateMachineParams::default());
+    assert_eq!(u.command.caption, TURN, "still arrived: turning on");
+    let paper = StateMachineParams {
+        arrival_leave_distance: 0.5,
+        ..Default::default()
+    };
+    let u = arrive_then_drift(paper);
+    assert_eq!(u.command.caption, WALK, "one threshold: navigating again");
+}
+
+/// The executor walks forwards where closing in needs a side or back step, so the approach
+/// also names the pelvis over the approach point, for the IK node's root refinement.
+#[test]
+fn closing_in_sends_a_pelvis_target_over_the_approach_point_at_the_pelvis_height() {
+    let close_in = |params: StateMachineParams| {
+        let mut m = machine_with(params);
+        m.handle_command(sit());
+        let body =
+            Body::standing([SIT_STAND[0] - 0.3, 0.1], PI).with(Joint::Pelvis, [2.1, 0.1, 0.93]);
+        m.update(&feedback(0, &body, &World::default()))
+    };
+    let u = close_in(StateMachineParams::default());
+    assert_eq!(u.state, AgentState::Interacting);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::PENDING);
+    assert_eq!(u.command.caption, WALK);
+    let [t] = &u.command.joint_targets[..] else {
+        panic!("{:?}", u.command.joint_targets);
+    };
+    assert_eq!(t.joint, Joint::Pelvis as u8);
+    let p = t.position.to_f32();
+    assert!(
+        near([p[0], p[1]], SIT_STAND, 1e-3) && (p[2] - 0.93).abs() < 1e-5,
+        "{p:?}"
+    );
+    assert!(!t.exert_force);
+    let paper = StateMachineParams {
+        approach_pelvis_target: false,
+        ..Default::default()
+    };
+    assert!(close_in(paper).command.joint_targets.is_empty());
+}
+
 /// Executes `sit()` at the stand location for `frames` frames with the given hips and world.
 fn run_sit(m: &mut StateMachine<Navigator>, frames: u32, hips: [f32; 3], world: &World) -> Update {
     m.handle_command(sit());
@@ -522,6 +585,34 @@ fn contact_without_force_or_off_the_surface_is_not_done() {
     };
     let u = run_sit(&mut machine(), 100, [2.9, 0.0, 0.5], &world);
     assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
+}
+
+/// Seated in physics, the pelvis joint rides 0.165 m above the seat and the hip joints
+/// 0.075 m; completion measured the pelvis joint against the 0.1 m, so a held sit in the
+/// simulator never finished while the evaluator (which reads the hips) counted it.
+#[test]
+fn regression_sit_completion_measured_the_pelvis_joint_not_the_hips() {
+    let world = World {
+        contacts: vec![force(Joint::Pelvis, "sofa1", 400.0)],
+        ..Default::default()
+    };
+    let seated = |hips_z: f32| {
+        let mut m = machine();
+        m.handle_command(sit());
+        m.update(&feedback(0, &Body::standing(SIT_STAND, PI), &world));
+        let mut last = None;
+        for f in 1..=60 {
+            let body = Body::standing(SIT_STAND, PI)
+                .with(Joint::Pelvis, [2.9, 0.0, 0.44 + 0.165])
+                .with(Joint::LeftHip, [2.88, 0.1, hips_z])
+                .with(Joint::RightHip, [2.88, -0.1, hips_z]);
+            last = Some(m.update(&feedback(f, &body, &world)));
+        }
+        status_of(&last.unwrap(), "sit").status
+    };
+    assert_eq!(seated(0.44 + 0.075), ActionStatus::DONE);
+    // Hips held 0.12 m above the seat: not sitting on it.
+    assert_eq!(seated(0.44 + 0.12), ActionStatus::EXECUTING);
 }
 
 #[test]
