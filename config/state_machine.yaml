@@ -23,6 +23,7 @@ state_machine:
     approach_pelvis_target: true   # closing in also sends a pelvis target there, which the IK root refinement follows
     force_retarget_distance: 0.1   # m: force contacts retarget from the surface to the centre
     completion_check_frames: 60    # completion is checked after this many executed frames
+    completion_hold_frames: 30     # ... and done once it held this many frames in a row (distal: at once); 1: the paper
     contact_target_distance: 0.25  # m: contact done within this of the target ...
     contact_surface_distance: 0.1  # m: ... and this of the object's surface ...
     contact_min_force: 1.0         # N: ... with at least this force on the joint

@@ -4,10 +4,10 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - state_machine_sit_0.mcap
   duration:
-    nanoseconds: 10950000002
+    nanoseconds: 12950000002
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 661
+  message_count: 781
   topics_with_message_count:
   - topic_metadata:
       name: /action_command
@@ -52,7 +52,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 220
+    message_count: 260
   - topic_metadata:
       name: /executor_command
       type: bibo_msgs/msg/ExecutorCommand
@@ -74,7 +74,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 220
+    message_count: 260
   - topic_metadata:
       name: /feedback
       type: bibo_msgs/msg/SimFeedback
@@ -96,7 +96,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 220
+    message_count: 260
   compression_format: ''
   compression_mode: ''
   ros_distro: kilted

@@ -23,7 +23,7 @@ use bibo_msgs::{
 };
 use bibo_state_machine::{AgentFeedback, PathPlanner, StateMachine, StateMachineParams};
 
-const FRAMES: u32 = 220;
+const FRAMES: u32 = 260;
 const DT: f32 = 0.05;
 const NS_PER_FRAME: u64 = 50_000_000;
 

@@ -72,6 +72,8 @@ pub struct TrackedAction {
     pub pressing: Vec<bool>,
     /// Position of the target object when execution started (manipulation).
     pub object_start: Option<[f32; 3]>,
+    /// Frames in a row its completion check has held.
+    pub held_frames: u32,
 }
 
 /// A key-joint target in the world frame.
@@ -134,6 +136,7 @@ impl TrackedAction {
             progress: Progress::Pending,
             pressing,
             object_start: None,
+            held_frames: 0,
         })
     }
 

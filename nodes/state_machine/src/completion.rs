@@ -1,6 +1,6 @@
 //! When an executing action is done (paper C.3), checked once it has run 60 frames.
 
-use bibo_core::scene::Scene;
+use bibo_core::scene::{Placement, Scene, SceneObject};
 use bibo_core::skeleton::Joint;
 
 use crate::action::{locate, InteractionKind, TrackedAction, WorldAction};
@@ -8,23 +8,29 @@ use crate::feedback::AgentFeedback;
 use crate::geometry::{distance3, distance_to_object};
 use crate::params::StateMachineParams;
 
-/// The joints whose distance to the surface stands for a key joint's: the pelvis target's
-/// are the pelvis and the hips. Seated, the pelvis joint rides 0.165 m above the seat and
-/// the hip joints 0.075 m (docs/simulator.md, "Sit: the hips"), and the paper's rule is
-/// "hips within 0.1 m of the seat", as the evaluator's sit criterion reads it.
-fn surface_joints(joint: usize) -> Vec<usize> {
-    if joint == Joint::Pelvis as usize {
-        vec![joint, Joint::LeftHip as usize, Joint::RightHip as usize]
-    } else {
-        vec![joint]
-    }
+/// Whether the key joint `joint` counts as on the surface of `object`: within `near` of its
+/// parts, or for the pelvis, the pelvis or both hip joints. Seated, the pelvis joint rides
+/// 0.165 m above the seat and the hip joints 0.075 m (docs/simulator.md, "Sit: the hips"),
+/// and the paper's rule is "hips within 0.1 m of the seat", as the evaluator's sit reads it.
+fn on_surface(
+    joint: usize,
+    feedback: &AgentFeedback,
+    object: &SceneObject,
+    placement: &Placement,
+    near: f32,
+) -> bool {
+    let close = |j: usize| distance_to_object(object, placement, feedback.joints[j]) <= near;
+    close(joint)
+        || (joint == Joint::Pelvis as usize
+            && close(Joint::LeftHip as usize)
+            && close(Joint::RightHip as usize))
 }
 
 /// Whether `action` (resolved to `world`) has completed by `feedback.frame`.
 ///
 /// - contact: every key joint is under force from its object, within
 ///   `contact_target_distance` of its target and `contact_surface_distance` of the surface
-///   (for the pelvis: it or a hip joint);
+///   (for the pelvis: it or both hip joints);
 /// - non-contact: every key joint within `non_contact_distance` of its target;
 /// - distal: executed more than `distal_frames`;
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
@@ -54,9 +60,13 @@ pub fn is_complete(
             let p = joint(t.joint);
             let object = t.object.as_deref();
             let near_surface = match object.and_then(|name| locate(scene, feedback, name)) {
-                Some((o, placement)) => surface_joints(t.joint).iter().any(|&j| {
-                    distance_to_object(o, &placement, joint(j)) <= params.contact_surface_distance
-                }),
+                Some((o, placement)) => on_surface(
+                    t.joint,
+                    feedback,
+                    o,
+                    &placement,
+                    params.contact_surface_distance,
+                ),
                 None => false,
             };
             feedback.force_on(t.joint, object) >= params.contact_min_force

@@ -6,7 +6,7 @@ use bibo_core::skeleton::Joint;
 use bibo_msgs::geometry_msgs::{Point, Vector3};
 use bibo_msgs::{ActionCommand, AgentStatus, ExecutorCommand, JointTarget};
 
-use crate::action::{locate, Progress, TrackedAction, WorldAction, WorldTarget};
+use crate::action::{locate, InteractionKind, Progress, TrackedAction, WorldAction, WorldTarget};
 use crate::completion::is_complete;
 use crate::feedback::AgentFeedback;
 use crate::geometry::{
@@ -189,7 +189,16 @@ impl<P: PathPlanner> StateMachine<P> {
                         return None;
                     }
                 };
-                if is_complete(a, &world, &self.scene, feedback, p) {
+                a.held_frames = if is_complete(a, &world, &self.scene, feedback, p) {
+                    a.held_frames + 1
+                } else {
+                    0
+                };
+                let hold = match a.kind {
+                    InteractionKind::Distal => 1,
+                    _ => p.completion_hold_frames,
+                };
+                if a.held_frames >= hold {
                     a.progress = Progress::Done {
                         frames: a.executed_frames(frame),
                     };

@@ -53,6 +53,11 @@ pub struct StateMachineParams {
     pub force_retarget_distance: f32,
     /// Completion is first checked after this many frames of execution.
     pub completion_check_frames: u32,
+    /// ... and a contact, non-contact or manipulation action is done once its check has held
+    /// this many frames in a row (the evaluator's hold, `bibo_tasks` `Criteria::hold_frames`);
+    /// 1: the paper's single check. Contacts flicker, and the agent stands up as soon as a
+    /// sit is done, so a single check ended sits the evaluator never saw held.
+    pub completion_hold_frames: u32,
     /// Contact: the joint must be within this of its target, metres.
     pub contact_target_distance: f32,
     /// Contact: the joint must be within this of the object's surface, metres.
@@ -105,6 +110,7 @@ impl Default for StateMachineParams {
             approach_pelvis_target: true,
             force_retarget_distance: 0.1,
             completion_check_frames: 60,
+            completion_hold_frames: 30,
             contact_target_distance: 0.25,
             contact_surface_distance: 0.1,
             contact_min_force: 1.0,
@@ -220,6 +226,13 @@ impl StateMachineParams {
                 field: "turn_resume_deg",
                 value: self.turn_resume_deg.to_string(),
                 why: "must not exceed turn_in_place_deg",
+            });
+        }
+        if self.completion_hold_frames == 0 {
+            return Err(ParamsError {
+                field: "completion_hold_frames",
+                value: "0".into(),
+                why: "must be at least 1",
             });
         }
         if self.replan_interval_frames == 0 {

@@ -93,6 +93,14 @@ fn machine() -> StateMachine<Navigator> {
     machine_with(StateMachineParams::default())
 }
 
+/// The paper's completion rule: done at the first check that holds.
+fn single_check() -> StateMachine<Navigator> {
+    machine_with(StateMachineParams {
+        completion_hold_frames: 1,
+        ..Default::default()
+    })
+}
+
 fn machine_with(params: StateMachineParams) -> StateMachine<Navigator> {
     let scene = scene();
     let nav = Navigator::new(
@@ -549,7 +557,7 @@ fn contact_is_done_with_force_near_target_and_surface_only_after_60_frames() {
         ..Default::default()
     };
     let hips = [2.9, 0.0, 0.5]; // 0.06 m above the seat top (0.44)
-    let mut m = machine();
+    let mut m = single_check();
     let u = run_sit(&mut m, 59, hips, &world);
     assert_eq!(
         status_of(&u, "sit").status,
@@ -564,6 +572,45 @@ fn contact_is_done_with_force_near_target_and_surface_only_after_60_frames() {
     assert_eq!(status_of(&u, "sit").status, ActionStatus::DONE);
     assert_eq!(u.state, AgentState::Idle);
     assert_eq!(u.command.caption, "A person is standing still.");
+}
+
+/// A single check ended sits the evaluator (30 frames held) never counted, and the agent
+/// stood up at once; a flickering contact restarts the count.
+#[test]
+fn contact_is_done_once_its_check_held_30_frames_in_a_row() {
+    let hips = [2.9, 0.0, 0.5];
+    let seated = Body::standing(SIT_STAND, PI).with(Joint::Pelvis, hips);
+    let pressed = World {
+        contacts: vec![force(Joint::Pelvis, "sofa1", 400.0)],
+        ..Default::default()
+    };
+    let mut m = machine();
+    let u = run_sit(&mut m, 88, hips, &pressed);
+    assert_eq!(
+        status_of(&u, "sit").status,
+        ActionStatus::EXECUTING,
+        "29 frames held"
+    );
+    let u = m.update(&feedback(89, &seated, &pressed));
+    assert_eq!(
+        status_of(&u, "sit").status,
+        ActionStatus::DONE,
+        "30 frames held"
+    );
+
+    let mut m = machine();
+    run_sit(&mut m, 80, hips, &pressed);
+    m.update(&feedback(81, &seated, &World::default()));
+    for f in 82..=110 {
+        let u = m.update(&feedback(f, &seated, &pressed));
+        assert_eq!(
+            status_of(&u, "sit").status,
+            ActionStatus::EXECUTING,
+            "frame {f}"
+        );
+    }
+    let u = m.update(&feedback(111, &seated, &pressed));
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::DONE);
 }
 
 #[test]
@@ -596,23 +643,24 @@ fn regression_sit_completion_measured_the_pelvis_joint_not_the_hips() {
         contacts: vec![force(Joint::Pelvis, "sofa1", 400.0)],
         ..Default::default()
     };
-    let seated = |hips_z: f32| {
-        let mut m = machine();
+    let seated = |left_z: f32, right_z: f32| {
+        let mut m = single_check();
         m.handle_command(sit());
         m.update(&feedback(0, &Body::standing(SIT_STAND, PI), &world));
         let mut last = None;
         for f in 1..=60 {
             let body = Body::standing(SIT_STAND, PI)
                 .with(Joint::Pelvis, [2.9, 0.0, 0.44 + 0.165])
-                .with(Joint::LeftHip, [2.88, 0.1, hips_z])
-                .with(Joint::RightHip, [2.88, -0.1, hips_z]);
+                .with(Joint::LeftHip, [2.88, 0.1, left_z])
+                .with(Joint::RightHip, [2.88, -0.1, right_z]);
             last = Some(m.update(&feedback(f, &body, &world)));
         }
         status_of(&last.unwrap(), "sit").status
     };
-    assert_eq!(seated(0.44 + 0.075), ActionStatus::DONE);
-    // Hips held 0.12 m above the seat: not sitting on it.
-    assert_eq!(seated(0.44 + 0.12), ActionStatus::EXECUTING);
+    assert_eq!(seated(0.44 + 0.075, 0.44 + 0.075), ActionStatus::DONE);
+    // Perched: hips held 0.12 m above the seat, or one of them.
+    assert_eq!(seated(0.44 + 0.12, 0.44 + 0.12), ActionStatus::EXECUTING);
+    assert_eq!(seated(0.44 + 0.075, 0.44 + 0.12), ActionStatus::EXECUTING);
 }
 
 #[test]
@@ -712,7 +760,7 @@ fn force_contact_targets_the_surface_then_the_object_centre() {
 
 #[test]
 fn non_contact_is_done_within_0_1_m_of_the_target_after_60_frames() {
-    let mut m = machine();
+    let mut m = single_check();
     let c = at(
         start(
             "point",
@@ -810,7 +858,7 @@ fn manipulation_is_done_when_the_object_moved_while_in_hand() {
         Body::standing([-1.0, 1.5], PI / 2.0).with(Joint::RightWrist, [-1.0, hand_y, 0.6])
     };
     // Lifted 0.4 m with the hand at the box's side.
-    let mut m = machine();
+    let mut m = single_check();
     m.handle_command(lift());
     for f in 0..60 {
         m.update(&feedback(f, &body(1.85), &box_at([-1.0, 2.0, 0.0])));
@@ -818,7 +866,7 @@ fn manipulation_is_done_when_the_object_moved_while_in_hand() {
     let u = m.update(&feedback(60, &body(1.85), &box_at([-1.0, 2.0, 0.4])));
     assert_eq!(status_of(&u, "lift").status, ActionStatus::DONE);
     // Moved as far, but the hands are 0.35 m away: someone else moved it.
-    let mut m = machine();
+    let mut m = single_check();
     m.handle_command(lift());
     for f in 0..60 {
         m.update(&feedback(f, &body(1.5), &box_at([-1.0, 2.0, 0.0])));
@@ -826,7 +874,7 @@ fn manipulation_is_done_when_the_object_moved_while_in_hand() {
     let u = m.update(&feedback(60, &body(1.5), &box_at([-1.0, 2.0, 0.4])));
     assert_eq!(status_of(&u, "lift").status, ActionStatus::EXECUTING);
     // In hand but barely moved (5 cm).
-    let mut m = machine();
+    let mut m = single_check();
     m.handle_command(lift());
     for f in 0..60 {
         m.update(&feedback(f, &body(1.85), &box_at([-1.0, 2.0, 0.0])));
