@@ -36,8 +36,8 @@ fn on_surface(
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
 ///   start and lies within `manipulation_hand_distance` of a hand.
 ///
-/// A contact or non-contact action without key joints has nothing to check and is done once
-/// the first check comes round.
+/// A contact or non-contact action without key joints has nothing to check and holds from
+/// the first check on (the state machine then waits out `completion_hold_frames`).
 pub fn is_complete(
     action: &TrackedAction,
     world: &WorldAction,
