@@ -107,7 +107,7 @@ pub enum ExecutorTool {
     },
 }
 
-/// The options of `bibo online turn` and `bibo online sit`.
+/// The options of `bibo online turn`, `sit` and `walk`.
 #[derive(Debug, clap::Args)]
 pub struct ClosedLoop {
     /// The executor checkpoint.

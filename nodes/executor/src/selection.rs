@@ -84,22 +84,9 @@ pub fn best_candidate(costs: &[f32]) -> Option<usize> {
 mod tests {
     use super::*;
 
-    /// A standing pose at (x, y) facing world +X: hips and shoulders across the Y axis.
+    /// The simulator's standing pose at (x, y) facing `heading` (radians from +X).
     fn pose_at(x: f32, y: f32, heading: f32) -> WorldPose {
-        let mut pose = [[x, y, 0.9]; 22];
-        let (s, c) = heading.sin_cos();
-        // Left of the facing direction is (−sin, cos).
-        let side = |d: f32| [x - s * d, y + c * d];
-        for (joint, d, z) in [
-            (Joint::LeftHip, 0.1, 0.9),
-            (Joint::RightHip, -0.1, 0.9),
-            (Joint::LeftShoulder, 0.18, 1.4),
-            (Joint::RightShoulder, -0.18, 1.4),
-        ] {
-            let [px, py] = side(d);
-            pose[joint as usize] = [px, py, z];
-        }
-        pose
+        bibo_sim::poses::standing_frame([x, y], heading)
     }
 
     fn walk(to: [f32; 2], frames: usize) -> Vec<WorldPose> {
