@@ -150,10 +150,13 @@ fn use_sim_time_stamps_replies_with_the_simulated_clock() {
         "20",
     ]);
     let _clock = Proc::spawn(clock);
-    let mut replies = echo(d, "/agent_status", 1);
-    let reply = instruct_until(d, "what time is it", &mut replies, "what time is it");
+    // Until the relay's first /clock sample arrives its sim time is 0, as in ROS, so an
+    // instruction sent before that is stamped 0: retry until one is stamped by the clock.
+    let mut replies = echo(d, "/agent_status", 10);
+    let reply = instruct_until(d, "what time is it", &mut replies, "\"sec\":4242");
     assert!(
-        reply.contains("\"stamp\":{\"sec\":4242,\"nanosec\":5}"),
+        reply.contains("\"stamp\":{\"sec\":4242,\"nanosec\":5}")
+            && reply.contains("what time is it"),
         "{reply}"
     );
 }
