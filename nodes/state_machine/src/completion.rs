@@ -26,11 +26,24 @@ fn on_surface(
             && close(Joint::RightHip as usize))
 }
 
+/// The force `object` exerts on the key joint `joint`'s body; for the pelvis, the largest on
+/// the pelvis and the two thighs (the hip joints' bodies): seated, the weight rests on
+/// either, and the evaluator's sit counts the force on all three.
+fn force_on_key_joint(joint: usize, feedback: &AgentFeedback, object: Option<&str>) -> f32 {
+    if joint != Joint::Pelvis as usize {
+        return feedback.force_on(joint, object);
+    }
+    [Joint::Pelvis, Joint::LeftHip, Joint::RightHip]
+        .iter()
+        .map(|&j| feedback.force_on(j as usize, object))
+        .fold(0.0, f32::max)
+}
+
 /// Whether `action` (resolved to `world`) has completed by `feedback.frame`.
 ///
-/// - contact: every key joint is under force from its object, within
-///   `contact_target_distance` of its target and `contact_surface_distance` of the surface
-///   (for the pelvis: it or both hip joints);
+/// - contact: every key joint is under force from its object (for the pelvis: it or a
+///   thigh), within `contact_target_distance` of its target and `contact_surface_distance`
+///   of the surface (for the pelvis: it or both hip joints);
 /// - non-contact: every key joint within `non_contact_distance` of its target;
 /// - distal: executed more than `distal_frames`;
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
@@ -69,7 +82,7 @@ pub fn is_complete(
                 ),
                 None => false,
             };
-            feedback.force_on(t.joint, object) >= params.contact_min_force
+            force_on_key_joint(t.joint, feedback, object) >= params.contact_min_force
                 && distance3(p, t.position) <= params.contact_target_distance
                 && near_surface
         }),

@@ -664,6 +664,34 @@ fn regression_sit_completion_measured_the_pelvis_joint_not_the_hips() {
 }
 
 #[test]
+fn regression_a_sit_resting_on_the_thighs_had_no_force_on_the_pelvis() {
+    // Seated, the weight rests on the pelvis or on the thighs, from frame to frame; the
+    // check asked for force on the pelvis's own body only.
+    let seated_on = |body: Joint| {
+        let world = World {
+            contacts: vec![force(body, "sofa1", 400.0)],
+            ..Default::default()
+        };
+        let mut m = single_check();
+        m.handle_command(sit());
+        m.update(&feedback(0, &Body::standing(SIT_STAND, PI), &world));
+        let mut last = None;
+        for f in 1..=60 {
+            let body = Body::standing(SIT_STAND, PI)
+                .with(Joint::Pelvis, [2.9, 0.0, 0.44 + 0.165])
+                .with(Joint::LeftHip, [2.88, 0.1, 0.44 + 0.075])
+                .with(Joint::RightHip, [2.88, -0.1, 0.44 + 0.075]);
+            last = Some(m.update(&feedback(f, &body, &world)));
+        }
+        status_of(&last.unwrap(), "sit").status
+    };
+    assert_eq!(seated_on(Joint::RightHip), ActionStatus::DONE);
+    assert_eq!(seated_on(Joint::Pelvis), ActionStatus::DONE);
+    // Pressed by a knee only, the body is not sitting.
+    assert_eq!(seated_on(Joint::LeftKnee), ActionStatus::EXECUTING);
+}
+
+#[test]
 fn an_action_not_done_in_time_fails_with_a_timeout() {
     let params = StateMachineParams {
         action_timeout_frames: 150,
