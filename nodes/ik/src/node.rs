@@ -19,6 +19,7 @@ struct IkParams {
     hand_offset: f32,
     blend_frames: u32,
     pelvis_max_shift: f32,
+    pelvis_max_rise: f32,
 }
 
 impl Default for IkParams {
@@ -31,6 +32,7 @@ impl Default for IkParams {
             hand_offset: f.hand_offset,
             blend_frames: RefineParams::default().blend_frames,
             pelvis_max_shift: RefineParams::default().pelvis_max_shift,
+            pelvis_max_rise: RefineParams::default().pelvis_max_rise,
         }
     }
 }
@@ -38,6 +40,14 @@ impl Default for IkParams {
 /// Refines every incoming chunk and republishes it; a malformed chunk is logged and dropped.
 pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let p: IkParams = node.params()?;
+    for (name, value) in [
+        ("pelvis_max_shift", p.pelvis_max_shift),
+        ("pelvis_max_rise", p.pelvis_max_rise),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            anyhow::bail!("parameter {name}: {value} is not a distance in metres (finite, >= 0)");
+        }
+    }
     let mut refiner = Refiner::new(RefineParams {
         fabrik: FabrikParams {
             max_iterations: p.max_iterations,
@@ -46,6 +56,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         },
         blend_frames: p.blend_frames,
         pelvis_max_shift: p.pelvis_max_shift,
+        pelvis_max_rise: p.pelvis_max_rise,
     });
     let mut raw = node.subscription::<MotionChunk>(&topics::MOTION_RAW)?;
     let reference = node.publisher::<MotionChunk>(&topics::MOTION_REFERENCE)?;

@@ -1,10 +1,10 @@
 //! IK refinement of a motion chunk: only arms with an active wrist target, and only when
 //! the command asks for IK, are changed; each arm blends in and out over a few frames so
 //! switching IK on or off never makes the hand jump. A pelvis target moves the whole chunk
-//! on the floor first ([`crate::root`]).
+//! on the floor first, and keeps its upper body from rising above a low target ([`crate::root`]).
 
 use crate::fabrik::{self, ArmChain, FabrikParams};
-use crate::root::shift_to_pelvis_target;
+use crate::root::{refine_root, RootLimits};
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
 use bibo_msgs::MotionChunk;
 use std::collections::BTreeMap;
@@ -47,6 +47,9 @@ pub struct RefineParams {
     pub blend_frames: u32,
     /// Largest floor offset that moves a chunk's pelvis onto its target, metres; 0: off.
     pub pelvis_max_shift: f32,
+    /// Metres a chunk's pelvis may end above a lower pelvis target (a seat) before its upper
+    /// body is lowered onto it.
+    pub pelvis_max_rise: f32,
 }
 
 impl Default for RefineParams {
@@ -55,6 +58,7 @@ impl Default for RefineParams {
             fabrik: FabrikParams::default(),
             blend_frames: 6,
             pelvis_max_shift: 0.6,
+            pelvis_max_rise: 0.06,
         }
     }
 }
@@ -129,14 +133,12 @@ impl Refiner {
         }
         let step = 1.0 / self.params.blend_frames.max(1) as f32;
         let mut out = chunk.clone();
-        if let Some(p) = pelvis.filter(|_| self.params.pelvis_max_shift > 0.0) {
-            shift_to_pelvis_target(
-                &mut out.positions,
-                chunk.num_frames as usize,
-                JOINT_NAMES.len(),
-                [p[0], p[1]],
-                self.params.pelvis_max_shift,
-            );
+        if let Some(p) = pelvis {
+            let limits = RootLimits {
+                max_shift: self.params.pelvis_max_shift,
+                max_rise: self.params.pelvis_max_rise,
+            };
+            refine_root(&mut out.positions, chunk.num_frames as usize, p, limits);
         }
         for i in 0..chunk.num_frames as usize {
             let frame = chunk.start_frame + i as u32;

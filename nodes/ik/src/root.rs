@@ -1,11 +1,43 @@
 //! Root refinement towards a pelvis target: the chunk is moved on the floor, from none at
-//! its first frame to the full offset at its last, so that the pelvis ends on the target.
+//! its first frame to the full offset at its last, so that the pelvis ends on the target;
+//! and when the target is low (a seat), the upper body is kept from rising above it.
 //!
 //! Why: the shipped executor sits down about 0.4 m behind its hips target whatever the
 //! target (`bibo online sit`), so the humanoid sat on the seat's back or climbed the sofa.
-//! The target is the pelvis at a chunk's last frame (the executor's training convention),
-//! which is where the offset is full; the ramp keeps the chunk continuous with the motion
-//! already executed.
+//! Seated, it hovers 0.15–0.35 m above the seat and bobs up and down, so the hips never
+//! rest on it (docs/run.md). The target is the pelvis at a chunk's last frame (the
+//! executor's training convention), which is where the offset is full; the ramp keeps the
+//! chunk continuous with the motion already executed.
+
+/// Joints that stay where they are when the upper body is lowered: knees, ankles, feet.
+const LEG_JOINTS: [usize; 6] = [4, 5, 7, 8, 10, 11];
+
+/// Limits of the root refinement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootLimits {
+    /// Largest floor offset, metres; 0 turns the whole root refinement off.
+    pub max_shift: f32,
+    /// Metres the pelvis may end above a lower pelvis target before the upper body is
+    /// lowered onto it.
+    pub max_rise: f32,
+}
+
+/// Both root refinements of a chunk of the 22-joint skeleton towards pelvis `target`: the
+/// floor offset ([`shift_to_pelvis_target`]), then the ceiling
+/// ([`lower_to_pelvis_target`]).
+pub fn refine_root(positions: &mut [f32], frames: usize, target: [f32; 3], limits: RootLimits) {
+    if limits.max_shift <= 0.0 {
+        return;
+    }
+    shift_to_pelvis_target(
+        positions,
+        frames,
+        22,
+        [target[0], target[1]],
+        limits.max_shift,
+    );
+    lower_to_pelvis_target(positions, frames, target[2], limits.max_rise);
+}
 
 /// Moves `frames` frames of `joints` joints (`positions`, row-major xyz) on the floor so the
 /// pelvis (joint 0) of the last frame lies at `target`; the offset is capped at `max_shift`
@@ -40,6 +72,42 @@ pub fn shift_to_pelvis_target(
     offset
 }
 
+/// Keeps the pelvis (joint 0) of `frames` frames of the 22-joint skeleton (`positions`,
+/// row-major xyz) under a ceiling at `target_height + max_rise`, eased into from the first
+/// frame's pelvis height when that is higher: where the pelvis is above the ceiling, every
+/// joint but the legs below the hips is lowered by the difference (the hips sink onto the
+/// seat, the feet stay). A chunk whose pelvis stays under the ceiling is unchanged. Returns
+/// the largest drop applied.
+pub fn lower_to_pelvis_target(
+    positions: &mut [f32],
+    frames: usize,
+    target_height: f32,
+    max_rise: f32,
+) -> f32 {
+    const JOINTS: usize = 22;
+    let stride = JOINTS * 3;
+    if frames < 2 || positions.len() < frames * stride {
+        return 0.0;
+    }
+    let last = target_height + max_rise;
+    let first = positions[2].max(last);
+    let mut largest: f32 = 0.0;
+    for f in 1..frames {
+        let t = f as f32 / (frames - 1) as f32;
+        let w = t * t * (3.0 - 2.0 * t);
+        let ceiling = first + w * (last - first);
+        let drop = positions[f * stride + 2] - ceiling;
+        if drop <= 0.0 {
+            continue;
+        }
+        largest = largest.max(drop);
+        for j in (0..JOINTS).filter(|j| !LEG_JOINTS.contains(j)) {
+            positions[f * stride + j * 3 + 2] -= drop;
+        }
+    }
+    largest
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,6 +134,73 @@ mod tests {
         // Every joint moves with the pelvis; heights are untouched.
         assert!((p[last + 3] - p[last] - (before[last + 3] - before[last])).abs() < 1e-6);
         assert_eq!(p[last + 5], before[last + 5]);
+    }
+
+    /// A 22-joint chunk whose pelvis (and every joint with it) goes from `from` to `to` m high.
+    fn pelvis_path(frames: usize, from: f32, to: f32) -> Vec<f32> {
+        (0..frames)
+            .flat_map(|f| {
+                let z = from + (to - from) * f as f32 / (frames - 1) as f32;
+                (0..22).flat_map(move |j| [0.0, j as f32 * 0.01, z + j as f32 * 0.01])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_seated_chunk_rising_off_a_low_target_is_held_down_with_its_feet_in_place() {
+        let mut p = pelvis_path(40, 0.6, 0.9);
+        let before = p.clone();
+        let drop = lower_to_pelvis_target(&mut p, 40, 0.45, 0.12);
+        let stride = 66;
+        let last = 39 * stride;
+        assert!(
+            (p[last + 2] - 0.57).abs() < 1e-5,
+            "pelvis ends at {}",
+            p[last + 2]
+        );
+        assert!((drop - 0.33).abs() < 1e-5, "{drop}");
+        assert_eq!(
+            &p[..stride],
+            &before[..stride],
+            "frame 0 joins the executed motion"
+        );
+        for f in 0..40 {
+            assert!(p[f * stride + 2] <= 0.6 + 1e-6, "frame {f} rises");
+            for j in LEG_JOINTS {
+                assert_eq!(p[f * stride + j * 3 + 2], before[f * stride + j * 3 + 2]);
+            }
+            // The upper body moves with the pelvis.
+            let (head, pelvis) = (f * stride + 15 * 3 + 2, f * stride + 2);
+            assert!((p[head] - p[pelvis] - (before[head] - before[pelvis])).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn regression_a_chunk_starting_below_the_ceiling_rose_unchecked() {
+        // Seated at 0.5 m, the next chunk stood half up; the ceiling only eased down from a
+        // higher first frame, so this chunk was left alone.
+        let mut p = pelvis_path(40, 0.5, 0.8);
+        lower_to_pelvis_target(&mut p, 40, 0.45, 0.12);
+        for f in 0..40 {
+            assert!(
+                p[f * 66 + 2] <= 0.57 + 1e-6,
+                "frame {f} at {}",
+                p[f * 66 + 2]
+            );
+        }
+    }
+
+    #[test]
+    fn a_pelvis_below_the_ceiling_or_a_high_target_leaves_the_chunk_alone() {
+        let mut rising = pelvis_path(40, 0.6, 0.9);
+        let before = rising.clone();
+        assert_eq!(lower_to_pelvis_target(&mut rising, 40, 0.8, 0.12), 0.0);
+        assert_eq!(rising, before);
+        // Sitting down faster than the ceiling eases down.
+        let mut sitting = pelvis_path(40, 0.9, 0.5);
+        let before = sitting.clone();
+        assert_eq!(lower_to_pelvis_target(&mut sitting, 40, 0.45, 0.12), 0.0);
+        assert_eq!(sitting, before);
     }
 
     #[test]
