@@ -641,8 +641,11 @@ impl OnlineExtender {
     }
 
     /// How far the agent's root is from the reference's at frame `now`, when more than
-    /// `resync_distance` (pushed or blocked): the new motion is moved by it, so that the
-    /// reference does not run away from the agent.
+    /// `resync_distance` (pushed or blocked) or whenever the command has a pelvis target:
+    /// the new motion is moved by it, so that the reference does not run away from the
+    /// agent. The IK node moves a chunk with a pelvis target on the floor (up to 0.6 m), so
+    /// the body is not where this executor's own reference is; continuing that reference
+    /// undid the move at every new chunk, a jump the body sat back down from.
     fn drift(&self, now: i64) -> Option<[f32; 2]> {
         if self.params.mode == ExtensionMode::ExecutedOnly {
             return None;
@@ -650,7 +653,13 @@ impl OnlineExtender {
         let agent = self.executed.back()?.1[Joint::Pelvis as usize];
         let reference = self.reference.get(&now)?.pose[Joint::Pelvis as usize];
         let d = [agent[0] - reference[0], agent[1] - reference[1]];
-        ((d[0] * d[0] + d[1] * d[1]).sqrt() > self.params.resync_distance).then_some(d)
+        let moved_downstream = self.command.as_ref().is_some_and(|c| {
+            c.joint_targets
+                .iter()
+                .any(|(joint, _)| *joint == Joint::Pelvis)
+        });
+        (moved_downstream || (d[0] * d[0] + d[1] * d[1]).sqrt() > self.params.resync_distance)
+            .then_some(d)
     }
 
     /// The reference rows of frames `from..to`.

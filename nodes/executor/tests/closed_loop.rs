@@ -144,3 +144,50 @@ fn four_candidates_keep_the_chunk_closest_to_the_targets() {
         "best of 4 {best} vs one draw {single} over 4 seeds"
     );
 }
+
+#[test]
+fn regression_a_pelvis_target_chunk_continued_the_raw_reference_not_the_moved_body() {
+    // The IK node moves chunks with a pelvis target on the floor; the executor went on from
+    // its own (unmoved) reference while the drift stayed under `resync_distance`, so every
+    // new chunk jumped back by the IK's offset.
+    let offset = [0.25f32, 0.0];
+    let next_start = |pelvis_target: bool| {
+        let mut ex = extender_drawing(0, 1);
+        ex.observe(0, bibo_sim::poses::standing_frame([0.0, 0.0], 0.0))
+            .unwrap();
+        let mut command = Command {
+            id: 1,
+            caption: "A person is walking.".into(),
+            location: Some([2.0, 0.0]),
+            ..Command::default()
+        };
+        if pelvis_target {
+            command.joint_targets = vec![(Joint::Pelvis, [2.0, 0.0, 0.9])];
+        }
+        ex.set_command(command).unwrap();
+        let first = ex.step().unwrap().expect("a new command triggers");
+        // The body executes the chunk moved by `offset`, as the IK node refined it.
+        for (k, pose) in first.frames[..30].iter().enumerate() {
+            let mut moved = *pose;
+            for joint in moved.iter_mut() {
+                joint[0] += offset[0];
+                joint[1] += offset[1];
+            }
+            ex.observe(1 + k as i64, moved).unwrap();
+        }
+        let second = ex.step().unwrap().expect("the buffer is low");
+        let reference = first.frames[39][0];
+        let start = second.frames[0][0];
+        (start[0] - reference[0], start[1] - reference[1])
+    };
+    let (dx, dy) = next_start(false);
+    assert!(
+        dx.hypot(dy) < 0.1,
+        "under resync_distance a plain command continues its reference: ({dx}, {dy})"
+    );
+    let (dx, dy) = next_start(true);
+    assert!(
+        (dx - offset[0]).hypot(dy - offset[1]) < 0.1,
+        "a pelvis-target command continues from the moved body: ({dx}, {dy})"
+    );
+}
