@@ -14,7 +14,8 @@ use bibo_executor::node::{text_encoder_dir, FPS};
 use bibo_executor::online::{Command, ExtensionMode, OnlineExtender, OnlineParams, WorldPose};
 use bibo_executor::text::TextEncoder;
 use bibo_executor::ExecutorModel;
-use bibo_ik::root::shift_to_pelvis_target;
+use bibo_ik::refine::RefineParams;
+use bibo_ik::root::{refine_root, RootLimits};
 use bibo_sim::bridge::Bridge;
 use bibo_sim::config::StartPose;
 use bibo_sim::convert::motion_chunk;
@@ -75,7 +76,8 @@ pub enum ExecutorTool {
     },
     /// Closed-loop sit from standing at the origin facing +X, the hips target `--behind`
     /// metres behind at `--height` (as the state machine sends a sit: location the stand
-    /// point, facing +X): the lowest pelvis of each run and its distance to the target.
+    /// point, facing +X): the lowest pelvis of each run, its distance to the target, and
+    /// how many chunks after the first end still seated.
     Sit {
         /// How far behind the stand point the hips target lies, metres.
         #[arg(long, default_value_t = 0.4)]
@@ -86,8 +88,8 @@ pub enum ExecutorTool {
         /// The caption of the sit.
         #[arg(long, default_value = "A person sits down on the sofa.")]
         caption: String,
-        /// Apply the IK node's root refinement with this largest shift, metres (0: none,
-        /// the executor's own motion).
+        /// Apply the IK node's root refinement (its shipped ceiling over a low pelvis target
+        /// included) with this largest floor shift, metres (0: none, the executor's own motion).
         #[arg(long, default_value_t = 0.0)]
         pelvis_max_shift: f32,
         /// Chunks per run.
@@ -165,7 +167,13 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
             }
             let ex = extender(&run)?;
             let target = [-behind, 0.0, height];
-            let refine = (pelvis_max_shift > 0.0).then_some(([-behind, 0.0], pelvis_max_shift));
+            let refine = (pelvis_max_shift > 0.0).then_some((
+                target,
+                RootLimits {
+                    max_shift: pelvis_max_shift,
+                    max_rise: RefineParams::default().pelvis_max_rise,
+                },
+            ));
             sit_figures(ex, target, refine, &caption, chunks, run.seeds, run.physics)
         }
         ExecutorTool::Transitions {
@@ -301,7 +309,7 @@ fn turn_figures(
 fn sit_figures(
     mut ex: OnlineExtender,
     target: [f32; 3],
-    refine: Option<([f32; 2], f32)>,
+    refine: Option<([f32; 3], RootLimits)>,
     caption: &str,
     chunks: usize,
     seeds: u64,
@@ -309,6 +317,7 @@ fn sit_figures(
 ) -> anyhow::Result<i32> {
     println!("sit, hips target {target:?} from standing at the origin facing +X, {caption:?}");
     let mut misses = Vec::new();
+    let (mut held, mut after_first) = (0, 0);
     for seed in 0..seeds {
         ex.restart(seed);
         let mut run = Lockstep::new(&mut ex, physics)?;
@@ -321,8 +330,10 @@ fn sit_figures(
             joint_targets: vec![(Joint::Pelvis, target)],
             ..Command::default()
         })?;
+        let mut heights = Vec::new();
         for _ in 0..chunks {
             run.chunk(&mut ex)?;
+            heights.push(run.executed.last().expect("frames")[0][2]);
         }
         let low = run
             .executed
@@ -334,19 +345,29 @@ fn sit_figures(
             .map(|k| (low[k] - target[k]).powi(2))
             .sum::<f32>()
             .sqrt();
+        let cells: Vec<String> = heights.iter().map(|h| format!("{h:.2}")).collect();
         println!(
-            "seed {seed}: lowest pelvis ({:.2}, {:.2}, {:.2}), {miss:.2} m from the target",
-            low[0], low[1], low[2]
+            "seed {seed}: lowest pelvis ({:.2}, {:.2}, {:.2}), {miss:.2} m from the target; pelvis height after each chunk {}",
+            low[0], low[1], low[2], cells.join(" ")
         );
         misses.push(miss);
+        // Held: a chunk after the first (the sitting down) ends with the pelvis at the seat.
+        for h in &heights[1..] {
+            held += usize::from((h - target[2]).abs() <= SEATED_TOLERANCE);
+            after_first += 1;
+        }
     }
     let within = misses.iter().filter(|&&m| m <= 0.25).count();
     println!(
-        "{within} of {seeds} within 0.25 m, mean {:.2} m",
+        "{within} of {seeds} within 0.25 m, mean {:.2} m; {held} of {after_first} later chunks end seated (pelvis within {SEATED_TOLERANCE} m of the target's height)",
         mean(&misses)
     );
     Ok(0)
 }
+
+/// Metres from the hips target's height within which `bibo online sit` counts a chunk's last
+/// pelvis seated.
+const SEATED_TOLERANCE: f32 = 0.1;
 
 /// `bibo online walk`: prints the distance table and the share ending within 0.5 m.
 fn walk_figures(run_args: &ClosedLoop, chunks: usize) -> anyhow::Result<i32> {
@@ -438,7 +459,7 @@ pub(crate) struct Lockstep {
     /// The executed poses, from frame 0 (the reference itself when kinematic).
     pub executed: Vec<WorldPose>,
     /// The IK node's root refinement applied to each chunk: pelvis target, largest shift.
-    pub pelvis_target: Option<([f32; 2], f32)>,
+    pub pelvis_target: Option<([f32; 3], RootLimits)>,
 }
 
 impl Lockstep {
@@ -484,9 +505,9 @@ impl Lockstep {
             .due()
             .context("lockstep: a chunk is due once the buffer ran out")?;
         let mut chunk = ex.generate(trigger)?;
-        if let Some((target, max_shift)) = self.pelvis_target {
+        if let Some((target, limits)) = self.pelvis_target {
             let mut flat: Vec<f32> = chunk.frames.iter().flatten().flatten().copied().collect();
-            shift_to_pelvis_target(&mut flat, chunk.frames.len(), NUM_JOINTS, target, max_shift);
+            refine_root(&mut flat, chunk.frames.len(), target, limits);
             for (frame, values) in chunk
                 .frames
                 .iter_mut()
