@@ -24,9 +24,16 @@ pub struct RootLimits {
 
 /// Both root refinements of a chunk of the 22-joint skeleton towards pelvis `target`: the
 /// floor offset ([`shift_to_pelvis_target`]), then the ceiling
-/// ([`lower_to_pelvis_target`]).
-pub fn refine_root(positions: &mut [f32], frames: usize, target: [f32; 3], limits: RootLimits) {
-    if limits.max_shift <= 0.0 {
+/// ([`lower_to_pelvis_target`]) eased from `from` (the refined pelvis height of the frame
+/// before the chunk, if known).
+pub fn refine_root(
+    positions: &mut [f32],
+    frames: usize,
+    target: [f32; 3],
+    limits: RootLimits,
+    from: Option<f32>,
+) {
+    if limits.max_shift <= 0.0 || frames == 0 {
         return;
     }
     shift_to_pelvis_target(
@@ -36,7 +43,8 @@ pub fn refine_root(positions: &mut [f32], frames: usize, target: [f32; 3], limit
         [target[0], target[1]],
         limits.max_shift,
     );
-    lower_to_pelvis_target(positions, frames, target[2], limits.max_rise);
+    let from = from.unwrap_or(positions[2]);
+    lower_to_pelvis_target(positions, frames, from, target[2], limits.max_rise);
 }
 
 /// Moves `frames` frames of `joints` joints (`positions`, row-major xyz) on the floor so the
@@ -73,14 +81,15 @@ pub fn shift_to_pelvis_target(
 }
 
 /// Keeps the pelvis (joint 0) of `frames` frames of the 22-joint skeleton (`positions`,
-/// row-major xyz) under a ceiling at `target_height + max_rise`, eased into from the first
-/// frame's pelvis height when that is higher: where the pelvis is above the ceiling, every
-/// joint but the legs below the hips is lowered by the difference (the hips sink onto the
-/// seat, the feet stay). A chunk whose pelvis stays under the ceiling is unchanged. Returns
-/// the largest drop applied.
+/// row-major xyz) under a ceiling at `target_height + max_rise`, eased into from `from`
+/// (the pelvis height the motion comes from) when that is higher: where the pelvis is above
+/// the ceiling, every joint but the legs below the hips is lowered by the difference (the
+/// hips sink onto the seat, the feet stay). A chunk whose pelvis stays under the ceiling is
+/// unchanged. Returns the largest drop applied.
 pub fn lower_to_pelvis_target(
     positions: &mut [f32],
     frames: usize,
+    from: f32,
     target_height: f32,
     max_rise: f32,
 ) -> f32 {
@@ -90,9 +99,9 @@ pub fn lower_to_pelvis_target(
         return 0.0;
     }
     let last = target_height + max_rise;
-    let first = positions[2].max(last);
+    let first = from.max(last);
     let mut largest: f32 = 0.0;
-    for f in 1..frames {
+    for f in 0..frames {
         let t = f as f32 / (frames - 1) as f32;
         let w = t * t * (3.0 - 2.0 * t);
         let ceiling = first + w * (last - first);
@@ -150,7 +159,7 @@ mod tests {
     fn a_seated_chunk_rising_off_a_low_target_is_held_down_with_its_feet_in_place() {
         let mut p = pelvis_path(40, 0.6, 0.9);
         let before = p.clone();
-        let drop = lower_to_pelvis_target(&mut p, 40, 0.45, 0.12);
+        let drop = lower_to_pelvis_target(&mut p, 40, 0.6, 0.45, 0.12);
         let stride = 66;
         let last = 39 * stride;
         assert!(
@@ -180,7 +189,7 @@ mod tests {
         // Seated at 0.5 m, the next chunk stood half up; the ceiling only eased down from a
         // higher first frame, so this chunk was left alone.
         let mut p = pelvis_path(40, 0.5, 0.8);
-        lower_to_pelvis_target(&mut p, 40, 0.45, 0.12);
+        lower_to_pelvis_target(&mut p, 40, 0.5, 0.45, 0.12);
         for f in 0..40 {
             assert!(
                 p[f * 66 + 2] <= 0.57 + 1e-6,
@@ -191,15 +200,29 @@ mod tests {
     }
 
     #[test]
+    fn regression_each_chunk_rose_back_to_the_executors_own_height() {
+        // The executor continues from its own (unlowered) reference, 0.7 m high, while the
+        // body was lowered to 0.5 m: the ceiling eased from the chunk's first frame, so the
+        // reference jumped 0.2 m up at every chunk. It eases from the refined frame before.
+        let mut p = pelvis_path(40, 0.7, 0.7);
+        lower_to_pelvis_target(&mut p, 40, 0.5, 0.45, 0.05);
+        assert!((p[2] - 0.5).abs() < 1e-5, "first frame at {}", p[2]);
+        assert!((0..40).all(|f| p[f * 66 + 2] <= 0.5 + 1e-5));
+    }
+
+    #[test]
     fn a_pelvis_below_the_ceiling_or_a_high_target_leaves_the_chunk_alone() {
         let mut rising = pelvis_path(40, 0.6, 0.9);
         let before = rising.clone();
-        assert_eq!(lower_to_pelvis_target(&mut rising, 40, 0.8, 0.12), 0.0);
+        assert_eq!(lower_to_pelvis_target(&mut rising, 40, 0.6, 0.8, 0.12), 0.0);
         assert_eq!(rising, before);
         // Sitting down faster than the ceiling eases down.
         let mut sitting = pelvis_path(40, 0.9, 0.5);
         let before = sitting.clone();
-        assert_eq!(lower_to_pelvis_target(&mut sitting, 40, 0.45, 0.12), 0.0);
+        assert_eq!(
+            lower_to_pelvis_target(&mut sitting, 40, 0.9, 0.45, 0.12),
+            0.0
+        );
         assert_eq!(sitting, before);
     }
 

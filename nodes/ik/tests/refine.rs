@@ -159,9 +159,17 @@ fn a_pelvis_target_moves_the_chunk_so_its_last_pelvis_is_on_it() {
         dist([last[0], last[1], 0.0], [-0.3, 0.2, 0.0]) < 1e-5,
         "{last:?}"
     );
-    // Heights stay; the first frame joins the motion already executed.
-    assert_eq!(last[2], joint(&chunk, 39, Joint::Pelvis)[2]);
+    // The standing pelvis sinks towards the seat target; the first frame joins the motion
+    // already executed.
+    let ceiling = 0.45 + RefineParams::default().pelvis_max_rise;
+    assert!((last[2] - ceiling).abs() < 1e-5, "{last:?}");
     assert_eq!(&out.positions[..STRIDE], &chunk.positions[..STRIDE]);
+    // The next chunk, from the standing height again (the executor's own reference), starts
+    // where this one ended, not back up.
+    let mut next = standing_chunk(50, 40, None, false);
+    next.joint_targets = chunk.joint_targets.clone();
+    let next = r.refine(&next).unwrap();
+    assert!((joint(&next, 0, Joint::Pelvis)[2] - ceiling).abs() < 1e-5);
     // Switched off, nothing moves; a non-finite target is an error naming it.
     let mut off = Refiner::new(RefineParams {
         pelvis_max_shift: 0.0,
