@@ -634,29 +634,33 @@ fn contact_without_force_or_off_the_surface_is_not_done() {
     assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
 }
 
+/// The sit's status after 60 frames seated on sofa1, the pelvis joint 0.165 m over the seat
+/// and the hip joints at `left_z` and `right_z`, with 400 N on `pressed`.
+fn seated_status(left_z: f32, right_z: f32, pressed: Joint) -> u8 {
+    let world = World {
+        contacts: vec![force(pressed, "sofa1", 400.0)],
+        ..Default::default()
+    };
+    let mut m = single_check();
+    m.handle_command(sit());
+    m.update(&feedback(0, &Body::standing(SIT_STAND, PI), &world));
+    let mut last = None;
+    for f in 1..=60 {
+        let body = Body::standing(SIT_STAND, PI)
+            .with(Joint::Pelvis, [2.9, 0.0, 0.44 + 0.165])
+            .with(Joint::LeftHip, [2.88, 0.1, left_z])
+            .with(Joint::RightHip, [2.88, -0.1, right_z]);
+        last = Some(m.update(&feedback(f, &body, &world)));
+    }
+    status_of(&last.unwrap(), "sit").status
+}
+
 /// Seated in physics, the pelvis joint rides 0.165 m above the seat and the hip joints
 /// 0.075 m; completion measured the pelvis joint against the 0.1 m, so a held sit in the
 /// simulator never finished while the evaluator (which reads the hips) counted it.
 #[test]
 fn regression_sit_completion_measured_the_pelvis_joint_not_the_hips() {
-    let world = World {
-        contacts: vec![force(Joint::Pelvis, "sofa1", 400.0)],
-        ..Default::default()
-    };
-    let seated = |left_z: f32, right_z: f32| {
-        let mut m = single_check();
-        m.handle_command(sit());
-        m.update(&feedback(0, &Body::standing(SIT_STAND, PI), &world));
-        let mut last = None;
-        for f in 1..=60 {
-            let body = Body::standing(SIT_STAND, PI)
-                .with(Joint::Pelvis, [2.9, 0.0, 0.44 + 0.165])
-                .with(Joint::LeftHip, [2.88, 0.1, left_z])
-                .with(Joint::RightHip, [2.88, -0.1, right_z]);
-            last = Some(m.update(&feedback(f, &body, &world)));
-        }
-        status_of(&last.unwrap(), "sit").status
-    };
+    let seated = |left_z: f32, right_z: f32| seated_status(left_z, right_z, Joint::Pelvis);
     assert_eq!(seated(0.44 + 0.075, 0.44 + 0.075), ActionStatus::DONE);
     // Perched: hips held 0.12 m above the seat, or one of them.
     assert_eq!(seated(0.44 + 0.12, 0.44 + 0.12), ActionStatus::EXECUTING);
@@ -667,24 +671,7 @@ fn regression_sit_completion_measured_the_pelvis_joint_not_the_hips() {
 fn regression_a_sit_resting_on_the_thighs_had_no_force_on_the_pelvis() {
     // Seated, the weight rests on the pelvis or on the thighs, from frame to frame; the
     // check asked for force on the pelvis's own body only.
-    let seated_on = |body: Joint| {
-        let world = World {
-            contacts: vec![force(body, "sofa1", 400.0)],
-            ..Default::default()
-        };
-        let mut m = single_check();
-        m.handle_command(sit());
-        m.update(&feedback(0, &Body::standing(SIT_STAND, PI), &world));
-        let mut last = None;
-        for f in 1..=60 {
-            let body = Body::standing(SIT_STAND, PI)
-                .with(Joint::Pelvis, [2.9, 0.0, 0.44 + 0.165])
-                .with(Joint::LeftHip, [2.88, 0.1, 0.44 + 0.075])
-                .with(Joint::RightHip, [2.88, -0.1, 0.44 + 0.075]);
-            last = Some(m.update(&feedback(f, &body, &world)));
-        }
-        status_of(&last.unwrap(), "sit").status
-    };
+    let seated_on = |pressed: Joint| seated_status(0.44 + 0.075, 0.44 + 0.075, pressed);
     assert_eq!(seated_on(Joint::RightHip), ActionStatus::DONE);
     assert_eq!(seated_on(Joint::Pelvis), ActionStatus::DONE);
     // Pressed by a knee only, the body is not sitting.
