@@ -88,7 +88,7 @@ pub enum ExecutorTool {
         /// The caption of the sit.
         #[arg(long, default_value = "A person sits down on the sofa.")]
         caption: String,
-        /// Apply the IK node's root refinement (its shipped ceiling over a low pelvis target
+        /// Apply the IK node's root refinement (its default ceiling over a low pelvis target
         /// included) with this largest floor shift, metres (0: none, the executor's own motion).
         #[arg(long, default_value_t = 0.0)]
         pelvis_max_shift: f32,
@@ -458,7 +458,7 @@ pub(crate) struct Lockstep {
     pub stream: BTreeMap<i64, WorldPose>,
     /// The executed poses, from frame 0 (the reference itself when kinematic).
     pub executed: Vec<WorldPose>,
-    /// The IK node's root refinement applied to each chunk: pelvis target, largest shift.
+    /// The IK node's root refinement applied to each chunk: pelvis target and limits.
     pub pelvis_target: Option<([f32; 3], RootLimits)>,
 }
 

@@ -9,8 +9,17 @@
 //! executor's training convention), which is where the offset is full; the ramp keeps the
 //! chunk continuous with the motion already executed.
 
+use bibo_core::skeleton::{Joint, NUM_JOINTS};
+
 /// Joints that stay where they are when the upper body is lowered: knees, ankles, feet.
-const LEG_JOINTS: [usize; 6] = [4, 5, 7, 8, 10, 11];
+const LEG_JOINTS: [usize; 6] = [
+    Joint::LeftKnee as usize,
+    Joint::RightKnee as usize,
+    Joint::LeftAnkle as usize,
+    Joint::RightAnkle as usize,
+    Joint::LeftFoot as usize,
+    Joint::RightFoot as usize,
+];
 
 /// Limits of the root refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,7 +48,7 @@ pub fn refine_root(
     shift_to_pelvis_target(
         positions,
         frames,
-        22,
+        NUM_JOINTS,
         [target[0], target[1]],
         limits.max_shift,
     );
@@ -93,8 +102,7 @@ pub fn lower_to_pelvis_target(
     target_height: f32,
     max_rise: f32,
 ) -> f32 {
-    const JOINTS: usize = 22;
-    let stride = JOINTS * 3;
+    let stride = NUM_JOINTS * 3;
     if frames < 2 || positions.len() < frames * stride {
         return 0.0;
     }
@@ -110,7 +118,7 @@ pub fn lower_to_pelvis_target(
             continue;
         }
         largest = largest.max(drop);
-        for j in (0..JOINTS).filter(|j| !LEG_JOINTS.contains(j)) {
+        for j in (0..NUM_JOINTS).filter(|j| !LEG_JOINTS.contains(j)) {
             positions[f * stride + j * 3 + 2] -= drop;
         }
     }
