@@ -12,4 +12,5 @@ executor:
     resync_distance: 0.3                # metres the agent may drift from the reference before chunks are re-placed at it
     candidates: 4                       # futures drawn per generation, the one ending closest to the command's targets kept (1: the paper)
     seed: 0                             # seed of the generations
+    command_timeout: 2.0                # seconds to wait for the state machine's command for a frame (lockstep pacing) before going on unpaced
     threads: 2                          # threads of the model's matrix products (0: all cores)

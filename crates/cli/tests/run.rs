@@ -4,6 +4,7 @@
 //! `bibo bag info` and Python's rosbags read; bad input fails at once with one clear line.
 
 mod common;
+use bibo_msgs::{topics, SimFeedback};
 use common::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -14,6 +15,8 @@ use std::time::{Duration, Instant};
 const DOMAIN_BASE: u16 = 204;
 /// Frames the sit regression may take (60 s of simulated time), instruction to criterion.
 const SIT_FRAME_BUDGET: u64 = 1200;
+/// Frames of the two runs that must agree: walking, and turning at the sofa.
+const REPEAT_FRAMES: u64 = 300;
 
 /// The default scene (seed 0, first living room) generated into `dir`, and its sofa task.
 fn living_room(dir: &Path) -> (PathBuf, String) {
@@ -190,6 +193,55 @@ fn sit_on_the_sofa_in_lockstep_meets_the_sit_criterion_within_the_frame_budget()
         "sit criterion met {} frames after the instruction",
         at - from
     );
+}
+
+#[test]
+fn two_lockstep_runs_from_one_seed_execute_the_same_frames() {
+    let dir = temp("repeat");
+    let (scene, sit) = living_room(&dir);
+    let frames = |n: usize| {
+        let out_dir = dir.join(format!("run{n}"));
+        let mut c = run_cmd(domain(DOMAIN_BASE), &scene, &out_dir);
+        c.arg(&sit)
+            .args(["--max-frames", &REPEAT_FRAMES.to_string()]);
+        let out = run(c, Duration::from_secs(600));
+        let s = summary(&out_dir);
+        let reason = s["reason"].as_str().unwrap();
+        assert!(
+            reason.starts_with("frame limit of"),
+            "{s:#}\n{}",
+            text(&out)
+        );
+        bag_messages::<SimFeedback>(&out_dir.join("bag"), topics::FEEDBACK.name)
+    };
+    let (a, b) = (frames(0), frames(1));
+    let executed = |fb: &[SimFeedback]| -> Vec<(u32, Vec<f32>)> {
+        let mut v: Vec<_> = fb
+            .iter()
+            .map(|f| (f.frame, f.joint_positions.clone()))
+            .collect();
+        // A frame re-sent to a late reader is the same message twice.
+        v.dedup();
+        v
+    };
+    let (a, b) = (executed(&a), executed(&b));
+    // The monitor stops each run at the limit, one or two frames later or earlier.
+    let n = REPEAT_FRAMES as usize - 2;
+    assert!(
+        a.len() >= n && b.len() >= n,
+        "{} and {} frames",
+        a.len(),
+        b.len()
+    );
+    for (fa, fb) in a.iter().zip(&b).take(n) {
+        assert_eq!(fa.0, fb.0, "frame numbers");
+        let worst =
+            fa.1.iter()
+                .zip(&fb.1)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f32::max);
+        assert!(worst == 0.0, "frame {}: the runs differ by {worst} m", fa.0);
+    }
 }
 
 #[test]

@@ -8,6 +8,7 @@
 //! - [`node`]: [`BiboNode`], a ros2-client node with bibo's topics, QoS, remapping and clock.
 //! - [`clock`]: wall or simulated (`/clock`) time.
 //! - [`wait`]: blocking until any subscription has data, with a timeout.
+//! - [`pacing`]: lockstep, each frame waiting for the node upstream to deal with it.
 //! - [`shutdown`]: SIGINT/SIGTERM as a flag every loop checks.
 //! - [`logging`]: structured logs with `tracing`.
 
@@ -16,6 +17,7 @@ pub mod clock;
 pub mod context;
 pub mod logging;
 pub mod node;
+pub mod pacing;
 pub mod params;
 pub mod shutdown;
 pub mod wait;

@@ -1,6 +1,7 @@
 //! The `executor` ROS 2 node: `/executor_command` and `/feedback` in, `/motion/raw` out.
 //! The online extension lives in [`crate::online`]; this is the wiring.
 
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -9,6 +10,7 @@ use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
 use bibo_msgs::builtin_interfaces::Time;
 use bibo_msgs::std_msgs::{Header, String as StringMsg};
 use bibo_msgs::{topics, ExecutorCommand, JointTarget, MotionChunk, SimFeedback};
+use bibo_runtime::pacing::FrameGate;
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::BiboNode;
 use candle_core::Device;
@@ -51,6 +53,8 @@ pub struct ExecutorNodeParams {
     pub candidates: usize,
     /// Threads of the model's matrix products; 0: all cores.
     pub threads: usize,
+    /// Seconds to wait for the state machine's command for a frame before going on unpaced.
+    pub command_timeout: f64,
 }
 
 impl Default for ExecutorNodeParams {
@@ -70,6 +74,7 @@ impl Default for ExecutorNodeParams {
             resync_distance: online.resync_distance,
             candidates: online.candidates,
             threads: 0,
+            command_timeout: 2.0,
         }
     }
 }
@@ -77,6 +82,12 @@ impl Default for ExecutorNodeParams {
 impl ExecutorNodeParams {
     /// The online extension's settings; errors name the parameter.
     pub fn online(&self) -> anyhow::Result<OnlineParams> {
+        if !(self.command_timeout.is_finite() && (0.0..=86_400.0).contains(&self.command_timeout)) {
+            anyhow::bail!(
+                "parameter command_timeout: {} is not a number of seconds in [0, 86400]",
+                self.command_timeout
+            );
+        }
         let mode = ExtensionMode::parse(&self.mode).context("parameter mode")?;
         Ok(OnlineParams {
             mode,
@@ -225,6 +236,11 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let mut current: Option<ExecutorCommand> = None;
     let mut failed = None;
     let mut answered = None;
+    let mut queued = VecDeque::new();
+    let mut gate = FrameGate::new(
+        "the state machine",
+        Duration::from_secs_f64(params.command_timeout),
+    );
     while !node.shutdown().requested() {
         waits.wait(Duration::from_millis(100))?;
         while let Some((msg, _)) = feedback.take().map_err(dds("reading feedback"))? {
@@ -244,6 +260,20 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
             }
         }
         while let Some((msg, _)) = commands.take().map_err(dds("reading executor command"))? {
+            queued.push_back(msg);
+        }
+        let seen = extender.last_executed();
+        // A stamped command is the state machine's decision on the frame of its stamp: it
+        // takes effect once that frame has been executed here, whatever DDS delivered first.
+        while let Some(msg) = queued.front() {
+            let frame = decided_frame(&msg.header);
+            if frame.is_some_and(|f| seen.is_none_or(|s| f as i64 > s)) {
+                break;
+            }
+            let msg = queued.pop_front().expect("the front command");
+            if let Some(f) = frame {
+                gate.report(f);
+            }
             match extender.set_command(command(&msg)) {
                 Ok(()) => current = Some(msg),
                 Err(e) => say(format!(
@@ -252,6 +282,10 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
                     msg.command_id
                 )),
             }
+        }
+        // In lockstep, frame n is acted on with the command decided on frame n.
+        if seen.is_some_and(|s| !gate.may_go(s.max(0) as u64, Instant::now())) {
+            continue;
         }
         let mut generated = false;
         if let Some(msg) = current.as_ref() {
@@ -262,7 +296,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         }
         // Answer each new frame seen, and again after motion generated for an answered one
         // (a command arriving after its frame): lockstep paces on the answers.
-        let seen = extender.last_executed().and_then(|f| u32::try_from(f).ok());
+        let seen = seen.and_then(|f| u32::try_from(f).ok());
         if seen.is_some() && (seen != answered || generated) {
             let frame = seen.unwrap_or_default();
             let id = current.as_ref().map_or(0, |c| c.command_id);
@@ -273,6 +307,13 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// The frame a command was decided on: its stamp's 20 fps frame; `None` when unstamped
+/// (a command published by hand applies at once and does not pace).
+fn decided_frame(header: &Header) -> Option<u64> {
+    let nanos = header.stamp.as_nanos();
+    (nanos > 0).then(|| (nanos as f64 * FPS as f64 / 1e9).round() as u64)
 }
 
 /// Runs one generation if one is due for the current command, giving its `/motion/raw`

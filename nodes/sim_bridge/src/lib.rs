@@ -17,7 +17,6 @@
 
 #![warn(missing_docs)]
 
-pub mod answers;
 pub mod body;
 pub mod bridge;
 pub mod config;

@@ -9,12 +9,12 @@ use bibo_core::scene::Scene;
 use bibo_msgs::rosgraph_msgs::Clock;
 use bibo_msgs::visualization_msgs::MarkerArray;
 use bibo_msgs::{topics, MotionChunk, RosMessage, SceneDescription, SimFeedback};
+use bibo_runtime::pacing::FrameGate;
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::BiboNode;
 use ros2_client::{Publisher, Subscription};
 use serde::Deserialize;
 
-use crate::answers::AnswerGate;
 use crate::bridge::Bridge;
 use crate::convert::{frame_time, scene_description, sim_feedback};
 use crate::feedback::Feedback;
@@ -156,7 +156,7 @@ impl Outputs {
 /// Queues every chunk waiting on `/motion/reference`, logging the ones refused, and notes
 /// the executor's answers. A sample that does not even decode is logged and skipped too, so
 /// a broken publisher cannot stop the simulator.
-fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge, gate: &mut AnswerGate) {
+fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge, gate: &mut FrameGate) {
     loop {
         let chunk = match motion.take() {
             Ok(Some((chunk, _))) => chunk,
@@ -167,7 +167,7 @@ fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge, gate: &m
             }
         };
         if let Some(frame) = chunk.answered_frame() {
-            gate.answer(frame as u64);
+            gate.report(frame as u64);
             continue;
         }
         match bridge.accept(&chunk) {
@@ -215,7 +215,10 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let mut next_scene_markers = Instant::now();
     let mut latest = bridge.initial_feedback().clone();
     let mut feedback_readers = 0;
-    let mut gate = AnswerGate::new(Duration::from_secs_f64(params.answer_timeout));
+    let mut gate = FrameGate::new(
+        "the executor",
+        Duration::from_secs_f64(params.answer_timeout),
+    );
     while !node.shutdown().requested() {
         let timeout = match params.mode {
             Mode::Lockstep => Duration::from_millis(100),
@@ -225,7 +228,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         take_chunks(&motion, &mut bridge, &mut gate);
         match params.mode {
             Mode::Lockstep => {
-                while bridge.pending() > 0 && gate.may_step(bridge.next_frame(), Instant::now()) {
+                while bridge.pending() > 0 && gate.may_go(bridge.next_frame() - 1, Instant::now()) {
                     let Some(fb) = bridge.step_queued() else {
                         break;
                     };

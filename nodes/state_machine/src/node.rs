@@ -4,17 +4,19 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
+use bibo_msgs::builtin_interfaces::Time;
 use bibo_msgs::std_msgs::{Header, String as StringMsg};
 use bibo_msgs::visualization_msgs::MarkerArray;
-use bibo_msgs::{topics, ActionCommand, SimFeedback};
+use bibo_msgs::{topics, ActionCommand, AgentStatus, ExecutorCommand, SimFeedback};
 use bibo_navigator::{Navigator, NavigatorParams};
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::BiboNode;
+use ros2_client::Publisher;
 use serde::Deserialize;
 
 use crate::markers::plan_markers;
 use crate::node_params::{rest, take_path};
-use crate::{AgentFeedback, StateMachine, StateMachineParams};
+use crate::{AgentFeedback, StateMachine, StateMachineParams, Update};
 
 /// Parameters of the node (`config/state_machine.yaml`).
 #[derive(Debug, Deserialize)]
@@ -44,6 +46,45 @@ fn dds<E: std::fmt::Debug>(what: &'static str) -> impl Fn(E) -> anyhow::Error {
     move |e| anyhow::anyhow!("{what}: {e:?}")
 }
 
+/// The node's publishers.
+struct Outputs {
+    executor: Publisher<ExecutorCommand>,
+    status: Publisher<AgentStatus>,
+    status_text: Publisher<StringMsg>,
+    markers: Publisher<MarkerArray>,
+}
+
+impl Outputs {
+    /// Publishes one frame's update, stamped with the frame's time (the executor paces on
+    /// the command's stamp); the executor command only when `command` is set.
+    fn publish(
+        &self,
+        mut update: Update,
+        machine: &StateMachine<Navigator>,
+        stamp: Time,
+        command: bool,
+    ) -> anyhow::Result<()> {
+        // Best effort, like every marker: a viewer that misses one gets the next frame's.
+        let drawn = plan_markers(machine.path(), &update.command, stamp.clone());
+        self.markers
+            .publish(drawn)
+            .map_err(dds("publishing markers"))?;
+        update.command.header = Header::world(stamp.clone());
+        update.status.header = Header::world(stamp);
+        if command {
+            self.executor
+                .publish(update.command)
+                .map_err(dds("publishing executor command"))?;
+        }
+        self.status
+            .publish(update.status)
+            .map_err(dds("publishing agent status"))?;
+        self.status_text
+            .publish(StringMsg { data: update.text })
+            .map_err(dds("publishing status text"))
+    }
+}
+
 /// Runs the state machine until shutdown.
 pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
     let params: StateMachineNodeParams = node.params()?;
@@ -67,14 +108,22 @@ pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
 
     let mut commands = node.subscription::<ActionCommand>(&topics::ACTION_COMMAND)?;
     let mut feedback = node.subscription::<SimFeedback>(&topics::FEEDBACK)?;
-    let executor = node.publisher(&topics::EXECUTOR_COMMAND)?;
-    let status = node.publisher(&topics::AGENT_STATUS)?;
-    let status_text = node.publisher::<StringMsg>(&topics::STATUS_TEXT)?;
-    let markers = node.publisher::<MarkerArray>(&topics::MARKERS)?;
+    let out = Outputs {
+        executor: node.publisher(&topics::EXECUTOR_COMMAND)?,
+        status: node.publisher(&topics::AGENT_STATUS)?,
+        status_text: node.publisher(&topics::STATUS_TEXT)?,
+        markers: node.publisher(&topics::MARKERS)?,
+    };
     let mut waits = WaitSet::new()?;
     waits.add(&mut commands)?;
     waits.add(&mut feedback)?;
     tracing::info!("{} ready", node.fqn());
+    // Until the first action the agent is not commanded at all, so a lockstep simulator
+    // holds its start frame instead of running idle frames while the instruction is being
+    // planned (a number of frames that would differ from run to run); the frame held back
+    // is acted on as soon as the first action arrives.
+    let mut acting = false;
+    let mut held: Option<(AgentFeedback, Time)> = None;
     while !node.shutdown().requested() {
         waits.wait(Duration::from_millis(100))?;
         while let Some((command, _)) = commands.take().map_err(dds("reading action command"))? {
@@ -85,31 +134,22 @@ pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
                 command.caption
             );
             machine.handle_command(command);
+            acting = true;
         }
+        let mut frames = Vec::new();
         while let Some((msg, _)) = feedback.take().map_err(dds("reading feedback"))? {
-            let frame = match AgentFeedback::from_msg(&msg) {
-                Ok(f) => f,
-                Err(e) => {
-                    tracing::warn!("skipping feedback: {e}");
-                    continue;
-                }
-            };
-            let mut update = machine.update(&frame);
-            // Best effort, like every marker: a viewer that misses one gets the next frame's.
-            let drawn = plan_markers(machine.path(), &update.command, msg.header.stamp.clone());
-            markers.publish(drawn).map_err(dds("publishing markers"))?;
-            let header = Header::world(node.now());
-            update.command.header = header.clone();
-            update.status.header = header;
-            executor
-                .publish(update.command)
-                .map_err(dds("publishing executor command"))?;
-            status
-                .publish(update.status)
-                .map_err(dds("publishing agent status"))?;
-            status_text
-                .publish(StringMsg { data: update.text })
-                .map_err(dds("publishing status text"))?;
+            match AgentFeedback::from_msg(&msg) {
+                Ok(f) => frames.push((f, msg.header.stamp)),
+                Err(e) => tracing::warn!("skipping feedback: {e}"),
+            }
+        }
+        if frames.is_empty() && acting {
+            frames.extend(held.take());
+        }
+        for (frame, stamp) in frames {
+            let update = machine.update(&frame);
+            out.publish(update, &machine, stamp.clone(), acting)?;
+            held = (!acting).then_some((frame, stamp));
         }
     }
     Ok(())

@@ -207,7 +207,10 @@ impl Episode {
             return Outcome::Running;
         }
         let (frame0, t0) = *self.settled_since.get_or_insert((self.frames, now_s));
-        let frames_ok = self.frames.saturating_sub(frame0) >= self.rule.frames;
+        // Nothing moves after a planner failure (a lockstep simulator holds its start frame
+        // until the first action), so only the wall time settles it.
+        let frames_ok =
+            self.actions.is_empty() || self.frames.saturating_sub(frame0) >= self.rule.frames;
         if !(frames_ok && now_s - t0 >= self.rule.wall_s) {
             return Outcome::Running;
         }
@@ -411,6 +414,20 @@ mod tests {
         assert_eq!(
             e.outcome(1.0),
             Outcome::Failed("planner: instruction names no object of the scene: piano".into())
+        );
+    }
+
+    #[test]
+    fn regression_a_planner_failure_waited_for_frames_a_lockstep_simulator_never_made() {
+        let mut e = Episode::new(RULE);
+        let mut s = status(0, AgentStatus::STATE_FAILED, &[]);
+        s.message = "planner timed out".into();
+        e.on_status(&s);
+        assert_eq!(e.outcome(0.0), Outcome::Running);
+        // Still frame 0: the simulator holds its start frame until an action comes.
+        assert_eq!(
+            e.outcome(RULE.wall_s + 0.1),
+            Outcome::Failed("planner: planner timed out".into())
         );
     }
 }

@@ -94,7 +94,8 @@ const MAX_STARTS: u32 = 5;
 const STARTUP_LIMIT: Duration = Duration::from_secs(120);
 /// Pause between the planner matching and the instruction (FINDINGS: early samples lag).
 const MATCH_SETTLE: Duration = Duration::from_millis(500);
-/// After the instruction, a run whose simulator makes no frame this long is stuck.
+/// Once an action is planned, a run whose simulator makes no frame this long is stuck
+/// (before it, a lockstep simulator holds its start frame while the planner thinks).
 const STALL_LIMIT: Duration = Duration::from_secs(60);
 
 fn dds<E: std::fmt::Debug>(what: &'static str) -> impl Fn(E) -> anyhow::Error {
@@ -211,6 +212,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     let mut sent_at: Option<(Instant, u32)> = None;
     let mut ready_at: Option<Instant> = None;
     let mut graph_up = false;
+    let mut planned = false;
     let mut last_text = String::new();
     let listeners = 1 + usize::from(opts.record);
     let (ending, reason) = loop {
@@ -233,6 +235,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         while let Some((c, _)) = commands.take().map_err(dds("reading action command"))? {
             eprintln!("[run] action {}: {}", c.id, c.caption);
             episode.on_command(&c);
+            planned = true;
         }
         while let Some((s, _)) = statuses.take().map_err(dds("reading agent status"))? {
             graph_up = true;
@@ -290,6 +293,12 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         }
         if opts.live || sent_at.is_none() {
             continue;
+        }
+        if !planned {
+            match episode.outcome(started.elapsed().as_secs_f64()) {
+                Outcome::Failed(why) => break (Ending::Failed, why),
+                _ => continue,
+            }
         }
         let now_s = started.elapsed().as_secs_f64();
         if let Some(frame) = stall
