@@ -102,6 +102,11 @@ impl Refiner {
     /// The chunk with its arms refined towards the targets it carries.
     pub fn refine(&mut self, chunk: &MotionChunk) -> Result<MotionChunk, RefineError> {
         chunk.validate().map_err(RefineError::Chunk)?;
+        // An answer carries no motion; taken for a chunk, it would drop the refined heights
+        // of the frames queued after the frame it answers.
+        if chunk.is_answer() {
+            return Ok(chunk.clone());
+        }
         if chunk.joint_names.iter().map(String::as_str).ne(JOINT_NAMES) {
             return Err(RefineError::Chunk(
                 "joint_names must be the 22 HumanML3D joints in order".into(),

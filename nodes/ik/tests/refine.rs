@@ -142,6 +142,41 @@ fn malformed_chunks_and_targets_are_errors() {
         .contains("joint_names"));
 }
 
+/// A standing chunk carrying a low pelvis target (a seat at 0.45 m).
+fn seat_chunk(start: u32) -> MotionChunk {
+    let mut chunk = standing_chunk(start, 40, None, false);
+    chunk.joint_targets.push(JointTarget {
+        joint: Joint::Pelvis as u8,
+        position: Point::from_f32([-0.3, 0.2, 0.45]),
+        exert_force: false,
+        object: "sofa1".into(),
+    });
+    chunk
+}
+
+#[test]
+fn regression_answers_to_frames_inside_a_chunk_reset_the_seat_ceiling_of_the_next() {
+    let mut r = Refiner::new(RefineParams::default());
+    r.refine(&seat_chunk(10)).unwrap();
+    // The executor answers every frame executed meanwhile; an answer passes unchanged.
+    for frame in 10..30 {
+        let answer = MotionChunk::answer(frame, 1, 20.0, Default::default());
+        assert_eq!(r.refine(&answer).unwrap(), answer);
+    }
+    // The next chunk starts inside the first; it continues that chunk's refined height
+    // rather than standing up to its own first frame's.
+    let next = r.refine(&seat_chunk(30)).unwrap();
+    let first = r.refine(&seat_chunk(10)).unwrap();
+    let at_29 = joint(&first, 19, Joint::Pelvis)[2];
+    let standing = joint(&seat_chunk(30), 0, Joint::Pelvis)[2];
+    assert!(at_29 < standing - 0.1, "{at_29} vs {standing}");
+    assert!(
+        (joint(&next, 0, Joint::Pelvis)[2] - at_29).abs() < 0.02,
+        "starts at {} after {at_29}",
+        joint(&next, 0, Joint::Pelvis)[2]
+    );
+}
+
 #[test]
 fn a_pelvis_target_moves_the_chunk_so_its_last_pelvis_is_on_it() {
     let mut chunk = standing_chunk(10, 40, None, false);
