@@ -7,4 +7,4 @@ ik:
     hand_offset: 0.08       # metres, hand beyond the wrist along the forearm
     blend_frames: 6         # frames to blend IK in or out (0.3 s at 20 fps)
     pelvis_max_shift: 0.6   # metres a chunk may be moved on the floor to end its pelvis on the pelvis target (0: off)
-    pelvis_max_rise: 0.06   # metres a chunk's pelvis may end above a lower pelvis target (a seat) before its upper body is lowered onto it
+    pelvis_max_rise: 0.0    # metres a chunk's pelvis may end above a lower pelvis target (a seat) before its upper body is lowered onto it

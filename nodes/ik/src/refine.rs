@@ -58,7 +58,7 @@ impl Default for RefineParams {
             fabrik: FabrikParams::default(),
             blend_frames: 6,
             pelvis_max_shift: 0.6,
-            pelvis_max_rise: 0.06,
+            pelvis_max_rise: 0.0,
         }
     }
 }

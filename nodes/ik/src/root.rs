@@ -5,13 +5,13 @@
 //! Why: the shipped executor sits down about 0.4 m behind its hips target whatever the
 //! target (`bibo online sit`), so the humanoid sat on the seat's back or climbed the sofa.
 //! Seated, it hovers 0.15–0.35 m above the seat and bobs up and down, so the hips never
-//! rest on it (docs/run.md). The target is the pelvis at a chunk's last frame (the
+//! rest on it (docs/run.md): the upper body is lowered and the knees bend to match. The target is the pelvis at a chunk's last frame (the
 //! executor's training convention), which is where the offset is full; the ramp keeps the
 //! chunk continuous with the motion already executed.
 
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 
-/// Joints that stay where they are when the upper body is lowered: knees, ankles, feet.
+/// Joints that are not lowered with the upper body: knees, ankles, feet.
 const LEG_JOINTS: [usize; 6] = [
     Joint::LeftKnee as usize,
     Joint::RightKnee as usize,
@@ -19,6 +19,20 @@ const LEG_JOINTS: [usize; 6] = [
     Joint::RightAnkle as usize,
     Joint::LeftFoot as usize,
     Joint::RightFoot as usize,
+];
+
+/// Hip, knee and ankle of each leg.
+const LEGS: [[usize; 3]; 2] = [
+    [
+        Joint::LeftHip as usize,
+        Joint::LeftKnee as usize,
+        Joint::LeftAnkle as usize,
+    ],
+    [
+        Joint::RightHip as usize,
+        Joint::RightKnee as usize,
+        Joint::RightAnkle as usize,
+    ],
 ];
 
 /// Limits of the root refinement.
@@ -93,8 +107,9 @@ pub fn shift_to_pelvis_target(
 /// row-major xyz) under a ceiling at `target_height + max_rise`, eased into from `from`
 /// (the pelvis height the motion comes from) when that is higher: where the pelvis is above
 /// the ceiling, every joint but the legs below the hips is lowered by the difference (the
-/// hips sink onto the seat, the feet stay). A chunk whose pelvis stays under the ceiling is
-/// unchanged. Returns the largest drop applied.
+/// hips sink onto the seat, the feet stay) and the knees bend to keep the thighs' and shins'
+/// lengths ([`bend_knee`]). A chunk whose pelvis stays under the ceiling is unchanged.
+/// Returns the largest drop applied.
 pub fn lower_to_pelvis_target(
     positions: &mut [f32],
     frames: usize,
@@ -118,11 +133,59 @@ pub fn lower_to_pelvis_target(
             continue;
         }
         largest = largest.max(drop);
+        let frame = &mut positions[f * stride..(f + 1) * stride];
+        let joint = |frame: &[f32], j: usize| [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]];
+        let before: Vec<[[f32; 3]; 3]> = LEGS
+            .iter()
+            .map(|leg| leg.map(|j| joint(frame, j)))
+            .collect();
         for j in (0..NUM_JOINTS).filter(|j| !LEG_JOINTS.contains(j)) {
-            positions[f * stride + j * 3 + 2] -= drop;
+            frame[j * 3 + 2] -= drop;
+        }
+        for (leg, [hip, knee, ankle]) in LEGS.iter().zip(before) {
+            let lengths = [distance(hip, knee), distance(knee, ankle)];
+            let bent = bend_knee(joint(frame, leg[0]), ankle, lengths, knee);
+            frame[leg[1] * 3..leg[1] * 3 + 3].copy_from_slice(&bent);
         }
     }
     largest
+}
+
+fn distance(a: [f32; 3], b: [f32; 3]) -> f32 {
+    (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f32>().sqrt()
+}
+
+/// The knee between `hip` and `ankle` with thigh and shin `lengths`, bent the way `hint`
+/// (the knee before the hip moved) lies off the hip–ankle line. Without it, a lowered hip
+/// under an unmoved knee made the thigh short and pointing up: the simulator, which follows
+/// bone directions, raised the knee over the hip and lifted the foot off the floor, so the
+/// seated body hovered on its legs over the seat.
+pub fn bend_knee(hip: [f32; 3], ankle: [f32; 3], lengths: [f32; 2], hint: [f32; 3]) -> [f32; 3] {
+    let [thigh, shin] = lengths;
+    let axis = [ankle[0] - hip[0], ankle[1] - hip[1], ankle[2] - hip[2]];
+    let d = distance(hip, ankle);
+    if d < 1e-6 {
+        return hint;
+    }
+    let u = axis.map(|v| v / d);
+    // Out of reach either way: the closest the two bones come.
+    let d = d.clamp((thigh - shin).abs() + 1e-4, thigh + shin - 1e-4);
+    let along = (thigh * thigh - shin * shin + d * d) / (2.0 * d);
+    let out = (thigh * thigh - along * along).max(0.0).sqrt();
+    let rel = [hint[0] - hip[0], hint[1] - hip[1], hint[2] - hip[2]];
+    let dot = rel[0] * u[0] + rel[1] * u[1] + rel[2] * u[2];
+    let perp = [
+        rel[0] - dot * u[0],
+        rel[1] - dot * u[1],
+        rel[2] - dot * u[2],
+    ];
+    let n = (perp[0].powi(2) + perp[1].powi(2) + perp[2].powi(2)).sqrt();
+    let v = if n > 1e-6 {
+        perp.map(|p| p / n)
+    } else {
+        return hint;
+    };
+    [0, 1, 2].map(|i| hip[i] + along * u[i] + out * v[i])
 }
 
 #[cfg(test)]
@@ -183,12 +246,71 @@ mod tests {
         );
         for f in 0..40 {
             assert!(p[f * stride + 2] <= 0.6 + 1e-6, "frame {f} rises");
-            for j in LEG_JOINTS {
+            // The ankles and feet stay (the knees bend).
+            for j in &LEG_JOINTS[2..] {
                 assert_eq!(p[f * stride + j * 3 + 2], before[f * stride + j * 3 + 2]);
             }
             // The upper body moves with the pelvis.
             let (head, pelvis) = (f * stride + 15 * 3 + 2, f * stride + 2);
             assert!((p[head] - p[pelvis] - (before[head] - before[pelvis])).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn a_bent_knee_keeps_both_bone_lengths_and_bends_the_hints_way() {
+        let (hip, ankle) = ([0.0, 0.0, 0.5], [0.1, 0.0, 0.1]);
+        let knee = bend_knee(hip, ankle, [0.4, 0.42], [0.3, 0.0, 0.6]);
+        assert!((distance(hip, knee) - 0.4).abs() < 1e-4, "{knee:?}");
+        assert!((distance(knee, ankle) - 0.42).abs() < 1e-4, "{knee:?}");
+        assert!(knee[0] > 0.2, "forwards, as the hint: {knee:?}");
+        // Out of reach: the leg straightens towards the ankle.
+        let straight = bend_knee(
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, 0.0],
+            [0.4, 0.42],
+            [0.1, 0.0, 0.6],
+        );
+        assert!((distance([0.0, 0.0, 1.0], straight) - 0.4).abs() < 1e-3);
+        assert!(straight[0].abs() < 0.02, "{straight:?}");
+    }
+
+    #[test]
+    fn regression_the_lowered_hips_left_short_thighs_pointing_up_to_unmoved_knees() {
+        // A half squat: hips 0.75 m over knees at 0.5 m (a step ahead), ankles under them.
+        let mut frame = [[0.0f32; 3]; NUM_JOINTS];
+        for (j, p) in frame.iter_mut().enumerate() {
+            *p = [0.0, 0.0, 1.0 + 0.01 * j as f32];
+        }
+        frame[0] = [0.0, 0.0, 0.85];
+        for (side, y) in [(0, 0.1), (1, -0.1)] {
+            let [hip, knee, ankle] = LEGS[side];
+            frame[hip] = [0.0, y, 0.75];
+            frame[knee] = [0.3, y, 0.5];
+            frame[ankle] = [0.25, y, 0.1];
+            frame[ankle + 3] = [0.35, y, 0.03];
+        }
+        let mut p: Vec<f32> = (0..2)
+            .flat_map(|_| frame.iter().flatten().copied())
+            .collect();
+        lower_to_pelvis_target(&mut p, 2, 0.6, 0.5, 0.0);
+        let last = &p[66..];
+        let at = |j: usize| [last[j * 3], last[j * 3 + 1], last[j * 3 + 2]];
+        assert!((at(0)[2] - 0.5).abs() < 1e-5, "pelvis at {:?}", at(0));
+        for [hip, knee, ankle] in LEGS {
+            let before = |j: usize| frame[j];
+            assert!(
+                (distance(at(hip), at(knee)) - distance(before(hip), before(knee))).abs() < 1e-4
+            );
+            assert!(
+                (distance(at(knee), at(ankle)) - distance(before(knee), before(ankle))).abs()
+                    < 1e-4
+            );
+            assert_eq!(at(ankle), before(ankle), "the feet stay");
+            assert!(
+                at(knee)[0] > at(hip)[0],
+                "the knee ahead of the hip: {:?}",
+                at(knee)
+            );
         }
     }
 
