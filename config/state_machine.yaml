@@ -19,8 +19,10 @@ state_machine:
     walk_caption: "A person is walking."
     idle_caption: "A person is standing still."
     approach_distance: 0.3         # m: non-distal actions close in to this distance of the object
+    seat_approach_distance: 0.1    # m: ... those with a pelvis target (sitting, lying) to this distance
     start_position_error: 0.2      # m: ... and start executing under this position error
     approach_pelvis_target: true   # closing in also sends a pelvis target there, which the IK root refinement follows
+    turn_pelvis_target: true       # turning in place also sends a pelvis target over the turn's spot
     force_retarget_distance: 0.1   # m: force contacts retarget from the surface to the centre
     completion_check_frames: 60    # completion is checked after this many executed frames
     completion_hold_frames: 30     # ... and done once it held this many frames in a row (distal: at once); 1: the paper
@@ -34,6 +36,7 @@ state_machine:
     action_timeout_frames: 1200    # an action not done this long after it arrived failed
     replan_interval_frames: 20     # replan the path at least this often while navigating
     replan_goal_shift: 0.1         # m: replan at once when the goal moves this far
+    replan_keep_margin: 0.5        # m: a replanned path replaces the followed one only when this much shorter from the agent
     new_command_distance: 0.2      # m: a new command (the executor generates at once) when a target moved this far ...
     new_command_facing_deg: 10.0   # ... or the facing turned this much ...
     new_command_speed: 0.2         # ... or the speed changed this much (m/s), or the caption, signals or joints did

@@ -177,6 +177,14 @@ impl TrackedAction {
         self.kind != InteractionKind::Distal && self.target().is_some()
     }
 
+    /// Whether it puts the pelvis somewhere (sitting, lying down).
+    pub fn targets_pelvis(&self) -> bool {
+        self.command
+            .joint_targets
+            .iter()
+            .any(|t| t.joint as usize == bibo_core::skeleton::Joint::Pelvis as usize)
+    }
+
     /// Whether it may run while the agent navigates: distal, manipulation or object-free.
     pub fn runs_while_walking(&self) -> bool {
         matches!(

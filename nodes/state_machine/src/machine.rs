@@ -13,7 +13,7 @@ use crate::geometry::{
     angle_between, distance2, distance3, nearest_footprint_point, normalize2, object_center, xy,
 };
 use crate::merge::merge_captions;
-use crate::navigation::navigation_step;
+use crate::navigation::{navigation_step, remaining_length};
 use crate::params::StateMachineParams;
 use crate::planner::PathPlanner;
 use crate::turn::TurnInPlace;
@@ -307,19 +307,8 @@ impl<P: PathPlanner> StateMachine<P> {
                 world.facing.unwrap_or(facing),
                 None,
             );
-            let pelvis = Joint::Pelvis as usize;
-            if self.params.approach_pelvis_target
-                && !command
-                    .joint_targets
-                    .iter()
-                    .any(|t| t.joint as usize == pelvis)
-            {
-                let height = feedback.joints[pelvis][2];
-                command.joint_targets.push(JointTarget {
-                    joint: pelvis as u8,
-                    position: Point::from_f32([approach[0], approach[1], height]),
-                    ..Default::default()
-                });
+            if self.params.approach_pelvis_target {
+                hold_pelvis_over(&mut command, approach, feedback);
             }
             return (AgentState::Interacting, command);
         }
@@ -360,7 +349,8 @@ impl<P: PathPlanner> StateMachine<P> {
         }
     }
 
-    /// Non-distal actions with a target object close in to `approach_distance` of it.
+    /// Non-distal actions with a target object close in to `approach_distance` of it
+    /// (`seat_approach_distance` with a pelvis target).
     fn approach_location(
         &self,
         index: usize,
@@ -379,10 +369,15 @@ impl<P: PathPlanner> StateMachine<P> {
         };
         let surface = nearest_footprint_point(object, &placement, location);
         let gap = distance2(surface, location);
-        if gap <= self.params.approach_distance {
+        let close = if action.targets_pelvis() {
+            self.params.seat_approach_distance
+        } else {
+            self.params.approach_distance
+        };
+        if gap <= close {
             return location;
         }
-        let t = self.params.approach_distance / gap;
+        let t = close / gap;
         [
             surface[0] + t * (location[0] - surface[0]),
             surface[1] + t * (location[1] - surface[1]),
@@ -409,9 +404,17 @@ impl<P: PathPlanner> StateMachine<P> {
                     let c = object_center(o, &placement);
                     normalize2([goal[0] - c[0], goal[1] - c[1]])
                 });
-            let waypoints = self.planner.plan(agent, goal, stand_direction)?;
+            let mut waypoints = self.planner.plan(agent, goal, stand_direction)?;
             if waypoints.is_empty() {
                 return Err("the planner returned no waypoints".into());
+            }
+            let kept = self.path.as_ref().filter(|c| {
+                distance2(c.goal, goal) <= self.params.replan_goal_shift
+                    && remaining_length(&c.waypoints, agent)
+                        <= remaining_length(&waypoints, agent) + self.params.replan_keep_margin
+            });
+            if let Some(old) = kept {
+                waypoints = old.waypoints.clone();
             }
             self.path = Some(CachedPath {
                 goal,
@@ -457,7 +460,11 @@ impl<P: PathPlanner> StateMachine<P> {
         let anchor = turn.anchor;
         self.turned = true;
         let caption = self.params.turn_caption.clone();
-        self.moving_command(feedback, worlds, caption, anchor, toward, Some(0.0))
+        let mut command = self.moving_command(feedback, worlds, caption, anchor, toward, Some(0.0));
+        if self.params.turn_pelvis_target {
+            hold_pelvis_over(&mut command, anchor, feedback);
+        }
+        command
     }
 
     /// Walking or turning, merged with the executing actions that may run meanwhile.
@@ -682,4 +689,23 @@ fn same_command(last: &ExecutorCommand, new: &ExecutorCommand, p: &StateMachineP
             || angle_between(facing(&last.facing), facing(&new.facing))
                 <= p.new_command_facing_deg.to_radians())
         && (!new.has_speed || (last.speed - new.speed).abs() <= p.new_command_speed)
+}
+
+/// Adds a pelvis target over floor point `at`, at the pelvis's current height, unless the
+/// command has one: the IK node's root refinement then moves each chunk onto it.
+fn hold_pelvis_over(command: &mut ExecutorCommand, at: [f32; 2], feedback: &AgentFeedback) {
+    let pelvis = Joint::Pelvis as usize;
+    if command
+        .joint_targets
+        .iter()
+        .any(|t| t.joint as usize == pelvis)
+    {
+        return;
+    }
+    let height = feedback.joints[pelvis][2];
+    command.joint_targets.push(JointTarget {
+        joint: pelvis as u8,
+        position: Point::from_f32([at[0], at[1], height]),
+        ..Default::default()
+    });
 }

@@ -51,6 +51,22 @@ fn closest_on_path(path: &[[f32; 2]], p: [f32; 2]) -> ([f32; 2], usize) {
     (best.0, best.1)
 }
 
+/// The length of the way to the end of `path` from `p`: to the path's nearest point, then
+/// along the path.
+pub fn remaining_length(path: &[[f32; 2]], p: [f32; 2]) -> f32 {
+    if path.is_empty() {
+        return 0.0;
+    }
+    let (start, segment) = closest_on_path(path, p);
+    let mut length = distance2(p, start);
+    let mut at = start;
+    for &w in &path[segment + 1..] {
+        length += distance2(at, w);
+        at = w;
+    }
+    length
+}
+
 /// The waypoint to steer to: after the path point closest to the agent, the first waypoint
 /// farther than `waypoint_min_distance` from that point; the goal when none is.
 pub fn next_waypoint(
@@ -135,6 +151,16 @@ mod tests {
         assert_eq!(next_waypoint(&path, [0.0, -0.1], &p), Some([1.0, 0.0]));
         // Near the goal with nothing beyond: the goal.
         assert_eq!(next_waypoint(&path, [1.3, 1.9], &p), Some([1.3, 2.0]));
+    }
+
+    #[test]
+    fn remaining_length_goes_to_the_path_then_along_it() {
+        let path = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]];
+        // 0.5 m to (1, 0), then 1 m and 2 m.
+        assert!((remaining_length(&path, [1.0, 0.5]) - 3.5).abs() < 1e-6);
+        assert!((remaining_length(&path, [2.0, 2.0])).abs() < 1e-6);
+        assert!((remaining_length(&[[1.0, 1.0]], [1.0, 0.0]) - 1.0).abs() < 1e-6);
+        assert_eq!(remaining_length(&[], [1.0, 0.0]), 0.0);
     }
 
     #[test]

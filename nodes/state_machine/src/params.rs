@@ -43,12 +43,20 @@ pub struct StateMachineParams {
     pub idle_caption: String,
     /// Non-distal actions move the stand location to this distance from the target object, metres.
     pub approach_distance: f32,
+    /// ... and actions with a pelvis target (sitting, lying) to this distance, metres: from
+    /// 0.3 m the executor sat down before it was over a chair's seat, squatting in front of
+    /// it with the thighs against its edge.
+    pub seat_approach_distance: f32,
     /// A non-distal action starts executing once the position error is under this, metres.
     pub start_position_error: f32,
     /// Closing in, the command also carries a pelvis target over the approach point (at the
     /// pelvis's height), which the IK node's root refinement follows: the executor walks
     /// forwards where a side or back step is needed. false: location and facing only (the paper).
     pub approach_pelvis_target: bool,
+    /// Turning in place, the command also carries a pelvis target over the spot where the
+    /// turn began, so the IK node's root refinement keeps the body there (the executor's
+    /// turns wander forwards). false: location and facing only (the paper).
+    pub turn_pelvis_target: bool,
     /// A force contact retargets from the surface point to the object centre within this, metres.
     pub force_retarget_distance: f32,
     /// Completion is first checked after this many frames of execution.
@@ -78,6 +86,10 @@ pub struct StateMachineParams {
     pub replan_interval_frames: u32,
     /// Replan at once when the goal moves more than this, metres.
     pub replan_goal_shift: f32,
+    /// A replanned path replaces the one being followed only when shorter, from where the
+    /// agent is, by more than this, metres: two routes of about equal length round a table
+    /// would otherwise swap as the agent moves, and it turns back and forth between them.
+    pub replan_keep_margin: f32,
     /// A command is new (the executor generates at once) when a location or joint target
     /// moved more than this since the last new command, metres ...
     pub new_command_distance: f32,
@@ -106,8 +118,10 @@ impl Default for StateMachineParams {
             walk_caption: "A person is walking.".into(),
             idle_caption: "A person is standing still.".into(),
             approach_distance: 0.3,
+            seat_approach_distance: 0.1,
             start_position_error: 0.2,
             approach_pelvis_target: true,
+            turn_pelvis_target: true,
             force_retarget_distance: 0.1,
             completion_check_frames: 60,
             completion_hold_frames: 30,
@@ -121,6 +135,7 @@ impl Default for StateMachineParams {
             action_timeout_frames: 1200,
             replan_interval_frames: 20,
             replan_goal_shift: 0.1,
+            replan_keep_margin: 0.5,
             new_command_distance: 0.2,
             new_command_facing_deg: 10.0,
             new_command_speed: 0.2,
@@ -150,6 +165,7 @@ impl StateMachineParams {
             ("walk_speed", self.walk_speed),
             ("turn_step_deg", self.turn_step_deg),
             ("approach_distance", self.approach_distance),
+            ("seat_approach_distance", self.seat_approach_distance),
             ("start_position_error", self.start_position_error),
             ("force_retarget_distance", self.force_retarget_distance),
             ("contact_target_distance", self.contact_target_distance),
@@ -168,6 +184,7 @@ impl StateMachineParams {
         let non_negative = [
             ("new_command_distance", self.new_command_distance),
             ("new_command_speed", self.new_command_speed),
+            ("replan_keep_margin", self.replan_keep_margin),
         ];
         for (field, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {

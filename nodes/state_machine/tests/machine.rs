@@ -12,7 +12,7 @@ use bibo_msgs::{
 };
 use bibo_navigator::{Navigator, NavigatorParams};
 use bibo_state_machine::{
-    AgentFeedback, AgentState, FeedbackError, StateMachine, StateMachineParams, Update,
+    AgentFeedback, AgentState, FeedbackError, PathPlanner, StateMachine, StateMachineParams, Update,
 };
 
 const WALK: &str = "A person is walking.";
@@ -236,6 +236,9 @@ fn near(a: [f32; 2], b: [f32; 2], tol: f32) -> bool {
 
 /// World stand location of `sit()`: 0.6 m in front of the sofa (which faces −X).
 const SIT_STAND: [f32; 2] = [2.4, 0.0];
+/// Where `sit()` closes in to: `seat_approach_distance` (0.1 m) from the seat's front edge
+/// at x = 3 − 0.45.
+const SIT_APPROACH: [f32; 2] = [2.45, 0.0];
 
 /// The idle command holds the agent where it stands, so its location followed every
 /// centimetre of drift and got a new id, and the executor regenerated, every frame.
@@ -349,6 +352,110 @@ fn facing_away_from_the_waypoint_turns_in_place() {
 }
 
 #[test]
+fn turning_in_place_sends_a_pelvis_target_over_the_turns_spot() {
+    let turn = |params: StateMachineParams| {
+        let mut m = machine_with(params);
+        m.handle_command(sit());
+        let first = m.update(&feedback(
+            0,
+            &Body::standing([-2.0, 0.0], PI),
+            &World::default(),
+        ));
+        // The body drifts forwards while turning: the target stays where the turn began.
+        let drifted = m.update(&feedback(
+            1,
+            &Body::standing([-2.3, 0.1], PI),
+            &World::default(),
+        ));
+        (first, drifted)
+    };
+    let (first, drifted) = turn(StateMachineParams::default());
+    for u in [&first, &drifted] {
+        assert_eq!(u.command.caption, TURN);
+        let [t] = &u.command.joint_targets[..] else {
+            panic!("{:?}", u.command.joint_targets);
+        };
+        assert_eq!(t.joint, Joint::Pelvis as u8);
+        let p = t.position.to_f32();
+        assert!(
+            near([p[0], p[1]], [-2.0, 0.0], 1e-4) && (p[2] - 0.9).abs() < 1e-5,
+            "{p:?}"
+        );
+    }
+    let paper = StateMachineParams {
+        turn_pelvis_target: false,
+        ..Default::default()
+    };
+    assert!(turn(paper).0.command.joint_targets.is_empty());
+}
+
+/// A planner with two routes to any goal, by way of `(0, 0.5)` or `(0, -0.5 - extra)`, that
+/// answers with the other one at each call.
+struct TwoRoutes {
+    extra: f32,
+    calls: std::cell::Cell<u32>,
+}
+
+impl PathPlanner for TwoRoutes {
+    fn plan(
+        &self,
+        start: [f32; 2],
+        goal: [f32; 2],
+        _: Option<[f32; 2]>,
+    ) -> Result<Vec<[f32; 2]>, String> {
+        let n = self.calls.get();
+        self.calls.set(n + 1);
+        let via = if n % 2 == 0 {
+            [0.0, 0.5]
+        } else {
+            [0.0, -0.5 - self.extra]
+        };
+        Ok(vec![start, via, goal])
+    }
+}
+
+/// The commands at frame 0 and at the first replanning, with [`TwoRoutes`] answering the
+/// longer route first when `longer_first`.
+fn commands_over_a_replan(extra: f32, longer_first: bool) -> (ExecutorCommand, ExecutorCommand) {
+    let params = StateMachineParams::default();
+    let replan = params.replan_interval_frames;
+    let planner = TwoRoutes {
+        extra,
+        calls: std::cell::Cell::new(u32::from(longer_first)),
+    };
+    let mut m = StateMachine::new(scene(), planner, params);
+    m.handle_command(sit());
+    let body = Body::standing([-2.0, 0.0], 0.0);
+    let first = m.update(&feedback(0, &body, &World::default()));
+    let later = m.update(&feedback(replan, &body, &World::default()));
+    (first.command, later.command)
+}
+
+#[test]
+fn regression_two_routes_of_about_equal_length_swapped_at_every_replan() {
+    // Mirror images: the route being followed is kept.
+    let (first, later) = commands_over_a_replan(0.0, false);
+    assert_eq!(
+        (first.caption.as_str(), later.caption.as_str()),
+        (WALK, WALK)
+    );
+    assert!(near(loc(&first), [0.0, 0.5], 1e-4), "{:?}", first.location);
+    assert!(near(loc(&later), [0.0, 0.5], 1e-4), "{:?}", later.location);
+    // Following a route about 0.3 m longer: not worth turning round for the other.
+    let (first, later) = commands_over_a_replan(0.3, true);
+    assert!(near(loc(&first), [0.0, -0.8], 1e-4), "{:?}", first.location);
+    assert!(near(loc(&later), [0.0, -0.8], 1e-4), "{:?}", later.location);
+}
+
+#[test]
+fn a_replanned_route_much_shorter_than_the_followed_one_replaces_it() {
+    // The long way round by (0, -2.5) first, then the short one by (0, 0.5).
+    let (_, later) = commands_over_a_replan(2.0, true);
+    assert_eq!(later.caption, WALK);
+    assert!(near(loc(&later), [0.0, 0.5], 1e-4), "{:?}", later.location);
+}
+
+#[test]
 fn speed_falls_linearly_near_the_last_waypoint() {
     let mut m = machine();
     m.handle_command(sit());
@@ -378,8 +485,8 @@ fn anchor_local_location_and_targets_are_converted_to_the_world() {
     // At the world stand location, facing −X... the sofa's +X (its front) in the world.
     let body = Body::standing(SIT_STAND, PI);
     let u = m.update(&feedback(0, &body, &World::default()));
-    // Within 0.5 m and 45°: Interaction. The stand location is 0.25 m from the seat's front
-    // edge (sofa x 2.55), already inside the 0.3 m approach distance, so it starts at once.
+    // Within 0.5 m and 45°: Interaction. The stand location is 0.15 m from the seat's front
+    // edge (sofa x 2.55), 0.05 m from the approach point, so it starts at once.
     assert_eq!(u.state, AgentState::Interacting);
     assert_eq!(status_of(&u, "sit").status, ActionStatus::EXECUTING);
     assert_eq!(u.command.caption, "A person sits down on the sofa.");
@@ -527,8 +634,13 @@ fn closing_in_sends_a_pelvis_target_over_the_approach_point_at_the_pelvis_height
     assert_eq!(t.joint, Joint::Pelvis as u8);
     let p = t.position.to_f32();
     assert!(
-        near([p[0], p[1]], SIT_STAND, 1e-3) && (p[2] - 0.93).abs() < 1e-5,
+        near([p[0], p[1]], SIT_APPROACH, 1e-3) && (p[2] - 0.93).abs() < 1e-5,
         "{p:?}"
+    );
+    assert!(
+        near(loc(&u.command), SIT_APPROACH, 1e-3),
+        "{:?}",
+        u.command.location
     );
     assert!(!t.exert_force);
     let paper = StateMachineParams {
