@@ -4,10 +4,10 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - navigator_sit_0.mcap
   duration:
-    nanoseconds: 6994469128
+    nanoseconds: 9148138886
   starting_time:
-    nanoseconds_since_epoch: 1797217475296450076
-  message_count: 1203
+    nanoseconds_since_epoch: 1797776998244826436
+  message_count: 1209
   topics_with_message_count:
   - topic_metadata:
       name: /action_command
@@ -52,7 +52,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 400
+    message_count: 403
   - topic_metadata:
       name: /executor_command
       type: bibo_msgs/msg/ExecutorCommand
@@ -74,7 +74,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 400
+    message_count: 401
   - topic_metadata:
       name: /feedback
       type: bibo_msgs/msg/SimFeedback
@@ -96,7 +96,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 402
+    message_count: 404
   compression_format: ''
   compression_mode: ''
   ros_distro: kilted

@@ -124,6 +124,37 @@ fn record(scene: &Path) {
     bag.finish().unwrap();
 }
 
+/// The actions read from the bag but not yet handed to the state machine.
+struct Pending {
+    actions: Vec<ActionCommand>,
+    /// The frame of the first status listing each action.
+    taken_at: HashMap<String, u32>,
+    /// Whether any action was handed over yet.
+    acting: bool,
+}
+
+impl Pending {
+    /// Hands over the actions due by `fb`'s frame and updates the machine on it: the
+    /// executor command, once the machine has had an action.
+    fn answer(
+        &mut self,
+        machine: &mut StateMachine<Navigator>,
+        fb: &SimFeedback,
+    ) -> Option<ExecutorCommand> {
+        let (due, later): (Vec<_>, Vec<_>) = self
+            .actions
+            .drain(..)
+            .partition(|a| self.taken_at.get(&a.id).is_some_and(|&f| f <= fb.frame));
+        self.actions = later;
+        for a in due {
+            machine.handle_command(a);
+            self.acting = true;
+        }
+        let update = machine.update(&AgentFeedback::from_msg(fb).unwrap());
+        self.acting.then_some(update.command)
+    }
+}
+
 #[test]
 fn replaying_the_recorded_run_gives_the_recorded_executor_commands() {
     let scene = scene_dir();
@@ -145,12 +176,27 @@ fn replaying_the_recorded_run_gives_the_recorded_executor_commands() {
         }
     }
     let (mut recorded, mut replayed) = (Vec::new(), Vec::new());
-    let mut actions: Vec<ActionCommand> = Vec::new();
+    let mut pending = Pending {
+        actions: Vec::new(),
+        taken_at,
+        acting: false,
+    };
     let mut walked = 0;
     let mut last_frame = None;
+    // Like the node: no executor command before the first action; the frame held back is
+    // answered again once it comes.
+    let mut held: Option<SimFeedback> = None;
     for m in &messages {
         match m.topic.as_str() {
-            "/action_command" => actions.push(decode(&m.data).unwrap()),
+            "/action_command" => {
+                pending.actions.push(decode(&m.data).unwrap());
+                if let Some(fb) = held.take() {
+                    match pending.answer(&mut machine, &fb) {
+                        Some(c) => replayed.push(c),
+                        None => held = Some(fb),
+                    }
+                }
+            }
             "/agent_status" => {}
             "/feedback" => {
                 let fb: SimFeedback = decode(&m.data).unwrap();
@@ -160,15 +206,10 @@ fn replaying_the_recorded_run_gives_the_recorded_executor_commands() {
                 if last_frame.replace(fb.frame) == Some(fb.frame) {
                     continue;
                 }
-                let (due, later): (Vec<_>, Vec<_>) = actions
-                    .drain(..)
-                    .partition(|a| taken_at.get(&a.id).is_some_and(|&f| f <= fb.frame));
-                actions = later;
-                for a in due {
-                    machine.handle_command(a);
+                match pending.answer(&mut machine, &fb) {
+                    Some(c) => replayed.push(c),
+                    None => held = Some(fb),
                 }
-                let update = machine.update(&AgentFeedback::from_msg(&fb).unwrap());
-                replayed.push(update.command);
             }
             "/executor_command" => {
                 let c: ExecutorCommand = decode(&m.data).unwrap();

@@ -168,7 +168,6 @@ fn bad_input_fails_at_once_with_one_clear_line() {
 }
 
 #[test]
-#[ignore = "with the shipped checkpoint about half of the 'have a rest' runs complete (6 of 12): the rest time out sitting or walking round the coffee table, or fall (docs/run.md); this test's start (seed 0, the sofa) timed out again on 14 Dec"]
 fn sit_on_the_sofa_in_lockstep_meets_the_sit_criterion_within_the_frame_budget() {
     let d = domain(DOMAIN_BASE);
     let dir = temp("sit");
