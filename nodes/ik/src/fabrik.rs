@@ -5,16 +5,16 @@
 //! input pose. The hand is then put a fixed distance beyond the wrist along the forearm.
 //! An unreachable target gets the arm fully stretched and pointed at it.
 
-/// Vector helpers on `[f32; 3]`.
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+/// Vector helpers on `[f32; 3]` (also the knee placement of `root`).
+pub(crate) fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-fn add_scaled(a: [f32; 3], d: [f32; 3], s: f32) -> [f32; 3] {
+pub(crate) fn add_scaled(a: [f32; 3], d: [f32; 3], s: f32) -> [f32; 3] {
     [a[0] + d[0] * s, a[1] + d[1] * s, a[2] + d[2] * s]
 }
 
-fn norm(a: [f32; 3]) -> f32 {
+pub(crate) fn norm(a: [f32; 3]) -> f32 {
     (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 

@@ -5,11 +5,14 @@
 //! Why: the shipped executor sits down about 0.4 m behind its hips target whatever the
 //! target (`bibo online sit`), so the humanoid sat on the seat's back or climbed the sofa.
 //! Seated, it hovers 0.15–0.35 m above the seat and bobs up and down, so the hips never
-//! rest on it (docs/run.md): the upper body is lowered and the knees bend to match. The target is the pelvis at a chunk's last frame (the
+//! rest on it (docs/run.md): the upper body is lowered and the knees bend to match. The
+//! target is the pelvis at a chunk's last frame (the
 //! executor's training convention), which is where the offset is full; the ramp keeps the
 //! chunk continuous with the motion already executed.
 
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
+
+use crate::fabrik::{add_scaled, distance, norm, sub};
 
 /// Joints that are not lowered with the upper body: knees, ankles, feet.
 const LEG_JOINTS: [usize; 6] = [
@@ -151,10 +154,6 @@ pub fn lower_to_pelvis_target(
     largest
 }
 
-fn distance(a: [f32; 3], b: [f32; 3]) -> f32 {
-    (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f32>().sqrt()
-}
-
 /// The knee between `hip` and `ankle` with thigh and shin `lengths`, bent the way `hint`
 /// (the knee before the hip moved) lies off the hip–ankle line. Without it, a lowered hip
 /// under an unmoved knee made the thigh short and pointing up: the simulator, which follows
@@ -162,8 +161,8 @@ fn distance(a: [f32; 3], b: [f32; 3]) -> f32 {
 /// seated body hovered on its legs over the seat.
 pub fn bend_knee(hip: [f32; 3], ankle: [f32; 3], lengths: [f32; 2], hint: [f32; 3]) -> [f32; 3] {
     let [thigh, shin] = lengths;
-    let axis = [ankle[0] - hip[0], ankle[1] - hip[1], ankle[2] - hip[2]];
-    let d = distance(hip, ankle);
+    let axis = sub(ankle, hip);
+    let d = norm(axis);
     if d < 1e-6 {
         return hint;
     }
@@ -172,20 +171,15 @@ pub fn bend_knee(hip: [f32; 3], ankle: [f32; 3], lengths: [f32; 2], hint: [f32; 
     let d = d.clamp((thigh - shin).abs() + 1e-4, thigh + shin - 1e-4);
     let along = (thigh * thigh - shin * shin + d * d) / (2.0 * d);
     let out = (thigh * thigh - along * along).max(0.0).sqrt();
-    let rel = [hint[0] - hip[0], hint[1] - hip[1], hint[2] - hip[2]];
+    // The knee bends the way the hint lies off the hip–ankle line.
+    let rel = sub(hint, hip);
     let dot = rel[0] * u[0] + rel[1] * u[1] + rel[2] * u[2];
-    let perp = [
-        rel[0] - dot * u[0],
-        rel[1] - dot * u[1],
-        rel[2] - dot * u[2],
-    ];
-    let n = (perp[0].powi(2) + perp[1].powi(2) + perp[2].powi(2)).sqrt();
-    let v = if n > 1e-6 {
-        perp.map(|p| p / n)
-    } else {
+    let perp = add_scaled(rel, u, -dot);
+    let n = norm(perp);
+    if n < 1e-6 {
         return hint;
-    };
-    [0, 1, 2].map(|i| hip[i] + along * u[i] + out * v[i])
+    }
+    add_scaled(add_scaled(hip, u, along), perp.map(|p| p / n), out)
 }
 
 #[cfg(test)]
