@@ -2,7 +2,7 @@
 //! object's frame into the world.
 
 use bibo_core::scene::{Placement, Scene, SceneObject};
-use bibo_msgs::{ActionCommand, ActionStatus};
+use bibo_msgs::{ActionCommand, ActionStatus, JointTarget};
 
 use crate::feedback::AgentFeedback;
 use crate::geometry::{normalize2, rotate_to_world, xy};
@@ -115,6 +115,13 @@ pub fn locate<'s>(
     Some((object, placement))
 }
 
+/// Whether `targets` hold one for the pelvis.
+pub fn has_pelvis_target(targets: &[JointTarget]) -> bool {
+    targets
+        .iter()
+        .any(|t| t.joint as usize == bibo_core::skeleton::Joint::Pelvis as usize)
+}
+
 fn non_empty(s: &str) -> Option<&str> {
     (!s.is_empty()).then_some(s)
 }
@@ -179,10 +186,7 @@ impl TrackedAction {
 
     /// Whether it puts the pelvis somewhere (sitting, lying down).
     pub fn targets_pelvis(&self) -> bool {
-        self.command
-            .joint_targets
-            .iter()
-            .any(|t| t.joint as usize == bibo_core::skeleton::Joint::Pelvis as usize)
+        has_pelvis_target(&self.command.joint_targets)
     }
 
     /// Whether it may run while the agent navigates: distal, manipulation or object-free.

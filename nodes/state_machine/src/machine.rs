@@ -6,7 +6,9 @@ use bibo_core::skeleton::Joint;
 use bibo_msgs::geometry_msgs::{Point, Vector3};
 use bibo_msgs::{ActionCommand, AgentStatus, ExecutorCommand, JointTarget};
 
-use crate::action::{locate, InteractionKind, Progress, TrackedAction, WorldAction, WorldTarget};
+use crate::action::{
+    has_pelvis_target, locate, InteractionKind, Progress, TrackedAction, WorldAction, WorldTarget,
+};
 use crate::completion::is_complete;
 use crate::feedback::AgentFeedback;
 use crate::geometry::{
@@ -694,14 +696,10 @@ fn same_command(last: &ExecutorCommand, new: &ExecutorCommand, p: &StateMachineP
 /// Adds a pelvis target over floor point `at`, at the pelvis's current height, unless the
 /// command has one: the IK node's root refinement then moves each chunk onto it.
 fn hold_pelvis_over(command: &mut ExecutorCommand, at: [f32; 2], feedback: &AgentFeedback) {
-    let pelvis = Joint::Pelvis as usize;
-    if command
-        .joint_targets
-        .iter()
-        .any(|t| t.joint as usize == pelvis)
-    {
+    if has_pelvis_target(&command.joint_targets) {
         return;
     }
+    let pelvis = Joint::Pelvis as usize;
     let height = feedback.joints[pelvis][2];
     command.joint_targets.push(JointTarget {
         joint: pelvis as u8,
