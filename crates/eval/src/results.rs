@@ -144,7 +144,10 @@ pub fn classify_run(spec: &EpisodeSpec, summary: Option<&Value>, exit: &str) -> 
                 .collect()
         })
         .unwrap_or_default();
-    result.detail = format!("{ending}: {reason}");
+    result.detail = match task["unmet"].as_str() {
+        Some(unmet) if !result.success => format!("{ending}: {reason}; unmet: {unmet}"),
+        _ => format!("{ending}: {reason}"),
+    };
     result.failure = if result.success {
         None
     } else if failed_reasons.iter().any(|r| r.contains("fell")) {

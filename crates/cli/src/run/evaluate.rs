@@ -72,6 +72,8 @@ pub struct TaskJudge<'s> {
     evaluator: MissionEvaluator<'s>,
     /// The first frame at which the whole mission was complete.
     pub success_frame: Option<u32>,
+    /// The last frame judged, for saying what was unmet.
+    last: Option<FrameState>,
 }
 
 impl<'s> TaskJudge<'s> {
@@ -80,6 +82,7 @@ impl<'s> TaskJudge<'s> {
         Ok(TaskJudge {
             evaluator: MissionEvaluator::new(task, scene, Criteria::default())?,
             success_frame: None,
+            last: None,
         })
     }
 
@@ -90,6 +93,7 @@ impl<'s> TaskJudge<'s> {
                 if self.evaluator.update(&state) && self.success_frame.is_none() {
                     self.success_frame = Some(fb.frame);
                 }
+                self.last = Some(state);
             }
             Err(e) => tracing::warn!("not evaluated: {e}"),
         }
@@ -98,6 +102,12 @@ impl<'s> TaskJudge<'s> {
     /// Whether the mission was complete.
     pub fn succeeded(&self) -> bool {
         self.evaluator.is_complete()
+    }
+
+    /// What the mission missed at the last frame judged (`None` once complete or before any
+    /// frame).
+    pub fn unmet(&self) -> Option<String> {
+        self.evaluator.unmet(self.last.as_ref()?)
     }
 
     /// Steps of the mission completed so far.

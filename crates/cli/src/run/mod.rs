@@ -353,6 +353,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
                 success_frame: j.success_frame,
                 completed_steps: j.completed_steps(),
                 total_steps: task.mission.len(),
+                unmet: j.unmet(),
             }),
         nodes,
         bag: opts.record.then_some((bag_dir, bag_messages.unwrap_or(0))),

@@ -46,6 +46,8 @@ pub struct TaskResult {
     pub completed_steps: usize,
     /// Steps in the mission.
     pub total_steps: usize,
+    /// What the mission missed at the last frame, when not met.
+    pub unmet: Option<String>,
 }
 
 /// Where the outputs are.
@@ -237,6 +239,9 @@ impl fmt::Display for RunSummary {
                     .map(|fr| format!(", complete at frame {fr}"))
                     .unwrap_or_default()
             )?;
+            if let Some(unmet) = &t.unmet {
+                writeln!(f, "            unmet at the end: {unmet}")?;
+            }
         }
         writeln!(f, "node CPU:")?;
         for n in &self.nodes {

@@ -137,6 +137,84 @@ fn norm(v: [f32; 3]) -> f32 {
     crate::geometry::norm(v)
 }
 
+/// How a measured value must compare with its limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// `value <= limit`.
+    AtMost,
+    /// `value < limit`.
+    Below,
+    /// `value >= limit`.
+    AtLeast,
+    /// `value > limit`.
+    Above,
+}
+
+/// One measured condition of a criterion in one frame, e.g. "hips to the seat 0.14 m, at most
+/// 0.10 m": what a failed episode reports as unmet.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Check {
+    /// What was measured.
+    pub what: &'static str,
+    /// The measurement.
+    pub value: f32,
+    /// The criterion's limit.
+    pub limit: f32,
+    /// How the value must compare with the limit.
+    pub bound: Bound,
+    /// Unit of value and limit: "m", "N" or "°" (values in radians are shown in degrees).
+    pub unit: &'static str,
+}
+
+impl Check {
+    fn new(what: &'static str, value: f32, bound: Bound, limit: f32, unit: &'static str) -> Self {
+        Self {
+            what,
+            value,
+            limit,
+            bound,
+            unit,
+        }
+    }
+
+    fn angle(what: &'static str, value: f32, limit: f32) -> Self {
+        Self::new(what, value, Bound::Below, limit, "°")
+    }
+
+    /// Whether the measurement meets the limit.
+    pub fn passes(&self) -> bool {
+        match self.bound {
+            Bound::AtMost => self.value <= self.limit,
+            Bound::Below => self.value < self.limit,
+            Bound::AtLeast => self.value >= self.limit,
+            Bound::Above => self.value > self.limit,
+        }
+    }
+}
+
+impl std::fmt::Display for Check {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let shown = |v: f32| match self.unit {
+            "°" => format!("{:.0}°", v.to_degrees()),
+            "N" => format!("{v:.0} N"),
+            unit => format!("{v:.2} {unit}"),
+        };
+        let bound = match self.bound {
+            Bound::AtMost => "at most",
+            Bound::Below => "under",
+            Bound::AtLeast => "at least",
+            Bound::Above => "over",
+        };
+        write!(
+            f,
+            "{} {} ({bound} {})",
+            self.what,
+            shown(self.value),
+            shown(self.limit)
+        )
+    }
+}
+
 /// Whether `kind` with `target` holds in frame `f`.
 pub fn holds(
     kind: InteractionType,
@@ -145,6 +223,18 @@ pub fn holds(
     f: &FrameState,
     c: &Criteria,
 ) -> bool {
+    checks(kind, hand, target, f, c).iter().all(Check::passes)
+}
+
+/// The measured conditions of `kind` with `target` in frame `f`; the criterion holds when
+/// every one passes.
+pub fn checks(
+    kind: InteractionType,
+    hand: Option<Hand>,
+    target: &SceneObject,
+    f: &FrameState,
+    c: &Criteria,
+) -> Vec<Check> {
     let pose = pose_of(target, f);
     match kind {
         InteractionType::Reach => reach(target, &pose, f, c),
@@ -157,21 +247,40 @@ pub fn holds(
 }
 
 /// The pelvis is within reach distance of the target's footprint, horizontally.
-fn reach(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> bool {
+fn reach(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> Vec<Check> {
     let p = pose.to_local(joint(f, Joint::Pelvis));
-    box_distance(
+    let distance = box_distance(
         [p[0], p[1], 0.0],
         [0.0, 0.0, 0.0],
         [o.size[0], o.size[1], 0.0],
-    ) <= c.reach_distance
+    );
+    vec![Check::new(
+        "pelvis to the footprint",
+        distance,
+        Bound::AtMost,
+        c.reach_distance,
+        "m",
+    )]
 }
 
 /// The pelvis is in front of the target's front face and the body faces the target.
-fn watch(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> bool {
+fn watch(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> Vec<Check> {
     let pelvis = joint(f, Joint::Pelvis);
-    let in_front = pose.to_local(pelvis)[0] > o.size[0] / 2.0;
     let centre = pose.to_world([0.0, 0.0, o.size[2] / 2.0]);
-    in_front && angle(facing(f), flat(sub(centre, pelvis))) < c.watch_angle
+    vec![
+        Check::new(
+            "pelvis ahead of the front face",
+            pose.to_local(pelvis)[0] - o.size[0] / 2.0,
+            Bound::Above,
+            0.0,
+            "m",
+        ),
+        Check::angle(
+            "facing to the target",
+            angle(facing(f), flat(sub(centre, pelvis))),
+            c.watch_angle,
+        ),
+    ]
 }
 
 /// Hips on the seat, pushed up by it, torso facing the seat's front.
@@ -179,46 +288,106 @@ fn watch(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> bool {
 /// "Hips" are the two hip joints, as the paper says, not the pelvis root: a seated body's
 /// pelvis joint rests about 0.16 m above a rigid seat (it sits 0.09 m above the hip joints
 /// in the HumanML3D skeleton), while its hip joints rest well within 0.1 m of it.
-fn sit(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> bool {
+fn sit(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> Vec<Check> {
     let seat = support_parts(o, false);
-    let on_seat = [Joint::LeftHip, Joint::RightHip]
+    let hips = [Joint::LeftHip, Joint::RightHip]
         .iter()
-        .all(|&j| parts_distance(joint(f, j), pose, &seat) <= c.near);
+        .map(|&j| parts_distance(joint(f, j), pose, &seat))
+        .fold(0.0, f32::max);
     let (force, _) = force_on(f, o, Some(&HIPS));
-    let pushed_up = norm(force) >= c.min_force && angle(force, UP) < c.pose_angle;
-    let forward = angle(flat(torso_front(f)), flat(pose.rotate([1.0, 0.0, 0.0]))) < c.pose_angle;
-    on_seat && pushed_up && forward
+    vec![
+        Check::new("farther hip to the seat", hips, Bound::AtMost, c.near, "m"),
+        Check::new(
+            "force on the hips",
+            norm(force),
+            Bound::AtLeast,
+            c.min_force,
+            "N",
+        ),
+        Check::angle("hip force to up", angle(force, UP), c.pose_angle),
+        Check::angle(
+            "torso to the seat's front",
+            angle(flat(torso_front(f)), flat(pose.rotate([1.0, 0.0, 0.0]))),
+            c.pose_angle,
+        ),
+    ]
 }
 
 /// Legs, arms and torso on the bed, mean force up, torso facing up.
-fn sleep(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> bool {
+fn sleep(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> Vec<Check> {
     let area = support_parts(o, true);
-    let on_it = SLEEP_JOINTS
+    let farthest = SLEEP_JOINTS
         .iter()
-        .all(|&j| parts_distance(joint(f, j), pose, &area) <= c.near);
+        .map(|&j| parts_distance(joint(f, j), pose, &area))
+        .fold(0.0, f32::max);
     let (sum, n) = force_on(f, o, None);
     let mean = sum.map(|v| v / n.max(1) as f32);
-    let pushed_up = n > 0 && norm(sum) >= c.min_force && angle(mean, UP) < c.pose_angle;
-    on_it && pushed_up && angle(torso_front(f), UP) < c.pose_angle
+    vec![
+        Check::new(
+            "farthest body joint to the bed",
+            farthest,
+            Bound::AtMost,
+            c.near,
+            "m",
+        ),
+        Check::new(
+            "force on the body",
+            norm(sum),
+            Bound::AtLeast,
+            c.min_force,
+            "N",
+        ),
+        Check::angle("mean force to up", angle(mean, UP), c.pose_angle),
+        Check::angle("torso front to up", angle(torso_front(f), UP), c.pose_angle),
+    ]
 }
 
-/// The right hand (either if unspecified) is near the target and under force from it.
-fn touch(hand: Option<Hand>, o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> bool {
+/// The right hand (either if unspecified) is near the target and under force from it; with
+/// either hand, the checks of the hand that meets the criterion, else of the nearer one.
+fn touch(
+    hand: Option<Hand>,
+    o: &SceneObject,
+    pose: &Pose,
+    f: &FrameState,
+    c: &Criteria,
+) -> Vec<Check> {
     let hands: &[Joint] = match hand {
         Some(Hand::Left) => &[Joint::LeftWrist],
         Some(Hand::Right) => &[Joint::RightWrist],
         None => &[Joint::LeftWrist, Joint::RightWrist],
     };
     let parts: Vec<&BoxPart> = o.parts.iter().collect();
-    hands.iter().any(|&h| {
-        let near = parts_distance(joint(f, h), pose, &parts) <= c.near;
+    let per_hand = hands.iter().map(|&h| {
         let (force, _) = force_on(f, o, Some(&[h]));
-        near && norm(force) >= c.min_force
-    })
+        vec![
+            Check::new(
+                "hand to the target",
+                parts_distance(joint(f, h), pose, &parts),
+                Bound::AtMost,
+                c.near,
+                "m",
+            ),
+            Check::new(
+                "force on the hand",
+                norm(force),
+                Bound::AtLeast,
+                c.min_force,
+                "N",
+            ),
+        ]
+    });
+    per_hand
+        .min_by(|a, b| {
+            let key = |cs: &[Check]| (!cs.iter().all(Check::passes), cs[0].value);
+            key(a)
+                .partial_cmp(&key(b))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .unwrap_or_default()
 }
 
 /// The lowest corner of the target's bounding box is above the lift height.
-fn lift(o: &SceneObject, pose: &Pose, c: &Criteria) -> bool {
+fn lift(o: &SceneObject, pose: &Pose, c: &Criteria) -> Vec<Check> {
     let [sx, sy, sz] = o.size;
     let lowest = (0..8)
         .map(|i| {
@@ -230,5 +399,11 @@ fn lift(o: &SceneObject, pose: &Pose, c: &Criteria) -> bool {
             pose.to_world(corner)[2]
         })
         .fold(f32::INFINITY, f32::min);
-    lowest > c.lift_height
+    vec![Check::new(
+        "object's lowest point",
+        lowest,
+        Bound::Above,
+        c.lift_height,
+        "m",
+    )]
 }

@@ -1,7 +1,7 @@
 //! Judging a whole mission over a stream of frames: steps in order, the interactions of a step
 //! together, each held for the criteria's number of frames, wildcards bound as they complete.
 
-use super::criteria::{holds, Criteria};
+use super::criteria::{checks, holds, Check, Criteria};
 use super::state::FrameState;
 use crate::error::TaskError;
 use crate::model::{Interaction, InteractionType, Task};
@@ -102,6 +102,50 @@ impl<'s> MissionEvaluator<'s> {
             self.streaks = vec![BTreeMap::new(); n];
         }
         self.is_complete()
+    }
+
+    /// What the current step misses in `frame`: per interaction, the candidate object nearest
+    /// to meeting its criterion (fewest failed checks) and its failed checks, or how long it
+    /// has held; `None` once the mission is complete.
+    pub fn unmet(&self, frame: &FrameState) -> Option<String> {
+        let step = self.steps.get(self.step)?;
+        let parts: Vec<String> = step
+            .iter()
+            .enumerate()
+            .map(|(k, (r, i))| {
+                let kind = i.kind.name();
+                let best = r
+                    .candidates(self.scene, &self.visited)
+                    .into_iter()
+                    .map(|o| {
+                        let failed: Vec<Check> = checks(i.kind, i.hand, o, frame, &self.criteria)
+                            .into_iter()
+                            .filter(|c| !c.passes())
+                            .collect();
+                        (failed, o)
+                    })
+                    .min_by_key(|(failed, _)| failed.len());
+                match best {
+                    None => format!("{kind} {}: no such object", i.object),
+                    Some((failed, o)) if failed.is_empty() => format!(
+                        "{kind} {}: met for {} of {} frames",
+                        o.name,
+                        self.streaks[k].get(&o.id).copied().unwrap_or(0),
+                        self.criteria.hold_frames
+                    ),
+                    Some((failed, o)) => {
+                        let failed: Vec<String> = failed.iter().map(Check::to_string).collect();
+                        format!("{kind} {}: {}", o.name, failed.join(", "))
+                    }
+                }
+            })
+            .collect();
+        Some(format!(
+            "step {} of {}: {}",
+            self.step + 1,
+            self.steps.len(),
+            parts.join("; ")
+        ))
     }
 
     /// Whether every step is done.

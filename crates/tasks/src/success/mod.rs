@@ -10,6 +10,6 @@ pub mod synthetic;
 #[cfg(test)]
 mod tests;
 
-pub use criteria::{holds, Criteria};
+pub use criteria::{checks, holds, Bound, Check, Criteria};
 pub use evaluator::{evaluate_episode, reach_mission, EpisodeReport, MissionEvaluator};
 pub use state::{Contact, FrameState, ObjectState};

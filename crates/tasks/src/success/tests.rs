@@ -514,3 +514,50 @@ fn simultaneous_wildcards_need_different_objects() {
         "an indexed name may repeat"
     );
 }
+
+#[test]
+fn an_unmet_sit_names_the_failed_checks_with_their_values() {
+    let t = task(&[&[("sofa1", InteractionType::Sit)]]);
+    let s = scene();
+    let mut judge = MissionEvaluator::new(&t, &s, Criteria::default()).unwrap();
+    let backwards = seated([0.0, 0.0, 400.0], PI, 0.52);
+    judge.update(&backwards);
+    let unmet = judge.unmet(&backwards).unwrap();
+    assert!(
+        unmet.starts_with("step 1 of 1: sit sofa1: torso to the seat's front 180° (under 45°)"),
+        "{unmet}"
+    );
+    assert!(!unmet.contains("hip"), "the hips pass: {unmet}");
+
+    let sit = seated([0.0, 0.0, 400.0], 0.0, 0.52);
+    for _ in 0..12 {
+        judge.update(&sit);
+    }
+    assert_eq!(
+        judge.unmet(&sit).unwrap(),
+        "step 1 of 1: sit sofa1: met for 12 of 30 frames"
+    );
+    for _ in 0..18 {
+        judge.update(&sit);
+    }
+    assert_eq!(judge.unmet(&sit), None, "complete");
+}
+
+#[test]
+fn every_check_of_a_holding_criterion_passes_and_a_failing_one_has_a_failed_check() {
+    let s = scene();
+    let c = Criteria::default();
+    let sofa = s.object("sofa1").unwrap();
+    let good = seated([0.0, 0.0, 400.0], 0.0, 0.52);
+    assert!(checks(InteractionType::Sit, None, sofa, &good, &c)
+        .iter()
+        .all(Check::passes));
+    let hover = seated([0.0, 0.0, 400.0], 0.0, 0.7);
+    let failed: Vec<_> = checks(InteractionType::Sit, None, sofa, &hover, &c)
+        .into_iter()
+        .filter(|k| !k.passes())
+        .collect();
+    assert_eq!(failed.len(), 1, "{failed:?}");
+    assert_eq!(failed[0].what, "farther hip to the seat");
+    assert!(failed[0].value > 0.1);
+}
