@@ -256,7 +256,7 @@ impl<P: PathPlanner> StateMachine<P> {
             .collect();
         if active.is_empty() {
             self.path = None;
-            return (AgentState::Idle, self.idle_command(agent, facing));
+            return (AgentState::Idle, self.rest_command(agent, facing));
         }
         let bound = active
             .iter()
@@ -430,6 +430,21 @@ impl<P: PathPlanner> StateMachine<P> {
             .expect("path just planned")
             .waypoints
             .clone())
+    }
+
+    /// With nothing to do: after a done sit or lie-down (the newest action, with a pelvis
+    /// target), the command it ended on, so the body stays on the seat; else standing.
+    /// "Standing still" made a seated humanoid get up, so a sit held for the state machine's
+    /// 30 frames was gone before the evaluator's own 30.
+    fn rest_command(&self, agent: [f32; 2], facing: [f32; 2]) -> ExecutorCommand {
+        let seated = self
+            .actions
+            .last()
+            .is_some_and(|a| matches!(a.progress, Progress::Done { .. }) && a.targets_pelvis());
+        match &self.last_command {
+            Some(last) if seated => last.clone(),
+            _ => self.idle_command(agent, facing),
+        }
     }
 
     fn idle_command(&self, agent: [f32; 2], facing: [f32; 2]) -> ExecutorCommand {

@@ -683,6 +683,39 @@ fn contact_is_done_with_force_near_target_and_surface_only_after_60_frames() {
     ));
     assert_eq!(status_of(&u, "sit").status, ActionStatus::DONE);
     assert_eq!(u.state, AgentState::Idle);
+}
+
+/// "Standing still" after a done sit made the humanoid get up before the evaluator's 30
+/// frames had passed; it now keeps the command the sit ended on. A failed one stands.
+#[test]
+fn regression_the_humanoid_stood_up_as_soon_as_its_sit_was_done() {
+    let world = World {
+        contacts: vec![force(Joint::Pelvis, "sofa1", 400.0)],
+        ..Default::default()
+    };
+    let hips = [2.9, 0.0, 0.5];
+    let mut m = single_check();
+    let executing = run_sit(&mut m, 59, hips, &world).command;
+    assert_eq!(executing.caption, "A person sits down on the sofa.");
+    let seated = Body::standing(SIT_STAND, PI).with(Joint::Pelvis, hips);
+    for f in 60..100 {
+        let u = m.update(&feedback(f, &seated, &world));
+        assert_eq!(status_of(&u, "sit").status, ActionStatus::DONE);
+        assert_eq!(u.state, AgentState::Idle);
+        assert_eq!(
+            u.command, executing,
+            "frame {f}: still seated, same command"
+        );
+    }
+
+    let mut m = single_check();
+    run_sit(&mut m, 10, hips, &world);
+    let fallen = AgentFeedback {
+        fallen: true,
+        ..feedback(11, &seated, &world)
+    };
+    let u = m.update(&fallen);
+    assert_eq!(status_of(&u, "sit").status, ActionStatus::FAILED);
     assert_eq!(u.command.caption, "A person is standing still.");
 }
 
