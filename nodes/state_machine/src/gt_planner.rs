@@ -6,7 +6,8 @@
 //!   facing away from it; hips onto it;
 //! - touch: in front (or beside) within reach, facing it; the hand on the near face, pushing;
 //! - lift: like touch, both hands on the object's sides (manipulation);
-//! - watch: in front at a viewing distance, facing it (distal, no key joints);
+//! - watch: in front at a viewing distance (straight ahead, else up to 55° to a side),
+//!   facing it (distal, no key joints);
 //! - sleep: beside the bed, facing away from it; pelvis on the mattress, head on the pillow;
 //! - reach: in front (or beside) within reach, facing it (non-contact, no key joints).
 //!
@@ -75,6 +76,9 @@ pub enum GtPlanError {
 const REACH_GAPS: [f32; 4] = [0.3, 0.45, 0.6, 0.75];
 /// Viewing distances tried in front of a watched object.
 const WATCH_GAPS: [f32; 4] = [1.5, 2.0, 1.0, 2.5];
+/// Directions tried, off the watched object's front normal, degrees: straight ahead first;
+/// a sofa under a painting blocks every point straight in front of it.
+const WATCH_ANGLES_DEG: [f32; 5] = [0.0, 30.0, -30.0, 55.0, -55.0];
 /// Gap between a seat's front edge and the stand location.
 const SEAT_GAPS: [f32; 3] = [0.3, 0.4, 0.5];
 /// Gaps beside a bed.
@@ -371,9 +375,16 @@ impl<'a> GtPlanner<'a> {
             }
             InteractionType::Watch => {
                 let (_, hi) = object_box(object);
-                let stands = WATCH_GAPS.map(|g| Stand {
-                    location: [hi[0] + g, 0.0, 0.0],
-                    facing: [-1.0, 0.0, 0.0],
+                let stands = WATCH_ANGLES_DEG.iter().flat_map(|a| {
+                    let (sin, cos) = a.to_radians().sin_cos();
+                    WATCH_GAPS.map(|g| {
+                        let location = [hi[0] + g * cos, g * sin, 0.0];
+                        let d = location[0].hypot(location[1]);
+                        Stand {
+                            location,
+                            facing: [-location[0] / d, -location[1] / d, 0.0],
+                        }
+                    })
                 });
                 let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
                 (

@@ -19,12 +19,12 @@ struct Fixture {
     navigator: Navigator,
 }
 
-fn fixtures(tag: &str, count: usize) -> (PathBuf, Vec<Fixture>) {
+fn fixtures(tag: &str, count: usize, seed: u64) -> (PathBuf, Vec<Fixture>) {
     let out = std::env::temp_dir().join(format!("bibo_gt_planner_{tag}_{}", std::process::id()));
     let scenes = generate_scenes(
         &GenOptions {
             count,
-            seed: 11,
+            seed,
             living_room_share: 0.5,
         },
         &out,
@@ -85,7 +85,7 @@ fn kind_of(c: &ActionCommand) -> InteractionType {
 
 #[test]
 fn every_generated_task_plans_to_walkable_stand_locations_with_targets_on_the_right_parts() {
-    let (out, fixtures) = fixtures("all", 4);
+    let (out, fixtures) = fixtures("all", 4, 11);
     let mut seen: HashMap<InteractionType, usize> = HashMap::new();
     for f in &fixtures {
         let start = WalkMap::new(&f.scene, 0.2).unwrap().sample(3).unwrap();
@@ -212,7 +212,7 @@ fn every_generated_task_plans_to_walkable_stand_locations_with_targets_on_the_ri
 
 #[test]
 fn wildcards_use_each_object_once_unless_starred() {
-    let (out, fixtures) = fixtures("wild", 2);
+    let (out, fixtures) = fixtures("wild", 2, 11);
     // A category with two instances and a free spot in front of each.
     let (f, category) = fixtures
         .iter()
@@ -262,7 +262,7 @@ fn wildcards_use_each_object_once_unless_starred() {
 
 #[test]
 fn task_files_are_read_and_tasks_found_by_id_or_prompt() {
-    let (out, _) = fixtures("files", 1);
+    let (out, _) = fixtures("files", 1, 11);
     let dir = std::fs::read_dir(&out)
         .unwrap()
         .next()
@@ -295,5 +295,43 @@ fn task_files_are_read_and_tasks_found_by_id_or_prompt() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("bad.json"), "{err}");
+    std::fs::remove_dir_all(out).ok();
+}
+
+/// In livingroom_0005 of the benchmark (`bibo scene gen --count 100 --seed 0`; the first six
+/// scenes are the same with `--count 6`), sofa1 stands under wall painting2, covering every
+/// stand point straight in front of it: "nowhere to stand to watch `wall painting2`".
+#[test]
+fn regression_a_sofa_under_a_painting_left_nowhere_to_stand_to_watch_it() {
+    let (out, fixtures) = fixtures("watch", 6, 0);
+    let f = fixtures
+        .iter()
+        .find(|f| f.scene.name == "livingroom_0005")
+        .expect("the sixth scene is livingroom_0005");
+    let (scene, navigator) = (&f.scene, &f.navigator);
+    let task = parse_task(
+        r#"{"prompt": "Look at wall painting2",
+            "mission": [[{"object": "wall painting2", "type": "watch"}]]}"#,
+    )
+    .unwrap();
+    let painting = scene.object("wall painting2").unwrap();
+    let start = [0.0, 0.0];
+    let steps = GtPlanner::new(scene, navigator.map())
+        .plan(&task, start)
+        .unwrap();
+    let c = &steps[0][0];
+    let stand = xy(world(painting, c.location.to_f32()));
+    assert!(navigator.map().is_free_at(stand), "{stand:?}");
+    let local = painting.placement.to_local([stand[0], stand[1], 0.0]);
+    assert!(local[0] > painting.size[0] / 2.0, "in front: {local:?}");
+    let facing = xy(bibo_state_machine::geometry::rotate_to_world(
+        &painting.placement,
+        c.facing.to_f32(),
+    ));
+    let to_painting = [
+        painting.center()[0] - stand[0],
+        painting.center()[1] - stand[1],
+    ];
+    assert!(angle_between(facing, to_painting) < 1e-3, "faces it");
     std::fs::remove_dir_all(out).ok();
 }
