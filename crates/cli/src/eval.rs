@@ -83,6 +83,11 @@ pub struct EvalArgs {
     /// Frame budget of one episode.
     #[arg(long)]
     pub max_frames: Option<u32>,
+    /// `bibo run --settle` of every episode: wall seconds (and at least 40 frames) the
+    /// actions must have stayed finished before it ends; default 0.5 for the gt and offline
+    /// planners, which answer in milliseconds, 3 for a VLM.
+    #[arg(long)]
+    pub settle: Option<f64>,
     /// The launch file of the graph.
     #[arg(long, default_value = "launch_yaml/bibo.launch.yaml")]
     pub launch: PathBuf,
@@ -125,6 +130,13 @@ struct Settings {
     ablations: Vec<String>,
     params: Vec<String>,
     repeats: u32,
+    /// Directories written before the option existed ran with `bibo run`'s 3 s.
+    #[serde(default = "settle_before_the_option")]
+    settle_s: f64,
+}
+
+fn settle_before_the_option() -> f64 {
+    3.0
 }
 
 /// `bibo eval` subcommands.
@@ -165,6 +177,14 @@ impl EvalArgs {
             .collect()
     }
 
+    /// The settle window's wall seconds of every episode (`--settle`, else by planner).
+    fn settle_s(&self) -> f64 {
+        self.settle.unwrap_or(match self.planner {
+            Planner::Vlm => 3.0,
+            Planner::Gt | Planner::Offline => 0.5,
+        })
+    }
+
     /// The `bibo run` parameters of every episode: ablations, then --param.
     fn params(&self) -> anyhow::Result<Vec<String>> {
         let mut params = Vec::new();
@@ -197,6 +217,12 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     if args.repeats == 0 {
         anyhow::bail!("--repeats must be at least 1");
     }
+    if !(args.settle_s().is_finite() && args.settle_s() >= 0.0) {
+        anyhow::bail!(
+            "--settle must be a non-negative number of seconds, got {}",
+            args.settle_s()
+        );
+    }
     if args.domain_base.saturating_add(args.jobs - 1) > MAX_DOMAIN_ID {
         anyhow::bail!(
             "--domain-base {} with --jobs {} goes past ROS 2's highest domain id {MAX_DOMAIN_ID}",
@@ -216,6 +242,7 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         ablations: args.ablations().iter().map(|a| a.0.to_string()).collect(),
         params: params.clone(),
         repeats: args.repeats,
+        settle_s: args.settle_s(),
     };
     check_settings(&args.out().join("eval.json"), &settings)?;
     let mut store = ResultStore::open(&args.out().join("results.jsonl"))?;
@@ -478,6 +505,7 @@ fn start_episode(
     cmd.arg("--out").arg(&dir);
     cmd.arg("--launch").arg(&args.launch);
     cmd.arg("--time-limit").arg(args.time_limit.to_string());
+    cmd.arg("--settle").arg(args.settle_s().to_string());
     if let Some(n) = args.max_frames {
         cmd.arg("--max-frames").arg(n.to_string());
     }

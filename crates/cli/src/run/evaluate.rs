@@ -99,6 +99,11 @@ impl<'s> TaskJudge<'s> {
         }
     }
 
+    /// Whether a criterion is being held but not yet for long enough.
+    pub fn is_holding(&self) -> bool {
+        self.evaluator.is_holding()
+    }
+
     /// Whether the mission was complete.
     pub fn succeeded(&self) -> bool {
         self.evaluator.is_complete()

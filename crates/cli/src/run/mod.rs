@@ -314,8 +314,12 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
                 ),
             );
         }
+        // A criterion held when the actions were done gets its hold out (30 frames at most):
+        // the settle window alone cut sits off a few frames short of the evaluator's count.
+        let judging = judge.as_ref().is_some_and(|j| j.is_holding());
         match episode.outcome(now_s) {
             Outcome::Running => {}
+            Outcome::Done if judging => {}
             Outcome::Done => break (Ending::Done, "every action done".to_string()),
             Outcome::Failed(why) => break (Ending::Failed, why),
         }
@@ -430,6 +434,10 @@ pub struct RunArgs {
     /// Output directory (default runs/<UTC time>).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Wall seconds every action must have stayed finished (and at least 40 frames) before
+    /// the run ends, so a slow planner's next step can still arrive.
+    #[arg(long, default_value_t = 3.0)]
+    pub settle: f64,
     /// The launch file of the graph.
     #[arg(long, default_value = "launch_yaml/bibo.launch.yaml")]
     pub launch: PathBuf,
@@ -445,6 +453,12 @@ pub struct RunArgs {
 impl RunArgs {
     /// The options these arguments ask for.
     pub fn options(self) -> anyhow::Result<RunOptions> {
+        if !(self.settle.is_finite() && self.settle >= 0.0) {
+            anyhow::bail!(
+                "--settle must be a non-negative number of seconds, got {}",
+                self.settle
+            );
+        }
         let time_limit = Duration::try_from_secs_f64(self.time_limit).map_err(|_| {
             anyhow::anyhow!(
                 "--time-limit must be a positive number of seconds, got {}",
@@ -466,7 +480,10 @@ impl RunArgs {
             max_frames: self.max_frames,
             out: self.out,
             launch_file: self.launch,
-            settle: SettleRule::default(),
+            settle: SettleRule {
+                wall_s: self.settle,
+                ..SettleRule::default()
+            },
             params: self.param,
             judge: self.judge,
         })

@@ -148,6 +148,12 @@ impl<'s> MissionEvaluator<'s> {
         ))
     }
 
+    /// Whether the current step's criterion holds in the last frame for an object but has
+    /// not yet held long enough: the verdict is still open.
+    pub fn is_holding(&self) -> bool {
+        !self.is_complete() && self.streaks.iter().any(|s| !s.is_empty())
+    }
+
     /// Whether every step is done.
     pub fn is_complete(&self) -> bool {
         self.step == self.steps.len()

@@ -561,3 +561,19 @@ fn every_check_of_a_holding_criterion_passes_and_a_failing_one_has_a_failed_chec
     assert_eq!(failed[0].what, "farther hip to the seat");
     assert!(failed[0].value > 0.1);
 }
+
+#[test]
+fn a_criterion_holding_short_of_thirty_frames_leaves_the_verdict_open() {
+    let t = task(&[&[("sofa1", InteractionType::Sit)]]);
+    let s = scene();
+    let mut judge = MissionEvaluator::new(&t, &s, Criteria::default()).unwrap();
+    judge.update(&standing_at(3.0, 3.0, 0.0));
+    assert!(!judge.is_holding());
+    let sit = seated([0.0, 0.0, 400.0], 0.0, 0.52);
+    judge.update(&sit);
+    assert!(judge.is_holding());
+    for _ in 1..30 {
+        judge.update(&sit);
+    }
+    assert!(judge.is_complete() && !judge.is_holding());
+}
