@@ -84,8 +84,9 @@ pub struct EvalArgs {
     #[arg(long)]
     pub max_frames: Option<u32>,
     /// `bibo run --settle` of every episode: wall seconds (and at least 40 frames) the
-    /// actions must have stayed finished before it ends; default 0.5 for the gt and offline
-    /// planners, which answer in milliseconds, 3 for a VLM.
+    /// actions must have stayed finished before it ends; default 0 for the gt planner (its
+    /// steps are ready at once; the 40 frames alone end the run, the same on any machine),
+    /// 0.5 for the offline planner, 3 for a VLM.
     #[arg(long)]
     pub settle: Option<f64>,
     /// The launch file of the graph.
@@ -181,7 +182,8 @@ impl EvalArgs {
     fn settle_s(&self) -> f64 {
         self.settle.unwrap_or(match self.planner {
             Planner::Vlm => 3.0,
-            Planner::Gt | Planner::Offline => 0.5,
+            Planner::Offline => 0.5,
+            Planner::Gt => 0.0,
         })
     }
 
