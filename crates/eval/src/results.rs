@@ -307,6 +307,13 @@ pub(crate) mod tests {
             "",
         );
         assert_eq!(r.failure, Some(Failure::WrongTarget));
+        let mut unmet = summary("done", "all done", json!([]), false, 1);
+        unmet["task"]["unmet"] = json!("step 1 of 1: sit sofa1: met for 3 of 30 frames");
+        let r = classify_run(&s, Some(&unmet), "");
+        assert_eq!(
+            r.detail,
+            "done: all done; unmet: step 1 of 1: sit sofa1: met for 3 of 30 frames"
+        );
         let nopath = json!([{"status": "failed", "reason": "no path"}]);
         let r = classify_run(
             &s,
