@@ -4,6 +4,7 @@
 //! report (`OUT/report.md`, Table 1 layout) and plots are written from that file.
 
 use crate::bag::BagReader;
+use crate::run::episode::DEFAULT_SETTLE_WALL_S;
 use crate::run::evaluate::frame_state;
 use anyhow::Context as _;
 use bibo_core::skeleton::JOINT_NAMES;
@@ -137,7 +138,7 @@ struct Settings {
 }
 
 fn settle_before_the_option() -> f64 {
-    3.0
+    DEFAULT_SETTLE_WALL_S
 }
 
 /// `bibo eval` subcommands.
@@ -181,7 +182,7 @@ impl EvalArgs {
     /// The settle window's wall seconds of every episode (`--settle`, else by planner).
     fn settle_s(&self) -> f64 {
         self.settle.unwrap_or(match self.planner {
-            Planner::Vlm => 3.0,
+            Planner::Vlm => DEFAULT_SETTLE_WALL_S,
             Planner::Offline => 0.5,
             Planner::Gt => 0.0,
         })
@@ -219,12 +220,7 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     if args.repeats == 0 {
         anyhow::bail!("--repeats must be at least 1");
     }
-    if !(args.settle_s().is_finite() && args.settle_s() >= 0.0) {
-        anyhow::bail!(
-            "--settle must be a non-negative number of seconds, got {}",
-            args.settle_s()
-        );
-    }
+    crate::run::episode::SettleRule::with_wall(args.settle_s())?;
     if args.domain_base.saturating_add(args.jobs - 1) > MAX_DOMAIN_ID {
         anyhow::bail!(
             "--domain-base {} with --jobs {} goes past ROS 2's highest domain id {MAX_DOMAIN_ID}",

@@ -14,13 +14,30 @@ pub struct SettleRule {
     pub wall_s: f64,
 }
 
+/// `bibo run --settle`'s default: time for a VLM planner's next step.
+pub const DEFAULT_SETTLE_WALL_S: f64 = 3.0;
+
 impl Default for SettleRule {
     fn default() -> Self {
         // 2 s of simulated time: long enough for the planner's next step to arrive.
         SettleRule {
             frames: 40,
-            wall_s: 3.0,
+            wall_s: DEFAULT_SETTLE_WALL_S,
         }
+    }
+}
+
+impl SettleRule {
+    /// The default rule with `wall_s` wall seconds (`--settle`); errs on a negative or
+    /// non-finite value.
+    pub fn with_wall(wall_s: f64) -> anyhow::Result<Self> {
+        if !(wall_s.is_finite() && wall_s >= 0.0) {
+            anyhow::bail!("--settle must be a non-negative number of seconds, got {wall_s}");
+        }
+        Ok(SettleRule {
+            wall_s,
+            ..SettleRule::default()
+        })
     }
 }
 

@@ -436,7 +436,7 @@ pub struct RunArgs {
     pub out: Option<PathBuf>,
     /// Wall seconds every action must have stayed finished (and at least 40 frames) before
     /// the run ends, so a slow planner's next step can still arrive.
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = episode::DEFAULT_SETTLE_WALL_S)]
     pub settle: f64,
     /// The launch file of the graph.
     #[arg(long, default_value = "launch_yaml/bibo.launch.yaml")]
@@ -453,12 +453,7 @@ pub struct RunArgs {
 impl RunArgs {
     /// The options these arguments ask for.
     pub fn options(self) -> anyhow::Result<RunOptions> {
-        if !(self.settle.is_finite() && self.settle >= 0.0) {
-            anyhow::bail!(
-                "--settle must be a non-negative number of seconds, got {}",
-                self.settle
-            );
-        }
+        let settle = SettleRule::with_wall(self.settle)?;
         let time_limit = Duration::try_from_secs_f64(self.time_limit).map_err(|_| {
             anyhow::anyhow!(
                 "--time-limit must be a positive number of seconds, got {}",
@@ -480,10 +475,7 @@ impl RunArgs {
             max_frames: self.max_frames,
             out: self.out,
             launch_file: self.launch,
-            settle: SettleRule {
-                wall_s: self.settle,
-                ..SettleRule::default()
-            },
+            settle,
             params: self.param,
             judge: self.judge,
         })
