@@ -156,6 +156,33 @@ pub const KEY_JOINTS: [Joint; 6] = [
     Joint::RightFoot,
 ];
 
+/// How far the hand's centre lies beyond the wrist along the forearm, metres. HumanML3D's
+/// pose ends at the wrists, but a hand touches with the hand: the paper's touch ("the hand
+/// within 0.1 m of the target") reads SMPL's hand joint, and the simulated hand box is
+/// centred here.
+pub const HAND_BEYOND_WRIST: f32 = 0.08;
+
+/// Where `joint` of the pose `joints` touches things: for a wrist the hand's centre, on the
+/// forearm continued past the wrist; for any other joint its own position.
+pub fn contact_point(joints: &[[f32; 3]; NUM_JOINTS], joint: Joint) -> [f32; 3] {
+    let at = joints[joint as usize];
+    if !matches!(joint, Joint::LeftWrist | Joint::RightWrist) {
+        return at;
+    }
+    let elbow = joints[joint.parent().expect("a wrist has an elbow") as usize];
+    let forearm = [at[0] - elbow[0], at[1] - elbow[1], at[2] - elbow[2]];
+    let length = forearm.iter().map(|c| c * c).sum::<f32>().sqrt();
+    if length <= f32::EPSILON {
+        return at;
+    }
+    let s = HAND_BEYOND_WRIST / length;
+    [
+        at[0] + forearm[0] * s,
+        at[1] + forearm[1] * s,
+        at[2] + forearm[2] * s,
+    ]
+}
+
 /// Converts a point from the HumanML3D frame (Y up, facing +Z) to the Z-up world frame.
 pub fn hml_to_world(p: [f32; 3]) -> [f32; 3] {
     [p[2], p[0], p[1]]
@@ -169,6 +196,23 @@ pub fn world_to_hml(p: [f32; 3]) -> [f32; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_hand_touches_past_its_wrist_and_other_joints_at_themselves() {
+        let mut joints = [[0.0; 3]; NUM_JOINTS];
+        joints[Joint::RightElbow as usize] = [0.0, -0.25, 1.2];
+        joints[Joint::RightWrist as usize] = [0.25, -0.25, 1.2];
+        joints[Joint::LeftKnee as usize] = [0.1, 0.1, 0.5];
+        let hand = contact_point(&joints, Joint::RightWrist);
+        assert!(
+            (hand[0] - (0.25 + HAND_BEYOND_WRIST)).abs() < 1e-6,
+            "{hand:?}"
+        );
+        assert_eq!([hand[1], hand[2]], [-0.25, 1.2]);
+        assert_eq!(contact_point(&joints, Joint::LeftKnee), [0.1, 0.1, 0.5]);
+        // A degenerate forearm (elbow on the wrist) leaves the wrist.
+        assert_eq!(contact_point(&joints, Joint::LeftWrist), [0.0; 3]);
+    }
 
     #[test]
     fn parents_agree_with_the_kinematic_chain() {

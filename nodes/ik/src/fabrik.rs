@@ -50,7 +50,7 @@ impl Default for FabrikParams {
         FabrikParams {
             max_iterations: 50,
             tolerance: 1e-3,
-            hand_offset: 0.08,
+            hand_offset: bibo_core::skeleton::HAND_BEYOND_WRIST,
         }
     }
 }

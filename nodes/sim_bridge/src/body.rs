@@ -6,7 +6,7 @@
 //! the rest pose (a T-pose facing +X, left +Y, Z up), so a link's world rotation maps rest
 //! offsets to posed offsets and joint rotations are plain relative rotations.
 
-use bibo_core::skeleton::{Joint, NUM_JOINTS};
+use bibo_core::skeleton::{Joint, HAND_BEYOND_WRIST, NUM_JOINTS};
 
 /// Number of rigid links in the humanoid.
 pub const NUM_LINKS: usize = 17;
@@ -84,9 +84,6 @@ const REST_OFFSETS: [[f32; 3]; NUM_JOINTS] = [
 
 /// Height of the ankle joints above the sole of the foot box.
 pub const ANKLE_HEIGHT: f32 = 0.09;
-
-/// How far the hand box's centre lies beyond the wrist along the forearm, metres.
-pub const HAND_CENTER_BEYOND_WRIST: f32 = 0.08;
 
 /// Half the hand box's length along the forearm, metres.
 pub const HAND_HALF_LENGTH: f32 = 0.08;
@@ -241,7 +238,7 @@ const LEFT_FOREARM: &[ShapeSpec] = &[
     ),
     cuboid(
         "left_hand",
-        [0.0, 0.25 + HAND_CENTER_BEYOND_WRIST, 0.0],
+        [0.0, 0.25 + HAND_BEYOND_WRIST, 0.0],
         [0.045, HAND_HALF_LENGTH, 0.02],
         0.5,
     ),
@@ -256,7 +253,7 @@ const RIGHT_FOREARM: &[ShapeSpec] = &[
     ),
     cuboid(
         "right_hand",
-        [0.0, -0.25 - HAND_CENTER_BEYOND_WRIST, 0.0],
+        [0.0, -0.25 - HAND_BEYOND_WRIST, 0.0],
         [0.045, HAND_HALF_LENGTH, 0.02],
         0.5,
     ),

@@ -1,7 +1,7 @@
 //! When an executing action is done (paper C.3), checked once it has run 60 frames.
 
 use bibo_core::scene::{Placement, Scene, SceneObject};
-use bibo_core::skeleton::Joint;
+use bibo_core::skeleton::{contact_point, Joint};
 
 use crate::action::{locate, InteractionKind, TrackedAction, WorldAction};
 use crate::feedback::AgentFeedback;
@@ -9,7 +9,7 @@ use crate::geometry::{distance3, distance_to_object};
 use crate::params::StateMachineParams;
 
 /// Whether the key joint `joint` counts as on the surface of `object`: within `near` of its
-/// parts, or for the pelvis, the pelvis or both hip joints. Seated, the pelvis joint rides
+/// parts (a wrist: its hand's centre), or for the pelvis, the pelvis or both hip joints. Seated, the pelvis joint rides
 /// 0.165 m above the seat and the hip joints 0.075 m (docs/simulator.md, "Sit: the hips"),
 /// and the paper's rule is "hips within 0.1 m of the seat", as the evaluator's sit reads it.
 fn on_surface(
@@ -19,7 +19,13 @@ fn on_surface(
     placement: &Placement,
     near: f32,
 ) -> bool {
-    let close = |j: usize| distance_to_object(object, placement, feedback.joints[j]) <= near;
+    let close = |j: usize| {
+        distance_to_object(
+            object,
+            placement,
+            contact_point(&feedback.joints, Joint::ALL[j]),
+        ) <= near
+    };
     close(joint)
         || (joint == Joint::Pelvis as usize
             && close(Joint::LeftHip as usize)
@@ -49,6 +55,7 @@ fn force_on_key_joint(joint: usize, feedback: &AgentFeedback, object: Option<&st
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
 ///   start and lies within `manipulation_hand_distance` of a hand.
 ///
+/// A wrist is measured at its hand's centre (`bibo_core::skeleton::contact_point`).
 /// A contact or non-contact action without key joints has nothing to check and holds from
 /// the first check on (the state machine then waits out `completion_hold_frames`).
 pub fn is_complete(
@@ -62,7 +69,8 @@ pub fn is_complete(
     if executed < params.completion_check_frames {
         return false;
     }
-    let joint = |j: usize| feedback.joints[j];
+    // A hand touches and holds with its centre, not its wrist.
+    let joint = |j: usize| contact_point(&feedback.joints, Joint::ALL[j]);
     match action.kind {
         InteractionKind::Distal => executed > params.distal_frames,
         InteractionKind::NonContact => world

@@ -2,7 +2,7 @@
 //! into one executor command per frame, and reports how they are going.
 
 use bibo_core::scene::Scene;
-use bibo_core::skeleton::Joint;
+use bibo_core::skeleton::{contact_point, Joint};
 use bibo_msgs::geometry_msgs::{Point, Vector3};
 use bibo_msgs::{ActionCommand, AgentStatus, ExecutorCommand, JointTarget};
 
@@ -561,8 +561,8 @@ impl<P: PathPlanner> StateMachine<P> {
         }
     }
 
-    /// A force contact targets the surface point until the joint is within
-    /// `force_retarget_distance` of it, then the object's centre (to press on it).
+    /// A force contact targets the surface point until the joint (a wrist: its hand's centre)
+    /// is within `force_retarget_distance` of it, then the object's centre (to press on it).
     fn joint_goal(
         &mut self,
         action: usize,
@@ -582,7 +582,10 @@ impl<P: PathPlanner> StateMachine<P> {
         };
         let a = &mut self.actions[action];
         if !a.pressing[k]
-            && distance3(feedback.joints[t.joint], t.position) < self.params.force_retarget_distance
+            && distance3(
+                contact_point(&feedback.joints, Joint::ALL[t.joint]),
+                t.position,
+            ) < self.params.force_retarget_distance
         {
             a.pressing[k] = true;
         }

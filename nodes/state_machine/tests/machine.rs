@@ -918,6 +918,39 @@ fn force_contact_targets_the_surface_then_the_object_centre() {
     assert!((u.command.joint_targets[0].position.y - 2.0).abs() < 1e-4);
 }
 
+/// The simulated hand reaches 0.16 m past the wrist: with the fingertips pressing on the
+/// box the wrist is 0.14 m off its surface, so a touch measured at the wrist was never done.
+#[test]
+fn regression_a_touch_with_the_fingertips_on_the_box_was_never_done() {
+    let world = World {
+        contacts: vec![force(Joint::RightWrist, "box1", 5.0)],
+        ..Default::default()
+    };
+    // The box's -Y face is at y = 1.85; the wrist stops 0.14 m short of it.
+    let status_after_60_frames = |elbow: [f32; 3]| {
+        let mut m = single_check();
+        m.handle_command(touch_box());
+        let body = Body::standing([-1.0, 1.5], PI / 2.0)
+            .with(Joint::RightWrist, [-1.0, 1.71, 0.15])
+            .with(Joint::RightElbow, elbow);
+        let mut u = m.update(&feedback(0, &body, &world));
+        for f in 1..=60 {
+            u = m.update(&feedback(f, &body, &world));
+        }
+        status_of(&u, "touch").status
+    };
+    assert_eq!(
+        status_after_60_frames([-1.0, 1.46, 0.15]),
+        ActionStatus::DONE,
+        "the forearm points at the box: the hand's centre is 0.06 m off it"
+    );
+    assert_eq!(
+        status_after_60_frames([-1.0, 1.71, 0.4]),
+        ActionStatus::EXECUTING,
+        "the forearm points down: the hand's centre is 0.14 m off"
+    );
+}
+
 #[test]
 fn non_contact_is_done_within_0_1_m_of_the_target_after_60_frames() {
     let mut m = single_check();

@@ -4,7 +4,7 @@ use super::state::FrameState;
 use crate::geometry::{angle, box_distance, cross, parts_distance, sub, Pose};
 use crate::model::{Hand, InteractionType};
 use bibo_core::scene::{BoxPart, SceneObject};
-use bibo_core::skeleton::Joint;
+use bibo_core::skeleton::{contact_point, Joint};
 use std::f32::consts::{FRAC_PI_4, FRAC_PI_6};
 
 /// Thresholds of the criteria; the defaults are the paper's.
@@ -344,6 +344,8 @@ fn sleep(o: &SceneObject, pose: &Pose, f: &FrameState, c: &Criteria) -> Vec<Chec
 
 /// The right hand (either if unspecified) is near the target and under force from it; with
 /// either hand, the checks of the hand that meets the criterion, else of the nearer one.
+/// "The hand" is its centre past the wrist (`bibo_core::skeleton::contact_point`): a hand
+/// whose fingertips rest on a surface has its wrist 0.16 m off it.
 fn touch(
     hand: Option<Hand>,
     o: &SceneObject,
@@ -362,7 +364,7 @@ fn touch(
         vec![
             Check::new(
                 "hand to the target",
-                parts_distance(joint(f, h), pose, &parts),
+                parts_distance(contact_point(&f.joints, h), pose, &parts),
                 Bound::AtMost,
                 c.near,
                 "m",

@@ -340,6 +340,29 @@ fn touch_needs_the_right_hand_near_and_under_force() {
 }
 
 #[test]
+fn regression_fingertips_on_the_object_left_the_wrist_too_far_for_a_touch() {
+    // The simulated hand reaches 0.16 m past the wrist: with the fingertips on the cup's
+    // +X face the wrist is 0.14 m off it, farther than the criterion's 0.1 m.
+    let arm_out = |elbow_dx: f32| {
+        let mut f = standing_at(0.6, 1.3, PI);
+        let wrist = [0.04 + 0.14, 1.3, 0.54];
+        f.joints[Joint::RightWrist as usize] = wrist;
+        f.joints[Joint::RightElbow as usize] = [wrist[0] + elbow_dx, wrist[1], wrist[2]];
+        f.contacts
+            .push(contact(Joint::RightWrist, "cup1", [-3.0, 0.0, 0.0]));
+        f
+    };
+    assert!(
+        held(InteractionType::Touch, None, "cup1", &arm_out(0.25)),
+        "the forearm points at the cup: the hand's centre is 0.06 m off it"
+    );
+    assert!(
+        !held(InteractionType::Touch, None, "cup1", &arm_out(-0.25)),
+        "the forearm points away: the hand's centre is 0.22 m off"
+    );
+}
+
+#[test]
 fn lift_needs_the_lowest_point_above_a_quarter_metre() {
     let with_box = |z: f32, q: [f32; 4]| {
         let mut f = standing_at(2.0, -2.5, -FRAC_PI_2);

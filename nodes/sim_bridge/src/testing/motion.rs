@@ -1,10 +1,10 @@
 //! Kinematic reference motion on the simulator's skeleton: stand, a straight walk with
 //! planted footsteps, turning in place, a squat onto a seat and arm reaches by two-bone IK.
 
-use bibo_core::skeleton::{Joint, NUM_JOINTS};
+use bibo_core::skeleton::{Joint, HAND_BEYOND_WRIST, NUM_JOINTS};
 use rapier3d::math::{Rot3, Vec3};
 
-use crate::body::{HAND_CENTER_BEYOND_WRIST, HAND_HALF_LENGTH};
+use crate::body::HAND_HALF_LENGTH;
 use crate::poses::standing_frame;
 use crate::retarget::JointPositions;
 
@@ -357,7 +357,7 @@ pub fn reach(
     // The wrist sits behind the hand centre along the forearm, whose direction depends on
     // the solution: a few fixed-point rounds settle it.
     for _ in 0..4 {
-        let (e, w) = two_bone_ik(s, target - direction * HAND_CENTER_BEYOND_WRIST, a, b, pole);
+        let (e, w) = two_bone_ik(s, target - direction * HAND_BEYOND_WRIST, a, b, pole);
         pose[elbow as usize] = e;
         pose[wrist as usize] = w;
         direction = (w - e).normalize_or_zero();
@@ -477,7 +477,7 @@ mod tests {
             v(frame[Joint::RightElbow as usize]),
             v(frame[Joint::RightWrist as usize]),
         );
-        let hand = w + (w - e).normalize() * HAND_CENTER_BEYOND_WRIST;
+        let hand = w + (w - e).normalize() * HAND_BEYOND_WRIST;
         assert!((hand - v(target)).length() < 5e-3, "hand at {hand}");
         // The other arm is untouched.
         assert_eq!(
