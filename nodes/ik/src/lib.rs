@@ -4,12 +4,14 @@
 //!
 //! - [`fabrik`]: the solver on one chain.
 //! - [`refine`]: applying it to a motion chunk's frames, arm by arm, with blending.
+//! - [`reach`]: bending and crouching a standing body towards a target below its reach.
 //! - [`root`]: moving a chunk on the floor so the pelvis ends on its target (sitting,
 //!   lying down).
 //! - [`node`]: the ROS 2 wiring, `/motion/raw` → `/motion/reference`.
 
 pub mod fabrik;
 pub mod node;
+pub mod reach;
 pub mod refine;
 pub mod root;
 

@@ -1,6 +1,7 @@
 //! The `ik` node: `/motion/raw` (executor) → IK refinement → `/motion/reference` (simulator).
 
 use crate::fabrik::FabrikParams;
+use crate::reach::ReachLimits;
 use crate::refine::{RefineParams, Refiner};
 use bibo_msgs::{topics, MotionChunk};
 use bibo_runtime::wait::WaitSet;
@@ -20,6 +21,8 @@ struct IkParams {
     blend_frames: u32,
     pelvis_max_shift: f32,
     pelvis_max_rise: f32,
+    max_bend_deg: f32,
+    max_crouch: f32,
 }
 
 impl Default for IkParams {
@@ -33,6 +36,8 @@ impl Default for IkParams {
             blend_frames: RefineParams::default().blend_frames,
             pelvis_max_shift: RefineParams::default().pelvis_max_shift,
             pelvis_max_rise: RefineParams::default().pelvis_max_rise,
+            max_bend_deg: RefineParams::default().reach.max_bend.to_degrees(),
+            max_crouch: RefineParams::default().reach.max_crouch,
         }
     }
 }
@@ -43,10 +48,17 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     for (name, value) in [
         ("pelvis_max_shift", p.pelvis_max_shift),
         ("pelvis_max_rise", p.pelvis_max_rise),
+        ("max_crouch", p.max_crouch),
     ] {
         if !(value.is_finite() && value >= 0.0) {
             anyhow::bail!("parameter {name}: {value} is not a distance in metres (finite, >= 0)");
         }
+    }
+    if !(0.0..=90.0).contains(&p.max_bend_deg) {
+        anyhow::bail!(
+            "parameter max_bend_deg: {} is not an angle from 0 to 90 degrees",
+            p.max_bend_deg
+        );
     }
     let mut refiner = Refiner::new(RefineParams {
         fabrik: FabrikParams {
@@ -57,6 +69,10 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         blend_frames: p.blend_frames,
         pelvis_max_shift: p.pelvis_max_shift,
         pelvis_max_rise: p.pelvis_max_rise,
+        reach: ReachLimits {
+            max_bend: p.max_bend_deg.to_radians(),
+            max_crouch: p.max_crouch,
+        },
     });
     let mut raw = node.subscription::<MotionChunk>(&topics::MOTION_RAW)?;
     let reference = node.publisher::<MotionChunk>(&topics::MOTION_REFERENCE)?;

@@ -2,8 +2,11 @@
 //! the command asks for IK, are changed; each arm blends in and out over a few frames so
 //! switching IK on or off never makes the hand jump. A pelvis target moves the whole chunk
 //! on the floor first, and keeps its upper body from rising above a low target ([`crate::root`]).
+//! Without one, a wrist target below the shoulder's reach bends and crouches the body until
+//! the arm reaches it ([`crate::reach`]).
 
 use crate::fabrik::{self, ArmChain, FabrikParams};
+use crate::reach::{reach_down, ReachLimits};
 use crate::root::{refine_root, RootLimits};
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
 use bibo_msgs::MotionChunk;
@@ -50,6 +53,9 @@ pub struct RefineParams {
     /// Metres a chunk's pelvis may end above a lower pelvis target (a seat) before its upper
     /// body is lowered onto it.
     pub pelvis_max_rise: f32,
+    /// How far a standing body bends and crouches towards a wrist target below the
+    /// shoulder's reach; zeros: the arm alone (the paper).
+    pub reach: ReachLimits,
 }
 
 impl Default for RefineParams {
@@ -59,6 +65,10 @@ impl Default for RefineParams {
             blend_frames: 6,
             pelvis_max_shift: 0.6,
             pelvis_max_rise: 0.0,
+            reach: ReachLimits {
+                max_bend: 40f32.to_radians(),
+                max_crouch: 0.3,
+            },
         }
     }
 }
@@ -175,18 +185,27 @@ impl Refiner {
                 } else {
                     (before[a] - step).max(0.0)
                 };
-                if now[a] > 0.0 {
-                    if let Some(target) = self.last_target[a] {
-                        let stride = JOINT_NAMES.len() * 3;
-                        blend_arm(
-                            &mut out.positions[i * stride..(i + 1) * stride],
-                            arm,
-                            target,
-                            now[a],
-                            &self.params.fabrik,
-                        );
-                    }
+            }
+            let stride = JOINT_NAMES.len() * 3;
+            let pose = &mut out.positions[i * stride..(i + 1) * stride];
+            let blending = Arm::BOTH.map(|arm| {
+                self.last_target[arm as usize]
+                    .filter(|_| now[arm as usize] > 0.0)
+                    .map(|t| (arm, t, now[arm as usize]))
+            });
+            // A pelvis target owns the body's posture (a seat); only a standing body reaches
+            // down, once, for the lower of its targets.
+            if pelvis.is_none() {
+                let lowest = blending
+                    .iter()
+                    .flatten()
+                    .min_by(|a, b| a.1[2].total_cmp(&b.1[2]));
+                if let Some(&(arm, target, weight)) = lowest {
+                    reach_down(pose, arm, target, weight, &self.params.reach);
                 }
+            }
+            for (arm, target, weight) in blending.into_iter().flatten() {
+                blend_arm(pose, arm, target, weight, &self.params.fabrik);
             }
             self.weights.insert(frame, now);
         }

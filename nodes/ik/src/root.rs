@@ -136,22 +136,28 @@ pub fn lower_to_pelvis_target(
             continue;
         }
         largest = largest.max(drop);
-        let frame = &mut positions[f * stride..(f + 1) * stride];
-        let joint = |frame: &[f32], j: usize| [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]];
-        let before: Vec<[[f32; 3]; 3]> = LEGS
-            .iter()
-            .map(|leg| leg.map(|j| joint(frame, j)))
-            .collect();
-        for j in (0..NUM_JOINTS).filter(|j| !LEG_JOINTS.contains(j)) {
-            frame[j * 3 + 2] -= drop;
-        }
-        for (leg, [hip, knee, ankle]) in LEGS.iter().zip(before) {
-            let lengths = [distance(hip, knee), distance(knee, ankle)];
-            let bent = bend_knee(joint(frame, leg[0]), ankle, lengths, knee);
-            frame[leg[1] * 3..leg[1] * 3 + 3].copy_from_slice(&bent);
-        }
+        lower_upper_body(&mut positions[f * stride..(f + 1) * stride], drop);
     }
     largest
+}
+
+/// Lowers every joint of one 22-joint `frame` (xyz) but the legs below the hips by `drop`
+/// metres, the feet staying where they are and the knees bending to keep the thighs' and
+/// shins' lengths ([`bend_knee`]).
+pub fn lower_upper_body(frame: &mut [f32], drop: f32) {
+    let joint = |frame: &[f32], j: usize| [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]];
+    let before: Vec<[[f32; 3]; 3]> = LEGS
+        .iter()
+        .map(|leg| leg.map(|j| joint(frame, j)))
+        .collect();
+    for j in (0..NUM_JOINTS).filter(|j| !LEG_JOINTS.contains(j)) {
+        frame[j * 3 + 2] -= drop;
+    }
+    for (leg, [hip, knee, ankle]) in LEGS.iter().zip(before) {
+        let lengths = [distance(hip, knee), distance(knee, ankle)];
+        let bent = bend_knee(joint(frame, leg[0]), ankle, lengths, knee);
+        frame[leg[1] * 3..leg[1] * 3 + 3].copy_from_slice(&bent);
+    }
 }
 
 /// The knee between `hip` and `ankle` with thigh and shin `lengths`, bent the way `hint`

@@ -219,3 +219,71 @@ fn a_pelvis_target_moves_the_chunk_so_its_last_pelvis_is_on_it() {
         .to_string()
         .contains("joint_targets[0]"));
 }
+
+/// The executor keeps standing whatever the target: a book on a low table, 0.8 m under the
+/// shoulder, lay past the straight arm, and the hand hung 0.3 m above it.
+#[test]
+fn regression_a_target_on_a_low_table_lay_below_the_straight_arm() {
+    let pose = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
+    let pelvis = pose[Joint::Pelvis as usize];
+    let shoulder = pose[Joint::RightShoulder as usize];
+    let target = [pelvis[0] + 0.45, shoulder[1], shoulder[2] - 0.8];
+    let input = standing_chunk(0, 40, Some(target), true);
+    let last = 39;
+    let out = Refiner::new(RefineParams::default())
+        .refine(&input)
+        .unwrap();
+    let wrist = joint(&out, last, Joint::RightWrist);
+    assert!(
+        dist(wrist, target) < 0.01,
+        "wrist {wrist:?}, target {target:?}"
+    );
+    // The body bent forward towards it: the neck ahead of the pelvis, and down.
+    let (neck_before, neck) = (
+        joint(&input, last, Joint::Neck),
+        joint(&out, last, Joint::Neck),
+    );
+    assert!(
+        neck[0] - joint(&out, last, Joint::Pelvis)[0] > 0.1,
+        "neck {neck:?}"
+    );
+    assert!(neck[2] < neck_before[2] - 0.05, "neck {neck:?}");
+    // Within the crouch's limit, and the feet where they were.
+    let limits = RefineParams::default().reach;
+    assert!(joint(&out, last, Joint::Pelvis)[2] >= 0.93 - limits.max_crouch - 1e-4);
+    for foot in [
+        Joint::LeftFoot,
+        Joint::RightFoot,
+        Joint::LeftAnkle,
+        Joint::RightAnkle,
+    ] {
+        assert_eq!(
+            joint(&out, last, foot),
+            joint(&input, last, foot),
+            "{foot:?}"
+        );
+    }
+    // The arm alone (the paper's IK) stays short of it.
+    let arm_only = Refiner::new(RefineParams {
+        reach: bibo_ik::reach::ReachLimits {
+            max_bend: 0.0,
+            max_crouch: 0.0,
+        },
+        ..Default::default()
+    })
+    .refine(&input)
+    .unwrap();
+    assert!(dist(joint(&arm_only, last, Joint::RightWrist), target) > 0.2);
+}
+
+/// A target the arm reaches as it stands leaves the body upright.
+#[test]
+fn a_target_within_reach_bends_nothing_but_the_arm() {
+    let input = standing_chunk(0, 40, Some(reachable_target()), true);
+    let out = Refiner::new(RefineParams::default())
+        .refine(&input)
+        .unwrap();
+    for j in [Joint::Pelvis, Joint::Neck, Joint::Head, Joint::LeftShoulder] {
+        assert_eq!(joint(&out, 39, j), joint(&input, 39, j), "{j:?}");
+    }
+}
