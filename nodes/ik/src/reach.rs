@@ -119,7 +119,8 @@ pub fn reach_down(
     let length = to_target[0].hypot(to_target[1]);
     let bend = if length > 1e-6 && limits.max_bend > 0.0 {
         let towards = [to_target[0] / length, to_target[1] / length];
-        // Bending farther only helps until the shoulder is over the target.
+        // The first (smallest) bend with the least shortfall: bending on past the point
+        // where the shoulder is over the target only takes it away again.
         (0..=BEND_STEPS)
             .map(|k| Bend {
                 towards,
