@@ -75,6 +75,11 @@ fn regression_two_episodes_ending_in_the_same_poll_ended_the_evaluation_early() 
     assert!(out.status.success(), "{}", text(&out));
     let results = std::fs::read_to_string(out_dir.join("results.jsonl")).unwrap();
     assert_eq!(results.lines().count(), 6, "{results}");
+    // Unrecorded episodes are judged for Reach live: one frame cannot hold its 30.
+    for line in results.lines() {
+        let r: Value = serde_json::from_str(line).unwrap();
+        assert_eq!(r["reached"], false, "{r}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -85,8 +85,8 @@ pub struct EpisodeResult {
     pub detail: String,
     /// Wall seconds of the whole run.
     pub wall_s: f64,
-    /// Whether every target was reached in order (reach is implied by every interaction),
-    /// when judged from the episode's recorded frames.
+    /// Whether every target was reached in order (reach is implied by every interaction):
+    /// `bibo run`'s live judgement, or the recorded frames' when judged from a bag.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reached: Option<bool>,
     /// Transition discontinuity of the generated motion (`/motion/raw`), m/s², when measured.
@@ -129,6 +129,7 @@ pub fn classify_run(spec: &EpisodeSpec, summary: Option<&Value>, exit: &str) -> 
     let completed = task["completed_steps"].as_u64().unwrap_or(0) as usize;
     result.steps = (0..total).map(|i| i < completed).collect();
     result.success = task["success"].as_bool().unwrap_or(false);
+    result.reached = task["reached"].as_bool();
     // Up to the outcome: the settle window after it is not part of the episode.
     result.frames = s["frames_to_outcome"]
         .as_u64()
@@ -271,6 +272,10 @@ pub(crate) mod tests {
         );
         assert!(ok.success && ok.failure.is_none());
         assert_eq!(ok.steps, vec![true, true]);
+        assert_eq!(ok.reached, None, "a summary without a reach judgement");
+        let mut reached = summary("done", "all done", json!([]), false, 1);
+        reached["task"]["reached"] = json!(true);
+        assert_eq!(classify_run(&s, Some(&reached), "").reached, Some(true));
         assert_eq!(ok.frames, 300);
         let mut settled = summary("done", "all done", json!([]), true, 2);
         settled["frames_to_outcome"] = json!(120);

@@ -4,7 +4,9 @@
 use bibo_core::scene::Scene;
 use bibo_core::skeleton::{JOINT_NAMES, NUM_JOINTS};
 use bibo_msgs::SimFeedback;
-use bibo_tasks::success::{Contact, Criteria, FrameState, MissionEvaluator, ObjectState};
+use bibo_tasks::success::{
+    reach_mission, Contact, Criteria, FrameState, MissionEvaluator, ObjectState,
+};
 use bibo_tasks::Task;
 
 /// One feedback message as the evaluator's snapshot; an error names what is malformed.
@@ -67,9 +69,11 @@ pub fn frame_state(fb: &SimFeedback) -> Result<FrameState, String> {
     })
 }
 
-/// Follows a task's success criteria frame by frame.
+/// Follows a task's success criteria frame by frame, and the same mission with every
+/// interaction replaced by reaching its target (the paper's Reach column).
 pub struct TaskJudge<'s> {
     evaluator: MissionEvaluator<'s>,
+    reach: MissionEvaluator<'s>,
     /// The first frame at which the whole mission was complete.
     pub success_frame: Option<u32>,
     /// The last frame judged, for saying what was unmet.
@@ -81,6 +85,7 @@ impl<'s> TaskJudge<'s> {
     pub fn new(task: &Task, scene: &'s Scene) -> anyhow::Result<TaskJudge<'s>> {
         Ok(TaskJudge {
             evaluator: MissionEvaluator::new(task, scene, Criteria::default())?,
+            reach: MissionEvaluator::new(&reach_mission(task), scene, Criteria::default())?,
             success_frame: None,
             last: None,
         })
@@ -93,6 +98,7 @@ impl<'s> TaskJudge<'s> {
                 if self.evaluator.update(&state) && self.success_frame.is_none() {
                     self.success_frame = Some(fb.frame);
                 }
+                self.reach.update(&state);
                 self.last = Some(state);
             }
             Err(e) => tracing::warn!("not evaluated: {e}"),
@@ -107,6 +113,11 @@ impl<'s> TaskJudge<'s> {
     /// Whether the mission was complete.
     pub fn succeeded(&self) -> bool {
         self.evaluator.is_complete()
+    }
+
+    /// Whether every target of the mission was reached, in order.
+    pub fn reached(&self) -> bool {
+        self.reach.is_complete()
     }
 
     /// What the mission missed at the last frame judged (`None` once complete or before any
@@ -156,6 +167,46 @@ mod tests {
         assert_eq!(s.contacts[0].object.as_deref(), Some("sofa1"));
         assert_eq!(s.contacts[0].force, [0.0, 0.0, 390.0]);
         assert_eq!(s.contacts[1].object, None, "the floor is no scene object");
+    }
+
+    /// Standing just in front of the default living room's sofa reaches it without sitting.
+    #[test]
+    fn the_judge_sees_a_target_reached_while_its_interaction_is_not_met() {
+        let opts = bibo_scene::GenOptions {
+            count: 1,
+            seed: 0,
+            living_room_share: 1.0,
+        };
+        let scene = bibo_scene::build_scene(&opts, 0);
+        let sofa = scene
+            .objects
+            .iter()
+            .find(|o| o.category == "sofa")
+            .expect("a living room has a sofa");
+        let task = Task {
+            prompt: "sit on the sofa".into(),
+            mission: vec![vec![bibo_tasks::Interaction {
+                object: sofa.name.clone(),
+                kind: bibo_tasks::InteractionType::Sit,
+                hand: None,
+            }]],
+        };
+        let front = sofa
+            .placement
+            .to_world([sofa.size[0] / 2.0 + 0.25, 0.0, 0.0]);
+        let body = bibo_tasks::success::synthetic::standing([front[0], front[1], 0.9], 0.0);
+        let mut judge = TaskJudge::new(&task, &scene).unwrap();
+        for frame in 0..40 {
+            judge.on_feedback(&SimFeedback {
+                frame,
+                joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+                joint_positions: body.iter().flatten().copied().collect(),
+                ..Default::default()
+            });
+            // The reach criterion holds from frame 0 and must hold 30 frames.
+            assert_eq!(judge.reached(), frame >= 29, "frame {frame}");
+        }
+        assert!(!judge.succeeded(), "standing is no sit");
     }
 
     #[test]

@@ -357,6 +357,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
                 success_frame: j.success_frame,
                 completed_steps: j.completed_steps(),
                 total_steps: task.mission.len(),
+                reached: j.reached(),
                 unmet: j.unmet(),
             }),
         nodes,

@@ -46,6 +46,9 @@ pub struct TaskResult {
     pub completed_steps: usize,
     /// Steps in the mission.
     pub total_steps: usize,
+    /// Whether every step's targets were reached in order (the mission with each
+    /// interaction replaced by reach).
+    pub reached: bool,
     /// What the mission missed at the last frame, when not met.
     pub unmet: Option<String>,
 }
@@ -230,14 +233,19 @@ impl fmt::Display for RunSummary {
         if let Some(t) = &self.task {
             writeln!(
                 f,
-                "task:       {} {} ({} of {} step(s){})",
+                "task:       {} {} ({} of {} step(s){}); {}",
                 t.id,
                 if t.success { "succeeded" } else { "not met" },
                 t.completed_steps,
                 t.total_steps,
                 t.success_frame
                     .map(|fr| format!(", complete at frame {fr}"))
-                    .unwrap_or_default()
+                    .unwrap_or_default(),
+                if t.reached {
+                    "every target reached"
+                } else {
+                    "not every target reached"
+                }
             )?;
             if let Some(unmet) = &t.unmet {
                 writeln!(f, "            unmet at the end: {unmet}")?;
