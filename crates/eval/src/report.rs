@@ -53,6 +53,7 @@ pub fn markdown(table: &Table, meta: &ReportMeta) -> String {
     let _ = writeln!(
         md,
         "Cells: success % (successes/episodes); – where no episode of that kind ran. \
+         Reach counts the single tasks done at their object (all but watch) that reached it. \
          Single tasks: {}; composite tasks: {}.\n",
         cell(table.single),
         cell(table.composite)

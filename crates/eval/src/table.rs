@@ -129,9 +129,13 @@ impl Table {
             if let Some(c) = Column::of(r) {
                 t.columns.entry(c).or_default().add(r.success);
             }
-            // Reach is implied by every single task: each one judged for it counts there.
+            // Reach is implied by every single task done at its object: each one judged for
+            // it counts there. A watch is done from 1-2.5 m, outside reach's 0.5 m.
             if let (TaskKind::Single, Some(reached)) = (r.kind, r.reached) {
-                if r.interaction != Some(InteractionType::Reach) {
+                if !matches!(
+                    r.interaction,
+                    Some(InteractionType::Reach | InteractionType::Watch)
+                ) {
                     t.columns
                         .entry(Column::Single(InteractionType::Reach))
                         .or_default()
@@ -249,12 +253,15 @@ mod tests {
     fn every_single_task_judged_for_reaching_counts_in_the_reach_column() {
         let mut sit = result(TaskKind::Single, Some(InteractionType::Sit), false, 20.0);
         sit.reached = Some(true);
+        // A watch never comes within reach's 0.5 m: it is not counted.
+        let mut watch = result(TaskKind::Single, Some(InteractionType::Watch), true, 20.0);
+        watch.reached = Some(false);
         let mut touch = result(TaskKind::Single, Some(InteractionType::Touch), false, 20.0);
         touch.reached = Some(false);
         let mut composite = result(TaskKind::Simple, None, false, 20.0);
         composite.reached = Some(true);
         let reach = result(TaskKind::Single, Some(InteractionType::Reach), true, 20.0);
-        let t = Table::from_results([&sit, &touch, &composite, &reach]);
+        let t = Table::from_results([&sit, &watch, &touch, &composite, &reach]);
         let r = t.rate(Column::Single(InteractionType::Reach));
         assert_eq!(
             r,
