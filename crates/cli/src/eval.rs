@@ -235,6 +235,9 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     let episodes = episode_list(args.scenes(), args.repeats)?;
     std::fs::create_dir_all(args.out())
         .with_context(|| format!("--out {}", args.out().display()))?;
+    // Held until the evaluation ends.
+    let _out_claim = crate::claim::output_dir(args.out())?;
+    let _domain_claims = crate::claim::domains(args.domain_base, args.jobs)?;
     let settings = Settings {
         planner: args.planner,
         ablations: args.ablations().iter().map(|a| a.0.to_string()).collect(),

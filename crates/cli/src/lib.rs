@@ -1,6 +1,7 @@
 //! The `bibo` command line as a library: launch, topic, bag and scene tools, the node registry.
 
 pub mod bag;
+pub mod claim;
 pub mod compiler;
 pub mod demo;
 pub mod dynamic;

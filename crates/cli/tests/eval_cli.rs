@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// DDS domains of this file: `--domain-base` of each evaluation (2 jobs each: 170 and 171,
-/// 174 and 175; the tests run at once).
+/// 174 and 175, 178 and 179; the tests run at once).
 const DOMAIN_BASE: u16 = 170;
 const SAME_POLL_DOMAIN_BASE: u16 = 174;
 
@@ -57,6 +57,38 @@ fn eval(scenes: &Path, out: &Path, domain_base: u16, extra: &[&str]) -> std::pro
         .args(["--max-frames", "1", "--time-limit", "20"])
         .args(extra);
     run(c, Duration::from_secs(180))
+}
+
+/// A second evaluation on the domains of a running one read the other's simulator in each
+/// of its episodes ("the simulator restarted") and spoiled the running one's episodes too;
+/// so did a second evaluation into the same output directory. Both now stop at once.
+#[test]
+fn regression_a_second_evaluation_on_the_same_domains_spoiled_both() {
+    let dir = temp("claims");
+    let scenes = scene_set(&dir);
+    // Domains 178 and 179, not used by any other test.
+    let held = bibo::claim::domains(179, 1).unwrap();
+    let out = eval(&scenes, &dir.join("a"), 178, &[]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out).contains("DDS domain 179 is in use by another `bibo eval`")
+            && text(&out).contains("--domain-base"),
+        "{}",
+        text(&out)
+    );
+    drop(held);
+    std::fs::create_dir_all(dir.join("b")).unwrap();
+    let writing = bibo::claim::output_dir(&dir.join("b")).unwrap();
+    let out = eval(&scenes, &dir.join("b"), 178, &[]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out).contains("another `bibo eval` is writing there"),
+        "{}",
+        text(&out)
+    );
+    assert!(!dir.join("b/results.jsonl").exists(), "nothing ran");
+    drop(writing);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Both jobs' episodes ending in the same poll left every slot empty, which ended the
