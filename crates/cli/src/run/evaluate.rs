@@ -4,9 +4,7 @@
 use bibo_core::scene::Scene;
 use bibo_core::skeleton::{JOINT_NAMES, NUM_JOINTS};
 use bibo_msgs::SimFeedback;
-use bibo_tasks::success::{
-    reach_mission, Contact, Criteria, FrameState, MissionEvaluator, ObjectState,
-};
+use bibo_tasks::success::{Contact, Criteria, FrameState, MissionJudge, ObjectState};
 use bibo_tasks::Task;
 
 /// One feedback message as the evaluator's snapshot; an error names what is malformed.
@@ -69,11 +67,9 @@ pub fn frame_state(fb: &SimFeedback) -> Result<FrameState, String> {
     })
 }
 
-/// Follows a task's success criteria frame by frame, and the same mission with every
-/// interaction replaced by reaching its target (the paper's Reach column).
+/// Follows a task's success criteria (and the Reach column's) over the run's feedback.
 pub struct TaskJudge<'s> {
-    evaluator: MissionEvaluator<'s>,
-    reach: MissionEvaluator<'s>,
+    judge: MissionJudge<'s>,
     /// The first frame at which the whole mission was complete.
     pub success_frame: Option<u32>,
     /// The last frame judged, for saying what was unmet.
@@ -84,8 +80,7 @@ impl<'s> TaskJudge<'s> {
     /// A judge of `task` in `scene` with the paper's criteria.
     pub fn new(task: &Task, scene: &'s Scene) -> anyhow::Result<TaskJudge<'s>> {
         Ok(TaskJudge {
-            evaluator: MissionEvaluator::new(task, scene, Criteria::default())?,
-            reach: MissionEvaluator::new(&reach_mission(task), scene, Criteria::default())?,
+            judge: MissionJudge::new(task, scene, Criteria::default())?,
             success_frame: None,
             last: None,
         })
@@ -95,10 +90,9 @@ impl<'s> TaskJudge<'s> {
     pub fn on_feedback(&mut self, fb: &SimFeedback) {
         match frame_state(fb) {
             Ok(state) => {
-                if self.evaluator.update(&state) && self.success_frame.is_none() {
+                if self.judge.update(&state) && self.success_frame.is_none() {
                     self.success_frame = Some(fb.frame);
                 }
-                self.reach.update(&state);
                 self.last = Some(state);
             }
             Err(e) => tracing::warn!("not evaluated: {e}"),
@@ -107,28 +101,28 @@ impl<'s> TaskJudge<'s> {
 
     /// Whether a criterion is being held but not yet for long enough.
     pub fn is_holding(&self) -> bool {
-        self.evaluator.is_holding()
+        self.judge.mission().is_holding()
     }
 
     /// Whether the mission was complete.
     pub fn succeeded(&self) -> bool {
-        self.evaluator.is_complete()
+        self.judge.mission().is_complete()
     }
 
     /// Whether every target of the mission was reached, in order.
     pub fn reached(&self) -> bool {
-        self.reach.is_complete()
+        self.judge.reached()
     }
 
     /// What the mission missed at the last frame judged (`None` once complete or before any
     /// frame).
     pub fn unmet(&self) -> Option<String> {
-        self.evaluator.unmet(self.last.as_ref()?)
+        self.judge.mission().unmet(self.last.as_ref()?)
     }
 
     /// Steps of the mission completed so far.
     pub fn completed_steps(&self) -> usize {
-        self.evaluator.completed_steps()
+        self.judge.mission().completed_steps()
     }
 }
 

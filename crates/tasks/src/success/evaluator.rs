@@ -229,6 +229,39 @@ pub fn reach_mission(task: &Task) -> Task {
     }
 }
 
+/// A task's mission followed frame by frame, and beside it the same mission with every
+/// interaction replaced by reaching its target (the paper's Reach column).
+pub struct MissionJudge<'s> {
+    mission: MissionEvaluator<'s>,
+    reach: MissionEvaluator<'s>,
+}
+
+impl<'s> MissionJudge<'s> {
+    /// A judge of `task` in `scene`.
+    pub fn new(task: &Task, scene: &'s Scene, criteria: Criteria) -> Result<Self, TaskError> {
+        Ok(MissionJudge {
+            mission: MissionEvaluator::new(task, scene, criteria)?,
+            reach: MissionEvaluator::new(&reach_mission(task), scene, criteria)?,
+        })
+    }
+
+    /// Reads the next frame; true once the whole mission is complete.
+    pub fn update(&mut self, frame: &FrameState) -> bool {
+        self.reach.update(frame);
+        self.mission.update(frame)
+    }
+
+    /// The mission's own evaluator.
+    pub fn mission(&self) -> &MissionEvaluator<'s> {
+        &self.mission
+    }
+
+    /// Whether every target of the mission was reached, in order.
+    pub fn reached(&self) -> bool {
+        self.reach.is_complete()
+    }
+}
+
 /// Evaluates a task over an episode's frames.
 pub fn evaluate_episode<'f>(
     task: &Task,
@@ -236,17 +269,16 @@ pub fn evaluate_episode<'f>(
     criteria: Criteria,
     frames: impl IntoIterator<Item = &'f FrameState>,
 ) -> Result<EpisodeReport, TaskError> {
-    let mut main = MissionEvaluator::new(task, scene, criteria)?;
-    let mut reach = MissionEvaluator::new(&reach_mission(task), scene, criteria)?;
+    let mut judge = MissionJudge::new(task, scene, criteria)?;
     for f in frames {
-        main.update(f);
-        reach.update(f);
+        judge.update(f);
     }
+    let mission = judge.mission();
     Ok(EpisodeReport {
-        success: main.is_complete(),
-        reached: reach.is_complete(),
-        completed_steps: main.completed_steps(),
+        success: mission.is_complete(),
+        reached: judge.reached(),
+        completed_steps: mission.completed_steps(),
         total_steps: task.mission.len(),
-        matched: main.matched().to_vec(),
+        matched: mission.matched().to_vec(),
     })
 }

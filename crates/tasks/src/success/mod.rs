@@ -11,5 +11,7 @@ pub mod synthetic;
 mod tests;
 
 pub use criteria::{checks, holds, Bound, Check, Criteria};
-pub use evaluator::{evaluate_episode, reach_mission, EpisodeReport, MissionEvaluator};
+pub use evaluator::{
+    evaluate_episode, reach_mission, EpisodeReport, MissionEvaluator, MissionJudge,
+};
 pub use state::{Contact, FrameState, ObjectState};
