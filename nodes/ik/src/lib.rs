@@ -17,3 +17,8 @@ pub mod root;
 
 pub use fabrik::{solve, ArmChain, FabrikParams, Solution};
 pub use refine::{Arm, RefineError, RefineParams, Refiner};
+
+/// Joint `j` of one frame of a chunk (22 joints, xyz each, flat).
+pub(crate) fn joint(frame: &[f32], j: usize) -> [f32; 3] {
+    [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]]
+}

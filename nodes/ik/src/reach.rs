@@ -3,11 +3,12 @@
 //! solves the arm. The executor keeps the standing posture whatever the target, and a book
 //! on a low table lay 0.7–0.9 m under the shoulder, past the straight arm's 0.5 m.
 
-use bibo_core::skeleton::Joint;
+use bibo_core::skeleton::{Joint, NUM_JOINTS};
 
 use crate::fabrik::{distance, sub};
+use crate::joint;
 use crate::refine::Arm;
-use crate::root::lower_upper_body;
+use crate::root::{lower_upper_body, LEG_JOINTS};
 
 /// How far the body may go to reach a target.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,25 +32,11 @@ const STANDING_PELVIS_HEIGHT: f32 = 0.93;
 /// Bend angles tried, as steps of the largest.
 const BEND_STEPS: usize = 12;
 
-/// The joints that bend with the torso: the spine and everything above it.
-const UPPER_BODY: [Joint; 13] = [
-    Joint::Spine1,
-    Joint::Spine2,
-    Joint::Spine3,
-    Joint::Neck,
-    Joint::LeftCollar,
-    Joint::RightCollar,
-    Joint::Head,
-    Joint::LeftShoulder,
-    Joint::RightShoulder,
-    Joint::LeftElbow,
-    Joint::RightElbow,
-    Joint::LeftWrist,
-    Joint::RightWrist,
-];
-
-fn joint(frame: &[f32], j: usize) -> [f32; 3] {
-    [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]]
+/// Whether joint `j` bends with the torso: the spine and everything above it, not the
+/// pelvis, hips or legs.
+fn bends_with_torso(j: usize) -> bool {
+    let hips = [Joint::Pelvis, Joint::LeftHip, Joint::RightHip].map(|h| h as usize);
+    !hips.contains(&j) && !LEG_JOINTS.contains(&j)
 }
 
 /// A bend of the upper body about the pelvis by `angle` radians towards horizontal unit
@@ -138,10 +125,9 @@ pub fn reach_down(
             angle: bend.angle * weight,
             ..bend
         };
-        for j in UPPER_BODY {
-            let at = joint(frame, j as usize);
-            let moved = partial.apply(pelvis, at);
-            frame[j as usize * 3..j as usize * 3 + 3].copy_from_slice(&moved);
+        for j in (0..NUM_JOINTS).filter(|&j| bends_with_torso(j)) {
+            let moved = partial.apply(pelvis, joint(frame, j));
+            frame[j * 3..j * 3 + 3].copy_from_slice(&moved);
         }
     }
     let room = pelvis[2] - (STANDING_PELVIS_HEIGHT - limits.max_crouch);

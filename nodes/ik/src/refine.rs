@@ -6,6 +6,7 @@
 //! the arm reaches it ([`crate::reach`]).
 
 use crate::fabrik::{self, ArmChain, FabrikParams};
+use crate::joint;
 use crate::reach::{reach_down, ReachLimits};
 use crate::root::{refine_root, RootLimits};
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
@@ -219,12 +220,11 @@ impl Refiner {
 
 /// Moves one arm of one frame `weight` of the way to its IK solution.
 fn blend_arm(frame: &mut [f32], arm: Arm, target: [f32; 3], weight: f32, p: &FabrikParams) {
-    let get = |j: usize| [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]];
     let [s, e, w] = arm.joints();
     let chain = ArmChain {
-        shoulder: get(s),
-        elbow: get(e),
-        wrist: get(w),
+        shoulder: joint(frame, s),
+        elbow: joint(frame, e),
+        wrist: joint(frame, w),
     };
     let solved = fabrik::solve(chain, target, p).chain;
     for (j, to) in [(e, solved.elbow), (w, solved.wrist)] {

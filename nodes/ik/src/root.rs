@@ -13,9 +13,10 @@
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 
 use crate::fabrik::{add_scaled, distance, norm, sub};
+use crate::joint;
 
 /// Joints that are not lowered with the upper body: knees, ankles, feet.
-const LEG_JOINTS: [usize; 6] = [
+pub(crate) const LEG_JOINTS: [usize; 6] = [
     Joint::LeftKnee as usize,
     Joint::RightKnee as usize,
     Joint::LeftAnkle as usize,
@@ -145,7 +146,6 @@ pub fn lower_to_pelvis_target(
 /// metres, the feet staying where they are and the knees bending to keep the thighs' and
 /// shins' lengths ([`bend_knee`]).
 pub fn lower_upper_body(frame: &mut [f32], drop: f32) {
-    let joint = |frame: &[f32], j: usize| [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]];
     let before: Vec<[[f32; 3]; 3]> = LEGS
         .iter()
         .map(|leg| leg.map(|j| joint(frame, j)))
