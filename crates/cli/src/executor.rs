@@ -507,7 +507,7 @@ impl Lockstep {
         let mut chunk = ex.generate(trigger)?;
         if let Some((target, limits)) = self.pelvis_target {
             let mut flat: Vec<f32> = chunk.frames.iter().flatten().flatten().copied().collect();
-            let before = self.stream.get(&(chunk.start_frame - 1)).map(|p| p[0][2]);
+            let before = self.stream.get(&(chunk.start_frame - 1)).map(|p| p[0]);
             refine_root(&mut flat, chunk.frames.len(), target, limits, before);
             for (frame, values) in chunk
                 .frames

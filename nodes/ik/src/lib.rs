@@ -18,6 +18,9 @@ pub mod root;
 pub use fabrik::{solve, ArmChain, FabrikParams, Solution};
 pub use refine::{Arm, RefineError, RefineParams, Refiner};
 
+/// The pelvis height of the executor's standing motion, metres (0.92–0.94 in `/motion/raw`).
+pub(crate) const STANDING_PELVIS_HEIGHT: f32 = 0.93;
+
 /// Joint `j` of one frame of a chunk (22 joints, xyz each, flat).
 pub(crate) fn joint(frame: &[f32], j: usize) -> [f32; 3] {
     [frame[j * 3], frame[j * 3 + 1], frame[j * 3 + 2]]

@@ -6,9 +6,9 @@
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 
 use crate::fabrik::{distance, sub};
-use crate::joint;
 use crate::refine::Arm;
 use crate::root::{lower_upper_body, LEG_JOINTS};
+use crate::{joint, STANDING_PELVIS_HEIGHT};
 
 /// How far the body may go to reach a target.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,12 +22,6 @@ pub struct ReachLimits {
 /// The share of the arm's length the body aims the target at: a fully straight arm has no
 /// give left for the IK's tolerance or the tracker's lag.
 const REACH_SHARE: f32 = 0.95;
-
-/// The pelvis height of the executor's standing motion, metres (0.92–0.94 in `/motion/raw`).
-/// The crouch's floor is measured from it, not from the chunk: the executor continues the
-/// executed, crouched motion, and a drop taken from each new chunk compounded until the
-/// pelvis reached the floor.
-const STANDING_PELVIS_HEIGHT: f32 = 0.93;
 
 /// Bend angles tried, as steps of the largest.
 const BEND_STEPS: usize = 12;
@@ -130,6 +124,9 @@ pub fn reach_down(
             frame[j * 3..j * 3 + 3].copy_from_slice(&moved);
         }
     }
+    // The crouch's floor is measured from the standing height, not from the chunk: the
+    // executor continues the executed, crouched motion, and a drop taken from each new
+    // chunk compounded until the pelvis reached the floor.
     let room = pelvis[2] - (STANDING_PELVIS_HEIGHT - limits.max_crouch);
     let depth = crouch_depth(joint(frame, s), target, reach, room);
     if depth > 0.0 {

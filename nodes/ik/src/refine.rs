@@ -96,8 +96,8 @@ pub enum RefineError {
 pub struct Refiner {
     params: RefineParams,
     weights: BTreeMap<u32, [f32; 2]>,
-    /// The refined pelvis height per frame of chunks with a pelvis target.
-    pelvis_heights: BTreeMap<u32, f32>,
+    /// The refined pelvis per frame of chunks with a pelvis target.
+    pelvis: BTreeMap<u32, [f32; 3]>,
     last_target: [Option<[f32; 3]>; 2],
 }
 
@@ -113,7 +113,7 @@ impl Refiner {
     /// The chunk with its arms refined towards the targets it carries.
     pub fn refine(&mut self, chunk: &MotionChunk) -> Result<MotionChunk, RefineError> {
         chunk.validate().map_err(RefineError::Chunk)?;
-        // An answer carries no motion; taken for a chunk, it would drop the refined heights
+        // An answer carries no motion; taken for a chunk, it would drop the refined pelvis
         // of the frames queued after the frame it answers.
         if chunk.is_answer() {
             return Ok(chunk.clone());
@@ -152,7 +152,7 @@ impl Refiner {
         let step = 1.0 / self.params.blend_frames.max(1) as f32;
         let mut out = chunk.clone();
         // A new chunk replaces the queued tail from its first frame on.
-        self.pelvis_heights.split_off(&chunk.start_frame);
+        self.pelvis.split_off(&chunk.start_frame);
         if let Some(p) = pelvis {
             let limits = RootLimits {
                 max_shift: self.params.pelvis_max_shift,
@@ -161,14 +161,21 @@ impl Refiner {
             let before = chunk
                 .start_frame
                 .checked_sub(1)
-                .and_then(|f| self.pelvis_heights.get(&f).copied());
+                .and_then(|f| self.pelvis.get(&f).copied());
             let frames = chunk.num_frames as usize;
             refine_root(&mut out.positions, frames, p, limits, before);
             let stride = JOINT_NAMES.len() * 3;
             for i in 0..frames {
                 let frame = chunk.start_frame + i as u32;
-                self.pelvis_heights
-                    .insert(frame, out.positions[i * stride + 2]);
+                let at = i * stride;
+                self.pelvis.insert(
+                    frame,
+                    [
+                        out.positions[at],
+                        out.positions[at + 1],
+                        out.positions[at + 2],
+                    ],
+                );
             }
         }
         for i in 0..chunk.num_frames as usize {
@@ -213,7 +220,7 @@ impl Refiner {
         // History older than a few chunks can no longer be overlapped.
         let keep_from = chunk.start_frame.saturating_sub(400);
         self.weights = self.weights.split_off(&keep_from);
-        self.pelvis_heights = self.pelvis_heights.split_off(&keep_from);
+        self.pelvis = self.pelvis.split_off(&keep_from);
         Ok(out)
     }
 }

@@ -1,19 +1,27 @@
 //! Root refinement towards a pelvis target: the chunk is moved on the floor, from none at
-//! its first frame to the full offset at its last, so that the pelvis ends on the target;
-//! and when the target is low (a seat), the upper body is kept from rising above it.
+//! its first frame (seated: from where the refined motion was at the frame before it) to the
+//! full offset at its last, so that the pelvis ends on the target; and when the target is low
+//! (a seat), the upper body is kept from rising above it.
 //!
 //! Why: the shipped executor sits down about 0.4 m behind its hips target whatever the
 //! target (`bibo online sit`), so the humanoid sat on the seat's back or climbed the sofa.
 //! Seated, it hovers 0.15–0.35 m above the seat and bobs up and down, so the hips never
 //! rest on it (docs/run.md): the upper body is lowered and the knees bend to match. The
-//! target is the pelvis at a chunk's last frame (the
-//! executor's training convention), which is where the offset is full; the ramp keeps the
-//! chunk continuous with the motion already executed.
+//! target is the pelvis at a chunk's last frame (the executor's training convention), which
+//! is where the offset is full. Seated, the executor sits down behind the target again in
+//! every chunk, so a chunk eased in from no offset dragged the pelvis back into a chair's
+//! backrest; starting from the refined frame before keeps the reference where the body sits.
+//! Joined while still standing as well, the body sat on the lockstep test's sofa twisted 49°
+//! off its front until the action timed out, so only seated chunks join.
 
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 
 use crate::fabrik::{add_scaled, distance, norm, sub};
-use crate::joint;
+use crate::{joint, STANDING_PELVIS_HEIGHT};
+
+/// How far under the standing height the refined pelvis is once the body counts as seated,
+/// metres.
+const SEATED_DROP: f32 = 0.25;
 
 /// Joints that are not lowered with the upper body: knees, ankles, feet.
 pub(crate) const LEG_JOINTS: [usize; 6] = [
@@ -51,37 +59,57 @@ pub struct RootLimits {
 
 /// Both root refinements of a chunk of the 22-joint skeleton towards pelvis `target`: the
 /// floor offset ([`shift_to_pelvis_target`]), then the ceiling
-/// ([`lower_to_pelvis_target`]) eased from `from` (the refined pelvis height of the frame
+/// ([`lower_to_pelvis_target`]), each starting from `from` (the refined pelvis of the frame
 /// before the chunk, if known).
 pub fn refine_root(
     positions: &mut [f32],
     frames: usize,
     target: [f32; 3],
     limits: RootLimits,
-    from: Option<f32>,
+    from: Option<[f32; 3]>,
 ) {
     if limits.max_shift <= 0.0 || frames == 0 {
         return;
     }
+    // Seated, a chunk joins the refined frame before: the executor sits down behind the
+    // target again in every chunk. Standing, it starts where the executor's motion does.
+    let seated = from.filter(|p| p[2] < STANDING_PELVIS_HEIGHT - SEATED_DROP);
     shift_to_pelvis_target(
         positions,
         frames,
         NUM_JOINTS,
         [target[0], target[1]],
+        seated.map(|p| [p[0], p[1]]),
         limits.max_shift,
     );
-    let from = from.unwrap_or(positions[2]);
+    let from = from.map_or(positions[2], |p| p[2]);
     lower_to_pelvis_target(positions, frames, from, target[2], limits.max_rise);
 }
 
+/// An offset no longer than `max`.
+fn capped(offset: [f32; 2], max: f32) -> [f32; 2] {
+    let length = offset[0].hypot(offset[1]);
+    if length > max {
+        offset.map(|v| v * max / length)
+    } else {
+        offset
+    }
+}
+
 /// Moves `frames` frames of `joints` joints (`positions`, row-major xyz) on the floor so the
-/// pelvis (joint 0) of the last frame lies at `target`; the offset is capped at `max_shift`
-/// metres. Returns the offset applied.
+/// pelvis (joint 0) of the last frame lies at `target`, eased in from an offset that puts the
+/// first frame's pelvis at `from` (the refined pelvis of the frame before; `None`: the first
+/// frame stays). Both offsets are capped at `max_shift` metres. Returns the last offset.
+///
+/// Why `from`: the executor continues from its own unrefined motion, which sits down behind
+/// the target again in every chunk; eased in from no offset, each chunk's reference jumped
+/// back there (0.1–0.25 m) and the tracker pressed the pelvis into the chair's backrest.
 pub fn shift_to_pelvis_target(
     positions: &mut [f32],
     frames: usize,
     joints: usize,
     target: [f32; 2],
+    from: Option<[f32; 2]>,
     max_shift: f32,
 ) -> [f32; 2] {
     let stride = joints * 3;
@@ -89,22 +117,27 @@ pub fn shift_to_pelvis_target(
         return [0.0, 0.0];
     }
     let last = (frames - 1) * stride;
-    let mut offset = [target[0] - positions[last], target[1] - positions[last + 1]];
-    let length = offset[0].hypot(offset[1]);
-    if length > max_shift {
-        let scale = max_shift / length;
-        offset = [offset[0] * scale, offset[1] * scale];
-    }
+    let end = capped(
+        [target[0] - positions[last], target[1] - positions[last + 1]],
+        max_shift,
+    );
+    let start = from.map_or([0.0, 0.0], |p| {
+        capped([p[0] - positions[0], p[1] - positions[1]], max_shift)
+    });
     for f in 0..frames {
         let t = f as f32 / (frames - 1) as f32;
         let w = t * t * (3.0 - 2.0 * t);
+        let offset = [
+            start[0] + w * (end[0] - start[0]),
+            start[1] + w * (end[1] - start[1]),
+        ];
         for j in 0..joints {
             let at = f * stride + j * 3;
-            positions[at] += w * offset[0];
-            positions[at + 1] += w * offset[1];
+            positions[at] += offset[0];
+            positions[at + 1] += offset[1];
         }
     }
-    offset
+    end
 }
 
 /// Keeps the pelvis (joint 0) of `frames` frames of the 22-joint skeleton (`positions`,
@@ -206,7 +239,7 @@ mod tests {
     fn the_last_pelvis_lands_on_the_target_and_the_first_frame_stays() {
         let mut p = chunk(40);
         let before = p.clone();
-        let offset = shift_to_pelvis_target(&mut p, 40, 2, [-0.4, 0.1], 1.0);
+        let offset = shift_to_pelvis_target(&mut p, 40, 2, [-0.4, 0.1], None, 1.0);
         let last = 39 * 6;
         assert!((p[last] + 0.4).abs() < 1e-5 && (p[last + 1] - 0.1).abs() < 1e-5);
         assert!((offset[0] - 0.38).abs() < 1e-5, "{offset:?}");
@@ -359,9 +392,76 @@ mod tests {
     #[test]
     fn the_offset_is_capped_and_ramps_monotonically() {
         let mut p = chunk(40);
-        let offset = shift_to_pelvis_target(&mut p, 40, 2, [5.0, 0.0], 0.5);
+        let offset = shift_to_pelvis_target(&mut p, 40, 2, [5.0, 0.0], None, 0.5);
         assert!((offset[0] - 0.5).abs() < 1e-6 && offset[1].abs() < 1e-6);
         let shifts: Vec<f32> = (0..40).map(|f| p[f * 6] + 0.02 * f as f32).collect();
         assert!(shifts.windows(2).all(|w| w[1] >= w[0] - 1e-6), "{shifts:?}");
+    }
+
+    /// A 22-joint chunk whose pelvis walks back along −X from the origin at `height`.
+    fn body_chunk(frames: usize, height: f32) -> Vec<f32> {
+        (0..frames)
+            .flat_map(|f| {
+                let x = -0.02 * f as f32;
+                (0..NUM_JOINTS).flat_map(move |j| [x, 0.0, height + 0.01 * j as f32])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn only_a_seated_chunk_joins_the_refined_frame_before() {
+        let limits = RootLimits {
+            max_shift: 2.0,
+            max_rise: 0.0,
+        };
+        // Standing (walking up, turning on the spot), the chunk starts where the raw motion
+        // does, whatever offset the frame before carried.
+        let mut standing = body_chunk(40, 0.9);
+        refine_root(
+            &mut standing,
+            40,
+            [0.3, 0.0, 0.9],
+            limits,
+            Some([0.3, 0.0, 0.9]),
+        );
+        assert!(standing[0].abs() < 1e-6, "first pelvis at {}", standing[0]);
+        // Seated, it starts from the frame before; both end on the target.
+        let mut seated = body_chunk(40, 0.5);
+        refine_root(
+            &mut seated,
+            40,
+            [0.3, 0.0, 0.5],
+            limits,
+            Some([0.3, 0.0, 0.5]),
+        );
+        assert!(
+            (seated[0] - 0.3).abs() < 1e-6,
+            "first pelvis at {}",
+            seated[0]
+        );
+        let last = 39 * NUM_JOINTS * 3;
+        for p in [&standing, &seated] {
+            assert!((p[last] - 0.3).abs() < 1e-5, "last pelvis at {}", p[last]);
+        }
+    }
+
+    #[test]
+    fn regression_each_chunk_jumped_back_to_where_the_executor_sat_down() {
+        // The raw chunk walks 0.78 m back from x = 0; the refined frame before it had the
+        // pelvis at x = 0.3 (on the target). The chunk starts there and ends on the target.
+        let mut p = chunk(40);
+        let end = shift_to_pelvis_target(&mut p, 40, 2, [0.3, 0.0], Some([0.3, 0.0]), 2.0);
+        assert!((p[0] - 0.3).abs() < 1e-6, "first pelvis at {}", p[0]);
+        assert!(
+            (p[39 * 6] - 0.3).abs() < 1e-5,
+            "last pelvis at {}",
+            p[39 * 6]
+        );
+        assert!((end[0] - 1.08).abs() < 1e-5, "{end:?}");
+        // With the end offset capped, the start still joins the frame before.
+        let mut q = chunk(40);
+        shift_to_pelvis_target(&mut q, 40, 2, [0.3, 0.0], Some([0.3, 0.0]), 0.5);
+        assert!((q[0] - 0.3).abs() < 1e-6);
+        assert!((q[39 * 6] - (-0.78 + 0.5)).abs() < 1e-5, "capped at 0.5 m");
     }
 }
