@@ -58,9 +58,9 @@ pub struct RootLimits {
 }
 
 /// Both root refinements of a chunk of the 22-joint skeleton towards pelvis `target`: the
-/// floor offset ([`shift_to_pelvis_target`]), then the ceiling
-/// ([`lower_to_pelvis_target`]), each starting from `from` (the refined pelvis of the frame
-/// before the chunk, if known).
+/// floor offset ([`shift_to_pelvis_target`], starting from `from` once seated), then the
+/// ceiling ([`lower_to_pelvis_target`]) eased from `from`'s height; `from` is the refined
+/// pelvis of the frame before the chunk, if known.
 pub fn refine_root(
     positions: &mut [f32],
     frames: usize,
