@@ -167,14 +167,9 @@ impl Refiner {
             let stride = JOINT_NAMES.len() * 3;
             for i in 0..frames {
                 let frame = chunk.start_frame + i as u32;
-                let at = i * stride;
                 self.pelvis.insert(
                     frame,
-                    [
-                        out.positions[at],
-                        out.positions[at + 1],
-                        out.positions[at + 2],
-                    ],
+                    joint(&out.positions[i * stride..], Joint::Pelvis as usize),
                 );
             }
         }

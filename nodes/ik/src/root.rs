@@ -86,6 +86,12 @@ pub fn refine_root(
     lower_to_pelvis_target(positions, frames, from, target[2], limits.max_rise);
 }
 
+/// The smoothstep weight of frame `f` of `frames` (at least 2): 0 at the first, 1 at the last.
+fn ease(f: usize, frames: usize) -> f32 {
+    let t = f as f32 / (frames - 1) as f32;
+    t * t * (3.0 - 2.0 * t)
+}
+
 /// An offset no longer than `max`.
 fn capped(offset: [f32; 2], max: f32) -> [f32; 2] {
     let length = offset[0].hypot(offset[1]);
@@ -125,8 +131,7 @@ pub fn shift_to_pelvis_target(
         capped([p[0] - positions[0], p[1] - positions[1]], max_shift)
     });
     for f in 0..frames {
-        let t = f as f32 / (frames - 1) as f32;
-        let w = t * t * (3.0 - 2.0 * t);
+        let w = ease(f, frames);
         let offset = [
             start[0] + w * (end[0] - start[0]),
             start[1] + w * (end[1] - start[1]),
@@ -162,8 +167,7 @@ pub fn lower_to_pelvis_target(
     let first = from.max(last);
     let mut largest: f32 = 0.0;
     for f in 0..frames {
-        let t = f as f32 / (frames - 1) as f32;
-        let w = t * t * (3.0 - 2.0 * t);
+        let w = ease(f, frames);
         let ceiling = first + w * (last - first);
         let drop = positions[f * stride + 2] - ceiling;
         if drop <= 0.0 {
@@ -415,33 +419,23 @@ mod tests {
             max_rise: 0.0,
         };
         // Standing (walking up, turning on the spot), the chunk starts where the raw motion
-        // does, whatever offset the frame before carried.
-        let mut standing = body_chunk(40, 0.9);
-        refine_root(
-            &mut standing,
-            40,
-            [0.3, 0.0, 0.9],
-            limits,
-            Some([0.3, 0.0, 0.9]),
-        );
-        assert!(standing[0].abs() < 1e-6, "first pelvis at {}", standing[0]);
-        // Seated, it starts from the frame before; both end on the target.
-        let mut seated = body_chunk(40, 0.5);
-        refine_root(
-            &mut seated,
-            40,
-            [0.3, 0.0, 0.5],
-            limits,
-            Some([0.3, 0.0, 0.5]),
-        );
-        assert!(
-            (seated[0] - 0.3).abs() < 1e-6,
-            "first pelvis at {}",
-            seated[0]
-        );
-        let last = 39 * NUM_JOINTS * 3;
-        for p in [&standing, &seated] {
-            assert!((p[last] - 0.3).abs() < 1e-5, "last pelvis at {}", p[last]);
+        // does, whatever offset the frame before carried; seated, it starts from the frame
+        // before. Both end on the target.
+        for (height, first) in [(0.9, 0.0), (0.5, 0.3)] {
+            let mut p = body_chunk(40, height);
+            let at = [0.3, 0.0, height];
+            refine_root(&mut p, 40, at, limits, Some(at));
+            assert!(
+                (p[0] - first).abs() < 1e-6,
+                "{height}: first pelvis at {}",
+                p[0]
+            );
+            let last = 39 * NUM_JOINTS * 3;
+            assert!(
+                (p[last] - 0.3).abs() < 1e-5,
+                "{height}: last pelvis at {}",
+                p[last]
+            );
         }
     }
 
