@@ -11,8 +11,18 @@
 //! A node fed by hand (an upstream that never reports) runs as before: pacing starts with
 //! the first report. An upstream silent for `timeout` (killed, restarting) pauses pacing
 //! until its next report, so lockstep never hangs on it.
+//!
+//! A paced link also needs each reader to have the latest message: in lockstep nothing new
+//! is published until the reader acts, and volatile QoS replays nothing to a reader that
+//! matched after the publish (a node started late or restarted). [`LateReaders`] notices
+//! such a reader so that the publisher can send its latest message again.
 
 use std::time::{Duration, Instant};
+
+use ros2_client::Publisher;
+use serde::Serialize;
+
+use crate::BiboNode;
 
 /// Whether a frame may be dealt with, given the reports of the node upstream.
 #[derive(Debug, Clone)]
@@ -68,6 +78,27 @@ impl FrameGate {
     }
 }
 
+/// Counts the readers matched to one publisher, to notice those that joined since the last
+/// look (and would otherwise wait for a message that went out before them).
+#[derive(Debug, Clone, Default)]
+pub struct LateReaders {
+    matched: usize,
+}
+
+impl LateReaders {
+    /// Whether more readers match `publisher` (created by `node`) than at the last call.
+    pub fn joined<M: Serialize>(&mut self, publisher: &Publisher<M>, node: &BiboNode) -> bool {
+        self.update(publisher.get_subscription_count(node.ros_node_ref()))
+    }
+
+    /// Records the matched count, saying whether it grew.
+    fn update(&mut self, matched: usize) -> bool {
+        let grew = matched > self.matched;
+        self.matched = matched;
+        grew
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,5 +140,17 @@ mod tests {
         gate.report(19);
         assert!(gate.may_go(19, t0 + Duration::from_secs(2)));
         assert!(!gate.may_go(20, t0 + Duration::from_secs(2)));
+    }
+
+    #[test]
+    fn only_a_growing_reader_count_is_a_late_reader() {
+        let mut late = LateReaders::default();
+        assert!(!late.update(0));
+        assert!(late.update(1));
+        assert!(!late.update(1));
+        // A reader leaving (a node dying) and its restart coming back: the restart is new.
+        assert!(!late.update(0));
+        assert!(late.update(1));
+        assert!(late.update(3));
     }
 }

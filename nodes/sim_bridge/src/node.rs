@@ -9,7 +9,7 @@ use bibo_core::scene::Scene;
 use bibo_msgs::rosgraph_msgs::Clock;
 use bibo_msgs::visualization_msgs::MarkerArray;
 use bibo_msgs::{topics, MotionChunk, RosMessage, SceneDescription, SimFeedback};
-use bibo_runtime::pacing::FrameGate;
+use bibo_runtime::pacing::{FrameGate, LateReaders};
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::BiboNode;
 use ros2_client::{Publisher, Subscription};
@@ -214,7 +214,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
     let mut next_tick = Instant::now() + frame_period;
     let mut next_scene_markers = Instant::now();
     let mut latest = bridge.initial_feedback().clone();
-    let mut feedback_readers = 0;
+    let mut feedback_readers = LateReaders::default();
     let mut gate = FrameGate::new(
         "the executor",
         Duration::from_secs_f64(params.answer_timeout),
@@ -250,15 +250,11 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
                 }
             }
         }
-        // In lockstep the simulator waits for motion or an answer, and volatile QoS replays
-        // nothing, so a new /feedback reader (an executor started late, or restarted
-        // mid-run) would wait forever: here the simulator is waiting, so it gets the latest
-        // frame again.
-        let readers = out.feedback.get_subscription_count(node.ros_node_ref());
-        if params.mode == Mode::Lockstep && readers > feedback_readers {
+        // A new /feedback reader (an executor started late, or restarted mid-run) would
+        // wait forever for the frame lockstep is holding: it gets that frame again.
+        if feedback_readers.joined(&out.feedback, &node) && params.mode == Mode::Lockstep {
             out.frame(&latest, fps)?;
         }
-        feedback_readers = readers;
         if Instant::now() >= next_scene_markers {
             let stamp = frame_time(bridge.next_frame() - 1, fps);
             publish(&out.markers, scene_markers(&scene, stamp))?;

@@ -9,6 +9,7 @@ use bibo_msgs::std_msgs::{Header, String as StringMsg};
 use bibo_msgs::visualization_msgs::MarkerArray;
 use bibo_msgs::{topics, ActionCommand, AgentStatus, ExecutorCommand, SimFeedback};
 use bibo_navigator::{Navigator, NavigatorParams};
+use bibo_runtime::pacing::LateReaders;
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::BiboNode;
 use ros2_client::Publisher;
@@ -56,14 +57,15 @@ struct Outputs {
 
 impl Outputs {
     /// Publishes one frame's update, stamped with the frame's time (the executor paces on
-    /// the command's stamp); the executor command only when `command` is set.
+    /// the command's stamp); the executor command only when `command` is set, and then
+    /// gives it back.
     fn publish(
         &self,
         mut update: Update,
         machine: &StateMachine<Navigator>,
         stamp: Time,
         command: bool,
-    ) -> anyhow::Result<()> {
+    ) -> anyhow::Result<Option<ExecutorCommand>> {
         // Best effort, like every marker: a viewer that misses one gets the next frame's.
         let drawn = plan_markers(machine.path(), &update.command, stamp.clone());
         self.markers
@@ -71,17 +73,24 @@ impl Outputs {
             .map_err(dds("publishing markers"))?;
         update.command.header = Header::world(stamp.clone());
         update.status.header = Header::world(stamp);
-        if command {
-            self.executor
-                .publish(update.command)
-                .map_err(dds("publishing executor command"))?;
+        let sent = command.then(|| update.command.clone());
+        if let Some(c) = &sent {
+            self.send(c.clone())?;
         }
         self.status
             .publish(update.status)
             .map_err(dds("publishing agent status"))?;
         self.status_text
             .publish(StringMsg { data: update.text })
-            .map_err(dds("publishing status text"))
+            .map_err(dds("publishing status text"))?;
+        Ok(sent)
+    }
+
+    /// Publishes one executor command.
+    fn send(&self, command: ExecutorCommand) -> anyhow::Result<()> {
+        self.executor
+            .publish(command)
+            .map_err(dds("publishing executor command"))
     }
 }
 
@@ -124,6 +133,8 @@ pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
     // is acted on as soon as the first action arrives.
     let mut acting = false;
     let mut held: Option<(AgentFeedback, Time)> = None;
+    let mut latest: Option<ExecutorCommand> = None;
+    let mut executor_readers = LateReaders::default();
     while !node.shutdown().requested() {
         waits.wait(Duration::from_millis(100))?;
         while let Some((command, _)) = commands.take().map_err(dds("reading action command"))? {
@@ -148,8 +159,17 @@ pub fn run_state_machine(mut node: BiboNode) -> anyhow::Result<()> {
         }
         for (frame, stamp) in frames {
             let update = machine.update(&frame);
-            out.publish(update, &machine, stamp.clone(), acting)?;
+            latest = out
+                .publish(update, &machine, stamp.clone(), acting)?
+                .or(latest);
             held = (!acting).then_some((frame, stamp));
+        }
+        // An executor that matched after the command for the frame lockstep is holding
+        // (started late, or restarted mid-run) would wait for it forever: it gets it again.
+        if executor_readers.joined(&out.executor, &node) {
+            if let Some(c) = &latest {
+                out.send(c.clone())?;
+            }
         }
     }
     Ok(())
