@@ -405,7 +405,7 @@ impl PathPlanner for TwoRoutes {
     ) -> Result<Vec<[f32; 2]>, String> {
         let n = self.calls.get();
         self.calls.set(n + 1);
-        let via = if n % 2 == 0 {
+        let via = if n.is_multiple_of(2) {
             [0.0, 0.5]
         } else {
             [0.0, -0.5 - self.extra]

@@ -121,7 +121,7 @@ impl Footsteps {
             });
         }
         // The foot that did not make the last leap comes alongside.
-        let trailing_right = halves % 2 == 0;
+        let trailing_right = halves.is_multiple_of(2);
         steps.push(Step {
             right: trailing_right,
             from: (halves - 1) as f32 * h,
