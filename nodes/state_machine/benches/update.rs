@@ -3,31 +3,14 @@
 //!
 //! `cargo bench -p bibo_state_machine --bench update`
 
-use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
-use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion};
-use bibo_msgs::SimFeedback;
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use bibo_navigator::{Navigator, NavigatorParams};
 use bibo_scene::{build_scene, generate::scene_tasks, GenOptions, WalkMap};
 use bibo_state_machine::gt_planner::GtPlanner;
 use bibo_state_machine::{AgentFeedback, AgentState, StateMachine, StateMachineParams};
 use criterion::{criterion_group, criterion_main, Criterion};
-
-/// A standing body at `at` facing +X.
-fn standing(at: [f32; 2]) -> AgentFeedback {
-    let mut joints = [[at[0], at[1], 0.9]; NUM_JOINTS];
-    joints[Joint::LeftHip as usize][1] += 0.1;
-    joints[Joint::RightHip as usize][1] -= 0.1;
-    let msg = SimFeedback {
-        joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-        joint_positions: joints.iter().flatten().copied().collect(),
-        root_pose: Pose {
-            position: Point::from_f32(joints[0]),
-            orientation: Quaternion::IDENTITY,
-        },
-        ..Default::default()
-    };
-    AgentFeedback::from_msg(&msg).expect("a full skeleton")
-}
 
 fn benches(c: &mut Criterion) {
     let scene = build_scene(&GenOptions::default(), 0);
@@ -43,7 +26,7 @@ fn benches(c: &mut Criterion) {
         .find_map(|e| planner.plan(&e.task, start).ok())
         .expect("a plannable task");
     let command = first[0][0].clone();
-    let feedback = standing(start);
+    let feedback = AgentFeedback::from_msg(&common::standing(0, start)).expect("a full skeleton");
 
     c.bench_function("gt_plan_all_tasks_of_a_scene", |b| {
         b.iter(|| {

@@ -73,7 +73,7 @@ impl Outputs {
             .map_err(dds("publishing markers"))?;
         update.command.header = Header::world(stamp.clone());
         update.status.header = Header::world(stamp);
-        let sent = command.then(|| update.command.clone());
+        let sent = command.then_some(update.command);
         if let Some(c) = &sent {
             self.send(c.clone())?;
         }

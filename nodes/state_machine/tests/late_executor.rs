@@ -2,13 +2,12 @@
 //! an executor whose `/executor_command` reader matches after the command for that frame
 //! went out still gets it.
 
+mod common;
+
 use std::time::{Duration, Instant};
 
-use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
-use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion, Vector3};
 use bibo_msgs::{topics, ActionCommand, AgentStatus, ExecutorCommand, SimFeedback};
-use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
-use bibo_scene::{generate_scenes, GenOptions, WalkMap};
+use common::{standing, NodeInRoom};
 
 /// Polls `take` until it gives a message that `want` accepts, for at most `limit`.
 fn wait_for<T>(
@@ -34,37 +33,8 @@ fn wait_for<T>(
 /// (bedroom_0038/touch-11 of the offline benchmark).
 #[test]
 fn regression_an_executor_matching_after_the_first_command_waited_for_it_forever() {
-    std::env::set_var("ROS_DOMAIN_ID", "103");
-    std::env::remove_var("BIBO_DDS_NETWORKS");
-    let out = std::env::temp_dir().join(format!("bibo_late_executor_{}", std::process::id()));
-    let scenes = generate_scenes(
-        &GenOptions {
-            count: 1,
-            seed: 3,
-            living_room_share: 1.0,
-        },
-        &out,
-    )
-    .unwrap();
-    let scene = bibo_scene::load_scene(&scenes[0].dir).unwrap();
-    let walk = WalkMap::new(&scene, 0.3).unwrap();
-    let (here, there) = (walk.sample(1).unwrap(), walk.sample(2).unwrap());
-
-    let shutdown = Shutdown::new();
-    let args = NodeArgs::parse([
-        "--ros-args".to_string(),
-        "-p".into(),
-        format!("scene_dir:={}", scenes[0].dir.display()),
-    ])
-    .unwrap();
-    let node_shutdown = shutdown.clone();
-    let server = std::thread::spawn(move || {
-        bibo_state_machine::node::run_state_machine(
-            BiboNode::new("state_machine", &args, node_shutdown).unwrap(),
-        )
-    });
-
-    let mut me = BiboNode::new("script", &NodeArgs::default(), shutdown.clone()).unwrap();
+    let room = NodeInRoom::start("late_executor", 103);
+    let mut me = room.script();
     let commands = me
         .publisher::<ActionCommand>(&topics::ACTION_COMMAND)
         .unwrap();
@@ -86,34 +56,9 @@ fn regression_an_executor_matching_after_the_first_command_waited_for_it_forever
     std::thread::sleep(Duration::from_millis(500));
 
     // Frame 0 of a lockstep simulator, held until the action comes; no frame follows it.
-    let mut joints = [[here[0], here[1], 0.9]; NUM_JOINTS];
-    joints[Joint::LeftHip as usize][1] += 0.1;
-    joints[Joint::RightHip as usize][1] -= 0.1;
-    feedback
-        .publish(SimFeedback {
-            frame: 0,
-            joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-            joint_positions: joints.iter().flatten().copied().collect(),
-            root_pose: Pose {
-                position: Point::from_f32(joints[0]),
-                orientation: Quaternion::IDENTITY,
-            },
-            ..Default::default()
-        })
-        .unwrap();
+    feedback.publish(standing(0, room.here)).unwrap();
     std::thread::sleep(Duration::from_millis(500));
-    commands
-        .publish(ActionCommand {
-            id: "go".into(),
-            caption: "A person looks around.".into(),
-            interaction_type: ActionCommand::TYPE_DISTAL,
-            has_location: true,
-            location: Point::from_f32([there[0], there[1], 0.0]),
-            has_facing: true,
-            facing: Vector3::from_f32([1.0, 0.0, 0.0]),
-            ..Default::default()
-        })
-        .unwrap();
+    commands.publish(room.go()).unwrap();
     // The status goes out with the command for frame 0, which nobody was reading yet.
     let acting = wait_for(
         Duration::from_secs(20),
@@ -136,7 +81,5 @@ fn regression_an_executor_matching_after_the_first_command_waited_for_it_forever
         "navigating to the action first: {c:?}"
     );
 
-    shutdown.request();
-    server.join().unwrap().unwrap();
-    std::fs::remove_dir_all(&out).ok();
+    room.stop();
 }

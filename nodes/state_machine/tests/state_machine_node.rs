@@ -1,47 +1,17 @@
 //! The `state_machine` node over real DDS (loopback, domain 102): an action command and a
 //! feedback stream in, executor commands and agent statuses out.
 
+mod common;
+
 use std::time::{Duration, Instant};
 
-use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
-use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion, Vector3};
 use bibo_msgs::{topics, ActionCommand, ActionStatus, AgentStatus, ExecutorCommand, SimFeedback};
-use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
-use bibo_scene::{generate_scenes, GenOptions, WalkMap};
+use common::{standing, NodeInRoom};
 
 #[test]
 fn node_answers_feedback_with_commands_and_status() {
-    std::env::set_var("ROS_DOMAIN_ID", "102");
-    std::env::remove_var("BIBO_DDS_NETWORKS");
-    let out = std::env::temp_dir().join(format!("bibo_state_machine_node_{}", std::process::id()));
-    let scenes = generate_scenes(
-        &GenOptions {
-            count: 1,
-            seed: 3,
-            living_room_share: 1.0,
-        },
-        &out,
-    )
-    .unwrap();
-    let scene = bibo_scene::load_scene(&scenes[0].dir).unwrap();
-    let walk = WalkMap::new(&scene, 0.3).unwrap();
-    let (here, there) = (walk.sample(1).unwrap(), walk.sample(2).unwrap());
-
-    let shutdown = Shutdown::new();
-    let args = NodeArgs::parse([
-        "--ros-args".to_string(),
-        "-p".into(),
-        format!("scene_dir:={}", scenes[0].dir.display()),
-    ])
-    .unwrap();
-    let node_shutdown = shutdown.clone();
-    let server = std::thread::spawn(move || {
-        bibo_state_machine::node::run_state_machine(
-            BiboNode::new("state_machine", &args, node_shutdown).unwrap(),
-        )
-    });
-
-    let mut me = BiboNode::new("script", &NodeArgs::default(), shutdown.clone()).unwrap();
+    let room = NodeInRoom::start("state_machine_node", 102);
+    let mut me = room.script();
     let commands = me
         .publisher::<ActionCommand>(&topics::ACTION_COMMAND)
         .unwrap();
@@ -53,29 +23,7 @@ fn node_answers_feedback_with_commands_and_status() {
         .subscription::<AgentStatus>(&topics::AGENT_STATUS)
         .unwrap();
 
-    let go = ActionCommand {
-        id: "go".into(),
-        caption: "A person looks around.".into(),
-        interaction_type: ActionCommand::TYPE_DISTAL,
-        has_location: true,
-        location: Point::from_f32([there[0], there[1], 0.0]),
-        has_facing: true,
-        facing: Vector3::from_f32([1.0, 0.0, 0.0]),
-        ..Default::default()
-    };
-    let mut joints = [[here[0], here[1], 0.9]; NUM_JOINTS];
-    joints[Joint::LeftHip as usize][1] += 0.1;
-    joints[Joint::RightHip as usize][1] -= 0.1;
-    let frame = |f: u32| SimFeedback {
-        frame: f,
-        joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-        joint_positions: joints.iter().flatten().copied().collect(),
-        root_pose: Pose {
-            position: Point::from_f32(joints[0]),
-            orientation: Quaternion::IDENTITY,
-        },
-        ..Default::default()
-    };
+    let go = room.go();
     let start = Instant::now();
     let (mut got_command, mut got_status) = (None, None);
     let mut f = 0;
@@ -84,7 +32,7 @@ fn node_answers_feedback_with_commands_and_status() {
         && start.elapsed() < Duration::from_secs(30)
     {
         commands.publish(go.clone()).unwrap();
-        feedback.publish(frame(f)).unwrap();
+        feedback.publish(standing(f, room.here)).unwrap();
         f += 1;
         std::thread::sleep(Duration::from_millis(100));
         while let Some((c, _)) = executor.take().unwrap() {
@@ -113,7 +61,5 @@ fn node_answers_feedback_with_commands_and_status() {
     );
     assert_eq!(s.state, AgentStatus::STATE_NAVIGATING);
 
-    shutdown.request();
-    server.join().unwrap().unwrap();
-    std::fs::remove_dir_all(&out).ok();
+    room.stop();
 }
