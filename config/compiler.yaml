@@ -15,3 +15,4 @@ compiler:
     format_retries: 2              # most re-asks of a stage after a format violation
     max_reflections: 3             # most rollbacks with a reflection note per instruction
     fps: 20.0                      # simulation frame rate
+    image_labels: true             # false: stand pose and key-joint points asked as coordinates (ablation)

@@ -38,19 +38,13 @@ pub enum Planner {
 }
 
 /// The Table 2 ablations: which node parameter each one sets.
-const ABLATIONS: [(&str, Option<&str>); 6] = [
-    ("no voting", Some("compiler:instances=1")),
-    ("no image labels", None),
-    ("executed motion only", Some("executor:mode=executed_only")),
-    (
-        "generated motion only",
-        Some("executor:mode=generated_only"),
-    ),
-    ("no IK", Some("ik:enabled=false")),
-    (
-        "no speed control",
-        Some("state_machine:speed_control=false"),
-    ),
+const ABLATIONS: [(&str, &str); 6] = [
+    ("no voting", "compiler:instances=1"),
+    ("no image labels", "compiler:image_labels=false"),
+    ("executed motion only", "executor:mode=executed_only"),
+    ("generated motion only", "executor:mode=generated_only"),
+    ("no IK", "ik:enabled=false"),
+    ("no speed control", "state_machine:speed_control=false"),
 ];
 
 /// The `bibo eval` command line.
@@ -105,7 +99,8 @@ pub struct EvalArgs {
     /// Ablation: one analysis instance, no voting.
     #[arg(long)]
     pub no_voting: bool,
-    /// Ablation: views without object labels.
+    /// Ablation: no image labels; the stand pose and key-joint points are asked as
+    /// coordinates.
     #[arg(long)]
     pub no_image_labels: bool,
     /// Ablation: the executor conditions on executed motion only.
@@ -163,7 +158,7 @@ impl EvalArgs {
             .expect("clap requires --out without a subcommand")
     }
 
-    fn ablations(&self) -> Vec<(&'static str, Option<&'static str>)> {
+    fn ablations(&self) -> Vec<(&'static str, &'static str)> {
         let on = [
             self.no_voting,
             self.no_image_labels,
@@ -192,9 +187,6 @@ impl EvalArgs {
     fn params(&self) -> anyhow::Result<Vec<String>> {
         let mut params = Vec::new();
         for (name, param) in self.ablations() {
-            let param = param.ok_or_else(|| {
-                anyhow::anyhow!("ablation '{name}': no node has a parameter for it yet")
-            })?;
             if self.planner == Planner::Gt && param.starts_with("compiler:") {
                 anyhow::bail!(
                     "ablation '{name}' changes the compiler; --planner gt does not run it"

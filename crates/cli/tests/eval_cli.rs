@@ -271,7 +271,7 @@ fn bad_arguments_fail_at_once_with_the_flag_named() {
         ),
         (
             &["--scenes", ".", "--no-image-labels"],
-            "ablation 'no image labels'",
+            "ablation 'no image labels' changes the compiler; --planner gt does not run it",
         ),
         (&["--scenes", &broken_set], "livingroom_0000/scene.json"),
     ];

@@ -1,5 +1,6 @@
 //! Strict reading of VLM answers: the format pieces every stage's answer is made of (a marker
-//! between `>>>` and `<<<`, `Key: value` lines, lists, sentences, distances, yes/no). A
+//! between `>>>` and `<<<`, `Key: value` lines, lists, sentences, distances, yes/no, pixels,
+//! angles). A
 //! violation is a [`FormatError`] whose reason says what was expected, so the caller can roll
 //! back and ask again.
 
@@ -189,6 +190,42 @@ pub fn yes_no(value: &str, what: &str) -> Result<bool, FormatError> {
     }
 }
 
+/// A pixel `x, y` (or `(x, y)`) inside an image of `size` (width, height); `what` names the
+/// line in the error.
+pub fn pixel(value: &str, size: (u32, u32), what: &str) -> Result<[f64; 2], FormatError> {
+    let v = unquote(value).trim_matches(['(', ')', '[', ']', ' ']);
+    let parts: Vec<Option<f64>> = v
+        .split(',')
+        .map(|p| p.trim().trim_end_matches("px").trim().parse::<f64>().ok())
+        .collect();
+    let (w, h) = (f64::from(size.0), f64::from(size.1));
+    match parts.as_slice() {
+        [Some(x), Some(y)] if (0.0..w).contains(x) && (0.0..h).contains(y) => Ok([*x, *y]),
+        _ => bad(format!(
+            "'{what}' must be a pixel 'x, y' inside the {}x{} image, got '{value}'",
+            size.0, size.1
+        )),
+    }
+}
+
+/// An angle in degrees (`90`, `90 degrees`, `90°`), returned in radians; `what` names the
+/// line in the error.
+pub fn degrees(value: &str, what: &str) -> Result<f64, FormatError> {
+    let v = unquote(value).to_lowercase();
+    let num = v
+        .trim_end_matches("degrees")
+        .trim_end_matches("degree")
+        .trim_end_matches("deg")
+        .trim_end_matches('°')
+        .trim();
+    match num.parse::<f64>() {
+        Ok(d) if d.is_finite() => Ok(d.to_radians()),
+        _ => bad(format!(
+            "'{what}' must be an angle in degrees, got '{value}'"
+        )),
+    }
+}
+
 /// A whole number in `range`; `what` names it in the error.
 pub fn number_in(
     value: &str,
@@ -282,5 +319,25 @@ mod tests {
             .unwrap();
         assert_eq!(got, ["Jump", "Sit on the sofa1", "Sleep on bed1"]);
         assert!(sentences("  \n").is_err());
+    }
+
+    #[test]
+    fn pixels_lie_inside_the_image_and_angles_read_in_degrees() {
+        assert_eq!(pixel("120, 48", (512, 384), "pixel"), Ok([120.0, 48.0]));
+        assert_eq!(pixel("(10.5, 3px)", (512, 384), "pixel"), Ok([10.5, 3.0]));
+        for bad in ["512, 10", "10, -1", "10", "x, y", "1, 2, 3"] {
+            let e = pixel(bad, (512, 384), "pixel").unwrap_err();
+            assert!(e.0.contains("512x384") && e.0.contains(bad), "{e}");
+        }
+        assert_eq!(degrees("180", "facing"), Ok(std::f64::consts::PI));
+        assert_eq!(
+            degrees("90 degrees", "facing"),
+            Ok(std::f64::consts::FRAC_PI_2)
+        );
+        assert_eq!(degrees("-45°", "facing"), Ok(-std::f64::consts::FRAC_PI_4));
+        assert!(degrees("north", "facing")
+            .unwrap_err()
+            .0
+            .contains("'facing'"));
     }
 }

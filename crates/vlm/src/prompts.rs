@@ -38,11 +38,17 @@ pub enum Stage {
     JointTarget,
     /// Key-joint target for contact: grid label and whether to push (grid view).
     ContactPoint,
+    /// Without image labels: stand pixel and facing angle (bird's-eye map, no markers).
+    StandPose,
+    /// Without image labels: key-joint target pixel, direction, distance (view, no grid).
+    JointTargetPixel,
+    /// Without image labels: contact pixel and whether to push (view, no grid).
+    ContactPointPixel,
 }
 
 impl Stage {
     /// All stages.
-    pub const ALL: [Stage; 11] = [
+    pub const ALL: [Stage; 14] = [
         Stage::Refine,
         Stage::NextAction,
         Stage::NextActionTurn,
@@ -54,6 +60,9 @@ impl Stage {
         Stage::Facing,
         Stage::JointTarget,
         Stage::ContactPoint,
+        Stage::StandPose,
+        Stage::JointTargetPixel,
+        Stage::ContactPointPixel,
     ];
 
     /// File stem and name in logs.
@@ -70,6 +79,9 @@ impl Stage {
             Stage::Facing => "facing",
             Stage::JointTarget => "joint_target",
             Stage::ContactPoint => "contact_point",
+            Stage::StandPose => "stand_pose",
+            Stage::JointTargetPixel => "joint_target_pixel",
+            Stage::ContactPointPixel => "contact_point_pixel",
         }
     }
 
@@ -87,6 +99,9 @@ impl Stage {
             Stage::Facing => include_str!("../../../prompts/facing.txt"),
             Stage::JointTarget => include_str!("../../../prompts/joint_target.txt"),
             Stage::ContactPoint => include_str!("../../../prompts/contact_point.txt"),
+            Stage::StandPose => include_str!("../../../prompts/stand_pose.txt"),
+            Stage::JointTargetPixel => include_str!("../../../prompts/joint_target_pixel.txt"),
+            Stage::ContactPointPixel => include_str!("../../../prompts/contact_point_pixel.txt"),
         }
     }
 }

@@ -11,9 +11,10 @@
 //!    [`Attributes`] (roles, interaction type, key joints, IK), which the pipeline votes on.
 //! 4. Pose: [`Backend::direction`] (a [`DirectionLabel`] around the anchor), then for distal
 //!    actions [`Backend::distance`] (a [`DistanceLabel`]) and [`Backend::facing`] (a
-//!    [`FacingLabel`]).
-//! 5. [`Backend::key_joint`]: per key joint a [`GridLabel`] on the target, and a
-//!    [`JointDirection`] and distance from that point.
+//!    [`FacingLabel`]). Without image labels (the paper's ablation) [`Backend::stand_pose`]
+//!    answers the stand point and facing as coordinates instead.
+//! 5. [`Backend::key_joint`]: per key joint a [`GridLabel`] on the target (without image
+//!    labels: the point itself), and a [`JointDirection`] and distance from that point.
 //!
 //! Label meanings are [`bibo_core::labels`]. Every query carries a [`StageContext`]: the
 //! scene (for rendering views), the instruction, the agent's state and the conversation's
@@ -44,6 +45,8 @@ pub enum Stage {
     Distance,
     /// Agent pose: facing arrow.
     Facing,
+    /// Agent pose without image labels: stand point and facing as coordinates.
+    StandPose,
     /// Key-joint generation.
     KeyJoint,
 }
@@ -58,6 +61,7 @@ impl Stage {
             Stage::Direction => "direction",
             Stage::Distance => "distance",
             Stage::Facing => "facing",
+            Stage::StandPose => "stand_pose",
             Stage::KeyJoint => "key_joint",
         }
     }
@@ -153,6 +157,13 @@ pub struct StageContext {
     pub agent: AgentSnapshot,
     /// Reflection notes of this conversation, oldest first.
     pub notes: Vec<ReflectionNote>,
+}
+
+impl StageContext {
+    /// Whether the agent has a current action other than `action` (e.g. it is seated).
+    pub fn busy_besides(&self, action: &str) -> bool {
+        self.agent.actions.iter().any(|a| a.action != action)
+    }
 }
 
 /// Stage 1: refine the instruction into clear single-verb instructions.
@@ -349,25 +360,41 @@ pub struct Attributes {
     pub use_ik: bool,
 }
 
-/// Stage 4a: where around the anchor to stand (non-distal: the label is the stand point).
+/// What every pose query carries: the action and the objects the agent is placed around.
 #[derive(Debug, Clone)]
-pub struct DirectionQuery {
+pub struct PoseQuery {
     /// Scene, instruction, agent, notes.
     pub ctx: StageContext,
     /// The action being planned (stage 2's text).
     pub action: String,
     /// Motion caption, merged with the ongoing actions' when concurrent.
     pub caption: String,
-    /// The anchor object's name; labels are around it.
+    /// The anchor object's name; the agent is placed around it.
     pub anchor: String,
     /// The target object's name when it differs from the anchor.
     pub target: Option<String>,
     /// Anchors of the ongoing actions, for views centred on all of them.
     pub other_anchors: Vec<String>,
-    /// The interaction type (non-distal: the label is a stand location).
+    /// The interaction type (non-distal: the agent stands next to the anchor).
     pub interaction: InteractionKind,
+}
+
+/// Stage 4a: where around the anchor to stand (non-distal: the label is the stand point).
+#[derive(Debug, Clone)]
+pub struct DirectionQuery {
+    /// The action and its objects.
+    pub pose: PoseQuery,
     /// Labels whose marker lies on free floor; an answer must be one of these.
     pub available: Vec<DirectionLabel>,
+}
+
+/// The stand pose without image labels ([`Backend::stand_pose`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StandPoseAnswer {
+    /// The stand point on the floor, world frame.
+    pub stand: [f32; 2],
+    /// The facing there, world yaw in radians (0: +X, counter-clockwise).
+    pub yaw: f32,
 }
 
 /// Stage 4b (distal only): how far along the chosen direction.
@@ -438,6 +465,9 @@ pub struct JointQuery {
     pub stand: [f32; 2],
     /// The unit facing at the stand point, world frame.
     pub facing: [f32; 2],
+    /// The view carries the numbered grid (image labels); without it the backend names the
+    /// point itself, in `surface_point`.
+    pub grid: bool,
 }
 
 /// Stage 5's answer.
@@ -445,17 +475,17 @@ pub struct JointQuery {
 pub struct JointAnswer {
     /// The part of the object meant, in words (e.g. "seat cushion").
     pub target_point: String,
-    /// The grid cell on the object.
-    pub cell: GridLabel,
+    /// The grid cell on the object; `None` when the view had no grid.
+    pub cell: Option<GridLabel>,
     /// Direction of the joint from the point ([`JointMode::Full`] only).
     pub direction: Option<JointDirection>,
     /// Metres from the point ([`JointMode::Full`] only).
     pub distance: Option<f32>,
     /// Push on the object ([`JointMode::Surface`]).
     pub exert_force: bool,
-    /// The cell's point on the object's surface, world frame, when the backend resolved it
-    /// itself (a renderer's back-projection); otherwise the pipeline resolves `cell` with
-    /// [`crate::grid`]'s view of the object.
+    /// The point on the object's surface, world frame, when the backend resolved it itself
+    /// (a renderer's back-projection, or the point asked for without a grid); otherwise the
+    /// pipeline resolves `cell` with [`crate::grid`]'s view of the object.
     pub surface_point: Option<[f32; 3]>,
 }
 
@@ -504,7 +534,11 @@ pub trait Backend: Send {
     /// Stage 4c: a facing arrow.
     fn facing(&mut self, query: &FacingQuery) -> Result<FacingLabel, StageError>;
 
-    /// Stage 5: one key joint's target.
+    /// Stage 4 without image labels: the stand point and facing as coordinates (the pipeline
+    /// checks the point is free floor).
+    fn stand_pose(&mut self, query: &PoseQuery) -> Result<StandPoseAnswer, StageError>;
+
+    /// Stage 5: one key joint's target (a grid cell, or without `query.grid` the point).
     fn key_joint(&mut self, query: &JointQuery) -> Result<JointAnswer, StageError>;
 
     /// The exchanges since the last call (prompts, raw answers, images), for the saved

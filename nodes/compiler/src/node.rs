@@ -262,6 +262,12 @@ mod tests {
         let p = params("scene_dir: /tmp/s\nbackend: offline\n").unwrap();
         assert_eq!(p.max_instruction_bytes, MAX_INSTRUCTION_BYTES);
         assert_eq!(p.pipeline, PipelineParams::default());
+        assert!(p.pipeline.image_labels);
+        // `bibo eval --no-image-labels` sets this one.
+        let p = params("image_labels: false\n").unwrap();
+        assert!(!p.pipeline.image_labels);
+        let e = params("image_labels: maybe\n").unwrap_err();
+        assert!(e.to_string().contains("image_labels"), "{e}");
         let e = params("scene_dir: /tmp/s\nreplan_frame: 10\n").unwrap_err();
         assert!(e.to_string().contains("replan_frame"), "{e}");
         let e = params("max_instruction_bytes: -3\n").unwrap_err();

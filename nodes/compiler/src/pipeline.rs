@@ -8,7 +8,9 @@
 //! beyond the anchor for non-distal actions; distal: distance label and facing arrow) and
 //! key-joint generation (objects under 0.25 m on every side: their centre; larger ones: a
 //! surface point, pushing when the backend says force is needed; the state machine moves a
-//! pushing target to the centre once the joint is there).
+//! pushing target to the centre once the joint is there). Without image labels
+//! (`image_labels: false`, the paper's ablation) pose reasoning is one stand-pose question
+//! answered in world coordinates, and the key-joint questions show no grid.
 //!
 //! Rule-based reflection: an answer in the wrong format is asked again (at most
 //! `format_retries` times, no note); a conflict or implausible answer (an object the scene
@@ -31,7 +33,8 @@ use serde::{Deserialize, Serialize};
 use crate::backend::{
     ActionReport, AgentSnapshot, AttributeQuery, Attributes, Backend, DirectionQuery,
     DistanceQuery, Exchange, FacingQuery, InteractionKind, JointMode, JointQuery, KeyJoint,
-    PlanAnswer, PlanQuery, Progress, RefineQuery, ReflectionNote, Stage, StageContext, StageError,
+    PlanAnswer, PlanQuery, PoseQuery, Progress, RefineQuery, ReflectionNote, Stage, StageContext,
+    StageError,
 };
 use crate::conflict::conflict;
 use crate::grid::ObjectGrid;
@@ -63,6 +66,10 @@ pub struct PipelineParams {
     pub max_reflections: usize,
     /// Frames per second of the simulation (elapsed time in the agent's state).
     pub fps: f32,
+    /// Ask for image labels (direction and distance markers, facing arrows, the key-joint
+    /// grid); false: the stand pose and joint points are asked as coordinates (the paper's
+    /// "w/o image labels" ablation).
+    pub image_labels: bool,
 }
 
 impl Default for PipelineParams {
@@ -74,6 +81,7 @@ impl Default for PipelineParams {
             format_retries: 2,
             max_reflections: 3,
             fps: 20.0,
+            image_labels: true,
         }
     }
 }
@@ -641,19 +649,24 @@ impl Pipeline {
                 ([local[0], local[1]], stand, facing, hips)
             }
             None => {
+                let pose = PoseQuery {
+                    ctx: ctx.clone(),
+                    action: action.to_string(),
+                    caption: caption.clone(),
+                    anchor: anchor_name.clone(),
+                    target,
+                    other_anchors,
+                    interaction: attrs.interaction,
+                };
                 let StandPose {
                     location,
                     stand,
                     facing,
-                } = self.reason_pose(
-                    &ctx,
-                    action,
-                    &caption,
-                    &attrs,
-                    &anchor,
-                    &target,
-                    other_anchors,
-                )?;
+                } = if self.params.image_labels {
+                    self.reason_pose(pose, &anchor)?
+                } else {
+                    self.ask_stand_pose(&pose, &anchor)?
+                };
                 (location, stand, facing, stand)
             }
         };
@@ -692,21 +705,13 @@ impl Pipeline {
 
     /// Pose reasoning: direction, (distal) distance and facing → stand point in the anchor's
     /// frame, and stand point and facing in the world.
-    #[allow(clippy::too_many_arguments)]
-    fn reason_pose(
-        &mut self,
-        ctx: &StageContext,
-        action: &str,
-        caption: &str,
-        attrs: &Attributes,
-        anchor: &SceneObject,
-        target: &Option<String>,
-        other_anchors: Vec<String>,
-    ) -> Result<StandPose, Failure> {
+    fn reason_pose(&mut self, pose: PoseQuery, anchor: &SceneObject) -> Result<StandPose, Failure> {
+        // The query moves into the direction question; keep what later stages need.
+        let action = &pose.action.clone();
         let anchor_name = anchor.name.clone();
-        let caption = caption.to_string();
+        let caption = pose.caption.clone();
         let size = [anchor.size[0], anchor.size[1]];
-        let distal = attrs.interaction == InteractionKind::Distal;
+        let distal = pose.interaction == InteractionKind::Distal;
         let reachable = |l: DirectionLabel| {
             if distal {
                 DistanceLabel::first(DISTANCE_LABELS)
@@ -723,13 +728,7 @@ impl Pipeline {
             )));
         }
         let dq = DirectionQuery {
-            ctx: ctx.clone(),
-            action: action.to_string(),
-            caption: caption.clone(),
-            anchor: anchor_name.clone(),
-            target: target.clone(),
-            other_anchors,
-            interaction: attrs.interaction,
+            pose,
             available: available.clone(),
         };
         let direction = self.ask(
@@ -738,6 +737,7 @@ impl Pipeline {
             serde_json::json!({ "anchor": anchor_name, "caption": caption, "available": available }),
             |b| b.direction(&dq),
         )?;
+        let DirectionQuery { pose, .. } = dq;
         if !available.contains(&direction) {
             return Err(note(
                 Stage::Direction,
@@ -751,11 +751,11 @@ impl Pipeline {
                 .filter(|d| self.free(anchor, d.point(direction, size)).is_some())
                 .collect();
             let q = DistanceQuery {
-                ctx: ctx.clone(),
+                ctx: pose.ctx.clone(),
                 action: action.to_string(),
                 caption: caption.clone(),
                 anchor: anchor_name.clone(),
-                target: target.clone(),
+                target: pose.target.clone(),
                 direction,
                 available: offered.clone(),
             };
@@ -781,12 +781,12 @@ impl Pipeline {
             .free(anchor, location)
             .expect("offered labels lie on free floor");
         let fq = FacingQuery {
-            ctx: ctx.clone(),
+            ctx: pose.ctx,
             action: action.to_string(),
-            caption: caption.clone(),
-            anchor: anchor_name.clone(),
-            target: target.clone(),
-            interaction: attrs.interaction,
+            caption,
+            anchor: anchor_name,
+            target: pose.target.clone(),
+            interaction: pose.interaction,
             stand,
         };
         let facing_label: FacingLabel = self.ask(
@@ -795,7 +795,8 @@ impl Pipeline {
             serde_json::json!({ "stand": stand }),
             |b| b.facing(&fq),
         )?;
-        let faced = target
+        let faced = pose
+            .target
             .as_deref()
             .and_then(|t| self.scene.object(t))
             .unwrap_or(anchor)
@@ -805,6 +806,45 @@ impl Pipeline {
             location,
             stand,
             facing,
+        })
+    }
+
+    /// Pose without image labels: the stand point and facing asked as coordinates; a point
+    /// off the free floor is rolled back with a note.
+    fn ask_stand_pose(
+        &mut self,
+        pose: &PoseQuery,
+        anchor: &SceneObject,
+    ) -> Result<StandPose, Failure> {
+        let action = pose.action.as_str();
+        let answer = self.ask(
+            Stage::StandPose,
+            action,
+            serde_json::json!({ "anchor": pose.anchor, "caption": pose.caption }),
+            |b| b.stand_pose(pose),
+        )?;
+        let [x, y] = answer.stand;
+        if !(x.is_finite() && y.is_finite() && answer.yaw.is_finite()) {
+            return Err(Failure::Fatal(format!(
+                "{}: the stand pose is not finite: {answer:?}",
+                Stage::StandPose
+            )));
+        }
+        if !self.map.is_free_at(answer.stand) {
+            return Err(note(
+                Stage::StandPose,
+                action,
+                format!(
+                    "({x:.2}, {y:.2}) is not free floor: it is inside or too close to an object, or outside the room"
+                ),
+                vec![format!("choose a point on the open floor near {}", anchor.name)],
+            ));
+        }
+        let local = anchor.placement.to_local([x, y, 0.0]);
+        Ok(StandPose {
+            location: [local[0], local[1]],
+            stand: answer.stand,
+            facing: [answer.yaw.cos(), answer.yaw.sin()],
         })
     }
 
@@ -877,6 +917,7 @@ impl Pipeline {
                     mode,
                     stand,
                     facing,
+                    grid: self.params.image_labels,
                 };
                 let a = self.ask(
                     Stage::KeyJoint,
@@ -884,7 +925,20 @@ impl Pipeline {
                     serde_json::json!({ "object": object_name, "joint": joint, "mode": mode, "stand": stand }),
                     |b| b.key_joint(&q),
                 )?;
-                let surface = a.surface_point.unwrap_or_else(|| grid.cell_point(a.cell));
+                let Some(surface) = a
+                    .surface_point
+                    .or_else(|| a.cell.map(|c| grid.cell_point(c)))
+                else {
+                    return Err(note(
+                        Stage::KeyJoint,
+                        action,
+                        format!(
+                            "the {} target names no point on {object_name}",
+                            joint.name()
+                        ),
+                        vec!["name a point on the object".into()],
+                    ));
+                };
                 let offset = match (mode, a.direction, a.distance) {
                     (JointMode::Full, Some(d), Some(m)) if m.is_finite() && m >= 0.0 => {
                         let (normal, inward) = grid.normal_and_inward(surface);

@@ -2,7 +2,7 @@
 //! conflict and implausible-geometry reflections (bounded), small objects grasped at their
 //! centre, and the planning triggers.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use bibo_compiler::backend::*;
 use bibo_compiler::{CompilerState, OfflinePlanner, Pipeline, PipelineParams, Trigger};
@@ -77,8 +77,13 @@ struct Scripted {
     plan: Vec<PlanAnswer>,
     /// Direction answers, in order, before the offline planner's.
     directions: Vec<Result<DirectionLabel, StageError>>,
+    /// Stand-pose answers, in order, before the offline planner's.
+    stand_poses: Vec<StandPoseAnswer>,
     /// A key-joint surface point to answer with, world frame.
     joint_point: Option<[f32; 3]>,
+    /// Whether each key-joint query had the grid, in order (shared: the pipeline owns the
+    /// backend).
+    joint_grids: Arc<Mutex<Vec<bool>>>,
     /// Every next-action query's notes, in order.
     seen_notes: Vec<Vec<ReflectionNote>>,
     key_joint_calls: usize,
@@ -113,8 +118,15 @@ impl Backend for Scripted {
     fn facing(&mut self, q: &FacingQuery) -> Result<FacingLabel, StageError> {
         self.offline.facing(q)
     }
+    fn stand_pose(&mut self, q: &PoseQuery) -> Result<StandPoseAnswer, StageError> {
+        if self.stand_poses.is_empty() {
+            return self.offline.stand_pose(q);
+        }
+        Ok(self.stand_poses.remove(0))
+    }
     fn key_joint(&mut self, q: &JointQuery) -> Result<JointAnswer, StageError> {
         self.key_joint_calls += 1;
+        self.joint_grids.lock().unwrap().push(q.grid);
         let mut a = self.offline.key_joint(q)?;
         if let Some(p) = self.joint_point {
             a.surface_point = Some(p);
@@ -124,9 +136,20 @@ impl Backend for Scripted {
 }
 
 fn pipeline(backend: Scripted) -> Pipeline {
+    pipeline_with(backend, PipelineParams::default())
+}
+
+fn pipeline_with(backend: Scripted, params: PipelineParams) -> Pipeline {
     let scene = room();
     let map = ObstacleMap::build(&scene, &NavigatorParams::default()).unwrap();
-    Pipeline::new(Box::new(backend), scene, map, PipelineParams::default())
+    Pipeline::new(Box::new(backend), scene, map, params)
+}
+
+fn without_labels() -> PipelineParams {
+    PipelineParams {
+        image_labels: false,
+        ..Default::default()
+    }
 }
 
 fn starts(commands: &[ActionCommand]) -> Vec<&str> {
@@ -387,4 +410,144 @@ fn seated_the_body_stays_put_and_sits_at_the_end_near_the_lamp() {
         (h[0] - hips.x as f32).hypot(h[1] - hips.y as f32) < 1.2,
         "{h:?}"
     );
+}
+
+#[test]
+fn without_image_labels_the_pose_and_the_joint_points_are_asked_as_coordinates() {
+    let scene = room();
+    let labelled = pipeline(Scripted::default()).on_instruction("Sit on sofa1");
+    let mut p = pipeline_with(Scripted::default(), without_labels());
+    let out = p.on_instruction("Sit on sofa1");
+    assert_eq!(starts(&out.commands), vec!["sofa1"]);
+    let stages: Vec<Stage> = out.log.iter().map(|l| l.stage).collect();
+    assert!(stages.contains(&Stage::StandPose), "{stages:?}");
+    assert!(
+        !stages
+            .iter()
+            .any(|s| matches!(s, Stage::Direction | Stage::Distance | Stage::Facing)),
+        "no label stage is asked: {stages:?}"
+    );
+    // The offline planner's coordinates are its label rule's point: the same stand pose.
+    let (a, b) = (&labelled.commands[0], &out.commands[0]);
+    assert!(
+        (a.location.x - b.location.x).abs() < 1e-5 && (a.location.y - b.location.y).abs() < 1e-5,
+        "{:?} against {:?}",
+        a.location,
+        b.location
+    );
+    assert!((a.facing.x - b.facing.x).abs() < 1e-5 && (a.facing.y - b.facing.y).abs() < 1e-5);
+    // The hips go on the seat's top, asked without a grid.
+    let hips = scene
+        .object("sofa1")
+        .unwrap()
+        .placement
+        .to_world(b.joint_targets[0].position.to_f32());
+    assert!(hips[0].abs() < 0.45 && hips[1].abs() < 1.0, "{hips:?}");
+    assert!((hips[2] - 0.55).abs() < 1e-3, "{hips:?}");
+}
+
+#[test]
+fn the_key_joint_query_has_the_grid_only_with_image_labels() {
+    for (params, grid) in [(PipelineParams::default(), true), (without_labels(), false)] {
+        let grids = Arc::new(Mutex::new(Vec::new()));
+        let mut p = pipeline_with(
+            Scripted {
+                joint_grids: grids.clone(),
+                ..Default::default()
+            },
+            params,
+        );
+        let out = p.on_instruction("Turn on floor lamp1");
+        assert_eq!(starts(&out.commands), vec!["floor lamp1"]);
+        assert_eq!(*grids.lock().unwrap(), vec![grid]);
+    }
+}
+
+#[test]
+fn a_stand_point_off_the_free_floor_is_rolled_back_with_a_note() {
+    let mut p = pipeline_with(
+        Scripted {
+            // The sofa's middle, then a point outside the room.
+            stand_poses: vec![
+                StandPoseAnswer {
+                    stand: [0.0, 0.0],
+                    yaw: 0.0,
+                },
+                StandPoseAnswer {
+                    stand: [7.0, 0.0],
+                    yaw: 0.0,
+                },
+            ],
+            ..Default::default()
+        },
+        without_labels(),
+    );
+    let out = p.on_instruction("Sit on sofa1");
+    assert_eq!(
+        starts(&out.commands),
+        vec!["sofa1"],
+        "started on the third try"
+    );
+    let notes = &out
+        .log
+        .iter()
+        .rev()
+        .find(|l| l.stage == Stage::NextAction)
+        .unwrap()
+        .query["notes"];
+    let notes: Vec<ReflectionNote> = serde_json::from_value(notes.clone()).unwrap();
+    assert_eq!(notes.len(), 2, "{notes:?}");
+    for (n, at) in notes.iter().zip(["(0.00, 0.00)", "(7.00, 0.00)"]) {
+        assert_eq!(n.stage, Stage::StandPose);
+        assert!(
+            n.reason.starts_with(at) && n.reason.contains("is not free floor"),
+            "{n:?}"
+        );
+        assert!(n.fixes[0].contains("open floor near sofa1"), "{n:?}");
+    }
+}
+
+#[test]
+fn the_offline_planner_without_labels_takes_its_next_side_after_each_rejection() {
+    let scene = room();
+    let mut offline = OfflinePlanner;
+    let mut pose = PoseQuery {
+        ctx: StageContext {
+            scene: scene.clone(),
+            instruction: "Sit on sofa1".into(),
+            agent: AgentSnapshot::default(),
+            notes: vec![],
+        },
+        action: "Sit on sofa1.".into(),
+        caption: "A person sits down on the sofa.".into(),
+        anchor: "sofa1".into(),
+        target: Some("sofa1".into()),
+        other_anchors: vec![],
+        interaction: InteractionKind::Contact,
+    };
+    let sofa = scene.object("sofa1").unwrap();
+    let mut left: Vec<DirectionLabel> = DirectionLabel::all().collect();
+    for rejected in 0..3 {
+        // With labels, the same rule over the sides not yet turned down.
+        let label = offline
+            .direction(&DirectionQuery {
+                pose: pose.clone(),
+                available: left.clone(),
+            })
+            .unwrap();
+        let local = label.stand_point([sofa.size[0], sofa.size[1]]);
+        let want = sofa.placement.to_world([local[0], local[1], 0.0]);
+        let got = offline.stand_pose(&pose).unwrap();
+        assert!(
+            (got.stand[0] - want[0]).abs() < 1e-5 && (got.stand[1] - want[1]).abs() < 1e-5,
+            "after {rejected} rejections: {got:?}, label {label} at {want:?}"
+        );
+        left.retain(|&l| l != label);
+        pose.ctx.notes.push(ReflectionNote {
+            stage: Stage::StandPose,
+            action: pose.action.clone(),
+            reason: "not free floor".into(),
+            fixes: vec![],
+        });
+    }
 }

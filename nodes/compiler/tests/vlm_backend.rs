@@ -49,6 +49,42 @@ fn ctx(scene: &Arc<Scene>, notes: Vec<ReflectionNote>) -> StageContext {
     }
 }
 
+/// The pose query of sitting on sofa1.
+fn sit_on_sofa(scene: &Arc<Scene>) -> PoseQuery {
+    PoseQuery {
+        ctx: ctx(scene, vec![]),
+        action: "Sitting on sofa1.".into(),
+        caption: "A person sits down on the sofa.".into(),
+        anchor: "sofa1".into(),
+        target: None,
+        other_anchors: vec![],
+        interaction: InteractionKind::Contact,
+    }
+}
+
+/// A key-joint query on sofa1 from 0.6 m in front of it.
+fn sofa_joint(scene: &Arc<Scene>, joint: KeyJoint, mode: JointMode, grid: bool) -> JointQuery {
+    let sofa = scene.object("sofa1").unwrap();
+    let front = sofa
+        .placement
+        .to_world([sofa.size[0] / 2.0 + 0.6, 0.0, 0.0]);
+    let (action, caption) = match joint {
+        KeyJoint::Pelvis => ("Sitting on sofa1.", "A person sits down on the sofa."),
+        _ => ("Touching sofa1.", "A person touches the sofa."),
+    };
+    JointQuery {
+        ctx: ctx(scene, vec![]),
+        action: action.into(),
+        caption: caption.into(),
+        object: "sofa1".into(),
+        joint,
+        mode,
+        stand: [front[0], front[1]],
+        facing: [1.0, 0.0],
+        grid,
+    }
+}
+
 /// Decodes a PNG and returns (width, height).
 fn png_size(bytes: &[u8]) -> (u32, u32) {
     let reader = png::Decoder::new(std::io::Cursor::new(bytes.to_vec()))
@@ -109,13 +145,7 @@ fn direction_sends_the_anchor_views_and_reads_the_marker() {
     let scene = scene();
     let sofa = scene.object("sofa1").unwrap().id;
     let query = DirectionQuery {
-        ctx: ctx(&scene, vec![]),
-        action: "Sitting on sofa1.".into(),
-        caption: "A person sits down on the sofa.".into(),
-        anchor: "sofa1".into(),
-        target: None,
-        other_anchors: vec![],
-        interaction: InteractionKind::Contact,
+        pose: sit_on_sofa(&scene),
         available: [1, 3, 7]
             .iter()
             .map(|&n| DirectionLabel::new(n).unwrap())
@@ -360,24 +390,12 @@ fn key_joint_targets_resolve_the_grid_label_on_the_object() {
     let server = ScriptedServer::start(script).unwrap();
     let scene = scene();
     let sofa = scene.object("sofa1").unwrap().clone();
-    let front = sofa
-        .placement
-        .to_world([sofa.size[0] / 2.0 + 0.6, 0.0, 0.0]);
-    let query = JointQuery {
-        ctx: ctx(&scene, vec![]),
-        action: "Touching sofa1.".into(),
-        caption: "A person touches the sofa.".into(),
-        object: "sofa1".into(),
-        joint: KeyJoint::RightHand,
-        mode: JointMode::Full,
-        stand: [front[0], front[1]],
-        facing: [1.0, 0.0],
-    };
+    let query = sofa_joint(&scene, KeyJoint::RightHand, JointMode::Full, true);
     let mut b = backend(&server);
     let got = b.key_joint(&query).unwrap();
     assert_eq!(
-        (got.cell.number(), got.direction, got.distance),
-        (36, Some(JointDirection::Up), Some(0.1))
+        (got.cell.map(|c| c.number()), got.direction, got.distance),
+        (Some(36), Some(JointDirection::Up), Some(0.1))
     );
     let view =
         bibo_render::grid_view_with(&scene, sofa.id, &bibo_render::GridOptions { direction: 1 })
@@ -441,33 +459,123 @@ fn contact_targets_ask_for_force_instead_of_direction_and_distance() {
     );
     let server = ScriptedServer::start(script).unwrap();
     let scene = scene();
-    let sofa = scene.object("sofa1").unwrap().clone();
-    let front = sofa
-        .placement
-        .to_world([sofa.size[0] / 2.0 + 0.6, 0.0, 0.0]);
-    let query = JointQuery {
-        ctx: ctx(&scene, vec![]),
-        action: "Sitting on sofa1.".into(),
-        caption: "A person sits down on the sofa.".into(),
-        object: "sofa1".into(),
-        joint: KeyJoint::Pelvis,
-        mode: JointMode::Surface,
-        stand: [front[0], front[1]],
-        facing: [1.0, 0.0],
-    };
+    let query = sofa_joint(&scene, KeyJoint::Pelvis, JointMode::Surface, true);
     let got = backend(&server).key_joint(&query).unwrap();
     assert_eq!(
         (
-            got.cell.number(),
+            got.cell.map(|c| c.number()),
             got.exert_force,
             got.direction,
             got.distance
         ),
-        (36, true, None, None)
+        (Some(36), true, None, None)
     );
     let text = only(&server).all_text();
     assert!(
         text.contains("- Force: yes if your pelvis has to press") && !text.contains("Direction:"),
+        "{text}"
+    );
+}
+
+#[test]
+fn without_image_labels_the_stand_pose_is_a_pixel_of_the_bare_map_and_an_angle() {
+    let scene = scene();
+    let sofa = scene.object("sofa1").unwrap().clone();
+    let map = bibo_render::birds_eye(
+        &scene,
+        &bibo_render::BirdsEyeOptions {
+            target: Some(sofa.id),
+            anchor: Some(sofa.id),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let front = sofa
+        .placement
+        .to_world([sofa.size[0] / 2.0 + 0.5, 0.0, 0.0]);
+    let (px, py) = map.to_pixel([f64::from(front[0]), f64::from(front[1])]);
+    let script = Script::new().on(
+        "- Position: x, y",
+        [
+            Reply::answer(format!(
+                "- Position: {px:.1}, {py:.1}\n- Facing: 180 degrees"
+            )),
+            Reply::answer("- Position: 9999, 5\n- Facing: 0"),
+        ],
+    );
+    let server = ScriptedServer::start(script).unwrap();
+    let mut b = backend(&server);
+    let query = sit_on_sofa(&scene);
+    let got = b.stand_pose(&query).unwrap();
+    let gap = (got.stand[0] - front[0]).hypot(got.stand[1] - front[1]);
+    assert!(gap < 0.01, "{got:?} against {front:?}");
+    assert!((got.yaw - std::f32::consts::PI).abs() < 1e-6, "{got:?}");
+    let err = b.stand_pose(&query).unwrap_err();
+    assert!(
+        matches!(&err, StageError::Format(r) if r.contains("'position'")),
+        "{err:?}"
+    );
+    let r = &server.requests()[0];
+    assert_eq!(
+        r.images,
+        vec![bibo_render::to_png(&map.image)],
+        "the map without stand points or arrows"
+    );
+    let (w, h) = png_size(&r.images[0]);
+    let text = r.all_text();
+    assert!(
+        text.contains(&format!("{w} pixels wide and {h}"))
+            && text.contains("you stand right next to the sofa1")
+            && !text.contains(">>>"),
+        "{text}"
+    );
+}
+
+#[test]
+fn without_image_labels_a_key_joint_is_a_pixel_of_the_bare_view() {
+    let scene = scene();
+    let sofa = scene.object("sofa1").unwrap().clone();
+    let view =
+        bibo_render::grid_view_with(&scene, sofa.id, &bibo_render::GridOptions { direction: 1 })
+            .unwrap();
+    let (x, y) = view.cells[35].pixel.expect("cell 36 is on the sofa");
+    let script = Script::new().on(
+        "touches the sofa1",
+        [
+            Reply::answer(format!(
+                "- Target Point: seat\n- Pixel: {x}, {y}\n- Force: yes"
+            )),
+            Reply::answer("- Target Point: seat\n- Pixel: 0, 0\n- Force: yes"),
+        ],
+    );
+    let server = ScriptedServer::start(script).unwrap();
+    let query = sofa_joint(&scene, KeyJoint::Pelvis, JointMode::Surface, false);
+    let mut b = backend(&server);
+    let got = b.key_joint(&query).unwrap();
+    let p = view.view.world_at(x, y).unwrap();
+    assert_eq!(
+        (got.cell, got.exert_force, got.surface_point),
+        (None, true, Some([p[0] as f32, p[1] as f32, p[2] as f32]))
+    );
+    assert_ne!(
+        view.view.object_at(0, 0),
+        Some(sofa.id),
+        "the corner is off the sofa"
+    );
+    let err = b.key_joint(&query).unwrap_err();
+    assert!(
+        matches!(&err, StageError::Format(r) if r.contains("pixel (0, 0) is not on the sofa1")),
+        "{err:?}"
+    );
+    let r = &server.requests()[0];
+    assert_eq!(
+        r.images,
+        vec![bibo_render::to_png(&view.view.image)],
+        "the front view without its grid"
+    );
+    let text = r.all_text();
+    assert!(
+        text.contains("- Pixel: x, y") && !text.contains("numbered labels"),
         "{text}"
     );
 }

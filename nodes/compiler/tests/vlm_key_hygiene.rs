@@ -7,7 +7,7 @@ mod common;
 
 use bibo_compiler::record::StepWriter;
 use bibo_compiler::vlm::VlmBackend;
-use bibo_compiler::CompilerState;
+use bibo_compiler::{CompilerState, PipelineParams};
 use bibo_vlm::scripted::{Reply, Script, ScriptedServer};
 use common::{config, details, pipeline_with, scene, sitting_on};
 use std::io::Write;
@@ -74,7 +74,7 @@ fn saved_steps_and_logs_never_contain_the_api_key() {
         ..config(&server)
     })
     .unwrap();
-    let mut pipeline = pipeline_with(backend, &scene);
+    let mut pipeline = pipeline_with(backend, &scene, PipelineParams::default());
     let out = pipeline.on_instruction("Sit on the sofa");
 
     let CompilerState::Failed(why) = &out.state else {

@@ -6,7 +6,7 @@ mod common;
 
 use bibo_compiler::{CompilerState, PipelineParams, Stage};
 use bibo_vlm::scripted::{Reply, Script, ScriptedServer};
-use common::{details, pipeline, scene, sitting_on, starts};
+use common::{details, free_labels, pipeline, pipeline_without_labels, scene, sitting_on, starts};
 
 #[test]
 fn a_format_violation_is_asked_again_and_the_action_still_compiles() {
@@ -169,4 +169,104 @@ fn an_answer_never_in_format_ends_in_a_failed_state_after_the_re_asks() {
     );
     let retries = PipelineParams::default().format_retries;
     assert_eq!(server.requests().len(), 1 + 1 + retries);
+}
+
+#[test]
+fn without_image_labels_a_stand_pixel_off_the_floor_reflects_and_the_next_one_compiles() {
+    let scene = scene();
+    let sofa = scene.object("sofa1").unwrap().clone();
+    let (_, map) = bibo_compiler::vlm::images::plain_map(&scene, &sofa, &sofa).unwrap();
+    let pixel_of = |local: [f32; 2]| {
+        let w = sofa.placement.to_world([local[0], local[1], 0.0]);
+        map.to_pixel([f64::from(w[0]), f64::from(w[1])])
+    };
+    // The sofa's middle first, then the stand point of a free side.
+    let (inside_x, inside_y) = pixel_of([0.0, 0.0]);
+    let (direction, _) = free_labels(&scene, "sofa1");
+    let stand = direction.stand_point([sofa.size[0], sofa.size[1]]);
+    let (free_x, free_y) = pixel_of(stand);
+    let view = bibo_render::grid_view_with(
+        &scene,
+        sofa.id,
+        &bibo_render::GridOptions {
+            direction: u32::from(direction.number()),
+        },
+    )
+    .unwrap();
+    let (seat_x, seat_y) = [36, 28, 37, 29]
+        .into_iter()
+        .chain(1..=64)
+        .find_map(|n| view.cells[n - 1].point.and(view.cells[n - 1].pixel))
+        .unwrap();
+    let script = Script::new()
+        .on("Clear instructions:", [Reply::answer("Sit on the sofa1.")])
+        .on("Details to give", [details()])
+        .on(
+            "- Position: x, y",
+            [
+                Reply::answer(format!(
+                    "- Position: {inside_x:.0}, {inside_y:.0}\n- Facing: 0"
+                )),
+                Reply::answer(format!("- Position: {free_x:.1}, {free_y:.1}\n- Facing: 0")),
+            ],
+        )
+        .on(
+            "touches the sofa1",
+            [Reply::answer(format!(
+                "- Target Point: seat\n- Pixel: {seat_x}, {seat_y}\n- Force: yes"
+            ))],
+        )
+        .on(
+            "Sentence: Sitting on <sofa1>",
+            [Reply::answer("target: <sofa1>")],
+        )
+        .on_last(
+            "Position:",
+            [
+                Reply::answer("start(\"Sitting on sofa1.\")"),
+                Reply::answer("start(\"Sitting on sofa1.\")"),
+                Reply::answer("skip()"),
+            ],
+        );
+    let server = ScriptedServer::start(script).unwrap();
+    let mut p = pipeline_without_labels(&server, &scene);
+    let out = p.on_instruction("Sit on the sofa");
+    assert_eq!(out.state, CompilerState::Running, "{:?}", out.log);
+    assert_eq!(starts(&out.commands), ["sofa1"]);
+    let c = &out.commands[0];
+    assert!(
+        (c.location.x as f32 - stand[0]).abs() < 0.02
+            && (c.location.y as f32 - stand[1]).abs() < 0.02,
+        "{:?} against {stand:?}",
+        c.location
+    );
+    let hips = view.view.world_at(seat_x, seat_y).unwrap();
+    let hips = sofa
+        .placement
+        .to_local([hips[0] as f32, hips[1] as f32, hips[2] as f32]);
+    let got = c.joint_targets[0].position.to_f32();
+    assert!(
+        (0..3).all(|k| (got[k] - hips[k]).abs() < 1e-4),
+        "{got:?} against {hips:?}"
+    );
+    let requests = server.requests();
+    let poses: Vec<_> = requests
+        .iter()
+        .filter(|r| r.all_text().contains("- Position: x, y"))
+        .collect();
+    assert_eq!(poses.len(), 2);
+    assert!(
+        poses[1].all_text().contains("is not free floor")
+            && !poses[0].all_text().contains("free floor"),
+        "the second ask carries the rollback's reason"
+    );
+    assert!(
+        requests.iter().all(|r| {
+            let t = r.all_text();
+            !t.contains("which marker should you stand at")
+                && !t.contains("which way should you face")
+                && !t.contains("numbered labels")
+        }),
+        "no labelled stage is asked"
+    );
 }

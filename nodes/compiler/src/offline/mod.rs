@@ -28,10 +28,11 @@ use bibo_tasks::{Hand, InteractionType};
 use crate::backend::StageContext;
 use crate::backend::{
     AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, FacingQuery,
-    InteractionKind, JointAnswer, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery, Progress,
-    RefineAnswer, RefineQuery, Roles, StageError,
+    InteractionKind, JointAnswer, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery,
+    PoseQuery, Progress, RefineAnswer, RefineQuery, Roles, Stage, StageError, StandPoseAnswer,
 };
 use crate::grid::ObjectGrid;
+use crate::pipeline::DISTANCE_LABELS;
 use parse::{parse_clear, parse_instruction, Clause};
 
 /// The rule-based backend.
@@ -194,6 +195,70 @@ impl OfflinePlanner {
         Some([x, y, hi[2] + BODY_ABOVE_SEAT])
     }
 
+    /// `candidates` in order of preference for the pose: a seat's partner side when sitting
+    /// while doing something else, near the agent while other actions go on, by the
+    /// interaction's preferred sides, else nearest the target (or the agent).
+    fn ranked_directions(
+        query: &PoseQuery,
+        candidates: &[DirectionLabel],
+    ) -> Result<Vec<DirectionLabel>, StageError> {
+        let scene = &query.ctx.scene;
+        let anchor = object(scene, &query.anchor)?;
+        let kind = Self::clause(scene, &query.action)?.kind;
+        let size = [anchor.size[0], anchor.size[1]];
+        let agent = query.ctx.agent.position;
+        // At a support (a shelf): the side nearest the target on it.
+        let target = query
+            .target
+            .as_deref()
+            .and_then(|t| scene.object(t))
+            .map(|t| [t.placement.position[0], t.placement.position[1]]);
+        // Nearest to the points `to` first (summed distances).
+        let by_distance = |to: &[[f32; 2]]| {
+            let d = |l: DirectionLabel| {
+                let p = world_point(anchor, l.stand_point(size));
+                to.iter().map(|&q| distance(p, q)).sum::<f32>()
+            };
+            let mut ranked = candidates.to_vec();
+            ranked.sort_by(|a, b| d(*a).total_cmp(&d(*b)));
+            ranked
+        };
+        // Other actions go on (e.g. seated): stay near the agent, and near the target.
+        let ongoing = query.ctx.busy_besides(&query.action);
+        // Sitting on a bed while reaching something: the side nearest to it.
+        let partner = (kind == InteractionType::Sit && anchor.category == "bed")
+            .then(|| Self::partners(&query.ctx, anchor))
+            .flatten()
+            .map(|p| world_point(anchor, p));
+        Ok(match (partner, direction_preference(kind)) {
+            (Some(p), _) => by_distance(&[p]),
+            _ if ongoing => {
+                by_distance(&[agent, target.unwrap_or(world_point(anchor, [0.0, 0.0]))])
+            }
+            (None, Some(order)) => order
+                .iter()
+                .filter_map(|&n| DirectionLabel::new(n))
+                .filter(|l| candidates.contains(l))
+                .collect(),
+            (None, None) => by_distance(&[target.unwrap_or(agent)]),
+        })
+    }
+
+    /// The name of `o`'s part nearest to `point` (object frame), else its category.
+    fn part_near(o: &SceneObject, point: [f32; 3]) -> String {
+        o.parts
+            .iter()
+            .min_by(|a, b| {
+                let d = |p: &bibo_core::scene::BoxPart| {
+                    (0..3)
+                        .map(|k| (p.center[k] - point[k]).powi(2))
+                        .sum::<f32>()
+                };
+                d(a).total_cmp(&d(b))
+            })
+            .map_or_else(|| o.category.clone(), |p| p.name.clone())
+    }
+
     fn clause(scene: &Scene, action: &str) -> Result<Clause, StageError> {
         parse_clear(action, scene).map_err(refused)
     }
@@ -297,49 +362,13 @@ impl Backend for OfflinePlanner {
     }
 
     fn direction(&mut self, query: &DirectionQuery) -> Result<DirectionLabel, StageError> {
-        let scene = &query.ctx.scene;
-        let anchor = object(scene, &query.anchor)?;
-        let kind = Self::clause(scene, &query.action)?.kind;
-        let size = [anchor.size[0], anchor.size[1]];
-        let agent = query.ctx.agent.position;
-        // At a support (a shelf): the side nearest the target on it.
-        let target = query
-            .target
-            .as_deref()
-            .and_then(|t| scene.object(t))
-            .map(|t| [t.placement.position[0], t.placement.position[1]]);
-        // The label nearest to the points `to` (summed distances).
-        let nearest = |to: &[[f32; 2]]| {
-            query.available.iter().copied().min_by(|a, b| {
-                let d = |l: DirectionLabel| {
-                    let p = world_point(anchor, l.stand_point(size));
-                    to.iter().map(|&q| distance(p, q)).sum::<f32>()
-                };
-                d(*a).total_cmp(&d(*b))
-            })
-        };
-        // Other actions go on (e.g. seated): stay near the agent, and near the target.
-        let ongoing = query
-            .ctx
-            .agent
-            .actions
-            .iter()
-            .any(|a| a.action != query.action);
-        // Sitting on a bed while reaching something: the side nearest to it.
-        let partner = (kind == InteractionType::Sit && anchor.category == "bed")
-            .then(|| Self::partners(&query.ctx, anchor))
-            .flatten()
-            .map(|p| world_point(anchor, p));
-        let chosen = match (partner, direction_preference(kind)) {
-            (Some(p), _) => nearest(&[p]),
-            _ if ongoing => nearest(&[agent, target.unwrap_or(world_point(anchor, [0.0, 0.0]))]),
-            (None, Some(order)) => order
-                .iter()
-                .filter_map(|&n| DirectionLabel::new(n))
-                .find(|l| query.available.contains(l)),
-            (None, None) => nearest(&[target.unwrap_or(agent)]),
-        };
-        chosen.ok_or_else(|| refused(format!("nowhere free to stand around {}", anchor.name)))
+        let best = Self::ranked_directions(&query.pose, &query.available)?;
+        best.first().copied().ok_or_else(|| {
+            refused(format!(
+                "nowhere free to stand around {}",
+                query.pose.anchor
+            ))
+        })
     }
 
     fn distance(&mut self, query: &DistanceQuery) -> Result<DistanceLabel, StageError> {
@@ -360,12 +389,7 @@ impl Backend for OfflinePlanner {
         let kind = Self::clause(scene, &query.action)?.kind;
         let faced = query.target.as_deref().unwrap_or(&query.anchor);
         let centre = object(scene, faced)?.center();
-        let ongoing = query
-            .ctx
-            .agent
-            .actions
-            .iter()
-            .any(|a| a.action != query.action);
+        let ongoing = query.ctx.busy_besides(&query.action);
         Ok(if ongoing {
             // Keep facing as the ongoing action (e.g. seated).
             nearest_facing(query.stand, [centre[0], centre[1]], query.ctx.agent.facing)
@@ -380,6 +404,57 @@ impl Backend for OfflinePlanner {
             FacingLabel::AWAY
         } else {
             FacingLabel::TOWARDS
+        })
+    }
+
+    fn stand_pose(&mut self, query: &PoseQuery) -> Result<StandPoseAnswer, StageError> {
+        // Without labels nobody offers the free sides: take the preferred sides in turn, one
+        // further along for each stand point of this action the pipeline turned down.
+        let rejected = query
+            .ctx
+            .notes
+            .iter()
+            .filter(|n| n.stage == Stage::StandPose && n.action == query.action)
+            .count();
+        let all: Vec<DirectionLabel> = DirectionLabel::all().collect();
+        let direction = *Self::ranked_directions(query, &all)?
+            .get(rejected)
+            .ok_or_else(|| refused(format!("nowhere left to stand around {}", query.anchor)))?;
+        let anchor = object(&query.ctx.scene, &query.anchor)?;
+        let size = [anchor.size[0], anchor.size[1]];
+        let location = if query.interaction == InteractionKind::Distal {
+            let d = self.distance(&DistanceQuery {
+                ctx: query.ctx.clone(),
+                action: query.action.clone(),
+                caption: query.caption.clone(),
+                anchor: query.anchor.clone(),
+                target: query.target.clone(),
+                direction,
+                available: DistanceLabel::first(DISTANCE_LABELS).collect(),
+            })?;
+            d.point(direction, size)
+        } else {
+            direction.stand_point(size)
+        };
+        let stand = world_point(anchor, location);
+        let label = self.facing(&FacingQuery {
+            ctx: query.ctx.clone(),
+            action: query.action.clone(),
+            caption: query.caption.clone(),
+            anchor: query.anchor.clone(),
+            target: query.target.clone(),
+            interaction: query.interaction,
+            stand,
+        })?;
+        let faced = object(
+            &query.ctx.scene,
+            query.target.as_deref().unwrap_or(&query.anchor),
+        )?;
+        let c = faced.center();
+        let [fx, fy] = label.facing(stand, [c[0], c[1]]);
+        Ok(StandPoseAnswer {
+            stand,
+            yaw: fy.atan2(fx),
         })
     }
 
@@ -417,6 +492,18 @@ impl Backend for OfflinePlanner {
             }
         }
         let wanted = o.placement.to_world(point);
+        let full = query.mode == JointMode::Full;
+        if !query.grid {
+            // Asked for the point itself: the target as it is.
+            return Ok(JointAnswer {
+                target_point: Self::part_near(o, point),
+                cell: None,
+                direction: full.then_some(JointDirection::SurfaceNormal),
+                distance: full.then_some(0.0),
+                exert_force,
+                surface_point: Some(wanted),
+            });
+        }
         let grid = ObjectGrid::new(o, query.stand);
         let gap = |l: GridLabel| {
             let p = grid.cell_point(l);
@@ -426,22 +513,9 @@ impl Backend for OfflinePlanner {
             .filter_map(GridLabel::new)
             .min_by(|a, b| gap(*a).total_cmp(&gap(*b)))
             .expect("the grid has cells");
-        let part = o
-            .parts
-            .iter()
-            .min_by(|a, b| {
-                let d = |p: &bibo_core::scene::BoxPart| {
-                    (0..3)
-                        .map(|k| (p.center[k] - point[k]).powi(2))
-                        .sum::<f32>()
-                };
-                d(a).total_cmp(&d(b))
-            })
-            .map_or_else(|| o.category.clone(), |p| p.name.clone());
-        let full = query.mode == JointMode::Full;
         Ok(JointAnswer {
-            target_point: part,
-            cell,
+            target_point: Self::part_near(o, point),
+            cell: Some(cell),
             direction: full.then_some(JointDirection::SurfaceNormal),
             distance: full.then(|| gap(cell).sqrt()),
             exert_force,

@@ -3,7 +3,9 @@
 
 use crate::backend::{InteractionKind, KeyJoint, PlanAnswer, Roles};
 use bibo_core::labels::{GridLabel, JointDirection, GRID_SIDE};
-use bibo_vlm::answer::{list, meters, number_in, unquote, yes_no, Fields, FormatError};
+use bibo_vlm::answer::{
+    degrees, list, meters, number_in, pixel, unquote, yes_no, Fields, FormatError,
+};
 
 /// Farthest a key joint may be from its target point, m.
 pub const MAX_JOINT_DISTANCE_M: f64 = 2.0;
@@ -136,24 +138,38 @@ pub fn details(text: &str) -> Result<Details, FormatError> {
     })
 }
 
-/// A key joint's full target: point, grid label, direction and distance.
+/// Where an answer puts its point in the picture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Spot {
+    /// A grid label (the view had the grid): a `Label:` line.
+    Cell(GridLabel),
+    /// A pixel of the view without a grid, x from the left and y from the top: a `Pixel:`
+    /// line.
+    Pixel([f64; 2]),
+}
+
+/// How the point is to be given: a grid label, or a pixel of an image of this size
+/// (width, height) when the view has no grid.
+pub type SpotForm = Option<(u32, u32)>;
+
+/// A key joint's full target: point, spot in the picture, direction and distance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FullTarget {
     /// The part of the object, in words.
     pub point: String,
-    /// The grid cell.
-    pub cell: GridLabel,
+    /// The grid cell or pixel.
+    pub spot: Spot,
     /// The joint's direction from the point.
     pub direction: JointDirection,
     /// Metres from the point.
     pub distance: f32,
 }
 
-/// `Target Point / Label / Direction / Distance` lines.
-pub fn full_target(text: &str) -> Result<FullTarget, FormatError> {
+/// `Target Point / Label (or Pixel) / Direction / Distance` lines.
+pub fn full_target(text: &str, form: SpotForm) -> Result<FullTarget, FormatError> {
     let f = Fields::parse(text)?;
     let point = target_point(&f)?;
-    let cell = grid_cell(&f)?;
+    let spot = spot(&f, form)?;
     let raw = f.required(&["direction"])?;
     let norm = unquote(raw)
         .to_lowercase()
@@ -169,29 +185,29 @@ pub fn full_target(text: &str) -> Result<FullTarget, FormatError> {
     let distance = meters(f.required(&["distance"])?, MAX_JOINT_DISTANCE_M)? as f32;
     Ok(FullTarget {
         point,
-        cell,
+        spot,
         direction,
         distance,
     })
 }
 
-/// A contact target: point, grid label and whether to press.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// A contact target: point, spot in the picture and whether to press.
+#[derive(Debug, Clone, PartialEq)]
 pub struct SurfaceTarget {
     /// The part of the object, in words.
     pub point: String,
-    /// The grid cell.
-    pub cell: GridLabel,
+    /// The grid cell or pixel.
+    pub spot: Spot,
     /// Press on the object.
     pub force: bool,
 }
 
-/// `Target Point / Label / Force` lines.
-pub fn surface_target(text: &str) -> Result<SurfaceTarget, FormatError> {
+/// `Target Point / Label (or Pixel) / Force` lines.
+pub fn surface_target(text: &str, form: SpotForm) -> Result<SurfaceTarget, FormatError> {
     let f = Fields::parse(text)?;
     Ok(SurfaceTarget {
         point: target_point(&f)?,
-        cell: grid_cell(&f)?,
+        spot: spot(&f, form)?,
         force: yes_no(f.required(&["force"])?, "force")?,
     })
 }
@@ -204,10 +220,33 @@ fn target_point(f: &Fields) -> Result<String, FormatError> {
     Ok(point)
 }
 
-fn grid_cell(f: &Fields) -> Result<GridLabel, FormatError> {
-    let cells = u32::from(GRID_SIDE) * u32::from(GRID_SIDE);
-    let n = number_in(f.required(&["label"])?, 1..=cells, "label")?;
-    Ok(GridLabel::new(n as u8).expect("checked range"))
+fn spot(f: &Fields, form: SpotForm) -> Result<Spot, FormatError> {
+    match form {
+        Some(size) => Ok(Spot::Pixel(pixel(f.required(&["pixel"])?, size, "pixel")?)),
+        None => {
+            let cells = u32::from(GRID_SIDE) * u32::from(GRID_SIDE);
+            let n = number_in(f.required(&["label"])?, 1..=cells, "label")?;
+            Ok(Spot::Cell(GridLabel::new(n as u8).expect("checked range")))
+        }
+    }
+}
+
+/// The stand pose without image labels: a pixel of the bird's-eye map and a facing angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StandPixel {
+    /// The map pixel, x from the left and y from the top.
+    pub pixel: [f64; 2],
+    /// The facing on the map, radians counter-clockwise from the image's right.
+    pub facing: f64,
+}
+
+/// `Position / Facing` lines, the position a pixel of a map of `size` (width, height).
+pub fn stand_pixel(text: &str, size: (u32, u32)) -> Result<StandPixel, FormatError> {
+    let f = Fields::parse(text)?;
+    Ok(StandPixel {
+        pixel: pixel(f.required(&["position"])?, size, "position")?,
+        facing: degrees(f.required(&["facing"])?, "facing")?,
+    })
 }
 
 #[cfg(test)]
@@ -318,40 +357,91 @@ mod tests {
     fn joint_targets_read_both_forms() {
         let j = full_target(
             "- Target Point: air outlet\n- Label: 12\n- Direction: down\n- Distance: 0.2 m",
+            None,
         )
         .unwrap();
         assert_eq!(
-            (j.point.as_str(), j.cell.number(), j.direction, j.distance),
-            ("air outlet", 12, JointDirection::Down, 0.2)
+            (j.point.as_str(), j.spot, j.direction, j.distance),
+            (
+                "air outlet",
+                Spot::Cell(GridLabel::new(12).unwrap()),
+                JointDirection::Down,
+                0.2
+            )
         );
-        let j =
-            full_target("Target Point: top\nLabel: 64\nDirection: into the image\nDistance: 20 cm")
-                .unwrap();
+        let j = full_target(
+            "Target Point: top\nLabel: 64\nDirection: into the image\nDistance: 20 cm",
+            None,
+        )
+        .unwrap();
         assert_eq!(j.direction, JointDirection::IntoImage);
         let j = full_target(
             "Target Point: top\nLabel: 1\nDirection: towards the object centre\nDistance: 0",
+            None,
         )
         .unwrap();
         assert_eq!(j.direction, JointDirection::TowardsCenter);
+        assert!(full_target(
+            "Target Point: top\nLabel: 65\nDirection: up\nDistance: 0",
+            None
+        )
+        .unwrap_err()
+        .0
+        .contains("65"));
+        assert!(full_target(
+            "Target Point: top\nLabel: 3\nDirection: sideways\nDistance: 0",
+            None
+        )
+        .is_err());
+        assert!(full_target(
+            "Target Point: top\nLabel: 3\nDirection: up\nDistance: far",
+            None
+        )
+        .is_err());
         assert!(
-            full_target("Target Point: top\nLabel: 65\nDirection: up\nDistance: 0")
+            full_target("Target Point: top\nLabel: 3\nDirection: up", None)
                 .unwrap_err()
                 .0
-                .contains("65")
+                .contains("distance")
         );
-        assert!(
-            full_target("Target Point: top\nLabel: 3\nDirection: sideways\nDistance: 0").is_err()
+        let s = surface_target(
+            "- Target Point: seat cushion\n- Label: 30\n- Force: yes",
+            None,
+        )
+        .unwrap();
+        assert_eq!(
+            (s.point.as_str(), s.spot, s.force),
+            (
+                "seat cushion",
+                Spot::Cell(GridLabel::new(30).unwrap()),
+                true
+            )
         );
-        assert!(full_target("Target Point: top\nLabel: 3\nDirection: up\nDistance: far").is_err());
-        assert!(full_target("Target Point: top\nLabel: 3\nDirection: up")
+        assert!(surface_target("- Target Point: seat\n- Label: 30\n- Force: maybe", None).is_err());
+    }
+
+    #[test]
+    fn without_a_grid_points_are_pixels_and_the_stand_pose_an_angle() {
+        let size = Some((512, 384));
+        let j = full_target(
+            "- Target Point: handle\n- Pixel: 200, 150\n- Direction: up\n- Distance: 0.1 m",
+            size,
+        )
+        .unwrap();
+        assert_eq!(j.spot, Spot::Pixel([200.0, 150.0]));
+        // A label where a pixel is asked for names the missing line.
+        let e =
+            surface_target("- Target Point: seat\n- Label: 30\n- Force: yes", size).unwrap_err();
+        assert!(e.0.contains("pixel"), "{e}");
+        let e = surface_target("- Target Point: seat\n- Pixel: 600, 30\n- Force: yes", size)
+            .unwrap_err();
+        assert!(e.0.contains("512x384"), "{e}");
+        let p = stand_pixel("- Position: (30, 40)\n- Facing: 90 degrees", (512, 384)).unwrap();
+        assert_eq!(p.pixel, [30.0, 40.0]);
+        assert!((p.facing - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!(stand_pixel("- Position: 30, 40", (512, 384))
             .unwrap_err()
             .0
-            .contains("distance"));
-        let s = surface_target("- Target Point: seat cushion\n- Label: 30\n- Force: yes").unwrap();
-        assert_eq!(
-            (s.point.as_str(), s.cell.number(), s.force),
-            ("seat cushion", 30, true)
-        );
-        assert!(surface_target("- Target Point: seat\n- Label: 30\n- Force: maybe").is_err());
+            .contains("facing"));
     }
 }

@@ -136,6 +136,14 @@ pub fn marker_meaning(interaction: InteractionKind) -> &'static str {
     }
 }
 
+/// Where the agent stands relative to the anchor, for the stand-pose prompt.
+pub fn stand_where(interaction: InteractionKind) -> &'static str {
+    match interaction {
+        InteractionKind::Distal => "at a distance from",
+        _ => "right next to",
+    }
+}
+
 /// `- Label 1 is in front of the sofa1` per available direction label.
 pub fn direction_labels(labels: &[DirectionLabel], anchor: &str) -> String {
     labels

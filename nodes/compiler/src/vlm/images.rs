@@ -4,8 +4,8 @@ use crate::backend::StageError;
 use bibo_core::labels::DirectionLabel;
 use bibo_core::scene::{Scene, SceneObject};
 use bibo_render::{
-    anchor_views, birds_eye, grid_view_with, multi_views, to_png, BirdsEyeOptions, GridOptions,
-    GridView,
+    anchor_views, birds_eye, grid_view_with, multi_views, to_png, BirdsEyeMap, BirdsEyeOptions,
+    GridOptions, GridView,
 };
 use bibo_vlm::PngImage;
 
@@ -98,11 +98,13 @@ pub fn side_of(object: &SceneObject, stand: [f32; 2]) -> DirectionLabel {
     DirectionLabel::nearest([local[0], local[1]])
 }
 
-/// The 8×8 grid view of `object` from the side the agent stands on.
+/// The view of `object` from the side the agent stands on, with its 8×8 grid when `grid`
+/// (without: the same picture bare, for points asked as pixels).
 pub fn grid_image(
     scene: &Scene,
     object: &SceneObject,
     stand: [f32; 2],
+    grid: bool,
 ) -> Result<(PngImage, GridView), StageError> {
     let side = side_of(object, stand);
     let view = grid_view_with(
@@ -113,8 +115,37 @@ pub fn grid_image(
         },
     )
     .map_err(|e| render_error("grid view", e))?;
+    let (name, picture) = if grid {
+        ("grid", &view.image)
+    } else {
+        ("view", &view.view.image)
+    };
     Ok((
-        png(format!("grid_{}", side.side()), to_png(&view.image))?,
+        png(format!("{name}_{}", side.side()), to_png(picture))?,
         view,
     ))
+}
+
+/// The surface point of the grid view's object at pixel `(x, y)`; `None` off the object.
+pub fn pixel_point(view: &GridView, x: f64, y: f64) -> Option<[f64; 3]> {
+    let (px, py) = (x as u32, y as u32);
+    (view.view.object_at(px, py) == Some(view.object_id))
+        .then(|| view.view.world_at(px, py))
+        .flatten()
+}
+
+/// The bird's-eye map with the anchor and the faced object marked and no stand or facing
+/// markers (stand pose without image labels), and the map for pixel ↔ world.
+pub fn plain_map(
+    scene: &Scene,
+    anchor: &SceneObject,
+    faced: &SceneObject,
+) -> Result<(PngImage, BirdsEyeMap), StageError> {
+    let opts = BirdsEyeOptions {
+        target: Some(faced.id),
+        anchor: Some(anchor.id),
+        ..BirdsEyeOptions::default()
+    };
+    let map = birds_eye(scene, &opts).map_err(|e| render_error("bird's-eye map", e))?;
+    Ok((png("birds_eye_plain".into(), to_png(&map.image))?, map))
 }

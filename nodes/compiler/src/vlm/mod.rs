@@ -11,8 +11,10 @@ pub mod images;
 use crate::backend::{
     AttributeQuery, Attributes, Backend, DirectionQuery, DistanceQuery, Exchange, FacingQuery,
     InteractionKind, JointAnswer, JointMode, JointQuery, NamedImage, PlanAnswer, PlanQuery,
-    RefineAnswer, RefineQuery, ReflectionNote, Stage, StageContext, StageError,
+    PoseQuery, RefineAnswer, RefineQuery, ReflectionNote, Stage, StageContext, StageError,
+    StandPoseAnswer,
 };
+use answers::Spot;
 use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel};
 use bibo_vlm::answer::{marker, sentences, FormatError};
 use bibo_vlm::prompts::Stage as Prompt;
@@ -386,23 +388,21 @@ impl Backend for VlmBackend {
     }
 
     fn direction(&mut self, query: &DirectionQuery) -> Result<DirectionLabel, StageError> {
-        let ctx = &query.ctx;
-        let anchor = images::object(&ctx.scene, &query.anchor)?;
+        let pose = &query.pose;
+        let ctx = &pose.ctx;
+        let anchor = images::object(&ctx.scene, &pose.anchor)?;
         let views = images::anchor_images(&ctx.scene, anchor)?;
-        let labels = describe::direction_labels(&query.available, &query.anchor);
+        let labels = describe::direction_labels(&query.available, &pose.anchor);
         let values = [
-            ("anchor", query.anchor.as_str()),
-            (
-                "marker_meaning",
-                describe::marker_meaning(query.interaction),
-            ),
+            ("anchor", pose.anchor.as_str()),
+            ("marker_meaning", describe::marker_meaning(pose.interaction)),
             ("labels", labels.as_str()),
-            ("caption", query.caption.as_str()),
+            ("caption", pose.caption.as_str()),
         ];
         let conversation = self.single_turn(
             Stage::Direction,
             Prompt::Direction,
-            (ctx, &query.action),
+            (ctx, &pose.action),
             &values,
             &views,
         )?;
@@ -492,63 +492,103 @@ impl Backend for VlmBackend {
         Ok(FacingLabel::new(n as u8).expect("one of the arrows"))
     }
 
+    fn stand_pose(&mut self, query: &PoseQuery) -> Result<StandPoseAnswer, StageError> {
+        let ctx = &query.ctx;
+        let anchor = images::object(&ctx.scene, &query.anchor)?;
+        let faced = images::object(&ctx.scene, query.target.as_deref().unwrap_or(&query.anchor))?;
+        let (image, map) = images::plain_map(&ctx.scene, anchor, faced)?;
+        let size = map.image.dimensions();
+        let (width, height) = (size.0.to_string(), size.1.to_string());
+        let objects = describe::objects(&ctx.scene);
+        let values = [
+            ("anchor", anchor.name.as_str()),
+            ("target", faced.name.as_str()),
+            ("objects", objects.as_str()),
+            ("where", describe::stand_where(query.interaction)),
+            ("width", width.as_str()),
+            ("height", height.as_str()),
+            ("caption", query.caption.as_str()),
+        ];
+        let conversation = self.single_turn(
+            Stage::StandPose,
+            Prompt::StandPose,
+            (ctx, &query.action),
+            &values,
+            &[image],
+        )?;
+        let text = self.ask_one(Stage::StandPose, conversation)?;
+        let answer = answers::stand_pixel(&text, size).map_err(format)?;
+        let [x, y] = map.to_world(answer.pixel[0], answer.pixel[1]);
+        // The map's x is the world's +X and its up the world's +Y: angles carry over.
+        Ok(StandPoseAnswer {
+            stand: [x as f32, y as f32],
+            yaw: answer.facing as f32,
+        })
+    }
+
     fn key_joint(&mut self, query: &JointQuery) -> Result<JointAnswer, StageError> {
         let ctx = &query.ctx;
         let object = images::object(&ctx.scene, &query.object)?;
-        let (grid, view) = images::grid_image(&ctx.scene, object, query.stand)?;
+        let (image, view) = images::grid_image(&ctx.scene, object, query.stand, query.grid)?;
         let side = images::side_of(object, query.stand).side();
-        let values = [
+        let size = view.image.dimensions();
+        let (width, height) = (size.0.to_string(), size.1.to_string());
+        let mut values = vec![
             ("view", side),
             ("target", query.object.as_str()),
             ("caption", query.caption.as_str()),
             ("joint", query.joint.name()),
         ];
-        let prompt = match query.mode {
-            JointMode::Full => Prompt::JointTarget,
-            JointMode::Surface => Prompt::ContactPoint,
+        if !query.grid {
+            values.extend([("width", width.as_str()), ("height", height.as_str())]);
+        }
+        let (prompt, form) = match (query.mode, query.grid) {
+            (JointMode::Full, true) => (Prompt::JointTarget, None),
+            (JointMode::Surface, true) => (Prompt::ContactPoint, None),
+            (JointMode::Full, false) => (Prompt::JointTargetPixel, Some(size)),
+            (JointMode::Surface, false) => (Prompt::ContactPointPixel, Some(size)),
         };
         let conversation = self.single_turn(
             Stage::KeyJoint,
             prompt,
             (ctx, &query.action),
             &values,
-            &[grid],
+            &[image],
         )?;
         let text = self.ask_one(Stage::KeyJoint, conversation)?;
-        let mut answer = match query.mode {
+        let (point, spot, direction, distance, exert_force) = match query.mode {
             JointMode::Full => {
-                let t = answers::full_target(&text).map_err(format)?;
-                JointAnswer {
-                    target_point: t.point,
-                    cell: t.cell,
-                    direction: Some(t.direction),
-                    distance: Some(t.distance),
-                    exert_force: false,
-                    surface_point: None,
-                }
+                let t = answers::full_target(&text, form).map_err(format)?;
+                (t.point, t.spot, Some(t.direction), Some(t.distance), false)
             }
             JointMode::Surface => {
-                let t = answers::surface_target(&text).map_err(format)?;
-                JointAnswer {
-                    target_point: t.point,
-                    cell: t.cell,
-                    direction: None,
-                    distance: None,
-                    exert_force: t.force,
-                    surface_point: None,
-                }
+                let t = answers::surface_target(&text, form).map_err(format)?;
+                (t.point, t.spot, None, None, t.force)
             }
         };
-        let point = view
-            .cell_point(u32::from(answer.cell.number()))
-            .ok_or_else(|| {
-                StageError::Format(format!(
-                    "label {} is not on the {} in the picture",
-                    answer.cell, query.object
-                ))
-            })?;
-        answer.surface_point = Some([point[0] as f32, point[1] as f32, point[2] as f32]);
-        Ok(answer)
+        let (cell, surface) = match spot {
+            Spot::Cell(cell) => (Some(cell), view.cell_point(u32::from(cell.number()))),
+            Spot::Pixel([x, y]) => (None, images::pixel_point(&view, x, y)),
+        };
+        let surface = surface.ok_or_else(|| {
+            StageError::Format(match spot {
+                Spot::Cell(cell) => {
+                    format!("label {cell} is not on the {} in the picture", query.object)
+                }
+                Spot::Pixel([x, y]) => format!(
+                    "pixel ({x:.0}, {y:.0}) is not on the {} in the picture",
+                    query.object
+                ),
+            })
+        })?;
+        Ok(JointAnswer {
+            target_point: point,
+            cell,
+            direction,
+            distance,
+            exert_force,
+            surface_point: Some([surface[0] as f32, surface[1] as f32, surface[2] as f32]),
+        })
     }
 
     fn take_exchanges(&mut self) -> Vec<Exchange> {

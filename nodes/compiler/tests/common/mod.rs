@@ -38,25 +38,30 @@ pub fn config(server: &ScriptedServer) -> VlmConfig {
 }
 
 /// A pipeline over `backend` in `scene`.
-pub fn pipeline_with(backend: VlmBackend, scene: &Arc<Scene>) -> Pipeline {
+pub fn pipeline_with(backend: VlmBackend, scene: &Arc<Scene>, params: PipelineParams) -> Pipeline {
     let map = ObstacleMap::build(scene, &NavigatorParams::default()).unwrap();
-    Pipeline::new(
-        Box::new(backend),
-        scene.clone(),
-        map,
-        PipelineParams::default(),
+    Pipeline::new(Box::new(backend), scene.clone(), map, params)
+}
+
+fn scripted_backend(server: &ScriptedServer) -> VlmBackend {
+    VlmBackend::new(
+        VlmClient::new(config(server), None).unwrap(),
+        Prompts::shipped(),
     )
 }
 
 /// A pipeline asking the scripted server, with no API key.
 pub fn pipeline(server: &ScriptedServer, scene: &Arc<Scene>) -> Pipeline {
-    pipeline_with(
-        VlmBackend::new(
-            VlmClient::new(config(server), None).unwrap(),
-            Prompts::shipped(),
-        ),
-        scene,
-    )
+    pipeline_with(scripted_backend(server), scene, PipelineParams::default())
+}
+
+/// [`pipeline`] without image labels: coordinates asked directly.
+pub fn pipeline_without_labels(server: &ScriptedServer, scene: &Arc<Scene>) -> Pipeline {
+    let params = PipelineParams {
+        image_labels: false,
+        ..Default::default()
+    };
+    pipeline_with(scripted_backend(server), scene, params)
 }
 
 /// A direction marker of `object` on free floor, and a grid label on the object as seen from there.
