@@ -1,8 +1,7 @@
 //! Strict reading of VLM answers: the format pieces every stage's answer is made of (a marker
 //! between `>>>` and `<<<`, `Key: value` lines, lists, sentences, distances, yes/no, pixels,
-//! angles). A
-//! violation is a [`FormatError`] whose reason says what was expected, so the caller can roll
-//! back and ask again.
+//! angles). A violation is a [`FormatError`] whose reason says what was expected, so the
+//! caller can roll back and ask again.
 
 /// An answer that does not follow its stage's format.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -379,6 +379,38 @@ pub struct PoseQuery {
     pub interaction: InteractionKind,
 }
 
+impl PoseQuery {
+    /// Stage 4b's question after `direction`, offering the distance labels `available`.
+    pub fn distance_query(
+        &self,
+        direction: DirectionLabel,
+        available: Vec<DistanceLabel>,
+    ) -> DistanceQuery {
+        DistanceQuery {
+            ctx: self.ctx.clone(),
+            action: self.action.clone(),
+            caption: self.caption.clone(),
+            anchor: self.anchor.clone(),
+            target: self.target.clone(),
+            direction,
+            available,
+        }
+    }
+
+    /// Stage 4c's question at the stand point `stand`.
+    pub fn facing_query(&self, stand: [f32; 2]) -> FacingQuery {
+        FacingQuery {
+            ctx: self.ctx.clone(),
+            action: self.action.clone(),
+            caption: self.caption.clone(),
+            anchor: self.anchor.clone(),
+            target: self.target.clone(),
+            interaction: self.interaction,
+            stand,
+        }
+    }
+}
+
 /// Stage 4a: where around the anchor to stand (non-distal: the label is the stand point).
 #[derive(Debug, Clone)]
 pub struct DirectionQuery {

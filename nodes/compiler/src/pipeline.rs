@@ -31,10 +31,9 @@ use bibo_state_machine::merge::merge_captions;
 use serde::{Deserialize, Serialize};
 
 use crate::backend::{
-    ActionReport, AgentSnapshot, AttributeQuery, Attributes, Backend, DirectionQuery,
-    DistanceQuery, Exchange, FacingQuery, InteractionKind, JointMode, JointQuery, KeyJoint,
-    PlanAnswer, PlanQuery, PoseQuery, Progress, RefineQuery, ReflectionNote, Stage, StageContext,
-    StageError,
+    ActionReport, AgentSnapshot, AttributeQuery, Attributes, Backend, DirectionQuery, Exchange,
+    InteractionKind, JointMode, JointQuery, KeyJoint, PlanAnswer, PlanQuery, PoseQuery, Progress,
+    RefineQuery, ReflectionNote, Stage, StageContext, StageError,
 };
 use crate::conflict::conflict;
 use crate::grid::ObjectGrid;
@@ -663,7 +662,7 @@ impl Pipeline {
                     stand,
                     facing,
                 } = if self.params.image_labels {
-                    self.reason_pose(pose, &anchor)?
+                    self.reason_pose(&pose, &anchor)?
                 } else {
                     self.ask_stand_pose(&pose, &anchor)?
                 };
@@ -705,11 +704,13 @@ impl Pipeline {
 
     /// Pose reasoning: direction, (distal) distance and facing → stand point in the anchor's
     /// frame, and stand point and facing in the world.
-    fn reason_pose(&mut self, pose: PoseQuery, anchor: &SceneObject) -> Result<StandPose, Failure> {
-        // The query moves into the direction question; keep what later stages need.
-        let action = &pose.action.clone();
-        let anchor_name = anchor.name.clone();
-        let caption = pose.caption.clone();
+    fn reason_pose(
+        &mut self,
+        pose: &PoseQuery,
+        anchor: &SceneObject,
+    ) -> Result<StandPose, Failure> {
+        let action = pose.action.as_str();
+        let anchor_name = &anchor.name;
         let size = [anchor.size[0], anchor.size[1]];
         let distal = pose.interaction == InteractionKind::Distal;
         let reachable = |l: DirectionLabel| {
@@ -728,16 +729,15 @@ impl Pipeline {
             )));
         }
         let dq = DirectionQuery {
-            pose,
+            pose: pose.clone(),
             available: available.clone(),
         };
         let direction = self.ask(
             Stage::Direction,
             action,
-            serde_json::json!({ "anchor": anchor_name, "caption": caption, "available": available }),
+            serde_json::json!({ "anchor": anchor_name, "caption": pose.caption, "available": available }),
             |b| b.direction(&dq),
         )?;
-        let DirectionQuery { pose, .. } = dq;
         if !available.contains(&direction) {
             return Err(note(
                 Stage::Direction,
@@ -750,15 +750,7 @@ impl Pipeline {
             let offered: Vec<DistanceLabel> = DistanceLabel::first(DISTANCE_LABELS)
                 .filter(|d| self.free(anchor, d.point(direction, size)).is_some())
                 .collect();
-            let q = DistanceQuery {
-                ctx: pose.ctx.clone(),
-                action: action.to_string(),
-                caption: caption.clone(),
-                anchor: anchor_name.clone(),
-                target: pose.target.clone(),
-                direction,
-                available: offered.clone(),
-            };
+            let q = pose.distance_query(direction, offered.clone());
             let d = self.ask(
                 Stage::Distance,
                 action,
@@ -780,15 +772,7 @@ impl Pipeline {
         let stand = self
             .free(anchor, location)
             .expect("offered labels lie on free floor");
-        let fq = FacingQuery {
-            ctx: pose.ctx,
-            action: action.to_string(),
-            caption,
-            anchor: anchor_name,
-            target: pose.target.clone(),
-            interaction: pose.interaction,
-            stand,
-        };
+        let fq = pose.facing_query(stand);
         let facing_label: FacingLabel = self.ask(
             Stage::Facing,
             action,

@@ -423,29 +423,15 @@ impl Backend for OfflinePlanner {
         let anchor = object(&query.ctx.scene, &query.anchor)?;
         let size = [anchor.size[0], anchor.size[1]];
         let location = if query.interaction == InteractionKind::Distal {
-            let d = self.distance(&DistanceQuery {
-                ctx: query.ctx.clone(),
-                action: query.action.clone(),
-                caption: query.caption.clone(),
-                anchor: query.anchor.clone(),
-                target: query.target.clone(),
-                direction,
-                available: DistanceLabel::first(DISTANCE_LABELS).collect(),
-            })?;
+            let d = self.distance(
+                &query.distance_query(direction, DistanceLabel::first(DISTANCE_LABELS).collect()),
+            )?;
             d.point(direction, size)
         } else {
             direction.stand_point(size)
         };
         let stand = world_point(anchor, location);
-        let label = self.facing(&FacingQuery {
-            ctx: query.ctx.clone(),
-            action: query.action.clone(),
-            caption: query.caption.clone(),
-            anchor: query.anchor.clone(),
-            target: query.target.clone(),
-            interaction: query.interaction,
-            stand,
-        })?;
+        let label = self.facing(&query.facing_query(stand))?;
         let faced = object(
             &query.ctx.scene,
             query.target.as_deref().unwrap_or(&query.anchor),

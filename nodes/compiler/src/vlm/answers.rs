@@ -148,6 +148,15 @@ pub enum Spot {
     Pixel([f64; 2]),
 }
 
+impl std::fmt::Display for Spot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Spot::Cell(cell) => write!(f, "label {cell}"),
+            Spot::Pixel([x, y]) => write!(f, "pixel ({x:.0}, {y:.0})"),
+        }
+    }
+}
+
 /// How the point is to be given: a grid label, or a pixel of an image of this size
 /// (width, height) when the view has no grid.
 pub type SpotForm = Option<(u32, u32)>;

@@ -571,15 +571,10 @@ impl Backend for VlmBackend {
             Spot::Pixel([x, y]) => (None, images::pixel_point(&view, x, y)),
         };
         let surface = surface.ok_or_else(|| {
-            StageError::Format(match spot {
-                Spot::Cell(cell) => {
-                    format!("label {cell} is not on the {} in the picture", query.object)
-                }
-                Spot::Pixel([x, y]) => format!(
-                    "pixel ({x:.0}, {y:.0}) is not on the {} in the picture",
-                    query.object
-                ),
-            })
+            StageError::Format(format!(
+                "{spot} is not on the {} in the picture",
+                query.object
+            ))
         })?;
         Ok(JointAnswer {
             target_point: point,
