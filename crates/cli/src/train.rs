@@ -68,6 +68,10 @@ pub struct TrainArgs {
     /// Continue from this checkpoint (its .state.safetensors must be next to it).
     #[arg(long)]
     pub resume: Option<PathBuf>,
+    /// Warm start: take this checkpoint's weights, normalisation and config, with a fresh
+    /// optimiser and a new schedule from step 0 (for a checkpoint without its state file).
+    #[arg(long, conflicts_with_all = ["resume", "vae"])]
+    pub init: Option<PathBuf>,
     /// The trained VAE for the denoiser stage (default: OUT/vae.safetensors).
     #[arg(long)]
     pub vae: Option<PathBuf>,
@@ -173,10 +177,18 @@ pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         StageArg::Denoiser => Stage::Denoiser,
     };
     let dir = corpus_dir(&args.data)?;
-    let mut model = match (&args.resume, stage) {
-        (Some(ckpt), _) => ExecutorModel::load(ckpt, &device)
+    let mut model = match (&args.resume, &args.init, stage) {
+        (Some(ckpt), _, _) => ExecutorModel::load(ckpt, &device)
             .with_context(|| format!("--resume {}", ckpt.display()))?,
-        (None, Stage::Vae) => {
+        (None, Some(ckpt), _) => {
+            let mut model = ExecutorModel::load(ckpt, &device)
+                .with_context(|| format!("--init {}", ckpt.display()))?;
+            if let Some(seed) = args.seed {
+                model.config.training.seed = seed;
+            }
+            model
+        }
+        (None, None, Stage::Vae) => {
             let mut config = ExecutorConfig::from_file(&args.config)?;
             if let Some(seed) = args.seed {
                 config.training.seed = seed;
@@ -186,7 +198,7 @@ pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
             model.set_normalisation(&mean, &std)?;
             model
         }
-        (None, Stage::Denoiser) => {
+        (None, None, Stage::Denoiser) => {
             let vae = args
                 .vae
                 .clone()

@@ -3,8 +3,9 @@
 
 use bibo_core::skeleton::KEY_JOINTS;
 use candle_core::{Device, Module, Tensor};
-use candle_nn::{linear, Linear, VarBuilder};
+use candle_nn::VarBuilder;
 
+use crate::layers::{linear, Linear};
 use crate::{ExecutorError, Result};
 
 /// Number of key joints with a target slot (pelvis, head, wrists, feet).

@@ -2,11 +2,11 @@
 //! cross-attends to `[S_a, s_m, s_c]` and predicts the injected noise ε.
 
 use candle_core::{Module, Tensor};
-use candle_nn::{linear, Linear, VarBuilder};
+use candle_nn::VarBuilder;
 
 use crate::config::ModelConfig;
 use crate::control::ControlEncoder;
-use crate::layers::{sinusoidal, AttentionInputs, SkipTransformer};
+use crate::layers::{linear, sinusoidal, AttentionInputs, Linear, SkipTransformer};
 use crate::{ExecutorError, Result};
 
 /// The condition of one denoiser call (batch B).

@@ -1,12 +1,60 @@
-//! Transformer building blocks with gradients everywhere: attention through
-//! `ops::softmax` and layer norm through `ops::layer_norm_slow` (candle's fused
-//! `softmax_last_dim` and `LayerNorm::forward` have no backward pass).
+//! Transformer building blocks with gradients everywhere: attention's softmax, layer norm
+//! and GELU are the kernels of [`crate::fused`], each with its own backward pass (candle's
+//! fused `softmax_last_dim` and `LayerNorm::forward` have none).
 
 use candle_core::{DType, Device, Module, Tensor, D};
-use candle_nn::{linear, linear_no_bias, Linear, VarBuilder};
+use candle_nn::VarBuilder;
 
 use crate::config::TransformerConfig;
+use crate::fused;
 use crate::Result;
+
+/// A dense layer `x·Wᵀ + b` over the last dimension, with candle_nn's parameters (names
+/// `weight` and `bias`, the same initialisation) and the bias added by
+/// [`fused::add_trailing`], whose backward is one pass.
+#[derive(Debug, Clone)]
+pub struct Linear {
+    weight: Tensor,
+    bias: Option<Tensor>,
+}
+
+/// A dense layer `in_dim → out_dim` with a bias.
+pub fn linear(in_dim: usize, out_dim: usize, vb: VarBuilder) -> Result<Linear> {
+    let l = candle_nn::linear(in_dim, out_dim, vb)?;
+    Ok(Linear {
+        weight: l.weight().clone(),
+        bias: l.bias().cloned(),
+    })
+}
+
+/// A dense layer `in_dim → out_dim` without a bias.
+pub fn linear_no_bias(in_dim: usize, out_dim: usize, vb: VarBuilder) -> Result<Linear> {
+    let l = candle_nn::linear_no_bias(in_dim, out_dim, vb)?;
+    Ok(Linear {
+        weight: l.weight().clone(),
+        bias: None,
+    })
+}
+
+impl Module for Linear {
+    fn forward(&self, x: &Tensor) -> candle_core::Result<Tensor> {
+        let dims = x.dims();
+        let (last, lead) = match dims.split_last() {
+            Some((&last, lead)) => (last, lead),
+            None => candle_core::bail!("linear: a scalar input"),
+        };
+        // One product over all leading rows (a broadcast matmul is much slower on the CPU).
+        let rows: usize = lead.iter().product();
+        let y = x.reshape((rows, last))?.matmul(&self.weight.t()?)?;
+        let y = match &self.bias {
+            Some(b) => fused::add_trailing(&y, b)?,
+            None => y,
+        };
+        let mut out = lead.to_vec();
+        out.push(self.weight.dim(0)?);
+        y.reshape(out)
+    }
+}
 
 /// Layer normalisation over the last dimension with a learned scale and shift.
 #[derive(Debug, Clone)]
@@ -26,12 +74,7 @@ impl Norm {
 
     /// Normalises `x` (…, dim).
     pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
-        Ok(candle_nn::ops::layer_norm_slow(
-            x,
-            &self.gamma,
-            &self.beta,
-            1e-5,
-        )?)
+        Ok(fused::layer_norm(x, &self.gamma, &self.beta, 1e-5)?)
     }
 }
 
@@ -73,12 +116,7 @@ impl Attention {
         let q = split(self.q.forward(x)?, tq)?;
         let k = split(self.k.forward(memory)?, tk)?;
         let v = split(self.v.forward(memory)?, tk)?;
-        let scores = (q.matmul(&k.t()?)? / (hd as f64).sqrt())?;
-        let scores = match mask {
-            Some(m) => scores.broadcast_add(m)?,
-            None => scores,
-        };
-        let weights = candle_nn::ops::softmax(&scores, D::Minus1)?;
+        let weights = fused::scaled_softmax(&q.matmul(&k.t()?)?, 1.0 / (hd as f64).sqrt(), mask)?;
         let mixed = weights
             .matmul(&v)?
             .transpose(1, 2)?
@@ -105,7 +143,7 @@ impl FeedForward {
 
     /// Applies the block.
     pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
-        Ok(self.down.forward(&self.up.forward(x)?.gelu()?)?)
+        Ok(self.down.forward(&fused::gelu(&self.up.forward(x)?)?)?)
     }
 }
 

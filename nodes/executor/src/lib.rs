@@ -15,6 +15,7 @@ pub mod denoiser;
 pub mod diffusion;
 pub mod error;
 pub mod flops;
+pub mod fused;
 pub mod layers;
 pub mod metrics;
 pub mod model;

@@ -1,11 +1,11 @@
 //! The causal transformer VAE: motion frames (B, F, D) ↔ latent tokens (B, F/k, latent_dim).
 
 use candle_core::{Module, Tensor, D};
-use candle_nn::{linear, Linear, VarBuilder};
+use candle_nn::VarBuilder;
 
 use crate::causal::{decoder_keys, encoder_keys, growing_window_mask, self_mask, times, TimeKey};
 use crate::config::ModelConfig;
-use crate::layers::{sinusoidal, AttentionInputs, SkipTransformer};
+use crate::layers::{linear, sinusoidal, AttentionInputs, Linear, SkipTransformer};
 use crate::rng::SeededRng;
 use crate::{ExecutorError, Result};
 
@@ -21,7 +21,11 @@ pub struct Posterior {
 impl Posterior {
     /// A reparameterised sample `mean + exp(logvar/2)·ε`.
     pub fn sample(&self, rng: &mut SeededRng) -> Result<Tensor> {
-        let eps = rng.randn(self.mean.shape(), self.mean.device())?;
+        self.sample_with(&rng.randn(self.mean.shape(), self.mean.device())?)
+    }
+
+    /// `mean + exp(logvar/2)·eps` for given standard normal noise of the mean's shape.
+    pub fn sample_with(&self, eps: &Tensor) -> Result<Tensor> {
         Ok((&self.mean + (self.logvar.affine(0.5, 0.0)?.exp()? * eps)?)?)
     }
 
