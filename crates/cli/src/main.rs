@@ -450,7 +450,22 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     }
 }
 
+/// Keeps freed buffers in the heap for reuse. glibc hands every block over its mmap
+/// threshold back to the kernel when it is freed, so each training step's activations and
+/// gradients came back as fresh pages to fault in and zero: with this, VAE training steps
+/// run 15-25 % faster (docs/executor.md, "Engine").
+fn tune_allocator() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets allocator parameters; it is called before any other thread
+    // starts.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 256 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
+    }
+}
+
 fn main() {
+    tune_allocator();
     bibo_runtime::logging::init();
     let code = match run(Cli::parse()) {
         Ok(code) => code,

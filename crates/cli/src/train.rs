@@ -70,7 +70,8 @@ pub struct TrainArgs {
     pub resume: Option<PathBuf>,
     /// Warm start: take this checkpoint's weights, normalisation and config, with a fresh
     /// optimiser and a new schedule from step 0 (for a checkpoint without its state file).
-    #[arg(long, conflicts_with_all = ["resume", "vae"])]
+    /// With `--vae` (denoiser stage) only its denoiser is taken, behind that VAE.
+    #[arg(long, conflicts_with = "resume")]
     pub init: Option<PathBuf>,
     /// The trained VAE for the denoiser stage (default: OUT/vae.safetensors).
     #[arg(long)]
@@ -92,9 +93,59 @@ pub struct TrainArgs {
     pub checkpoint_every: usize,
 }
 
+/// The network argument of `bibo executor engine-time`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum NetworkArg {
+    /// The causal VAE.
+    Vae,
+    /// The denoiser, behind the frozen VAE encoder.
+    Denoiser,
+}
+
 /// `bibo executor ...` sub-commands.
 #[derive(Debug, Clone, Subcommand)]
 pub enum ExecutorCommand {
+    /// Writes fixed VAE and denoiser training problems with freshly initialised weights,
+    /// their losses and gradients, and the losses of `--steps` updates, for another engine
+    /// to reproduce (scripts/engine_vs_torch.py).
+    EngineExport {
+        /// Model configuration.
+        #[arg(long, default_value = "config/executor/default.yaml")]
+        config: PathBuf,
+        /// Samples per problem.
+        #[arg(long, default_value_t = 16)]
+        batch: usize,
+        /// AdamW updates on each problem whose losses are recorded.
+        #[arg(long, default_value_t = 200)]
+        steps: usize,
+        /// Seed of the problems (the weights use the config's training seed).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Times full training steps on random data and the matmul peak; one JSON line per batch.
+    EngineTime {
+        /// Model configuration.
+        #[arg(long, default_value = "config/executor/default.yaml")]
+        config: PathBuf,
+        /// The trained network.
+        #[arg(long, value_enum, default_value_t = NetworkArg::Vae)]
+        network: NetworkArg,
+        /// Batch sizes.
+        #[arg(long, value_delimiter = ',', default_value = "16,64,256")]
+        batch: Vec<usize>,
+        /// Timed steps per batch size.
+        #[arg(long, default_value_t = 10)]
+        steps: usize,
+        /// Untimed steps first.
+        #[arg(long, default_value_t = 2)]
+        warmup: usize,
+        /// CPU threads (sets RAYON_NUM_THREADS).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// VAE reconstruction MPJPE and control errors (paper Table 9) of a checkpoint on the
     /// held-out (test) split.
     Metrics {
@@ -181,8 +232,20 @@ pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         (Some(ckpt), _, _) => ExecutorModel::load(ckpt, &device)
             .with_context(|| format!("--resume {}", ckpt.display()))?,
         (None, Some(ckpt), _) => {
-            let mut model = ExecutorModel::load(ckpt, &device)
+            let donor = ExecutorModel::load(ckpt, &device)
                 .with_context(|| format!("--init {}", ckpt.display()))?;
+            let mut model = match (&args.vae, stage) {
+                (Some(vae), Stage::Denoiser) => {
+                    let mut model = ExecutorModel::load(vae, &device)
+                        .with_context(|| format!("--vae {}", vae.display()))?;
+                    model
+                        .copy_denoiser_from(&donor)
+                        .with_context(|| format!("--init {}", ckpt.display()))?;
+                    model
+                }
+                (Some(_), Stage::Vae) => bail!("--vae is for the denoiser stage"),
+                (None, _) => donor,
+            };
             if let Some(seed) = args.seed {
                 model.config.training.seed = seed;
             }
@@ -315,6 +378,59 @@ fn print_progress(stage: Stage, p: &Progress, tty: bool) {
 /// Runs `bibo executor ...`.
 pub fn executor(cmd: ExecutorCommand) -> anyhow::Result<i32> {
     match cmd {
+        ExecutorCommand::EngineExport {
+            config,
+            batch,
+            steps,
+            seed,
+            out,
+        } => {
+            use bibo_executor::engine::{export, DenoiserProblem, VaeProblem};
+            let device = Device::Cpu;
+            let model = ExecutorModel::new(ExecutorConfig::from_file(&config)?, &device)?;
+            let mut rng = bibo_executor::rng::SeededRng::new(seed);
+            let vae = VaeProblem::random(&model.config.model, batch, &mut rng, &device)?;
+            let den = DenoiserProblem::random(&model, batch, &mut rng, &device)?;
+            let summary = export(&model, &vae, &den, steps, &out)
+                .with_context(|| format!("--out {}", out.display()))?;
+            println!("{}", serde_json::to_string(&summary)?);
+            Ok(0)
+        }
+        ExecutorCommand::EngineTime {
+            config,
+            network,
+            batch,
+            steps,
+            warmup,
+            threads,
+        } => {
+            use bibo_executor::engine::{matmul_peak, time_training, Network};
+            set_threads(threads);
+            let device = Device::Cpu;
+            let model = ExecutorModel::new(ExecutorConfig::from_file(&config)?, &device)?;
+            let network = match network {
+                NetworkArg::Vae => Network::Vae,
+                NetworkArg::Denoiser => Network::Denoiser,
+            };
+            let peak = matmul_peak(512, 10, &device)?;
+            for b in batch {
+                let timing = time_training(&model, network, b, warmup, steps, 0)?;
+                println!(
+                    "{}",
+                    serde_json::json!({
+                        "engine": "bibo",
+                        "config": config,
+                        "network": format!("{network:?}").to_lowercase(),
+                        "batch": b,
+                        "threads": threads,
+                        "steps_per_second": timing.steps_per_second,
+                        "gflops": timing.gflops,
+                        "matmul_peak_gflops": peak,
+                    })
+                );
+            }
+            Ok(0)
+        }
         ExecutorCommand::Metrics {
             checkpoint,
             data,

@@ -13,6 +13,7 @@ pub mod data;
 pub mod dataset;
 pub mod denoiser;
 pub mod diffusion;
+pub mod engine;
 pub mod error;
 pub mod flops;
 pub mod fused;

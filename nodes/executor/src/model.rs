@@ -91,6 +91,29 @@ impl ExecutorModel {
         })
     }
 
+    /// Copies the denoiser weights of `other` (same denoiser config) into this model, e.g.
+    /// to warm-start a denoiser behind a retrained VAE.
+    pub fn copy_denoiser_from(&mut self, other: &ExecutorModel) -> Result<()> {
+        if self.config.model.denoiser != other.config.model.denoiser {
+            return Err(ExecutorError::input(
+                "denoiser",
+                "the two models' denoiser configs differ",
+            ));
+        }
+        let theirs: std::collections::HashMap<String, Tensor> =
+            crate::train::sorted_vars(&other.denoiser_vars)
+                .into_iter()
+                .map(|(name, var)| (name, var.as_tensor().clone()))
+                .collect();
+        for (name, var) in crate::train::sorted_vars(&self.denoiser_vars) {
+            let value = theirs.get(&name).ok_or_else(|| {
+                ExecutorError::input("denoiser", format!("parameter {name} is missing"))
+            })?;
+            var.set(value)?;
+        }
+        Ok(())
+    }
+
     /// The device the model lives on.
     pub fn device(&self) -> &Device {
         &self.device

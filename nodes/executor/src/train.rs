@@ -208,7 +208,17 @@ impl Trainer {
     /// One VAE update on normalised frames (B, F, D).
     pub fn train_vae_step(&mut self, model: &ExecutorModel, frames: &Tensor) -> Result<StepReport> {
         let loss = self.vae_loss(model, frames)?;
-        self.vae.step(&loss, &self.config)
+        self.vae_update(&loss)
+    }
+
+    /// One VAE update that minimises `loss` (a VAE loss computed by the caller).
+    pub fn vae_update(&mut self, loss: &Tensor) -> Result<StepReport> {
+        self.vae.step(loss, &self.config)
+    }
+
+    /// One denoiser update that minimises `loss` (a denoiser loss computed by the caller).
+    pub fn denoiser_update(&mut self, loss: &Tensor) -> Result<StepReport> {
+        self.denoiser.step(loss, &self.config)
     }
 
     /// The ε-prediction loss of a batch: the VAE (not trained here) encodes prefix and future
@@ -229,7 +239,7 @@ impl Trainer {
         batch: &DenoiserBatch,
     ) -> Result<StepReport> {
         let loss = self.denoiser_loss(model, batch)?;
-        self.denoiser.step(&loss, &self.config)
+        self.denoiser_update(&loss)
     }
 
     /// The optimiser state of both stacks: tensors (moments) and metadata (steps, noise
@@ -290,7 +300,22 @@ pub struct TrainerState {
 pub fn vae_loss(model: &ExecutorModel, frames: &Tensor, rng: &mut SeededRng) -> Result<Tensor> {
     check_finite("frames", frames)?;
     let posterior = model.vae.encode(frames)?;
-    let z = posterior.sample(rng)?;
+    let eps = rng.randn(posterior.mean.shape(), posterior.mean.device())?;
+    vae_loss_of(model, frames, &posterior, &eps)
+}
+
+/// The VAE loss with the posterior's reparameterisation noise `eps` given (B, L, latent_dim).
+pub fn vae_loss_given(model: &ExecutorModel, frames: &Tensor, eps: &Tensor) -> Result<Tensor> {
+    vae_loss_of(model, frames, &model.vae.encode(frames)?, eps)
+}
+
+fn vae_loss_of(
+    model: &ExecutorModel,
+    frames: &Tensor,
+    posterior: &crate::vae::Posterior,
+    eps: &Tensor,
+) -> Result<Tensor> {
+    let z = posterior.sample_with(eps)?;
     let recon = candle_nn::loss::mse(&model.vae.decode(&z)?, frames)?;
     Ok((recon + (posterior.kl()? * model.config.model.kl_weight)?)?)
 }
@@ -328,6 +353,18 @@ pub fn denoiser_loss(
         control_masks: &masks,
         keep: &keep,
     };
-    let eps = model.denoiser.forward(&noisy, &t, cond)?;
-    Ok(candle_nn::loss::mse(&eps, &noise)?)
+    denoiser_loss_given(model, &noisy, &t, cond, &noise)
+}
+
+/// The ε-prediction loss of noisy latents (B, L_f, latent_dim) at timesteps `t` whose
+/// injected noise was `noise`.
+pub fn denoiser_loss_given(
+    model: &ExecutorModel,
+    noisy: &Tensor,
+    t: &[f32],
+    cond: Condition,
+    noise: &Tensor,
+) -> Result<Tensor> {
+    let eps = model.denoiser.forward(noisy, t, cond)?;
+    Ok(candle_nn::loss::mse(&eps, noise)?)
 }
