@@ -5,11 +5,13 @@
 //! matrix products (perf, VAE batch 16: 10 % in gemm, 18 % in `tanhf`/`expm1f` of GELU and
 //! its backward, the rest in elementwise passes, reductions and page faults of their
 //! fresh buffers). Each kernel here is one pass forward and one pass backward over
-//! contiguous f32 rows. Off the CPU, or for other dtypes, the functions fall back to the
+//! contiguous f32 rows, in fixed blocks of rows on the current rayon pool. Off the CPU,
+//! or for other dtypes, the functions fall back to the
 //! composed ops, which compute the same values. `tests/fused.rs` checks every kernel
 //! against the composed ops and its gradients against finite differences.
 
 use candle_core::{CpuStorage, CustomOp1, CustomOp2, CustomOp3, DType, Layout, Shape, Tensor, D};
+use rayon::prelude::*;
 
 fn rows<'a>(s: &'a CpuStorage, l: &Layout, op: &str) -> candle_core::Result<&'a [f32]> {
     let data = s.as_slice::<f32>()?;
@@ -22,6 +24,58 @@ fn rows<'a>(s: &'a CpuStorage, l: &Layout, op: &str) -> candle_core::Result<&'a 
 fn fused_ok(t: &Tensor) -> bool {
     t.device().is_cpu() && t.dtype() == DType::F32
 }
+
+/// Rows per parallel task. Fixed, so that sums over rows add in the same order whatever
+/// the thread count: a run repeats bit for bit on one or two threads.
+const ROWS_PER_TASK: usize = 64;
+
+/// Calls `f(first_row, block)` for blocks of [`ROWS_PER_TASK`] rows of `row` elements of
+/// `out`, on the current rayon pool when there is more than one block.
+fn for_row_blocks(out: &mut [f32], row: usize, f: impl Fn(usize, &mut [f32]) + Sync) {
+    let block = ROWS_PER_TASK * row;
+    if block == 0 || out.len() <= block {
+        f(0, out);
+        return;
+    }
+    out.par_chunks_mut(block)
+        .enumerate()
+        .for_each(|(i, chunk)| f(i * ROWS_PER_TASK, chunk));
+}
+
+/// As [`for_row_blocks`], where `f` also adds into a partial sum of `width` values per
+/// block; returns the partial sums added up in block order.
+fn for_row_blocks_summing(
+    out: &mut [f32],
+    row: usize,
+    width: usize,
+    f: impl Fn(usize, &mut [f32], &mut [f32]) + Sync,
+) -> Vec<f32> {
+    let block = ROWS_PER_TASK * row;
+    let partials: Vec<Vec<f32>> = if block == 0 || out.len() <= block {
+        let mut p = vec![0f32; width];
+        f(0, out, &mut p);
+        vec![p]
+    } else {
+        out.par_chunks_mut(block)
+            .enumerate()
+            .map(|(i, chunk)| {
+                let mut p = vec![0f32; width];
+                f(i * ROWS_PER_TASK, chunk, &mut p);
+                p
+            })
+            .collect()
+    };
+    let mut total = vec![0f32; width];
+    for p in partials {
+        for (t, v) in total.iter_mut().zip(p) {
+            *t += v;
+        }
+    }
+    total
+}
+
+/// Elements per task row of the elementwise kernels.
+const ELEMENTWISE_ROW: usize = 256;
 
 // ---------------------------------------------------------------------------------------
 // tanh and GELU
@@ -58,10 +112,13 @@ impl CustomOp1 for Gelu {
 
     fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> candle_core::Result<(CpuStorage, Shape)> {
         let x = rows(s, l, self.name())?;
-        let y: Vec<f32> = x
-            .iter()
-            .map(|&v| 0.5 * v * (1.0 + tanh_approx(GELU_C * (v + GELU_A * v * v * v))))
-            .collect();
+        let mut y = vec![0f32; x.len()];
+        for_row_blocks(&mut y, ELEMENTWISE_ROW, |first, out| {
+            let x = &x[first * ELEMENTWISE_ROW..][..out.len()];
+            for (y, &v) in out.iter_mut().zip(x) {
+                *y = 0.5 * v * (1.0 + tanh_approx(GELU_C * (v + GELU_A * v * v * v)));
+            }
+        });
         Ok((CpuStorage::F32(y), l.shape().clone()))
     }
 
@@ -87,15 +144,16 @@ impl CustomOp2 for GeluGrad {
     ) -> candle_core::Result<(CpuStorage, Shape)> {
         let x = rows(sx, lx, self.name())?;
         let g = rows(sg, lg, self.name())?;
-        let dx: Vec<f32> = x
-            .iter()
-            .zip(g)
-            .map(|(&v, &g)| {
+        let mut dx = vec![0f32; x.len()];
+        for_row_blocks(&mut dx, ELEMENTWISE_ROW, |first, out| {
+            let at = first * ELEMENTWISE_ROW;
+            let (x, g) = (&x[at..][..out.len()], &g[at..][..out.len()]);
+            for ((d, &v), &g) in out.iter_mut().zip(x).zip(g) {
                 let t = tanh_approx(GELU_C * (v + GELU_A * v * v * v));
                 let du = GELU_C * (1.0 + 3.0 * GELU_A * v * v);
-                g * (0.5 * (1.0 + t) + 0.5 * v * (1.0 - t * t) * du)
-            })
-            .collect();
+                *d = g * (0.5 * (1.0 + t) + 0.5 * v * (1.0 - t * t) * du);
+            }
+        });
         Ok((CpuStorage::F32(dx), lx.shape().clone()))
     }
 }
@@ -144,12 +202,15 @@ impl CustomOp3 for LayerNorm {
         let beta = rows(sb, lb, self.name())?;
         let d = gamma.len();
         let mut y = vec![0f32; x.len()];
-        for (xr, yr) in x.chunks_exact(d).zip(y.chunks_exact_mut(d)) {
-            let (mean, r) = moments(xr, self.eps);
-            for i in 0..d {
-                yr[i] = (xr[i] - mean) * r * gamma[i] + beta[i];
+        for_row_blocks(&mut y, d, |first, out| {
+            let x = &x[first * d..][..out.len()];
+            for (xr, yr) in x.chunks_exact(d).zip(out.chunks_exact_mut(d)) {
+                let (mean, r) = moments(xr, self.eps);
+                for i in 0..d {
+                    yr[i] = (xr[i] - mean) * r * gamma[i] + beta[i];
+                }
             }
-        }
+        });
         Ok((CpuStorage::F32(y), lx.shape().clone()))
     }
 
@@ -198,28 +259,33 @@ impl CustomOp3 for LayerNormGrad {
         let n = x.len() / d;
         let mut out = vec![0f32; (n + 2) * d];
         let (dx, params) = out.split_at_mut(n * d);
-        let (dgamma, dbeta) = params.split_at_mut(d);
-        let mut xhat = vec![0f32; d];
-        for ((xr, gr), dxr) in x
-            .chunks_exact(d)
-            .zip(g.chunks_exact(d))
-            .zip(dx.chunks_exact_mut(d))
-        {
-            let (mean, r) = moments(xr, self.eps);
-            let (mut a, mut b) = (0f32, 0f32);
-            for i in 0..d {
-                xhat[i] = (xr[i] - mean) * r;
-                let gg = gr[i] * gamma[i];
-                a += gg;
-                b += gg * xhat[i];
-                dgamma[i] += gr[i] * xhat[i];
-                dbeta[i] += gr[i];
+        // Partial sums per block of rows: dγ in the first d values, dβ in the next d.
+        let sums = for_row_blocks_summing(dx, d, 2 * d, |first, dx, sums| {
+            let (dgamma, dbeta) = sums.split_at_mut(d);
+            let (x, g) = (&x[first * d..][..dx.len()], &g[first * d..][..dx.len()]);
+            let mut xhat = vec![0f32; d];
+            for ((xr, gr), dxr) in x
+                .chunks_exact(d)
+                .zip(g.chunks_exact(d))
+                .zip(dx.chunks_exact_mut(d))
+            {
+                let (mean, r) = moments(xr, self.eps);
+                let (mut a, mut b) = (0f32, 0f32);
+                for i in 0..d {
+                    xhat[i] = (xr[i] - mean) * r;
+                    let gg = gr[i] * gamma[i];
+                    a += gg;
+                    b += gg * xhat[i];
+                    dgamma[i] += gr[i] * xhat[i];
+                    dbeta[i] += gr[i];
+                }
+                let (a, b) = (a / d as f32, b / d as f32);
+                for i in 0..d {
+                    dxr[i] = r * (gr[i] * gamma[i] - a - xhat[i] * b);
+                }
             }
-            let (a, b) = (a / d as f32, b / d as f32);
-            for i in 0..d {
-                dxr[i] = r * (gr[i] * gamma[i] - a - xhat[i] * b);
-            }
-        }
+        });
+        params.copy_from_slice(&sums);
         Ok((CpuStorage::F32(out), Shape::from((n + 2, d))))
     }
 }
@@ -250,8 +316,17 @@ struct ScaledSoftmax {
 impl ScaledSoftmax {
     fn forward(&self, s: &[f32], tk: usize, mask: Option<&[f32]>) -> Vec<f32> {
         let mut y = vec![0f32; s.len()];
-        for (r, (sr, yr)) in s.chunks_exact(tk).zip(y.chunks_exact_mut(tk)).enumerate() {
+        for_row_blocks(&mut y, tk, |first, out| {
+            self.rows(&s[first * tk..][..out.len()], out, first, tk, mask)
+        });
+        y
+    }
+
+    /// Rows `first..` of the weights.
+    fn rows(&self, s: &[f32], y: &mut [f32], first: usize, tk: usize, mask: Option<&[f32]>) {
+        for (i, (sr, yr)) in s.chunks_exact(tk).zip(y.chunks_exact_mut(tk)).enumerate() {
             // Row r of the scores is query r mod Tq of the mask.
+            let r = first + i;
             let mr = mask.map(|m| &m[(r % (m.len() / tk)) * tk..][..tk]);
             let mut max = f32::NEG_INFINITY;
             for k in 0..tk {
@@ -272,7 +347,6 @@ impl ScaledSoftmax {
                 *v *= inv;
             }
         }
-        y
     }
 }
 
@@ -350,16 +424,19 @@ impl CustomOp2 for SoftmaxGrad {
         let g = rows(sg, lg, self.name())?;
         let tk = ly.shape().dims().last().copied().unwrap_or(1).max(1);
         let mut ds = vec![0f32; y.len()];
-        for ((yr, gr), dr) in y
-            .chunks_exact(tk)
-            .zip(g.chunks_exact(tk))
-            .zip(ds.chunks_exact_mut(tk))
-        {
-            let dot: f32 = yr.iter().zip(gr).map(|(a, b)| a * b).sum();
-            for k in 0..tk {
-                dr[k] = self.scale * yr[k] * (gr[k] - dot);
+        for_row_blocks(&mut ds, tk, |first, out| {
+            let (y, g) = (&y[first * tk..][..out.len()], &g[first * tk..][..out.len()]);
+            for ((yr, gr), dr) in y
+                .chunks_exact(tk)
+                .zip(g.chunks_exact(tk))
+                .zip(out.chunks_exact_mut(tk))
+            {
+                let dot: f32 = yr.iter().zip(gr).map(|(a, b)| a * b).sum();
+                for k in 0..tk {
+                    dr[k] = self.scale * yr[k] * (gr[k] - dot);
+                }
             }
-        }
+        });
         Ok((CpuStorage::F32(ds), ly.shape().clone()))
     }
 }
@@ -422,11 +499,13 @@ impl CustomOp2 for AddTrailing {
         let x = rows(sx, lx, self.name())?;
         let b = rows(sb, lb, self.name())?;
         let mut y = x.to_vec();
-        for row in y.chunks_exact_mut(b.len()) {
-            for (v, bias) in row.iter_mut().zip(b) {
-                *v += bias;
+        for_row_blocks(&mut y, b.len(), |_, out| {
+            for row in out.chunks_exact_mut(b.len()) {
+                for (v, bias) in row.iter_mut().zip(b) {
+                    *v += bias;
+                }
             }
-        }
+        });
         Ok((CpuStorage::F32(y), lx.shape().clone()))
     }
 
@@ -457,13 +536,30 @@ impl CustomOp1 for SumLeading {
 
     fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> candle_core::Result<(CpuStorage, Shape)> {
         let g = rows(s, l, self.name())?;
-        let mut out = vec![0f32; self.n];
-        for row in g.chunks_exact(self.n) {
-            for (o, v) in out.iter_mut().zip(row) {
+        let n = self.n;
+        let partial = |block: &[f32]| {
+            let mut out = vec![0f32; n];
+            for row in block.chunks_exact(n) {
+                for (o, v) in out.iter_mut().zip(row) {
+                    *o += v;
+                }
+            }
+            out
+        };
+        // Fixed blocks, added in order, as in for_row_blocks_summing.
+        let block = ROWS_PER_TASK * n;
+        let partials: Vec<Vec<f32>> = if n == 0 || g.len() <= block {
+            vec![partial(g)]
+        } else {
+            g.par_chunks(block).map(partial).collect()
+        };
+        let mut out = vec![0f32; n];
+        for p in partials {
+            for (o, v) in out.iter_mut().zip(p) {
                 *o += v;
             }
         }
-        Ok((CpuStorage::F32(out), Shape::from(self.n)))
+        Ok((CpuStorage::F32(out), Shape::from(n)))
     }
 }
 
