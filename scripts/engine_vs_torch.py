@@ -275,7 +275,7 @@ def agreement(bibo, config, out_dir, batch, steps):
         loss = loss_fn(p)
         loss.backward()
         prob = saved
-        return float(loss), {k[len(net) + 1:]: p[k].grad for k in p if k.startswith(net + ".")}
+        return float(loss.detach()), {k[len(net) + 1:]: p[k].grad for k in p if k.startswith(net + ".")}
 
     for net, loss_fn in [("vae", vae_loss), ("denoiser", den_loss)]:
         loss, g32 = grads(net, loss_fn, torch.float32)
@@ -383,6 +383,7 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--steps", type=int, default=10, help="timed steps per cell")
     ap.add_argument("--agreement-steps", type=int, default=200)
+    ap.add_argument("--agreement-batch", type=int, default=16)
     ap.add_argument("--skip-agreement", action="store_true")
     ap.add_argument("--skip-timing", action="store_true")
     args = ap.parse_args()
@@ -394,8 +395,9 @@ def main():
         with tempfile.TemporaryDirectory() as d:
             if not args.skip_agreement:
                 torch.set_num_threads(1)
-                rows = agreement(args.bibo, config, d, 16, args.agreement_steps)
-                print(f"\n## {name}: agreement (batch 16, {args.agreement_steps} updates)\n")
+                rows = agreement(args.bibo, config, d, args.agreement_batch, args.agreement_steps)
+                print(f"\n## {name}: agreement (batch {args.agreement_batch}, "
+                      f"{args.agreement_steps} updates)\n")
                 print("| network | parameters | loss rel. error | worst gradient rel. error, torch vs bibo "
                       "(tensor) | worst vs float64 torch: bibo / torch f32 "
                       "| first / last loss, torch vs bibo | curve max rel. diff (first 50 / all) |")

@@ -317,8 +317,16 @@ pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         eprintln!("resumed at step {}", run.step());
     }
     let tty = std::io::stderr().is_terminal();
+    let network = match stage {
+        Stage::Vae => bibo_executor::engine::Network::Vae,
+        Stage::Denoiser => bibo_executor::engine::Network::Denoiser,
+    };
+    let gflop_per_step =
+        bibo_executor::engine::training_flops_per_sample(&model.config.model, network) as f64
+            * args.batch as f64
+            / 1e9;
     let summary = run.run(|p| {
-        print_progress(stage, p, tty);
+        print_progress(stage, p, gflop_per_step, tty);
         if shutdown.requested() {
             ControlFlow::Break(())
         } else {
@@ -352,18 +360,21 @@ pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     Ok(if summary.interrupted { 130 } else { 0 })
 }
 
-fn print_progress(stage: Stage, p: &Progress, tty: bool) {
+/// One progress line; GFLOP/s counts the matrix products of a step
+/// (`engine::training_flops_per_sample` × batch).
+fn print_progress(stage: Stage, p: &Progress, gflop_per_step: f64, tty: bool) {
     let val = p
         .validation_loss
         .map_or_else(|| "-".to_string(), |v| format!("{v:.4}"));
     let eta = p.eta_seconds as u64;
     let line = format!(
-        "{} {}/{} loss {:.4} val {val} {:.2} steps/s ETA {}m{:02}s",
+        "{} {}/{} loss {:.4} val {val} {:.2} steps/s {:.1} GFLOP/s ETA {}m{:02}s",
         stage.name(),
         p.step,
         p.total,
         p.loss,
         p.steps_per_second,
+        p.steps_per_second * gflop_per_step,
         eta / 60,
         eta % 60
     );

@@ -1,14 +1,14 @@
-//! Fused CPU kernels with their own backward pass: GELU, layer norm and the masked, scaled
-//! softmax of attention.
+//! Fused CPU kernels with their own backward pass: GELU, layer norm, the masked, scaled
+//! softmax of attention, and a bias add over leading dimensions.
 //!
 //! Why: a training step of the composed candle ops spent most of its time outside the
 //! matrix products (perf, VAE batch 16: 10 % in gemm, 18 % in `tanhf`/`expm1f` of GELU and
-//! its backward, the rest in elementwise passes, reductions and page faults of their
-//! fresh buffers). Each kernel here is one pass forward and one pass backward over
-//! contiguous f32 rows, in fixed blocks of rows on the current rayon pool. Off the CPU,
-//! or for other dtypes, the functions fall back to the
-//! composed ops, which compute the same values. `tests/fused.rs` checks every kernel
-//! against the composed ops and its gradients against finite differences.
+//! its backward, 22 % in the reduction behind broadcast adds, the rest in elementwise
+//! passes and page faults of their fresh buffers). Each kernel here is one pass forward
+//! and one pass backward over contiguous f32 rows, in fixed blocks of rows on the current
+//! rayon pool. Off the CPU, or for other dtypes, the functions fall back to the composed
+//! ops, which compute the same values. `tests/fused.rs` checks every kernel against the
+//! composed ops and its gradients against finite differences.
 
 use candle_core::{CpuStorage, CustomOp1, CustomOp2, CustomOp3, DType, Layout, Shape, Tensor, D};
 use rayon::prelude::*;
