@@ -88,8 +88,8 @@ pub fn tanh_approx(x: f32) -> f32 {
     const CLAMP: f32 = 7.905_311;
     let x = x.clamp(-CLAMP, CLAMP);
     let x2 = x * x;
-    let p = x2 * -2.760_768_5e-16 + 2.000_187_9e-13;
-    let p = x2 * p - 8.604_671_5e-11;
+    let p = x2 * -2.760_768_5e-16 + 2.000_188e-13;
+    let p = x2 * p - 8.604_672e-11;
     let p = x2 * p + 5.122_297e-8;
     let p = x2 * p + 1.485_722_4e-5;
     let p = x2 * p + 6.372_619_3e-4;
@@ -162,9 +162,9 @@ impl CustomOp2 for GeluGrad {
 /// `gelu(approximate="tanh")`).
 pub fn gelu(x: &Tensor) -> candle_core::Result<Tensor> {
     if !fused_ok(x) {
-        return Ok(x.gelu()?);
+        return x.gelu();
     }
-    Ok(x.contiguous()?.apply_op1(Gelu)?)
+    x.contiguous()?.apply_op1(Gelu)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -298,10 +298,10 @@ pub fn layer_norm(
     eps: f32,
 ) -> candle_core::Result<Tensor> {
     if !(fused_ok(x) && fused_ok(gamma) && fused_ok(beta)) {
-        return Ok(candle_nn::ops::layer_norm_slow(x, gamma, beta, eps)?);
+        return candle_nn::ops::layer_norm_slow(x, gamma, beta, eps);
     }
-    Ok(x.contiguous()?
-        .apply_op3(&gamma.contiguous()?, &beta.contiguous()?, LayerNorm { eps })?)
+    x.contiguous()?
+        .apply_op3(&gamma.contiguous()?, &beta.contiguous()?, LayerNorm { eps })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -455,7 +455,7 @@ pub fn scaled_softmax(
             Some(m) => s.broadcast_add(m)?,
             None => s,
         };
-        return Ok(candle_nn::ops::softmax(&s, D::Minus1)?);
+        return candle_nn::ops::softmax(&s, D::Minus1);
     }
     let op = ScaledSoftmax {
         scale: scale as f32,
@@ -576,7 +576,7 @@ pub fn add_trailing(x: &Tensor, b: &Tensor) -> candle_core::Result<Tensor> {
         candle_core::bail!("broadcast add: {:?} does not repeat over {xd:?}", b.dims());
     }
     if !(fused_ok(x) && fused_ok(b)) {
-        return Ok(x.broadcast_add(b)?);
+        return x.broadcast_add(b);
     }
-    Ok(x.contiguous()?.apply_op2(&b.contiguous()?, AddTrailing)?)
+    x.contiguous()?.apply_op2(&b.contiguous()?, AddTrailing)
 }

@@ -374,7 +374,7 @@ impl<'a> TrainingRun<'a> {
                 recent.remove(0);
             }
             let step = self.step();
-            let every = |n: usize| n > 0 && step % n == 0;
+            let every = |n: usize| n > 0 && step.is_multiple_of(n);
             if every(self.options.validate_every) {
                 validation = Some(self.validation_loss()?);
             }
