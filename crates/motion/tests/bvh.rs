@@ -10,17 +10,15 @@ use bibo_motion::Pose;
 
 const CMU_DIR: &str = "/usr/share/assimp/models/BVH";
 
-fn cmu_clip(name: &str) -> Option<PathBuf> {
+/// The clip's path; panics when it is missing, since the test command installs it.
+fn cmu_clip(name: &str) -> PathBuf {
     let path = Path::new(CMU_DIR).join(name);
-    if path.exists() {
-        Some(path)
-    } else {
-        eprintln!(
-            "SKIPPED: {} not found; run scripts/install-test-deps.sh (Debian package assimp-testmodels)",
-            path.display()
-        );
-        None
-    }
+    assert!(
+        path.exists(),
+        "{} not found: run scripts/install-test-deps.sh (Debian package assimp-testmodels)",
+        path.display()
+    );
+    path
 }
 
 fn floor(frames: &[Pose]) -> f32 {
@@ -32,9 +30,7 @@ fn floor(frames: &[Pose]) -> f32 {
 
 #[test]
 fn cmu_01_01_retargets_to_a_plausible_human() {
-    let Some(path) = cmu_clip("01_01.bvh") else {
-        return;
-    };
+    let path = cmu_clip("01_01.bvh");
     let clip = load_bvh(&path, &BvhOptions::default()).unwrap();
     assert_eq!(clip.rig, "CMU");
     assert!((clip.source_fps - 120.0).abs() < 0.1, "{}", clip.source_fps);
@@ -75,9 +71,7 @@ fn cmu_01_01_retargets_to_a_plausible_human() {
 
 #[test]
 fn cmu_01_03_has_rigid_bones_and_human_scale() {
-    let Some(path) = cmu_clip("01_03.bvh") else {
-        return;
-    };
+    let path = cmu_clip("01_03.bvh");
     let clip = load_bvh(&path, &BvhOptions::default()).unwrap();
     let stats = measure(&[&clip.frames]);
     assert!(stats.max_bone_spread < 0.02, "{}", stats.max_bone_spread);
@@ -118,9 +112,7 @@ fn malformed_bvh_is_an_error_naming_the_file() {
 #[test]
 fn biovision_clip_with_an_off_by_one_frame_count_loads_in_centimetres() {
     // Boxing_Toes.bvh declares 3069 frames and holds 3070; its unit is the centimetre.
-    let Some(path) = cmu_clip("Boxing_Toes.bvh") else {
-        return;
-    };
+    let path = cmu_clip("Boxing_Toes.bvh");
     let clip = load_bvh(&path, &BvhOptions::default()).unwrap();
     assert_eq!(clip.rig, "Biovision");
     assert!((clip.source_fps - 100.0).abs() < 0.1);
