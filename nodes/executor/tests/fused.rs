@@ -274,6 +274,21 @@ fn the_executor_linear_layer_equals_candle_nn_linear_with_the_same_parameters() 
     assert_eq!(ours.forward(&x).unwrap().dims(), &[2, 4, 3]);
 }
 
+/// Inputs of many row blocks: x (5, 70, 24), γ, β, a bias, a causal mask, output weights.
+fn many_rows_inputs() -> ([Var; 4], Tensor, Tensor) {
+    let mut rng = SeededRng::new(6);
+    let x = Var::from_tensor(&randn(&mut rng, &[5, 70, 24], 1.0)).unwrap();
+    let gamma = Var::from_tensor(&(randn(&mut rng, &[24], 0.2) + 1.0).unwrap()).unwrap();
+    let beta = Var::from_tensor(&randn(&mut rng, &[24], 0.2)).unwrap();
+    let bias = Var::from_tensor(&randn(&mut rng, &[24], 1.0)).unwrap();
+    let mask: Vec<f32> = (0..70 * 24)
+        .map(|i| if i % 24 <= i / 24 { 0.0 } else { -1e9 })
+        .collect();
+    let mask = Tensor::from_vec(mask, (70, 24), &Device::Cpu).unwrap();
+    let w = randn(&mut rng, &[5, 70, 24], 1.0);
+    ([x, gamma, beta, bias], mask, w)
+}
+
 /// Gradients of every fused kernel on tensors of many row blocks, run on a pool of
 /// `threads` threads.
 fn many_rows_gradients(threads: usize) -> Vec<Vec<f32>> {
@@ -282,16 +297,7 @@ fn many_rows_gradients(threads: usize) -> Vec<Vec<f32>> {
         .build()
         .unwrap();
     pool.install(|| {
-        let mut rng = SeededRng::new(6);
-        let x = Var::from_tensor(&randn(&mut rng, &[5, 70, 24], 1.0)).unwrap();
-        let gamma = Var::from_tensor(&(randn(&mut rng, &[24], 0.2) + 1.0).unwrap()).unwrap();
-        let beta = Var::from_tensor(&randn(&mut rng, &[24], 0.2)).unwrap();
-        let bias = Var::from_tensor(&randn(&mut rng, &[24], 1.0)).unwrap();
-        let mask: Vec<f32> = (0..70 * 24)
-            .map(|i| if i % 24 <= i / 24 { 0.0 } else { -1e9 })
-            .collect();
-        let mask = Tensor::from_vec(mask, (70, 24), &Device::Cpu).unwrap();
-        let w = randn(&mut rng, &[5, 70, 24], 1.0);
+        let ([x, gamma, beta, bias], mask, w) = many_rows_inputs();
         let y = layer_norm(x.as_tensor(), gamma.as_tensor(), beta.as_tensor(), 1e-5).unwrap();
         let y = add_trailing(&gelu(&y).unwrap(), bias.as_tensor()).unwrap();
         let y = scaled_softmax(&y, 0.7, Some(&mask)).unwrap();
@@ -310,16 +316,7 @@ fn fused_kernels_give_the_same_bits_on_one_and_two_threads() {
     let two = many_rows_gradients(2);
     assert_eq!(one, two);
     // And the same values as the composed ops.
-    let mut rng = SeededRng::new(6);
-    let x = Var::from_tensor(&randn(&mut rng, &[5, 70, 24], 1.0)).unwrap();
-    let gamma = Var::from_tensor(&(randn(&mut rng, &[24], 0.2) + 1.0).unwrap()).unwrap();
-    let beta = Var::from_tensor(&randn(&mut rng, &[24], 0.2)).unwrap();
-    let bias = Var::from_tensor(&randn(&mut rng, &[24], 1.0)).unwrap();
-    let mask: Vec<f32> = (0..70 * 24)
-        .map(|i| if i % 24 <= i / 24 { 0.0 } else { -1e9 })
-        .collect();
-    let mask = Tensor::from_vec(mask, (70, 24), &Device::Cpu).unwrap();
-    let w = randn(&mut rng, &[5, 70, 24], 1.0);
+    let ([x, gamma, beta, bias], mask, w) = many_rows_inputs();
     let y =
         candle_nn::ops::layer_norm_slow(x.as_tensor(), gamma.as_tensor(), beta.as_tensor(), 1e-5)
             .unwrap();
