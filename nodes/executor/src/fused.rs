@@ -65,6 +65,11 @@ fn for_row_blocks_summing(
             })
             .collect()
     };
+    add_in_order(partials, width)
+}
+
+/// The element-wise sum of `partials`, added in their order.
+fn add_in_order(partials: Vec<Vec<f32>>, width: usize) -> Vec<f32> {
     let mut total = vec![0f32; width];
     for p in partials {
         for (t, v) in total.iter_mut().zip(p) {
@@ -553,13 +558,7 @@ impl CustomOp1 for SumLeading {
         } else {
             g.par_chunks(block).map(partial).collect()
         };
-        let mut out = vec![0f32; n];
-        for p in partials {
-            for (o, v) in out.iter_mut().zip(p) {
-                *o += v;
-            }
-        }
-        Ok((CpuStorage::F32(out), Shape::from(n)))
+        Ok((CpuStorage::F32(add_in_order(partials, n)), Shape::from(n)))
     }
 }
 
