@@ -11,6 +11,10 @@ executor:
     max_reach: 2.5                      # metres; farther location targets are pulled in to this distance
     resync_distance: 0.3                # metres the agent may drift from the reference before chunks are re-placed at it
     candidates: 4                       # futures drawn per generation, the one ending closest to the command's targets kept (1: the paper)
+    guidance_iterations: 3              # gradient steps towards the command's targets per guided DDIM step (0: none, the paper)
+    guidance_rate: 1.0                  # fraction of the linearised control error each step removes (Polyak step)
+    guidance_max_step: 4.0              # longest guidance step in latent space
+    guidance_last_steps: 2              # how many of the last DDIM steps are guided
     seed: 0                             # seed of the generations
     command_timeout: 2.0                # seconds to wait for the state machine's command for a frame (lockstep pacing) before going on unpaced
     threads: 2                          # threads of the model's matrix products (0: all cores)

@@ -24,6 +24,8 @@ use bibo_state_machine::feedback::facing_of;
 use bibo_state_machine::turn::{rotated, signed_angle, TurnInPlace};
 use candle_core::Device;
 use clap::Subcommand;
+
+use crate::train::GuidanceArgs;
 use std::f32::consts::PI;
 
 /// The `bibo online` subcommands.
@@ -98,6 +100,29 @@ pub enum ExecutorTool {
         #[command(flatten)]
         run: ClosedLoop,
     },
+    /// Closed-loop lie down on a bed behind the agent, from standing at the origin facing +X
+    /// (as the state machine sends a sleep: pelvis on the mattress, head towards the pillow
+    /// on the left): the torso's angle from horizontal and the pelvis's distance to its
+    /// target at the end of each run; a run lies when both are within 30° and 0.15 m.
+    Lie {
+        /// How far behind the agent the pelvis target lies, metres.
+        #[arg(long, default_value_t = 0.9)]
+        behind: f32,
+        /// Height of the pelvis and head targets (mattress top plus the body), metres.
+        #[arg(long, default_value_t = 0.6)]
+        height: f32,
+        /// How far to the left of the pelvis target the head target lies, metres.
+        #[arg(long, default_value_t = 0.65)]
+        head_left: f32,
+        /// The caption of the lie.
+        #[arg(long, default_value = "A person lies down on the bed.")]
+        caption: String,
+        /// Chunks per run.
+        #[arg(long, default_value_t = 3)]
+        chunks: usize,
+        #[command(flatten)]
+        run: ClosedLoop,
+    },
     /// Closed-loop walk to a target 2 m ahead ("A person is walking."): the root's distance
     /// to the target after each chunk, per seed.
     Walk {
@@ -128,6 +153,8 @@ pub struct ClosedLoop {
     /// Futures drawn per generation, the one closest to the command's targets kept.
     #[arg(long, default_value_t = OnlineParams::default().candidates)]
     candidates: usize,
+    #[command(flatten)]
+    guidance: GuidanceArgs,
 }
 
 /// Runs a `bibo online` subcommand; returns the process exit code.
@@ -138,6 +165,22 @@ pub fn run(cmd: ExecutorTool) -> anyhow::Result<i32> {
                 anyhow::bail!("--chunks and --seeds must be at least 1");
             }
             walk_figures(&run, chunks)
+        }
+        ExecutorTool::Lie {
+            behind,
+            height,
+            head_left,
+            caption,
+            chunks,
+            run,
+        } => {
+            if chunks == 0 || run.seeds == 0 {
+                anyhow::bail!("--chunks and --seeds must be at least 1");
+            }
+            let pelvis = [-behind, 0.0, height];
+            let head = [-behind, head_left, height];
+            let ex = extender(&run)?;
+            lie_figures(ex, pelvis, head, &caption, chunks, run.seeds, run.physics)
         }
         ExecutorTool::Turn {
             angle,
@@ -248,6 +291,7 @@ fn extender(run: &ClosedLoop) -> anyhow::Result<OnlineExtender> {
         .with_context(|| format!("text encoder {}", dir.display()))?;
     let params = OnlineParams {
         candidates: run.candidates,
+        guidance: run.guidance.guidance()?,
         ..OnlineParams::default()
     };
     Ok(OnlineExtender::new(model, text, params)?)
@@ -365,6 +409,64 @@ fn sit_figures(
     Ok(0)
 }
 
+/// `bibo online lie`: prints, per seed, the torso's angle from horizontal and the pelvis's
+/// miss after each chunk, and how many runs end lying on the targets.
+fn lie_figures(
+    mut ex: OnlineExtender,
+    pelvis: [f32; 3],
+    head: [f32; 3],
+    caption: &str,
+    chunks: usize,
+    seeds: u64,
+    physics: bool,
+) -> anyhow::Result<i32> {
+    println!("lie, pelvis target {pelvis:?}, head target {head:?} from standing at the origin facing +X, {caption:?}");
+    let mut lying = 0;
+    let (mut angles, mut misses) = (Vec::new(), Vec::new());
+    for seed in 0..seeds {
+        ex.restart(seed);
+        let mut run = Lockstep::new(&mut ex, physics)?;
+        ex.set_command(Command {
+            id: 1,
+            caption: caption.into(),
+            joint_targets: vec![(Joint::Pelvis, pelvis), (Joint::Head, head)],
+            ..Command::default()
+        })?;
+        let mut cells = Vec::new();
+        let (mut angle, mut miss) = (0.0, 0.0);
+        for _ in 0..chunks {
+            run.chunk(&mut ex)?;
+            let pose = run.executed.last().expect("frames");
+            let (p, n) = (pose[Joint::Pelvis as usize], pose[Joint::Neck as usize]);
+            let rise = (n[2] - p[2]).abs();
+            angle = rise.atan2((n[0] - p[0]).hypot(n[1] - p[1])).to_degrees();
+            miss = (0..3)
+                .map(|k| (p[k] - pelvis[k]).powi(2))
+                .sum::<f32>()
+                .sqrt();
+            cells.push(format!("{angle:.0}° {miss:.2} m"));
+        }
+        println!(
+            "seed {seed}: torso from horizontal, pelvis miss after each chunk: {}",
+            cells.join(", ")
+        );
+        lying += usize::from(angle <= LYING_DEGREES && miss <= LYING_MISS);
+        angles.push(angle);
+        misses.push(miss);
+    }
+    println!(
+        "{lying} of {seeds} end lying (torso within {LYING_DEGREES}° of horizontal, pelvis within {LYING_MISS} m); mean {:.0}°, {:.2} m",
+        mean(&angles),
+        mean(&misses)
+    );
+    Ok(0)
+}
+
+/// `bibo online lie`'s criterion (issue #25): the torso within this of horizontal...
+const LYING_DEGREES: f32 = 30.0;
+/// ... and the pelvis within this of its target, metres.
+const LYING_MISS: f32 = 0.15;
+
 /// Metres from the hips target's height within which `bibo online sit` counts a chunk's last
 /// pelvis seated.
 const SEATED_TOLERANCE: f32 = 0.1;
@@ -375,9 +477,10 @@ fn walk_figures(run_args: &ClosedLoop, chunks: usize) -> anyhow::Result<i32> {
     let (seeds, physics) = (run_args.seeds, run_args.physics);
     let target = [2.0f32, 0.0];
     println!(
-        "checkpoint {}, {} candidates, target 2 m ahead, distance (m) after each chunk",
+        "checkpoint {}, {} candidates, guidance {:?}, target 2 m ahead, distance (m) after each chunk",
         run_args.checkpoint.display(),
-        run_args.candidates
+        run_args.candidates,
+        run_args.guidance.guidance()?
     );
     let mut ends = Vec::new();
     for seed in 0..seeds {
@@ -399,9 +502,11 @@ fn walk_figures(run_args: &ClosedLoop, chunks: usize) -> anyhow::Result<i32> {
         println!("seed {seed}: {}", cells.join(" "));
         ends.push(*row.last().expect("at least one chunk"));
     }
-    let within = ends.iter().filter(|&&d| d <= 0.5).count();
+    let within = |m: f32| ends.iter().filter(|&&d| d <= m).count();
     println!(
-        "after {chunks} chunks: {within} of {seeds} within 0.5 m, mean {:.2} m",
+        "after {chunks} chunks: {} of {seeds} within 0.5 m, {} within 0.2 m, mean {:.2} m",
+        within(0.5),
+        within(0.2),
         mean(&ends)
     );
     Ok(0)

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context as _};
 use bibo_executor::data::HumanMl3dDir;
 use bibo_executor::dataset::WindowOptions;
+use bibo_executor::guidance::Guidance;
 use bibo_executor::metrics::{control_errors, reconstruction_mpjpe, MetricsOptions};
 use bibo_executor::text::TextEncoder;
 use bibo_executor::training::{load_split, Progress, RunOptions, Stage, TrainingRun};
@@ -160,10 +161,50 @@ pub enum ExecutorCommand {
         /// Seed of the window choice and generation noise.
         #[arg(long, default_value_t = 7)]
         seed: u64,
+        #[command(flatten)]
+        guidance: GuidanceArgs,
         /// CPU threads (sets RAYON_NUM_THREADS).
         #[arg(long)]
         threads: Option<usize>,
     },
+}
+
+/// Control guidance of generation (`bibo_executor::guidance`); off by default, as in the
+/// paper.
+#[derive(Debug, Clone, clap::Args)]
+pub struct GuidanceArgs {
+    /// Gradient steps of control guidance per DDIM step (0: none, the paper's sampler).
+    #[arg(long, default_value_t = 0)]
+    pub guidance_iterations: usize,
+    /// Fraction of the linearised control error each guidance step removes.
+    #[arg(long, default_value_t = Guidance::DEFAULT.rate)]
+    pub guidance_rate: f64,
+    /// Longest guidance step in latent space.
+    #[arg(long, default_value_t = Guidance::DEFAULT.max_step)]
+    pub guidance_max_step: f64,
+    /// How many of the last DDIM steps are guided.
+    #[arg(long, default_value_t = Guidance::DEFAULT.last_steps)]
+    pub guidance_last_steps: usize,
+}
+
+impl GuidanceArgs {
+    /// The guidance these flags ask for; errors name the flag.
+    pub fn guidance(&self) -> anyhow::Result<Guidance> {
+        for (flag, v) in [
+            ("--guidance-rate", self.guidance_rate),
+            ("--guidance-max-step", self.guidance_max_step),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                anyhow::bail!("{flag} {v}: must be a non-negative number");
+            }
+        }
+        Ok(Guidance {
+            iterations: self.guidance_iterations,
+            rate: self.guidance_rate,
+            max_step: self.guidance_max_step,
+            last_steps: self.guidance_last_steps,
+        })
+    }
 }
 
 pub(crate) fn set_threads(threads: Option<usize>) {
@@ -447,6 +488,7 @@ pub fn executor(cmd: ExecutorCommand) -> anyhow::Result<i32> {
             data,
             windows,
             seed,
+            guidance,
             threads,
         } => {
             set_threads(threads);
@@ -463,13 +505,19 @@ pub fn executor(cmd: ExecutorCommand) -> anyhow::Result<i32> {
                 Some(&encoder),
             )
             .context("loading the test split")?;
-            let opts = MetricsOptions { windows, seed };
+            let guidance = guidance.guidance()?;
+            let opts = MetricsOptions {
+                windows,
+                seed,
+                guidance,
+            };
             let mpjpe = reconstruction_mpjpe(&model, &split, &opts)?;
             let controls = control_errors(&model, &split, &opts)?;
             let report = serde_json::json!({
                 "checkpoint": checkpoint,
                 "data": dir.root(),
                 "test_clips": split.corpus.clips.len(),
+                "guidance": guidance,
                 "vae_reconstruction_mpjpe_mm": mpjpe,
                 "control_mae": controls,
             });

@@ -1,9 +1,11 @@
 //! Time of one generation (encode M_a and M_g, 5 DDIM steps with batched CFG, joint decode)
-//! for the `default` and `paper` configs, batch 1. Run single-threaded with
+//! for the `default` and `paper` configs, batch 1, without and with control guidance. Run single-threaded with
 //! `RAYON_NUM_THREADS=1 cargo bench -p bibo_executor --bench generation`.
 
 use std::time::Duration;
 
+use bibo_executor::guidance::Guidance;
+use bibo_executor::model::Decoding;
 use bibo_executor::rng::SeededRng;
 use bibo_executor::{flops, ControlInput, ExecutorConfig, ExecutorModel, GenerationRequest};
 use candle_core::Device;
@@ -47,6 +49,15 @@ fn generation(c: &mut Criterion) {
             flops::generation(&m) as f64 / 1e9
         );
         group.bench_function(name, |b| b.iter(|| model.generate(&request).unwrap()));
+        // With the control guidance the executor node can turn on (3 gradient steps on the
+        // decoded future per DDIM step).
+        group.bench_function(format!("{name}_guided"), |b| {
+            b.iter(|| {
+                model
+                    .generate_guided(&request, Decoding::Joint, Guidance::DEFAULT)
+                    .unwrap()
+            })
+        });
     }
     group.finish();
 }

@@ -77,9 +77,19 @@ impl NoiseSchedule {
         t: usize,
         prev: Option<usize>,
     ) -> Result<Tensor> {
+        let x0 = self.predict_x0(x, eps, t)?;
+        self.ddim_from_x0(&x0, eps, prev)
+    }
+
+    /// The clean sample that x_t and the predicted ε imply.
+    pub fn predict_x0(&self, x: &Tensor, eps: &Tensor, t: usize) -> Result<Tensor> {
         let ab = self.alpha_bar(t);
+        Ok(((x - eps.affine((1.0 - ab).sqrt(), 0.0)?)? / ab.sqrt())?)
+    }
+
+    /// The second half of a DDIM step: x_prev from a (possibly guided) clean sample.
+    pub fn ddim_from_x0(&self, x0: &Tensor, eps: &Tensor, prev: Option<usize>) -> Result<Tensor> {
         let ab_prev = prev.map_or(1.0, |p| self.alpha_bar(p));
-        let x0 = ((x - eps.affine((1.0 - ab).sqrt(), 0.0)?)? / ab.sqrt())?;
         Ok((x0.affine(ab_prev.sqrt(), 0.0)? + eps.affine((1.0 - ab_prev).sqrt(), 0.0)?)?)
     }
 }

@@ -17,6 +17,7 @@ pub mod engine;
 pub mod error;
 pub mod flops;
 pub mod fused;
+pub mod guidance;
 pub mod layers;
 pub mod metrics;
 pub mod model;

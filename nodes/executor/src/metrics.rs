@@ -15,7 +15,8 @@ use crate::control_table::{window_targets, wrap_angle, ControlCombination, Windo
 use crate::dataset::{
     window_poses, window_rows, Window, WindowOptions, WindowPoses, WindowSampler,
 };
-use crate::model::{ExecutorModel, GenerationRequest};
+use crate::guidance::Guidance;
+use crate::model::{Decoding, ExecutorModel, GenerationRequest};
 use crate::rng::SeededRng;
 use crate::training::SplitData;
 use crate::{ExecutorError, Result};
@@ -30,6 +31,8 @@ pub struct MetricsOptions {
     pub windows: usize,
     /// Seed of the window choice and the generation noise.
     pub seed: u64,
+    /// Control guidance during generation ([`Guidance::OFF`]: the paper's sampler).
+    pub guidance: Guidance,
 }
 
 /// Mean absolute control errors, each with only that signal given (and the caption).
@@ -120,6 +123,7 @@ fn generated_targets(
     split: &SplitData,
     windows: &[Window],
     combo: &ControlCombination,
+    guidance: Guidance,
     rng: &mut SeededRng,
 ) -> Result<Vec<(WindowTargets, WindowTargets)>> {
     let m = &model.config.model;
@@ -145,13 +149,17 @@ fn generated_targets(
         let b = chunk.len();
         let executed = Tensor::from_vec(prefix.clone(), (b, p, FEATURE_DIM), model.device())?;
         let caption = Tensor::from_vec(caption, (b, captions.dim()), model.device())?;
-        let generated = model.generate(&GenerationRequest {
-            executed: &executed,
-            previous: &executed,
-            caption: &caption,
-            controls: &controls,
-            seed: rng.next_u64(),
-        })?;
+        let generated = model.generate_guided(
+            &GenerationRequest {
+                executed: &executed,
+                previous: &executed,
+                caption: &caption,
+                controls: &controls,
+                seed: rng.next_u64(),
+            },
+            Decoding::Joint,
+            guidance,
+        )?;
         let generated: Vec<f32> = generated.flatten_all()?.to_vec1()?;
         for (i, truth) in truths.into_iter().enumerate() {
             let mut rows = prefix[i * p * FEATURE_DIM..(i + 1) * p * FEATURE_DIM].to_vec();
@@ -194,8 +202,9 @@ pub fn control_errors(
         speed: false,
         key_joints: [false; KEY_JOINT_COUNT],
     };
-    let mut run =
-        |combo: ControlCombination| generated_targets(model, split, &windows, &combo, &mut rng);
+    let mut run = |combo: ControlCombination| {
+        generated_targets(model, split, &windows, &combo, opts.guidance, &mut rng)
+    };
     let location = run(ControlCombination {
         location: true,
         ..none

@@ -8,6 +8,7 @@ use crate::config::ExecutorConfig;
 use crate::control::{pack_batch, ControlInput};
 use crate::denoiser::{Condition, Denoiser};
 use crate::diffusion::NoiseSchedule;
+use crate::guidance::{ControlObjective, Guidance};
 use crate::params::SeededVars;
 use crate::rng::SeededRng;
 use crate::vae::CausalVae;
@@ -173,6 +174,18 @@ impl ExecutorModel {
 
     /// [`ExecutorModel::generate`] with a choice of what the future is decoded with.
     pub fn generate_decoding(&self, req: &GenerationRequest, decoding: Decoding) -> Result<Tensor> {
+        self.generate_guided(req, decoding, Guidance::OFF)
+    }
+
+    /// [`ExecutorModel::generate_decoding`] with guidance towards the controls' targets
+    /// ([`crate::guidance`]): at each DDIM step the predicted clean latents take
+    /// `guidance.iterations` gradient steps on the control error of their decoded joints.
+    pub fn generate_guided(
+        &self,
+        req: &GenerationRequest,
+        decoding: Decoding,
+        guidance: Guidance,
+    ) -> Result<Tensor> {
         let m = &self.config.model;
         for (name, t) in [
             ("executed", req.executed),
@@ -214,6 +227,15 @@ impl ExecutorModel {
             control_masks: &masks2,
             keep: &keep,
         };
+        let objective = if guidance.is_on() {
+            let anchors = req
+                .previous
+                .narrow(1, req.previous.dim(1)? - 1, 1)?
+                .squeeze(1)?;
+            Some(ControlObjective::new(&anchors, req.controls)?).filter(|o| !o.is_empty())
+        } else {
+            None
+        };
         let timesteps = self.schedule.ddim_timesteps(m.diffusion.sample_steps);
         let w = m.diffusion.guidance_scale;
         for (i, &t) in timesteps.iter().enumerate() {
@@ -222,19 +244,88 @@ impl ExecutorModel {
                 .forward(&twice(&x)?, &vec![t as f32; 2 * b], cond)?;
             let (eps_c, eps_u) = (eps.narrow(0, 0, b)?, eps.narrow(0, b, b)?);
             let guided = (&eps_u + ((eps_c - &eps_u)? * w)?)?;
-            x = self
-                .schedule
-                .ddim_step(&x, &guided, t, timesteps.get(i + 1).copied())?;
+            let prev = timesteps.get(i + 1).copied();
+            let guide_here = i + guidance.last_steps >= timesteps.len();
+            x = match &objective {
+                Some(objective) if guide_here => {
+                    let x0 = self.schedule.predict_x0(&x, &guided, t)?;
+                    let x0 = self.descend(x0, &previous, decoding, objective, guidance)?;
+                    self.schedule.ddim_from_x0(&x0, &guided, prev)?
+                }
+                _ => self.schedule.ddim_step(&x, &guided, t, prev)?,
+            };
         }
+        self.decode_future(&self.vae, &x, &previous, decoding)
+    }
+
+    /// Raw future frames (B, F_f, D) decoded by `vae` from future latents `x`, after the
+    /// previous latents where `decoding` is joint.
+    fn decode_future(
+        &self,
+        vae: &CausalVae,
+        x: &Tensor,
+        previous: &Tensor,
+        decoding: Decoding,
+    ) -> Result<Tensor> {
+        let m = &self.config.model;
         let (latents, skip) = match decoding {
             Decoding::Joint => (
-                Tensor::cat(&[&previous, &x], 1)?,
+                Tensor::cat(&[previous, x], 1)?,
                 previous.dim(1)? * m.frames_per_token,
             ),
-            Decoding::FutureAlone => (x, 0),
+            Decoding::FutureAlone => (x.clone(), 0),
         };
-        let frames = self.vae.decode(&latents)?;
+        let frames = vae.decode(&latents)?;
         self.denormalise(&frames.narrow(1, skip, m.future_frames)?)
+    }
+
+    /// The VAE with its weights as constants (sharing their storage), so that a backward
+    /// pass through it computes the gradient of its input only.
+    fn frozen_vae(&self) -> Result<CausalVae> {
+        let weights: std::collections::HashMap<String, Tensor> =
+            crate::train::sorted_vars(&self.vae_vars)
+                .into_iter()
+                .map(|(name, var)| (name, var.as_tensor().detach()))
+                .collect();
+        let vb =
+            candle_nn::VarBuilder::from_tensors(weights, candle_core::DType::F32, &self.device);
+        CausalVae::new(&self.config.model, vb)
+    }
+
+    /// Gradient steps on clean latents x0 down the control error of their decoded future.
+    /// Each sample takes a Polyak step: the fraction `guidance.rate` of the way to where the
+    /// linearised error is zero (its error over its squared gradient norm), at most
+    /// `guidance.max_step` long, so the step size needs no tuning per signal or unit.
+    fn descend(
+        &self,
+        mut x0: Tensor,
+        previous: &Tensor,
+        decoding: Decoding,
+        objective: &ControlObjective,
+        guidance: Guidance,
+    ) -> Result<Tensor> {
+        let vae = self.frozen_vae()?;
+        for _ in 0..guidance.iterations {
+            let var = candle_core::Var::from_tensor(&x0)?;
+            let future = self.decode_future(&vae, var.as_tensor(), previous, decoding)?;
+            let errors = objective.errors(&future)?;
+            let grads = errors.sum_all()?.backward()?;
+            let Some(grad) = grads.get(var.as_tensor()) else {
+                break;
+            };
+            let norm2 = grad.sqr()?.sum_keepdim(2)?.sum_keepdim(1)?;
+            let length = (errors.reshape(norm2.shape())? * guidance.rate)?
+                .broadcast_div(&norm2.affine(1.0, 1e-12)?)?;
+            // Cap the step's length |length · grad| at max_step.
+            let cap = norm2
+                .sqrt()?
+                .affine(1.0, 1e-12)?
+                .recip()?
+                .affine(guidance.max_step, 0.0)?;
+            let length = length.minimum(&cap)?;
+            x0 = (x0 - grad.broadcast_mul(&length)?)?;
+        }
+        Ok(x0)
     }
 }
 

@@ -16,6 +16,7 @@ use bibo_runtime::BiboNode;
 use candle_core::Device;
 use serde::Deserialize;
 
+use crate::guidance::Guidance;
 use crate::online::{
     Chunk, Command, ExtensionMode, OnlineExtender, OnlineParams, TriggerPolicy, WorldPose,
 };
@@ -51,6 +52,14 @@ pub struct ExecutorNodeParams {
     pub resync_distance: f32,
     /// Futures drawn per generation; the one closest to the command's targets is kept.
     pub candidates: usize,
+    /// Gradient steps of control guidance per DDIM step (0: none, the paper's sampler).
+    pub guidance_iterations: usize,
+    /// Fraction of the linearised control error each guidance step removes.
+    pub guidance_rate: f64,
+    /// Longest guidance step in latent space.
+    pub guidance_max_step: f64,
+    /// How many of the last DDIM steps are guided.
+    pub guidance_last_steps: usize,
     /// Threads of the model's matrix products; 0: all cores.
     pub threads: usize,
     /// Seconds to wait for the state machine's command for a frame before going on unpaced.
@@ -73,6 +82,10 @@ impl Default for ExecutorNodeParams {
             seed: online.seed,
             resync_distance: online.resync_distance,
             candidates: online.candidates,
+            guidance_iterations: online.guidance.iterations,
+            guidance_rate: online.guidance.rate,
+            guidance_max_step: online.guidance.max_step,
+            guidance_last_steps: online.guidance.last_steps,
             threads: 0,
             command_timeout: 2.0,
         }
@@ -89,6 +102,14 @@ impl ExecutorNodeParams {
             );
         }
         let mode = ExtensionMode::parse(&self.mode).context("parameter mode")?;
+        for (name, v) in [
+            ("guidance_rate", self.guidance_rate),
+            ("guidance_max_step", self.guidance_max_step),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                anyhow::bail!("parameter {name}: {v} is not a non-negative number");
+            }
+        }
         Ok(OnlineParams {
             mode,
             trigger: TriggerPolicy {
@@ -101,6 +122,12 @@ impl ExecutorNodeParams {
             seed: self.seed,
             resync_distance: self.resync_distance,
             candidates: self.candidates,
+            guidance: Guidance {
+                iterations: self.guidance_iterations,
+                rate: self.guidance_rate,
+                max_step: self.guidance_max_step,
+                last_steps: self.guidance_last_steps,
+            },
         })
     }
 

@@ -18,6 +18,7 @@ use candle_core::Tensor;
 use serde::{Deserialize, Serialize};
 
 use crate::control::{ControlInput, KEY_JOINT_COUNT};
+use crate::guidance::Guidance;
 use crate::model::{Decoding, ExecutorModel, GenerationRequest};
 use crate::rng::SeededRng;
 use crate::selection::{best_candidate, control_cost};
@@ -119,6 +120,9 @@ pub struct OnlineParams {
     /// Futures drawn per generation (one batch, different noise); the one whose end best
     /// meets the command's targets is kept (`selection`). 1: the paper's single draw.
     pub candidates: usize,
+    /// Gradient guidance of each draw towards the command's targets (`guidance`); off
+    /// (iterations 0) is the paper's sampler.
+    pub guidance: Guidance,
 }
 
 impl Default for OnlineParams {
@@ -130,6 +134,7 @@ impl Default for OnlineParams {
             seed: 0,
             resync_distance: 0.3,
             candidates: 4,
+            guidance: Guidance::DEFAULT,
         }
     }
 }
@@ -584,7 +589,7 @@ impl OnlineExtender {
         let seed =
             SeededRng::new(self.params.seed ^ self.generations.wrapping_mul(0x9E37_79B9_7F4A_7C15))
                 .next_u64();
-        let futures = self.model.generate_decoding(
+        let futures = self.model.generate_guided(
             &GenerationRequest {
                 executed: &executed,
                 previous: &previous,
@@ -593,6 +598,7 @@ impl OnlineExtender {
                 seed,
             },
             decoding,
+            self.params.guidance,
         )?;
         crate::model::check_finite("generated motion", &futures)?;
         let mut candidates = Vec::with_capacity(n);
