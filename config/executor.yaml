@@ -10,7 +10,7 @@ executor:
     replan_on_command: true             # a new command's chunk starts after the last executed frame, replacing the queue
     max_reach: 2.5                      # metres; farther location targets are pulled in to this distance
     resync_distance: 0.3                # metres the agent may drift from the reference before chunks are re-placed at it
-    candidates: 4                       # futures drawn per generation, the one ending closest to the command's targets kept (1: the paper)
+    candidates: 1                       # futures drawn per generation, the one ending closest to the command's targets kept (1: the paper; with guidance on, 4 fell in 3 of 4 `bibo run "have a rest"` seeds, docs/executor.md)
     guidance_iterations: 3              # gradient steps towards the command's targets per guided DDIM step (0: none, the paper)
     guidance_rate: 1.0                  # fraction of the linearised control error each step removes (Polyak step)
     guidance_max_step: 4.0              # longest guidance step in latent space

@@ -169,12 +169,12 @@ pub enum ExecutorCommand {
     },
 }
 
-/// Control guidance of generation (`bibo_executor::guidance`); off by default, as in the
-/// paper.
+/// Control guidance of generation (`bibo_executor::guidance`); on by default, as in the
+/// executor node; `--guidance-iterations 0` is the paper's sampler.
 #[derive(Debug, Clone, clap::Args)]
 pub struct GuidanceArgs {
-    /// Gradient steps of control guidance per DDIM step (0: none, the paper's sampler).
-    #[arg(long, default_value_t = 0)]
+    /// Gradient steps of control guidance per guided DDIM step (0: none, the paper's sampler).
+    #[arg(long, default_value_t = Guidance::DEFAULT.iterations)]
     pub guidance_iterations: usize,
     /// Fraction of the linearised control error each guidance step removes.
     #[arg(long, default_value_t = Guidance::DEFAULT.rate)]

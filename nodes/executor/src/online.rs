@@ -133,7 +133,7 @@ impl Default for OnlineParams {
             max_reach: 2.5,
             seed: 0,
             resync_distance: 0.3,
-            candidates: 4,
+            candidates: 1,
             guidance: Guidance::DEFAULT,
         }
     }
