@@ -68,8 +68,8 @@ impl MotionCorpus {
                 message: format!("{} values, expected {FEATURE_DIM}", mean.len()),
             });
         }
-        let mut clips = Vec::new();
-        for id in dir.ids(split)? {
+        // Clips load on the rayon pool (`--threads`), in their listed order.
+        let load = |id: String| -> Result<Option<MotionClip>> {
             let clip = dir.clip(&id)?;
             if clip.feature_dim != FEATURE_DIM {
                 return Err(ExecutorError::Data {
@@ -81,18 +81,27 @@ impl MotionCorpus {
                 });
             }
             if clip.frames < min_rows.max(2) {
-                continue;
+                return Ok(None);
             }
             let features =
                 Features::from_flat(clip.features).expect("row length checked just above");
             let joints = recover_from_ric(&features);
-            clips.push(MotionClip {
+            Ok(Some(MotionClip {
                 id,
                 features: features.as_flat().to_vec(),
                 joints,
                 captions: clip.captions.into_iter().map(|c| c.text).collect(),
-            });
-        }
+            }))
+        };
+        use rayon::prelude::*;
+        let clips: Vec<MotionClip> = dir
+            .ids(split)?
+            .into_par_iter()
+            .map(load)
+            .collect::<Result<Vec<_>>>()?
+            .into_iter()
+            .flatten()
+            .collect();
         if clips.is_empty() {
             return Err(ExecutorError::Data {
                 path: dir.root().to_path_buf(),

@@ -118,6 +118,33 @@ impl CaptionBank {
     /// Embeds every caption of `corpus` (identical sentences once); a clip without
     /// captions gets the empty caption.
     pub fn new(corpus: &MotionCorpus, encoder: &TextEncoder) -> Result<Self> {
+        Self::new_cached(corpus, encoder, None)
+    }
+
+    /// [`CaptionBank::new`], first reading the embeddings saved in `cache` by an earlier
+    /// run of the same encoder and saving the union back when any were new. A cache that
+    /// cannot be read or written is reported and skipped: it only saves time.
+    pub fn new_cached(
+        corpus: &MotionCorpus,
+        encoder: &TextEncoder,
+        cache: Option<&Path>,
+    ) -> Result<Self> {
+        let mut all: Vec<&str> = vec![""];
+        for clip in &corpus.clips {
+            all.extend(clip.captions.iter().map(String::as_str));
+        }
+        if let Some(path) = cache.filter(|p| p.is_file()) {
+            match encoder.load_cache(path) {
+                Ok(n) => tracing::info!("{n} caption embeddings from {}", path.display()),
+                Err(e) => tracing::warn!("caption embedding cache skipped: {e}"),
+            }
+        }
+        let new = encoder.embed_all(&all)?;
+        if let Some(path) = cache.filter(|_| new > 0) {
+            if let Err(e) = encoder.save_cache(path) {
+                tracing::warn!("caption embedding cache not saved: {e}");
+            }
+        }
         let mut per_clip = Vec::with_capacity(corpus.clips.len());
         for clip in &corpus.clips {
             let mut embeddings = Vec::with_capacity(clip.captions.len().max(1));
@@ -455,6 +482,11 @@ pub fn state_path(checkpoint: &Path) -> PathBuf {
     checkpoint.with_file_name(format!("{stem}.state.safetensors"))
 }
 
+/// The file in a corpus directory where [`load_split`] keeps the caption embeddings
+/// (with the encoder's fingerprint), so that a resumed or repeated run does not embed
+/// thousands of captions again.
+pub const CAPTION_CACHE: &str = "caption-embeddings.bin";
+
 /// Loads one split of a corpus for training: clips with at least `future` rows, the window
 /// sampler, and the caption embeddings when `encoder` is given.
 pub fn load_split(
@@ -465,7 +497,10 @@ pub fn load_split(
 ) -> Result<SplitData> {
     let corpus = MotionCorpus::load(dir, split, options.future)?;
     let sampler = WindowSampler::new(&corpus, options)?;
-    let captions = encoder.map(|e| CaptionBank::new(&corpus, e)).transpose()?;
+    let cache = dir.root().join(CAPTION_CACHE);
+    let captions = encoder
+        .map(|e| CaptionBank::new_cached(&corpus, e, Some(&cache)))
+        .transpose()?;
     Ok(SplitData {
         corpus,
         sampler,

@@ -106,3 +106,60 @@ fn embeddings_match_an_independent_numpy_implementation() {
         );
     }
 }
+
+/// Batched encoding pads and masks; each sentence must get the embedding it gets alone.
+#[test]
+fn sentences_encoded_together_match_each_encoded_alone() {
+    let together = TextEncoder::load(model_dir(), &Device::Cpu).unwrap();
+    let alone = TextEncoder::load(model_dir(), &Device::Cpu).unwrap();
+    let sentences = [
+        "A person is walking.",
+        "A person walks forward, stops, turns around to the left and sits down on the sofa.",
+        "",
+        "Sit.",
+        "A person is walking.",
+    ];
+    together.embed_all(&sentences).unwrap();
+    for s in sentences {
+        let a = together.embed(s).unwrap();
+        let b = alone.embed(s).unwrap();
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-5, "{s:?}: batched and alone differ by {worst}");
+    }
+}
+
+/// A saved cache gives a fresh encoder the same embeddings without encoding them again; a
+/// malformed file is an error naming it.
+#[test]
+fn a_saved_embedding_cache_is_read_back_and_a_malformed_one_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("caption-embeddings.bin");
+    let first = TextEncoder::load(model_dir(), &Device::Cpu).unwrap();
+    let sentences = ["A person is walking.", "A person lies down on the bed.", ""];
+    assert_eq!(first.embed_all(&sentences).unwrap(), 3);
+    first.save_cache(&path).unwrap();
+    let second = TextEncoder::load(model_dir(), &Device::Cpu).unwrap();
+    assert_eq!(second.load_cache(&path).unwrap(), 3);
+    assert_eq!(
+        second.embed_all(&sentences).unwrap(),
+        0,
+        "nothing left to encode"
+    );
+    for s in sentences {
+        assert_eq!(second.embed(s).unwrap(), first.embed(s).unwrap());
+    }
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() - 7]).unwrap();
+    let err = second.load_cache(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("caption-embeddings.bin") && err.contains("cut short"),
+        "{err}"
+    );
+    std::fs::write(&path, b"not a cache").unwrap();
+    let err = second.load_cache(&path).unwrap_err().to_string();
+    assert!(err.contains("wrong header"), "{err}");
+}
