@@ -94,6 +94,32 @@ enum MotionCommand {
         #[arg(long, default_value_t = 5)]
         captions: usize,
     },
+    /// Import a folder of BVH files (CMU, Mixamo, Biovision rigs) into the HumanML3D
+    /// directory format; each clip's captions come from `<name>.txt` beside it (one per
+    /// line), else from `--caption`.
+    Import {
+        /// The folder searched recursively for `*.bvh`.
+        input: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Caption for clips without a sidecar file (repeatable).
+        #[arg(long)]
+        caption: Vec<String>,
+        /// The files' up axis.
+        #[arg(long, value_enum, default_value = "y")]
+        up: UpArg,
+        /// Metres per file unit (default: detected from the rest pose).
+        #[arg(long)]
+        metres_per_unit: Option<f64>,
+    },
+}
+
+/// `--up` of `bibo motion import`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum UpArg {
+    Y,
+    Z,
 }
 
 #[derive(Subcommand)]
@@ -339,6 +365,34 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 }
                 TopicCommand::Types { name } => topic::types(name.as_deref())?,
             }
+            Ok(0)
+        }
+        Command::Motion(MotionCommand::Import {
+            input,
+            out,
+            caption,
+            up,
+            metres_per_unit,
+        }) => {
+            let opts = bibo_motion::import::ImportOptions {
+                input,
+                captions: caption,
+                bvh: bibo_motion::BvhOptions {
+                    metres_per_unit,
+                    up: match up {
+                        UpArg::Y => bibo_motion::bvh::UpAxis::Y,
+                        UpArg::Z => bibo_motion::bvh::UpAxis::Z,
+                    },
+                },
+            };
+            let report = bibo_motion::import::import_bvh(&opts, &out)?;
+            println!("{}", serde_json::to_string_pretty(&report)?);
+            eprintln!(
+                "wrote {} clips ({} frames) to {}",
+                report.clips,
+                report.frames,
+                out.display()
+            );
             Ok(0)
         }
         Command::Motion(MotionCommand::Corpus {

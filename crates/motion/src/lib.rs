@@ -11,6 +11,7 @@ pub mod controls;
 pub mod corpus;
 pub mod features;
 pub mod humanml3d;
+pub mod import;
 pub mod metrics;
 pub mod normalization;
 pub mod npy;
