@@ -4,10 +4,10 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - executor_walk_0.mcap
   duration:
-    nanoseconds: 1062189583
+    nanoseconds: 1500100767
   starting_time:
-    nanoseconds_since_epoch: 1797215904822758884
-  message_count: 37
+    nanoseconds_since_epoch: 1798063025976153927
+  message_count: 38
   topics_with_message_count:
   - topic_metadata:
       name: /executor_command
@@ -74,7 +74,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 5
+    message_count: 6
   compression_format: ''
   compression_mode: ''
   ros_distro: kilted
