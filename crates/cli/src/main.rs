@@ -386,13 +386,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 },
             };
             let report = bibo_motion::import::import_bvh(&opts, &out)?;
-            println!("{}", serde_json::to_string_pretty(&report)?);
-            eprintln!(
-                "wrote {} clips ({} frames) to {}",
-                report.clips,
-                report.frames,
-                out.display()
-            );
+            print_written(&report, report.clips, report.frames, &out)?;
             Ok(0)
         }
         Command::Motion(MotionCommand::Corpus {
@@ -408,13 +402,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 ..Default::default()
             };
             let report = bibo_motion::generate_corpus(&opts, &out)?;
-            println!("{}", serde_json::to_string_pretty(&report)?);
-            eprintln!(
-                "wrote {} clips ({} frames) to {}",
-                report.clips,
-                report.frames,
-                out.display()
-            );
+            print_written(&report, report.clips, report.frames, &out)?;
             Ok(0)
         }
         Command::Bag(cmd) => match cmd {
@@ -529,4 +517,16 @@ fn main() {
         }
     };
     std::process::exit(code);
+}
+
+/// Prints what `bibo motion corpus` or `import` wrote: the report as JSON, a summary line.
+fn print_written(
+    report: &impl serde::Serialize,
+    clips: usize,
+    frames: usize,
+    out: &std::path::Path,
+) -> anyhow::Result<()> {
+    println!("{}", serde_json::to_string_pretty(report)?);
+    eprintln!("wrote {clips} clips ({frames} frames) to {}", out.display());
+    Ok(())
 }

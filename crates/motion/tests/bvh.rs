@@ -1,25 +1,14 @@
 //! BVH retargeting against the real CMU clips in Debian's `assimp-testmodels`
 //! (`scripts/install-test-deps.sh` installs it), plus malformed-input errors.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::*;
+
 
 use bibo_core::skeleton::Joint;
 use bibo_motion::bvh::{load_bvh, BvhError, BvhOptions};
 use bibo_motion::metrics::measure;
 use bibo_motion::Pose;
-
-const CMU_DIR: &str = "/usr/share/assimp/models/BVH";
-
-/// The clip's path; panics when it is missing, since the test command installs it.
-fn cmu_clip(name: &str) -> PathBuf {
-    let path = Path::new(CMU_DIR).join(name);
-    assert!(
-        path.exists(),
-        "{} not found: run scripts/install-test-deps.sh (Debian package assimp-testmodels)",
-        path.display()
-    );
-    path
-}
 
 fn floor(frames: &[Pose]) -> f32 {
     frames

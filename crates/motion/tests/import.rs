@@ -2,22 +2,13 @@
 //! (`scripts/install-test-deps.sh` installs it): the HumanML3D directory it writes reads
 //! back, captions come from sidecars or the fallback, and bad folders are named.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::*;
+
+use std::path::Path;
 
 use bibo_motion::import::{import_bvh, ImportError, ImportOptions};
 use bibo_motion::{BvhOptions, HumanMl3d, Split};
-
-const CMU_DIR: &str = "/usr/share/assimp/models/BVH";
-
-fn cmu_clip(name: &str) -> PathBuf {
-    let path = Path::new(CMU_DIR).join(name);
-    assert!(
-        path.exists(),
-        "{} not found: run scripts/install-test-deps.sh (Debian package assimp-testmodels)",
-        path.display()
-    );
-    path
-}
 
 fn options(input: &Path, captions: &[&str]) -> ImportOptions {
     ImportOptions {
