@@ -15,5 +15,6 @@ compiler:
       backoff_max_s: 30.0             # cap on one wait, Retry-After included
       concurrency: 10                 # requests in flight at once (5 voting instances ask 2 each)
       temperature: 0.7
-      max_tokens: 512
+      max_tokens: 512                 # an answer reporting more completion tokens is refused
+      max_answer_bytes: 262144        # longest HTTP body read; longer answers are refused (retried)
       prompts_dir: ""                 # empty: the prompts/ shipped in the binary

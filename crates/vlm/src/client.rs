@@ -23,6 +23,21 @@ pub enum VlmError {
         /// The start of the response body.
         body: String,
     },
+    /// The server answered with a redirect. Redirects are not followed: one to another
+    /// host would receive the prompt, its images and the key, so the base URL must name the
+    /// final endpoint.
+    #[error(
+        "VLM server {url} answered HTTP {status} redirecting to {location}; redirects are not \
+         followed: set base_url to the final endpoint"
+    )]
+    Redirected {
+        /// The endpoint.
+        url: String,
+        /// The HTTP status code (301, 302, 303, 307, 308).
+        status: u16,
+        /// The `Location` header, credentials redacted (`(none)` when missing).
+        location: String,
+    },
     /// Every attempt failed with a retryable fault; the last one is given.
     #[error("VLM server {url} gave no usable answer after {attempts} attempts; last: {last}")]
     GaveUp {
@@ -108,9 +123,12 @@ impl VlmClient {
     /// A client with an explicit key (`None`: no `Authorization` header).
     pub fn new(config: VlmConfig, key: Option<ApiKey>) -> Result<Self, VlmError> {
         config.validate().map_err(VlmError::Setup)?;
+        // No redirects: reqwest would follow them to any host, re-sending a 307's body (the
+        // prompt with its images) and possibly the key; the 3xx is reported instead.
         let http = reqwest::blocking::Client::builder()
             .connect_timeout(config.connect_timeout())
             .timeout(config.request_timeout())
+            .redirect(reqwest::redirect::Policy::none())
             .build()
             .map_err(|e| VlmError::Setup(e.to_string()))?;
         let gate = Gate {
@@ -223,14 +241,12 @@ impl VlmClient {
             .and_then(|v| v.trim().parse::<f64>().ok())
             .filter(|s| s.is_finite() && *s >= 0.0)
             .map(Duration::from_secs_f64);
-        let text = match response.text() {
+        if (300..400).contains(&status) {
+            return Attempt::Fatal(self.redirected(url, status, &response));
+        }
+        let text = match read_body(response, self.config.max_answer_bytes) {
             Ok(t) => t,
-            Err(e) => {
-                return retry(
-                    format!("reading the body failed: {}", e.without_url()),
-                    None,
-                )
-            }
+            Err(reason) => return retry(reason, None),
         };
         let excerpt = scrub(self.key.as_ref(), &excerpt(&text));
         if status == 429 || (500..600).contains(&status) {
@@ -247,10 +263,71 @@ impl VlmClient {
             Ok(v) => v,
             Err(e) => return retry(format!("body is not JSON ({e}): {excerpt}"), None),
         };
+        if let Err(reason) = check_tokens(&json, self.config.max_tokens) {
+            return retry(reason, None);
+        }
         match answer_text(&json) {
             Ok(answer) => Attempt::Answer(answer),
             Err(reason) => retry(format!("{reason}: {excerpt}"), None),
         }
+    }
+
+    /// The error for a 3xx answer, naming its status and where it pointed.
+    fn redirected(
+        &self,
+        url: &str,
+        status: u16,
+        response: &reqwest::blocking::Response,
+    ) -> VlmError {
+        let location = response
+            .headers()
+            .get(reqwest::header::LOCATION)
+            .map_or_else(
+                || "(none)".to_string(),
+                |v| String::from_utf8_lossy(v.as_bytes()).into_owned(),
+            );
+        let location = scrub(
+            self.key.as_ref(),
+            &excerpt(&crate::config::redact_url(&location)),
+        );
+        VlmError::Redirected {
+            url: url.to_string(),
+            status,
+            location,
+        }
+    }
+}
+
+/// The body as text, read up to `limit` bytes: a server that sends more (a runaway or
+/// hostile answer) is cut off there instead of filling memory, and named with the limit.
+fn read_body(response: reqwest::blocking::Response, limit: usize) -> Result<String, String> {
+    let over =
+        |n: String| format!("the answer body ({n} bytes) is over max_answer_bytes = {limit} bytes");
+    if let Some(n) = response.content_length().filter(|&n| n > limit as u64) {
+        return Err(over(n.to_string()));
+    }
+    let mut bytes = Vec::new();
+    let mut capped = std::io::Read::take(response, limit as u64 + 1);
+    std::io::Read::read_to_end(&mut capped, &mut bytes)
+        .map_err(|e| format!("reading the body failed: {e}"))?;
+    if bytes.len() > limit {
+        return Err(over(format!("more than {limit}")));
+    }
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
+/// A server that reports spending more completion tokens than `max_tokens` ignored the
+/// limit; its answer is not used (the body limit bounds servers that report nothing).
+fn check_tokens(json: &serde_json::Value, max_tokens: u32) -> Result<(), String> {
+    let used = json
+        .get("usage")
+        .and_then(|u| u.get("completion_tokens"))
+        .and_then(serde_json::Value::as_u64);
+    match used {
+        Some(n) if n > u64::from(max_tokens) => Err(format!(
+            "the answer used {n} completion tokens, over max_tokens = {max_tokens}"
+        )),
+        _ => Ok(()),
     }
 }
 

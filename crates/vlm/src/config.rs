@@ -29,8 +29,10 @@ pub struct VlmConfig {
     pub concurrency: usize,
     /// Sampling temperature; voting needs some diversity.
     pub temperature: f64,
-    /// Upper bound on answer tokens.
+    /// Upper bound on answer tokens (sent to the server; an answer reporting more is refused).
     pub max_tokens: u32,
+    /// Most bytes of an answer's HTTP body read; a longer body is refused (and retried).
+    pub max_answer_bytes: usize,
     /// Directory of prompt files overriding the shipped ones (`<stage>.txt`); empty: shipped.
     pub prompts_dir: String,
 }
@@ -49,6 +51,8 @@ impl Default for VlmConfig {
             concurrency: 10,
             temperature: 0.7,
             max_tokens: 512,
+            // A 512-token answer is a few kB of JSON; room for verbose server dialects.
+            max_answer_bytes: 262_144,
             prompts_dir: String::new(),
         }
     }
@@ -90,12 +94,7 @@ impl VlmConfig {
 
     /// Checks ranges so bad values fail at start, not mid-run.
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.base_url.starts_with("http://") || self.base_url.starts_with("https://")) {
-            return Err(format!(
-                "base_url '{}' must start with http:// or https://",
-                self.base_url
-            ));
-        }
+        check_base_url(&self.base_url)?;
         if self.model.trim().is_empty() {
             return Err("model must not be empty".into());
         }
@@ -131,6 +130,9 @@ impl VlmConfig {
         if self.max_tokens == 0 {
             return Err("max_tokens must be at least 1".into());
         }
+        if self.max_answer_bytes == 0 {
+            return Err("max_answer_bytes must be at least 1".into());
+        }
         Ok(())
     }
 
@@ -154,6 +156,47 @@ impl VlmConfig {
         let secs = self.backoff_initial_s * 2f64.powi(retry.min(30) as i32);
         Duration::from_secs_f64(secs.min(self.backoff_max_s))
     }
+}
+
+/// Checks a base URL: `http://` or `https://`, and no credentials in it. A `user:password@`
+/// would be shown wherever the URL is (terminal, logs, summary.json) and the HTTP client
+/// would send it as Basic auth in place of the key, so it is refused; the error shows the
+/// URL with the credentials as `***`.
+pub fn check_base_url(url: &str) -> Result<(), String> {
+    if !(url.starts_with("http://") || url.starts_with("https://")) {
+        return Err(format!(
+            "base_url '{}' must start with http:// or https://",
+            redact_url(url)
+        ));
+    }
+    if userinfo(url).is_some() {
+        return Err(format!(
+            "base_url '{}' holds credentials (user:password@): they are not accepted, \
+             as they would be shown and saved with the URL; give the key in the environment \
+             variable that api_key_env names instead",
+            redact_url(url)
+        ));
+    }
+    Ok(())
+}
+
+/// `url` with the userinfo of its authority (`user:password@`) replaced by `***`, for
+/// anything shown or saved; URLs without one are returned unchanged.
+pub fn redact_url(url: &str) -> String {
+    match userinfo(url) {
+        Some((start, end)) => format!("{}***{}", &url[..start], &url[end..]),
+        None => url.to_string(),
+    }
+}
+
+/// The byte range of the userinfo in `url`'s authority (before its last `@`), if any.
+fn userinfo(url: &str) -> Option<(usize, usize)> {
+    let start = url.find("://").map_or(0, |i| i + 3);
+    let authority_len = url[start..]
+        .find(['/', '?', '#'])
+        .unwrap_or(url.len() - start);
+    let at = url[start..start + authority_len].rfind('@')?;
+    Some((start, start + at))
 }
 
 /// The `vlm` mapping under the first `<node>: ros__parameters:` that has one.
@@ -192,6 +235,30 @@ mod tests {
         assert!(e.to_string().contains("concurrency"), "{e}");
         let e = VlmConfig::from_yaml("base_url: ftp://x\n", "vlm.yaml").unwrap_err();
         assert!(e.to_string().contains("base_url"), "{e}");
+    }
+
+    #[test]
+    fn regression_credentials_in_the_base_url_are_refused_and_never_shown() {
+        let secret = "http://user:s3cret@127.0.0.1:9/v1";
+        let c = VlmConfig {
+            base_url: secret.into(),
+            ..Default::default()
+        };
+        let e = c.validate().unwrap_err();
+        assert!(
+            e.contains("credentials") && e.contains("http://***@127.0.0.1:9/v1"),
+            "{e}"
+        );
+        assert!(!e.contains("s3cret") && !e.contains("//user"), "{e}");
+        let e = VlmConfig::from_yaml(&format!("base_url: {secret}\n"), "vlm.yaml").unwrap_err();
+        assert!(!e.to_string().contains("s3cret"), "{e}");
+        let e = check_base_url("ftp://u:pw@host/v1").unwrap_err();
+        assert!(e.contains("ftp://***@host/v1") && !e.contains("pw"), "{e}");
+        // An '@' after the authority is no credential.
+        assert_eq!(check_base_url("http://127.0.0.1:9/v1/@x"), Ok(()));
+        assert_eq!(redact_url("https://a:b@h/v1?x=@"), "https://***@h/v1?x=@");
+        assert_eq!(redact_url("https://tok@h"), "https://***@h");
+        assert_eq!(redact_url("http://h/v1"), "http://h/v1");
     }
 
     #[test]

@@ -16,6 +16,6 @@ pub mod template;
 
 pub use chat::{Conversation, Message, Part, PngImage, Role};
 pub use client::{Completion, VlmClient, VlmError};
-pub use config::VlmConfig;
+pub use config::{check_base_url, redact_url, VlmConfig};
 pub use prompts::{Prompt, Prompts, Stage};
 pub use secret::ApiKey;

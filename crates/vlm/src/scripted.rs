@@ -1,7 +1,7 @@
 //! A scripted OpenAI-compatible chat-completions server on 127.0.0.1 for tests: answers
 //! each request from a script (first rule whose text matches → its next reply; the last
-//! reply of a rule repeats), can fail with status codes, stall past timeouts or send
-//! garbage, and records every request with its prompt text and decoded images.
+//! reply of a rule repeats), can fail with status codes, redirect, stall past timeouts or
+//! send garbage, and records every request with its prompt text and decoded images.
 
 use base64::Engine as _;
 use serde_json::{json, Value};
@@ -26,6 +26,11 @@ pub enum Reply {
     /// This HTTP status with the request's headers as the body (a proxy that echoes what it
     /// was sent, API key included).
     EchoHeaders(u16),
+    /// HTTP 200 with this exact body and no `Content-Length`: the body ends when the
+    /// connection closes (a server streaming an answer of unknown size).
+    Unsized(String),
+    /// This redirect status (301, 302, 307, ...) with a `Location` header.
+    Redirect(u16, String),
     /// An answer made from the request: `answer` with `{}` replaced by the number that
     /// follows the first `after` in the request's text (e.g. the first label a prompt lists).
     NumberAfter {
@@ -415,7 +420,20 @@ fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize, echoed: &
             )
         }
         Reply::Raw(body) => (200, String::new(), body.clone()),
+        Reply::Unsized(body) => {
+            let head = "HTTP/1.1 200 Scripted\r\nContent-Type: application/json\r\nConnection: close\r\n\r\n";
+            let _ = stream
+                .write_all(head.as_bytes())
+                .and_then(|_| stream.write_all(body.as_bytes()));
+            let _ = stream.flush();
+            return;
+        }
         Reply::EchoHeaders(code) => (*code, String::new(), echoed.to_string()),
+        Reply::Redirect(code, location) => (
+            *code,
+            format!("Location: {location}\r\n"),
+            json!({"error": {"message": "moved"}}).to_string(),
+        ),
         Reply::NumberAfter { .. } => unreachable!("resolved before sending"),
     };
     let head = format!(

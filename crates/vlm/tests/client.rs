@@ -209,6 +209,91 @@ fn client_errors_are_not_retried() {
 }
 
 #[test]
+fn regression_redirects_are_not_followed_to_another_host_and_the_error_names_them() {
+    let other = ScriptedServer::start(Script::new().otherwise(Reply::answer("stolen"))).unwrap();
+    let target = format!("{}/chat/completions", other.base_url());
+    for status in [307, 302, 301, 308] {
+        let server =
+            ScriptedServer::start(Script::new().otherwise(Reply::Redirect(status, target.clone())))
+                .unwrap();
+        let err = client(&server, |_| {})
+            .complete(&question("Which marker?"))
+            .unwrap_err();
+        let VlmError::Redirected {
+            status: got,
+            location,
+            ..
+        } = &err
+        else {
+            panic!("{err:?}")
+        };
+        assert_eq!((*got, location.as_str()), (status, target.as_str()));
+        let text = err.to_string();
+        assert!(
+            text.contains(&format!("HTTP {status}")) && text.contains(&target),
+            "{text}"
+        );
+        assert!(text.contains("redirects are not followed"), "{text}");
+        assert_eq!(server.requests().len(), 1, "a redirect is not retried");
+    }
+    assert!(other.requests().is_empty(), "the other host got nothing");
+    // Credentials in a Location are not shown either.
+    let server = ScriptedServer::start(
+        Script::new().otherwise(Reply::Redirect(302, "http://u:pw@127.0.0.1:9/v1".into())),
+    )
+    .unwrap();
+    let err = client(&server, |_| {})
+        .complete(&question("x"))
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("http://***@127.0.0.1:9/v1") && !err.to_string().contains("pw@"),
+        "{err}"
+    );
+}
+
+#[test]
+fn regression_an_answer_over_max_answer_bytes_is_refused_naming_the_limit() {
+    let huge = "x".repeat(100_000);
+    for reply in [Reply::answer(huge.clone()), Reply::Unsized(huge.clone())] {
+        let server = ScriptedServer::start(Script::new().otherwise(reply)).unwrap();
+        let err = client(&server, |c| c.max_answer_bytes = 10_000)
+            .complete(&question("x"))
+            .unwrap_err();
+        let VlmError::GaveUp { attempts, last, .. } = &err else {
+            panic!("{err:?}")
+        };
+        assert_eq!(*attempts, 4, "{last}");
+        assert!(last.contains("max_answer_bytes = 10000 bytes"), "{last}");
+    }
+    // At the limit it is read.
+    let body = serde_json::json!({"choices": [{"message": {"content": "ok"}}]}).to_string();
+    let server =
+        ScriptedServer::start(Script::new().otherwise(Reply::Unsized(body.clone()))).unwrap();
+    let got = client(&server, |c| c.max_answer_bytes = body.len())
+        .complete(&question("x"))
+        .unwrap();
+    assert_eq!(got.text, "ok");
+}
+
+#[test]
+fn regression_an_answer_over_max_tokens_is_refused_naming_the_limit() {
+    let body = serde_json::json!({
+        "choices": [{"message": {"content": "Sit down."}}],
+        "usage": {"completion_tokens": 5000},
+    })
+    .to_string();
+    let server = ScriptedServer::start(Script::new().otherwise(Reply::Raw(body))).unwrap();
+    let err = client(&server, |c| c.max_tokens = 512)
+        .complete(&question("x"))
+        .unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("5000 completion tokens, over max_tokens = 512"),
+        "{err}"
+    );
+}
+
+#[test]
 fn an_echoed_key_is_scrubbed_from_errors() {
     let server = ScriptedServer::start(Script::new().otherwise(Reply::EchoHeaders(401))).unwrap();
     let err = client(&server, |_| {})
