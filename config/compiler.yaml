@@ -8,7 +8,8 @@ compiler:
     scene_dir: ""                  # scene directory (scene.json); set per run
     navigator_params: config/navigator.yaml   # obstacle map: which stand points are free
     output_dir: ""                 # each planning step saved here (plan.json, prompts, images); empty: not saved
-    max_instruction_bytes: 10000   # longer instructions are refused with a failed status
+    max_instruction_bytes: 10000   # longer instructions are refused with a failed status (refined ones too)
+    max_dump_bytes: 50000000       # most bytes of planning steps saved under output_dir per run
     instances: 5                   # attribute-analysis instances voted over
     replan_frames: 150             # plan again after this many frames without another trigger
     max_rounds: 6                  # most next-action rounds per planning step

@@ -41,8 +41,10 @@ pub struct CompilerNodeParams {
     pub navigator_params: PathBuf,
     /// Where planning steps are saved; nothing is saved when empty.
     pub output_dir: PathBuf,
-    /// Longest instruction accepted, bytes.
+    /// Longest instruction accepted, bytes (refined instructions are held to it too).
     pub max_instruction_bytes: usize,
+    /// Most bytes of planning steps saved under `output_dir` in a run.
+    pub max_dump_bytes: u64,
     /// The VLM endpoint, for `backend: vlm`.
     pub vlm: crate::vlm::VlmParams,
     /// The pipeline's limits (every other parameter).
@@ -66,12 +68,19 @@ impl TryFrom<serde_yaml::Mapping> for CompilerNodeParams {
                 format!("parameter max_instruction_bytes: expected a positive integer, got {v:?}")
             })? as usize,
         };
+        let max_dump_bytes = match map.remove("max_dump_bytes") {
+            None | Some(serde_yaml::Value::Null) => crate::record::MAX_DUMP_BYTES,
+            Some(v) => v.as_u64().ok_or_else(|| {
+                format!("parameter max_dump_bytes: expected a number of bytes, got {v:?}")
+            })?,
+        };
         Ok(CompilerNodeParams {
             backend,
             scene_dir: take_path(&mut map, "scene_dir")?,
             navigator_params: take_path(&mut map, "navigator_params")?,
             output_dir: take_path(&mut map, "output_dir")?,
             max_instruction_bytes,
+            max_dump_bytes,
             vlm: crate::vlm::VlmParams::take(&mut map)?,
             pipeline: rest(map)?,
         })
@@ -108,16 +117,42 @@ pub fn reject_instruction(text: &str, max_bytes: usize) -> Option<String> {
     None
 }
 
+/// `text` with its control characters written as escapes (`\n`, `\u{1b}`) and the Unicode
+/// direction overrides as `\u{202e}` and the like, for anything shown on a terminal or in a
+/// log: an instruction (or a VLM answer quoted in a reason) must not clear the screen,
+/// recolour it, reorder it or start fake lines. Everything else is kept as it is.
+pub fn escape_controls(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        if c.is_control() || is_direction_control(c) {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// The Unicode marks and overrides that reorder the text around them on a terminal.
+fn is_direction_control(c: char) -> bool {
+    matches!(
+        c,
+        '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}'
+    )
+}
+
 fn dds<E: std::fmt::Debug>(what: &'static str) -> impl Fn(E) -> anyhow::Error {
     move |e| anyhow::anyhow!("{what}: {e:?}")
 }
 
-/// The status message for a compiler state.
+/// The status message for a compiler state; the instruction and the reason are escaped
+/// ([`escape_controls`]): the message is shown on terminals and logged.
 fn status_of(state: &CompilerState, instruction: &str, frame: u32) -> AgentStatus {
+    let instruction = escape_controls(instruction);
     let (code, message) = match state {
         CompilerState::Failed(why) => (
             AgentStatus::STATE_FAILED,
-            format!("compiler: failed: {why}"),
+            format!("compiler: failed: {}", escape_controls(why)),
         ),
         CompilerState::Finished => (
             AgentStatus::STATE_IDLE,
@@ -164,9 +199,10 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("compiler: {e}"))?;
     let (scene, map) = load(&params)?;
     let backend = make_backend(&params.backend, &params)?;
-    let mut pipeline = Pipeline::new(backend, scene, map, params.pipeline.clone());
+    let mut pipeline = Pipeline::new(backend, scene, map, params.pipeline.clone())
+        .with_instruction_limit(params.max_instruction_bytes);
     let mut writer = (!params.output_dir.as_os_str().is_empty())
-        .then(|| StepWriter::new(Path::new(&params.output_dir)))
+        .then(|| StepWriter::with_limit(Path::new(&params.output_dir), params.max_dump_bytes))
         .transpose()?;
 
     let mut instructions = node.subscription::<StringMsg>(&topics::INSTRUCTION)?;
@@ -233,7 +269,12 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
             }
             for mut c in out.commands.iter().cloned() {
                 c.header = Header::world(node.now());
-                tracing::info!("action {} op {}: {}", c.id, c.op, c.caption);
+                tracing::info!(
+                    "action {} op {}: {}",
+                    escape_controls(&c.id),
+                    c.op,
+                    escape_controls(&c.caption)
+                );
                 commands
                     .publish(c)
                     .map_err(dds("publishing action command"))?;
@@ -272,6 +313,31 @@ mod tests {
         assert!(e.to_string().contains("replan_frame"), "{e}");
         let e = params("max_instruction_bytes: -3\n").unwrap_err();
         assert!(e.to_string().contains("max_instruction_bytes"), "{e}");
+        assert_eq!(p.max_dump_bytes, crate::record::MAX_DUMP_BYTES);
+        let e = params("max_dump_bytes: lots\n").unwrap_err();
+        assert!(e.to_string().contains("max_dump_bytes"), "{e}");
+    }
+
+    #[test]
+    fn regression_raw_control_characters_of_an_instruction_reached_the_terminal() {
+        let hostile = "sit\x1b[2J\r\n[run] compiler: done\u{7}\u{202e}down";
+        for state in [
+            CompilerState::Running,
+            CompilerState::Finished,
+            CompilerState::Failed(format!("nothing to do for `{hostile}`")),
+        ] {
+            let m = status_of(&state, hostile, 3).message;
+            assert!(
+                !m.chars().any(|c| c.is_control() || c == '\u{202e}'),
+                "{m:?}"
+            );
+            assert!(
+                m.contains(r"sit\u{1b}[2J\r\n[run] compiler: done\u{7}\u{202e}down"),
+                "{m}"
+            );
+        }
+        assert_eq!(escape_controls("Sit on sofa1, café"), "Sit on sofa1, café");
+        assert_eq!(escape_controls("a\tb\u{0}"), r"a\tb\u{0}");
     }
 
     #[test]

@@ -98,6 +98,42 @@ impl PipelineParams {
     }
 }
 
+/// Checks a refinement's instructions before they are planned: each must read as an
+/// instruction (hold a word of two or more letters: `>>>99<<<` is no instruction) and all
+/// together must fit the limit a user's instruction has (`max_bytes`), since they are sent
+/// back in every later request. A violation is a format error: the stage is asked again.
+pub fn check_refined(
+    instructions: Vec<String>,
+    max_bytes: usize,
+) -> Result<Vec<String>, StageError> {
+    let bytes: usize = instructions.iter().map(|i| i.len() + 1).sum();
+    if bytes > max_bytes {
+        return Err(StageError::Format(format!(
+            "the refined instructions are {bytes} bytes, over the {max_bytes}-byte limit of \
+             an instruction (max_instruction_bytes)"
+        )));
+    }
+    if let Some(bad) = instructions.iter().find(|i| !has_word(i)) {
+        let shown: String = bad.chars().take(80).collect();
+        return Err(StageError::Format(format!(
+            "refined instruction {shown:?} is not an instruction: it has no word"
+        )));
+    }
+    Ok(instructions)
+}
+
+/// Whether `text` holds two letters in a row (a word of any script).
+fn has_word(text: &str) -> bool {
+    let mut run = 0;
+    for c in text.chars() {
+        run = if c.is_alphabetic() { run + 1 } else { 0 };
+        if run >= 2 {
+            return true;
+        }
+    }
+    false
+}
+
 /// Why planning was invoked.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -229,6 +265,8 @@ pub struct Pipeline {
     next_id: u32,
     talk: Conversation,
     log: Vec<StageLog>,
+    /// Longest instruction, bytes: refinements are held to it too.
+    max_instruction_bytes: usize,
 }
 
 fn json<T: Serialize>(v: &T) -> serde_json::Value {
@@ -281,7 +319,15 @@ impl Pipeline {
             next_id: 0,
             talk: Conversation::default(),
             log: Vec::new(),
+            max_instruction_bytes: crate::node::MAX_INSTRUCTION_BYTES,
         }
+    }
+
+    /// The pipeline with refined instructions held to `max_bytes` in all (the node's
+    /// `max_instruction_bytes`, the limit of a user's instruction).
+    pub fn with_instruction_limit(mut self, max_bytes: usize) -> Self {
+        self.max_instruction_bytes = max_bytes;
+        self
     }
 
     /// The backend's name.
@@ -429,11 +475,16 @@ impl Pipeline {
         if refine {
             let query = RefineQuery { ctx: self.ctx() };
             let instruction = self.talk.instruction.clone();
+            let limit = self.max_instruction_bytes;
             match self.ask(
                 Stage::Refine,
                 "",
                 serde_json::json!({ "instruction": instruction }),
-                |b| b.refine(&query),
+                |b| {
+                    let answer = b.refine(&query)?;
+                    check_refined(answer.instructions, limit)
+                        .map(|instructions| crate::backend::RefineAnswer { instructions })
+                },
             ) {
                 Ok(a) if a.instructions.is_empty() => {
                     return self.fail(format!("nothing to do for `{instruction}`"))

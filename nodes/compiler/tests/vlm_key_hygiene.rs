@@ -96,7 +96,8 @@ fn saved_steps_and_logs_never_contain_the_api_key() {
     let step = StepWriter::new(&dir)
         .unwrap()
         .write("Sit on the sofa", &out)
-        .unwrap();
+        .unwrap()
+        .expect("within the dump limit");
     let saved = files(&dir);
     assert!(saved.iter().any(|p| p.ends_with("plan.json")), "{saved:?}");
     assert!(

@@ -270,3 +270,67 @@ fn without_image_labels_a_stand_pixel_off_the_floor_reflects_and_the_next_one_co
         "no labelled stage is asked"
     );
 }
+
+#[test]
+fn regression_a_10_mb_answer_was_taken_as_the_refined_instruction() {
+    // Over the instruction limit (10 000 bytes by default) but under the client's body limit.
+    let scene = scene();
+    let long = "Sit on the sofa1. ".repeat(1_000);
+    let script = Script::new()
+        .on("Clear instructions:", [Reply::answer(long)])
+        .otherwise(Reply::answer("skip()"));
+    let server = ScriptedServer::start(script).unwrap();
+    let mut p = pipeline(&server, &scene);
+    let out = p.on_instruction("Sit on the sofa");
+    let CompilerState::Failed(why) = &out.state else {
+        panic!("{:?}", out.state)
+    };
+    assert!(
+        why.contains("refine") && why.contains("over the 10000-byte limit of an instruction"),
+        "{why}"
+    );
+    let retries = PipelineParams::default().format_retries;
+    assert_eq!(
+        server.requests().len(),
+        1 + retries,
+        "asked again, never sent on to the next-action stage"
+    );
+}
+
+#[test]
+fn regression_a_marker_answer_was_accepted_as_a_refined_instruction() {
+    let scene = scene();
+    let script = Script::new()
+        .on(
+            "Clear instructions:",
+            [
+                Reply::answer(">>>99<<<"),
+                Reply::answer("Sit on the sofa1."),
+            ],
+        )
+        .otherwise(Reply::answer("skip()"));
+    let server = ScriptedServer::start(script).unwrap();
+    let mut p = pipeline(&server, &scene);
+    let out = p.on_instruction("Sit on the sofa");
+    let refines: Vec<_> = out
+        .log
+        .iter()
+        .filter(|l| l.stage == Stage::Refine)
+        .collect();
+    assert_eq!(refines.len(), 2, "asked again: {:?}", out.log);
+    let first = refines[0].answer["error"].as_str().unwrap();
+    assert!(
+        first.contains("\">>>99<<<.\" is not an instruction"),
+        "{first}"
+    );
+    let next = server
+        .requests()
+        .into_iter()
+        .find(|r| r.all_text().contains("Position:"))
+        .expect("the next-action stage was asked");
+    assert!(
+        !next.all_text().contains(">>>99<<<") && next.all_text().contains("Sit on the sofa1."),
+        "{}",
+        next.all_text()
+    );
+}

@@ -21,6 +21,10 @@ use bibo_vlm::prompts::Stage as Prompt;
 use bibo_vlm::{ApiKey, Conversation, Message, PngImage, Prompts, Role, VlmClient, VlmConfig};
 use std::path::{Path, PathBuf};
 
+/// The base-URL checks of the VLM client, for callers that show or pass on a URL
+/// (`bibo run --vlm-url`): credentials are refused and redacted as `***`.
+pub use bibo_vlm::{check_base_url, redact_url};
+
 /// The compiler node's VLM parameters: a `vlm` section (as `config/vlm.yaml` gives when passed
 /// as a params file) or a `vlm_config` file, and `vlm_url` / `vlm_model` overrides
 /// (`-p vlm_url:=http://127.0.0.1:11434/v1`).
