@@ -354,6 +354,30 @@ fn a_small_object_is_grasped_at_its_centre_without_asking() {
 }
 
 #[test]
+fn regression_at_the_same_time_ran_in_sequence_and_sit_and_lie_down_at_once_was_not_refused() {
+    let mut p = pipeline(Scripted::default());
+    let out = p.on_instruction("Sit on sofa1 and turn on floor lamp1 at the same time");
+    assert_eq!(
+        starts(&out.commands),
+        vec!["sofa1", "floor lamp1"],
+        "both started in one step: {:?}",
+        out.log
+    );
+    let mut p = pipeline(Scripted::default());
+    let out = p.on_instruction("sit and lie down on sofa1 at once");
+    assert!(out.commands.is_empty(), "{:?}", out.commands);
+    let CompilerState::Failed(why) = &out.state else {
+        panic!("{:?}", out.state)
+    };
+    assert!(
+        why.contains("\"Sit on sofa1\" and \"Lie down on sofa1\" cannot be done at the same time")
+            && why.contains("pelvis")
+            && why.contains("then"),
+        "{why}"
+    );
+}
+
+#[test]
 fn an_unplannable_instruction_leaves_the_running_one_alone() {
     let mut p = pipeline(Scripted::default());
     let first = p.on_instruction("Sit on sofa1");

@@ -252,9 +252,29 @@ pub const SEQUENCE_MARKS: &[&str] = &[
 ];
 
 /// Words that join simultaneous actions.
-pub const SIMULTANEOUS_MARKS: &[&str] = &[
-    " while you are ",
-    " while you ",
-    " while ",
+pub const SIMULTANEOUS_MARKS: &[&str] = &[" while you are ", " while you ", " while "];
+
+/// Joins that make the next action simultaneous although they hold "and" (read before the
+/// sequential " and "): each becomes " while ".
+pub const SIMULTANEOUS_JOINS: &[&str] = &[
+    ", and at the same time ",
     " and at the same time ",
+    ", and simultaneously ",
+    " and simultaneously ",
+    " and meanwhile ",
+    " at the same time as you ",
+    " at the same time as ",
+];
+
+/// Phrases that, ending (or opening) a sentence, make all its "and"-joined actions
+/// simultaneous: "sit on sofa1 and watch tv1 at the same time". Said of one action ("sit
+/// down at once") they only mean "now".
+pub const TOGETHER_PHRASES: &[&str] = &[
+    "all at the same time",
+    "at the same time",
+    "all at once",
+    "both at once",
+    "at once",
+    "simultaneously",
+    "together",
 ];

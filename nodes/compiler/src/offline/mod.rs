@@ -93,6 +93,31 @@ fn refused(e: String) -> StageError {
     StageError::Refused(e)
 }
 
+/// Refuses a simultaneous step with two actions that both need the pelvis ("sit and lie
+/// down at once"): no pose does both, and the conflict rule would only stop the first in
+/// favour of the second, so the user is told instead. Other conflicts (two touches with one
+/// hand, objects far apart) are the pipeline's to reflect on.
+fn check_together(steps: &[Vec<Clause>], scene: &Scene) -> Result<(), StageError> {
+    for step in steps {
+        let pelvis: Vec<&Clause> = step
+            .iter()
+            .filter(|c| {
+                let (_, joints, _) = interaction_attributes(c.kind, c.hand);
+                joints.contains(&KeyJoint::Pelvis)
+            })
+            .collect();
+        if let [a, b, ..] = pelvis.as_slice() {
+            return Err(refused(format!(
+                "\"{}\" and \"{}\" cannot be done at the same time: both use the pelvis; \
+                 join them with \"then\" to do one after the other",
+                a.clear_text(scene).trim_end_matches('.'),
+                b.clear_text(scene).trim_end_matches('.')
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn object<'s>(scene: &'s Scene, name: &str) -> Result<&'s SceneObject, StageError> {
     scene
         .object(name)
@@ -273,6 +298,7 @@ impl Backend for OfflinePlanner {
         let ctx = &query.ctx;
         let steps =
             parse_instruction(&ctx.instruction, &ctx.scene, ctx.agent.position).map_err(refused)?;
+        check_together(&steps, &ctx.scene)?;
         Ok(RefineAnswer {
             instructions: steps
                 .iter()

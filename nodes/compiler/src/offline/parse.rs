@@ -6,7 +6,7 @@ use bibo_tasks::{Hand, InteractionType};
 
 use super::lexicon::{
     default_family, family, rest_kind, FILLER, INTENTS, KNOWN_CATEGORIES, NOUNS, REST_PHRASES,
-    SEQUENCE_MARKS, SIMULTANEOUS_MARKS, VERBS,
+    SEQUENCE_MARKS, SIMULTANEOUS_JOINS, SIMULTANEOUS_MARKS, TOGETHER_PHRASES, VERBS,
 };
 
 /// One understood interaction.
@@ -80,6 +80,58 @@ fn split_all<'t>(text: &'t str, marks: &[&str]) -> Vec<&'t str> {
             .collect();
     }
     parts
+}
+
+/// The sequential " and ": it joins steps unless its sentence says they happen together.
+const AND: &str = " and ";
+
+/// `sentence` without a [`TOGETHER_PHRASES`] phrase at its end or start, and whether it had one.
+fn strip_together(sentence: &str) -> (&str, bool) {
+    let s = sentence.trim_matches([',', ' ']);
+    for phrase in TOGETHER_PHRASES {
+        let before = s
+            .strip_suffix(phrase)
+            .filter(|r| r.is_empty() || r.ends_with(' '));
+        let after = s
+            .strip_prefix(phrase)
+            .filter(|r| r.is_empty() || r.starts_with([' ', ',']));
+        if let Some(rest) = before.or(after) {
+            return (rest.trim_matches([',', ' ']), true);
+        }
+    }
+    (s, false)
+}
+
+/// The instruction's steps, each the texts of its simultaneous clauses. Sentences and
+/// "then" separate steps; "and" separates them too, unless the sentence ends with "at the
+/// same time", "at once" and the like, when its "and"-joined clauses form one step.
+fn step_texts(text: &str) -> Vec<Vec<String>> {
+    let mut text = text.to_string();
+    for join in SIMULTANEOUS_JOINS {
+        text = text.replace(join, " while ");
+    }
+    let strong: Vec<&str> = SEQUENCE_MARKS
+        .iter()
+        .copied()
+        .filter(|m| *m != AND)
+        .collect();
+    let mut steps = Vec::new();
+    for sentence in split_all(&text, &strong) {
+        let (body, together) = strip_together(sentence);
+        let joined = split_all(body, &[AND]);
+        let clauses = |part: &str| -> Vec<String> {
+            split_all(part, SIMULTANEOUS_MARKS)
+                .into_iter()
+                .map(str::to_string)
+                .collect()
+        };
+        if together {
+            steps.push(joined.into_iter().flat_map(clauses).collect());
+        } else {
+            steps.extend(joined.into_iter().map(clauses));
+        }
+    }
+    steps
 }
 
 /// A clause as read, before choosing among candidate objects.
@@ -216,9 +268,9 @@ pub fn parse_instruction(
 ) -> Result<Vec<Vec<Clause>>, String> {
     let text = normalise(text);
     let mut steps: Vec<Vec<Reading>> = Vec::new();
-    for step in split_all(&text, SEQUENCE_MARKS) {
+    for step in step_texts(&text) {
         let mut readings = Vec::new();
-        for part in split_all(step, SIMULTANEOUS_MARKS) {
+        for part in &step {
             if let Some(r) = read_clause(part, scene)? {
                 readings.push(r);
             }
@@ -435,6 +487,46 @@ mod tests {
         assert_eq!(kinds(&p), vec![vec![(Sleep, "bed1")]]);
         let p = parse_instruction("have a rest on chair1", &s, [0.0, 0.0]).unwrap();
         assert_eq!(kinds(&p), vec![vec![(Sit, "chair1")]]);
+    }
+
+    #[test]
+    fn regression_at_once_was_read_as_an_object_and_at_the_same_time_ran_in_sequence() {
+        let s = scene();
+        let p = parse_instruction("sit and lie down at once", &s, [0.0; 2]).unwrap();
+        assert_eq!(kinds(&p), vec![vec![(Sit, "sofa1"), (Sleep, "bed1")]]);
+        for text in [
+            "Sit on sofa1 and watch tv1 at the same time.",
+            "sit on sofa1 and watch tv1, at the same time",
+            "At the same time, sit on sofa1 and watch tv1",
+            "sit on sofa1 and at the same time watch tv1",
+            "sit on sofa1 and watch tv1 simultaneously",
+            "watch tv1 at the same time as you sit on sofa1",
+        ] {
+            let p = parse_instruction(text, &s, [0.0; 2]).unwrap();
+            let mut step: Vec<_> = kinds(&p).concat();
+            step.sort_by_key(|(_, o)| o.to_string());
+            assert_eq!(p.len(), 1, "{text:?}: {:?}", kinds(&p));
+            assert_eq!(step, vec![(Sit, "sofa1"), (Watch, "tv1")], "{text:?}");
+        }
+        // "At once" of one action means now; "and" without it stays a sequence.
+        let p = parse_instruction("Sit on sofa1 at once!", &s, [0.0; 2]).unwrap();
+        assert_eq!(kinds(&p), vec![vec![(Sit, "sofa1")]]);
+        let p = parse_instruction("sit on sofa1 and watch tv1", &s, [0.0; 2]).unwrap();
+        assert_eq!(kinds(&p), vec![vec![(Sit, "sofa1")], vec![(Watch, "tv1")]]);
+        // Only the sentence that says so is simultaneous.
+        let p = parse_instruction(
+            "touch book stack1, then sit on sofa1 and turn on floor lamp1 at the same time",
+            &s,
+            [0.0; 2],
+        )
+        .unwrap();
+        assert_eq!(
+            kinds(&p),
+            vec![
+                vec![(Touch, "book stack1")],
+                vec![(Sit, "sofa1"), (Touch, "floor lamp1")]
+            ]
+        );
     }
 
     #[test]
