@@ -223,6 +223,9 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     if args.planner == Planner::Vlm && (args.vlm_url.is_none() || args.vlm_model.is_none()) {
         anyhow::bail!("--planner vlm needs --vlm-url and --vlm-model");
     }
+    if let Some(url) = &args.vlm_url {
+        bibo_compiler::vlm::check_base_url(url).map_err(|e| anyhow::anyhow!("--vlm-url: {e}"))?;
+    }
     let params = args.params()?;
     let episodes = episode_list(args.scenes(), args.repeats)?;
     std::fs::create_dir_all(args.out())

@@ -210,6 +210,8 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         .transpose()?;
     let mut pending_instruction = plan.instruction.clone();
     let mut sent_at: Option<(Instant, u32)> = None;
+    // Live mode: instructions from other clients (rclpy, `bibo topic pub`) start the clock too.
+    let mut heard: Option<ros2_client::Subscription<StringMsg>> = None;
     let mut ready_at: Option<Instant> = None;
     let mut graph_up = false;
     let mut planned = false;
@@ -233,7 +235,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         }
         waits.wait(Duration::from_millis(50))?;
         while let Some((c, _)) = commands.take().map_err(dds("reading action command"))? {
-            eprintln!("[run] action {}: {}", c.id, c.caption);
+            eprintln!("[run] action {}: {}", shown(&c.id), shown(&c.caption));
             episode.on_command(&c);
             planned = true;
         }
@@ -251,8 +253,16 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
             // "frame N state: caption | ...": show it when anything but the numbers changes.
             let gist: String = t.data.chars().filter(|c| !c.is_ascii_digit()).collect();
             if gist != last_text {
-                eprintln!("[run] {}", t.data);
+                eprintln!("[run] {}", shown(&t.data));
                 last_text = gist;
+            }
+        }
+        if opts.live && pending_instruction.is_none() && heard.is_none() {
+            heard = Some(listen_for_instructions(&mut monitor, &mut waits)?);
+        }
+        if let Some(sub) = heard.as_mut() {
+            while let Some((m, _)) = sub.take().map_err(dds("reading instruction"))? {
+                first_instruction(&mut sent_at, &m.data, Instant::now(), episode.frames());
             }
         }
         if let Some(text) = &pending_instruction {
@@ -326,7 +336,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     };
     let wall = started.elapsed();
     let since_instruction = sent_at.map(|(t, frame)| (t.elapsed(), frame));
-    eprintln!("[run] stopping the graph: {reason}");
+    eprintln!("[run] stopping the graph: {}", shown(&reason));
     graph.stop();
     let nodes: Vec<NodeFigures> = graph.report().iter().map(NodeFigures::from).collect();
     drop(graph);
@@ -367,6 +377,34 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     });
     summary.write(&plan.out.join("summary.json"))?;
     Ok((ending, summary))
+}
+
+/// `text` as shown on the terminal: control characters escaped, so an instruction (or a
+/// caption or reason made from one) cannot clear the screen, recolour it or fake lines.
+fn shown(text: &str) -> String {
+    bibo_compiler::node::escape_controls(text)
+}
+
+/// Subscribes the monitor to `/instruction`. Only once `bibo run` has sent its own
+/// instruction: the publisher waits for its listeners to match, and this reader of the same
+/// process must not count as one.
+fn listen_for_instructions(
+    monitor: &mut BiboNode,
+    waits: &mut WaitSet,
+) -> anyhow::Result<ros2_client::Subscription<StringMsg>> {
+    let mut sub = monitor.subscription::<StringMsg>(&topics::INSTRUCTION)?;
+    waits.add(&mut sub)?;
+    Ok(sub)
+}
+
+/// Starts the episode clock at the first instruction seen on `/instruction` (wall time and
+/// simulator frame), whoever sent it; later ones leave it. A live run instructed only by
+/// other clients otherwise reported "0.0 s since the instruction".
+fn first_instruction(sent_at: &mut Option<(Instant, u32)>, text: &str, at: Instant, frame: u32) {
+    if sent_at.is_none() {
+        eprintln!("[run] instruction heard: {text:?}");
+        *sent_at = Some((at, frame));
+    }
 }
 
 /// Frames of the episode video at most (feedback frames are skipped evenly to fit).
@@ -480,5 +518,32 @@ impl RunArgs {
             params: self.param,
             judge: self.judge,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regression_a_live_run_instructed_by_another_client_reported_zero_seconds_since_it() {
+        let t0 = Instant::now();
+        let mut sent_at = None;
+        // An rclpy client's instruction at frame 12, another one later.
+        first_instruction(&mut sent_at, "have a rest", t0, 12);
+        first_instruction(&mut sent_at, "watch tv", t0 + Duration::from_secs(5), 80);
+        assert_eq!(sent_at, Some((t0, 12)), "the first one starts the clock");
+        // bibo run's own instruction, published first, is not moved by hearing it back.
+        let mut own = Some((t0, 3));
+        first_instruction(&mut own, "have a rest", t0 + Duration::from_secs(1), 4);
+        assert_eq!(own, Some((t0, 3)));
+    }
+
+    #[test]
+    fn terminal_lines_escape_control_characters() {
+        assert_eq!(
+            shown("compiler: running: sit\u{1b}[2J\n[run] done"),
+            r"compiler: running: sit\u{1b}[2J\n[run] done"
+        );
     }
 }

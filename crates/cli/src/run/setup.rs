@@ -182,6 +182,12 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     if opts.task.is_some() && opts.vlm.is_some() {
         anyhow::bail!("--task runs the ground-truth planner; it cannot be combined with --vlm-url");
     }
+    // Before anything prints the planner: a URL with credentials must not reach the
+    // terminal, the node's parameters or summary.json.
+    if let Some(vlm) = &opts.vlm {
+        bibo_compiler::vlm::check_base_url(&vlm.url)
+            .map_err(|e| anyhow::anyhow!("--vlm-url: {e}"))?;
+    }
     if let Some(text) = &opts.instruction {
         if text.trim().is_empty() {
             anyhow::bail!("the instruction is empty");
@@ -261,7 +267,11 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         }
         (None, Some(vlm)) => {
             use_vlm(compiler, &config_dir, vlm);
-            format!("vlm ({} at {})", vlm.model, vlm.url)
+            format!(
+                "vlm ({} at {})",
+                vlm.model,
+                bibo_compiler::vlm::redact_url(&vlm.url)
+            )
         }
         (None, None) => "offline".to_string(),
     };
@@ -369,6 +379,26 @@ mod tests {
             .args
             .overrides
             .contains(&("mode".into(), text("lockstep"))));
+    }
+
+    #[test]
+    fn regression_credentials_in_vlm_url_are_refused_before_anything_shows_them() {
+        let opts = RunOptions {
+            instruction: Some("have a rest".into()),
+            vlm: Some(VlmEndpoint {
+                url: "http://user:s3cret@127.0.0.1:9/v1".into(),
+                model: "m".into(),
+            }),
+            out: Some(std::env::temp_dir().join("bibo-no-such-run-userinfo")),
+            ..RunOptions::default()
+        };
+        let e = prepare(&opts).unwrap_err().to_string();
+        assert!(
+            e.starts_with("--vlm-url:") && e.contains("credentials"),
+            "{e}"
+        );
+        assert!(e.contains("http://***@127.0.0.1:9/v1"), "{e}");
+        assert!(!e.contains("s3cret") && !e.contains("//user"), "{e}");
     }
 
     #[test]

@@ -197,17 +197,22 @@ impl fmt::Display for RunSummary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let instruction = self.instruction.as_deref().unwrap_or("(none: live)");
         writeln!(f, "== bibo run: {instruction:?}")?;
-        writeln!(f, "ended:      {} ({})", self.ending, self.reason)?;
+        // Reasons and captions may quote the instruction or a VLM's answer: escaped.
+        let shown = bibo_compiler::node::escape_controls;
+        writeln!(f, "ended:      {} ({})", self.ending, shown(&self.reason))?;
         writeln!(f, "planner:    {}", self.planner)?;
         writeln!(f, "actions:    {} planned", self.actions.len())?;
         for a in &self.actions {
             write!(
                 f,
                 "  {:<24} {:<9} {:>5} frames  {}",
-                a.id, a.status, a.elapsed_frames, a.caption
+                shown(&a.id),
+                a.status,
+                a.elapsed_frames,
+                shown(&a.caption)
             )?;
             if !a.reason.is_empty() {
-                write!(f, "  ({})", a.reason)?;
+                write!(f, "  ({})", shown(&a.reason))?;
             }
             writeln!(f)?;
         }
