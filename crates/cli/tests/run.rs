@@ -366,4 +366,15 @@ fn live_mode_takes_instructions_from_rclpy_and_bibo_topic_pub() {
     assert_eq!(status.code(), Some(130), "{}", p.seen.join("\n"));
     let s = summary(&out_dir);
     assert_eq!(s["ending"], "interrupted", "live runs end on Ctrl-C: {s:#}");
+    // Regression (#30 point 13): instructed only by other clients, the summary said "0.0 s
+    // since the instruction; real-time factor 0.00".
+    assert!(
+        p.seen.iter().any(|l| l.contains("[run] instruction heard")),
+        "{}",
+        p.seen.join("\n")
+    );
+    let since = s["episode_wall_s"].as_f64().unwrap();
+    assert!(since > 1.0, "episode_wall_s {since}: {s:#}");
+    assert!(s["episode_frames"].as_u64().unwrap() > 0, "{s:#}");
+    assert!(s["real_time_factor"].as_f64().unwrap() > 0.0, "{s:#}");
 }
