@@ -200,6 +200,14 @@ fn bad_instructions_fail_with_a_reason_and_send_nothing() {
         let line = compiler.wait_for(reason, Duration::from_secs(20));
         assert!(line.contains("compiler: failed"), "{line}");
     }
+    // Regression (#30 point 8): an instruction's control characters (YAML \e is ESC)
+    // reached the status text and the log raw.
+    instruct(d, r"Please qwerty\e[2J the zxcvb");
+    let line = compiler.wait_for(r"qwerty\u{1b}[2j the zxcvb", Duration::from_secs(20));
+    assert!(
+        line.contains("compiler: failed") && !line.contains("qwerty\u{1b}"),
+        "{line:?}"
+    );
     // The failed statuses reached /agent_status; no command was sent at all.
     let deadline = Instant::now() + Duration::from_secs(3);
     let mut failed = 0;
