@@ -1,5 +1,6 @@
 //! Bags: a recorded run reads back in the Python `rosbags` library with the right counts
-//! and fields; a bag written by rosbags plays through bibo; damaged bags fail cleanly.
+//! and fields; a bag written by rosbags plays through bibo; damaged bags fail cleanly and
+//! corrupted chunks (CRC mismatch) are refused.
 
 mod common;
 use common::*;
@@ -201,4 +202,80 @@ fn damaged_bags_fail_with_a_clear_error_and_no_panic() {
     c.args(["bag", "info", "/no/such/bag"]);
     let all = text(&run(c, Duration::from_secs(30)));
     assert!(all.contains("/no/such/bag"), "{all}");
+}
+
+/// #30 point 9: a bag whose chunk bytes were corrupted is refused by `bag info` and `bag play`
+/// with the file, the chunk's offset and both CRCs, instead of being replayed.
+#[test]
+fn regression_bag_chunk_crc_mismatch_is_refused() {
+    use bibo::bag::metadata::QosDict;
+    use bibo::bag::BagWriter;
+    use bibo_msgs::topics::STATUS_TEXT;
+    let dir = scratch("crc");
+    let mut w = BagWriter::create(&dir).unwrap();
+    w.add_topic(
+        STATUS_TEXT.name,
+        STATUS_TEXT.type_name,
+        QosDict::from_kind(STATUS_TEXT.qos),
+    )
+    .unwrap();
+    for i in 0..20u64 {
+        let msg = bibo_msgs::std_msgs::String {
+            data: format!("status line {i} INTACT"),
+        };
+        w.write(
+            STATUS_TEXT.name,
+            1_000_000 * (i + 1),
+            &bibo_msgs::cdr::encode(&msg),
+        )
+        .unwrap();
+    }
+    w.finish().unwrap();
+    let mcap = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .unwrap();
+    let d = dir.to_str().unwrap();
+    let mut c = bibo(domain(40));
+    c.args(["bag", "info", d]);
+    let out = run(c, Duration::from_secs(30));
+    assert!(out.status.success(), "intact bag: {}", text(&out));
+
+    // Find the chunk (opcode 0x06) walking the records after the magic, then flip one byte
+    // of a message inside it.
+    let mut bytes = std::fs::read(&mcap).unwrap();
+    let mut pos = 8;
+    let chunk = loop {
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap()) as usize;
+        if bytes[pos] == 0x06 {
+            break pos;
+        }
+        pos += 9 + len;
+    };
+    let at = chunk
+        + bytes[chunk..]
+            .windows(6)
+            .position(|w| w == b"INTACT")
+            .unwrap();
+    bytes[at] ^= 0x20;
+    std::fs::write(&mcap, &bytes).unwrap();
+    for args in [
+        vec!["bag", "info", d],
+        vec!["bag", "play", d, "--wait-matched", "0"],
+    ] {
+        let cmd = args[1];
+        let mut c = bibo(domain(40));
+        c.args(&args);
+        let out = run(c, Duration::from_secs(30));
+        let all = text(&out);
+        assert!(!out.status.success(), "{cmd}: {all}");
+        assert!(
+            all.contains(mcap.to_str().unwrap())
+                && all.contains("Chunk checksum mismatch")
+                && all.contains(&format!("byte offset {chunk}"))
+                && all.matches("0x").count() >= 2,
+            "{cmd}: {all}"
+        );
+    }
 }
