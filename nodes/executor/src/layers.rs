@@ -1,13 +1,14 @@
-//! Transformer building blocks with gradients everywhere: attention's softmax, layer norm
-//! and GELU are the kernels of [`crate::fused`], each with its own backward pass (candle's
-//! fused `softmax_last_dim` and `LayerNorm::forward` have none).
+//! Transformer building blocks with gradients everywhere: attention's core is the kernel
+//! of [`crate::attention_kernel`], layer norm and GELU those of [`crate::fused`], each with
+//! its own backward pass (candle's fused `softmax_last_dim` and `LayerNorm::forward` have
+//! none).
 
 use candle_core::{DType, Device, Module, Tensor, D};
 use candle_nn::VarBuilder;
 
 use crate::config::TransformerConfig;
-use crate::fused;
 use crate::Result;
+use crate::{attention_kernel, fused};
 
 /// A dense layer `x·Wᵀ + b` over the last dimension, with candle_nn's parameters (names
 /// `weight` and `bias`, the same initialisation) and the bias added by
@@ -105,22 +106,15 @@ impl Attention {
     /// Attends queries `x` (B, Tq, H) to `memory` (B, Tk, H); `mask` (Tq, Tk) holds 0 for
     /// allowed and a large negative number for blocked pairs.
     pub fn forward(&self, x: &Tensor, memory: &Tensor, mask: Option<&Tensor>) -> Result<Tensor> {
-        let (b, tq, hidden) = x.dims3()?;
-        let tk = memory.dim(1)?;
-        let hd = hidden / self.heads;
-        let split = |t: Tensor, len: usize| -> Result<Tensor> {
-            Ok(t.reshape((b, len, self.heads, hd))?
-                .transpose(1, 2)?
-                .contiguous()?)
-        };
-        let q = split(self.q.forward(x)?, tq)?;
-        let k = split(self.k.forward(memory)?, tk)?;
-        let v = split(self.v.forward(memory)?, tk)?;
-        let weights = fused::scaled_softmax(&q.matmul(&k.t()?)?, 1.0 / (hd as f64).sqrt(), mask)?;
-        let mixed = weights
-            .matmul(&v)?
-            .transpose(1, 2)?
-            .reshape((b, tq, hidden))?;
+        let hd = x.dim(2)? / self.heads;
+        let mixed = attention_kernel::attention(
+            &self.q.forward(x)?,
+            &self.k.forward(memory)?,
+            &self.v.forward(memory)?,
+            self.heads,
+            1.0 / (hd as f64).sqrt(),
+            mask,
+        )?;
         Ok(self.out.forward(&mixed)?)
     }
 }

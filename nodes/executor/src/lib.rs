@@ -4,6 +4,7 @@
 //! training, and DDIM sampling with classifier-free guidance. Works on plain
 //! (B, T, feature_dim) tensors of normalised HumanML3D-style features.
 
+pub mod attention_kernel;
 pub mod causal;
 pub mod checkpoint;
 pub mod config;

@@ -1,6 +1,7 @@
 //! The fused kernels (`bibo_executor::fused`): their values and gradients equal the
 //! composed candle ops, and their gradients match central finite differences.
 
+use bibo_executor::attention_kernel::{attention, composed};
 use bibo_executor::fused::{add_trailing, gelu, layer_norm, scaled_softmax, tanh_approx};
 use bibo_executor::rng::SeededRng;
 use candle_core::{Device, Tensor, Var, D};
@@ -333,4 +334,116 @@ fn fused_kernels_give_the_same_bits_on_one_and_two_threads() {
         );
     }
     assert_close("output", &one[4], &values(&y), 1e-5);
+}
+
+/// Projections (B, Tq, H), (B, Tk, H), (B, Tk, H) and a causal-style mask (Tq, Tk) for
+/// the attention kernel: query q sees keys 0..=q+1.
+fn attention_inputs(rng: &mut SeededRng, b: usize, tq: usize, tk: usize, h: usize) -> [Tensor; 4] {
+    let mask: Vec<f32> = (0..tq * tk)
+        .map(|i| if i % tk <= i / tk + 1 { 0.0 } else { -1e9 })
+        .collect();
+    [
+        randn(rng, &[b, tq, h], 1.5),
+        randn(rng, &[b, tk, h], 1.5),
+        randn(rng, &[b, tk, h], 1.0),
+        Tensor::from_vec(mask, (tq, tk), &Device::Cpu).unwrap(),
+    ]
+}
+
+#[test]
+fn fused_attention_matches_the_composed_heads_and_finite_differences() {
+    let mut rng = SeededRng::new(6);
+    // Cross-attention shapes (Tq ≠ Tk), 3 heads of width 4.
+    let (b, tq, tk, h, heads) = (2, 5, 7, 12, 3);
+    let [q, k, v, mask] = attention_inputs(&mut rng, b, tq, tk, h);
+    let w = randn(&mut rng, &[b, tq, h], 1.0);
+    let scale = 1.0 / 2.0;
+    for m in [Some(&mask), None] {
+        assert_close(
+            "attention",
+            &values(&attention(&q, &k, &v, heads, scale, m).unwrap()),
+            &values(&composed(&q, &k, &v, heads, scale, m).unwrap()),
+            1e-5,
+        );
+        let vars: Vec<Var> = [&q, &k, &v]
+            .iter()
+            .map(|t| Var::from_tensor(t).unwrap())
+            .collect();
+        let [vq, vk, vv] = [0, 1, 2].map(|i| vars[i].as_tensor().clone());
+        let gf = weighted(&attention(&vq, &vk, &vv, heads, scale, m).unwrap(), &w)
+            .backward()
+            .unwrap();
+        let gc = weighted(&composed(&vq, &vk, &vv, heads, scale, m).unwrap(), &w)
+            .backward()
+            .unwrap();
+        for (i, t) in [&vq, &vk, &vv].into_iter().enumerate() {
+            assert_close(
+                &format!("attention gradient {i}"),
+                &values(gf.get(t).unwrap()),
+                &values(gc.get(t).unwrap()),
+                1e-5,
+            );
+        }
+        let inputs = [q.clone(), k.clone(), v.clone()];
+        for which in 0..3 {
+            check_gradient("attention", &inputs, which, &|t| {
+                weighted(
+                    &attention(&t[0], &t[1], &t[2], heads, scale, m).unwrap(),
+                    &w,
+                )
+            });
+        }
+    }
+}
+
+#[test]
+fn fused_attention_gives_the_same_bits_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut rng = SeededRng::new(7);
+            let [q, k, v, mask] = attention_inputs(&mut rng, 9, 16, 16, 32);
+            let w = randn(&mut rng, &[9, 16, 32], 1.0);
+            let vars: Vec<Var> = [&q, &k, &v]
+                .iter()
+                .map(|t| Var::from_tensor(t).unwrap())
+                .collect();
+            let y = attention(
+                vars[0].as_tensor(),
+                vars[1].as_tensor(),
+                vars[2].as_tensor(),
+                4,
+                0.25,
+                Some(&mask),
+            )
+            .unwrap();
+            let grads = weighted(&y, &w).backward().unwrap();
+            let mut out = vec![values(&y)];
+            out.extend(
+                vars.iter()
+                    .map(|v| values(grads.get(v.as_tensor()).unwrap())),
+            );
+            out
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn an_attention_whose_keys_do_not_fit_its_queries_is_an_error_naming_it() {
+    let mut rng = SeededRng::new(8);
+    let q = randn(&mut rng, &[2, 3, 8], 1.0);
+    let k = randn(&mut rng, &[2, 4, 6], 1.0);
+    let err = attention(&q, &k, &k, 2, 1.0, None).unwrap_err().to_string();
+    assert!(err.contains("attention"), "{err}");
+    // A mask for other lengths.
+    let k = randn(&mut rng, &[2, 4, 8], 1.0);
+    let mask = Tensor::zeros((3, 5), candle_core::DType::F32, &Device::Cpu).unwrap();
+    let err = attention(&q, &k, &k, 2, 1.0, Some(&mask))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("attention mask"), "{err}");
 }
