@@ -113,6 +113,32 @@ pub fn nearest_footprint_point(
     xy(placement.to_world(clamped))
 }
 
+/// Whether the world segment `a`–`b` passes within `margin` of one of `object`'s boxes
+/// (slab test per box, in the object's frame).
+pub fn segment_hits_object(object: &SceneObject, a: [f32; 3], b: [f32; 3], margin: f32) -> bool {
+    let (la, lb) = (object.placement.to_local(a), object.placement.to_local(b));
+    let d: [f32; 3] = std::array::from_fn(|k| lb[k] - la[k]);
+    local_boxes(object).iter().any(|(lo, hi)| {
+        let (mut t0, mut t1) = (0f32, 1f32);
+        for k in 0..3 {
+            let (lo, hi) = (lo[k] - margin, hi[k] + margin);
+            if d[k].abs() < 1e-9 {
+                if la[k] < lo || la[k] > hi {
+                    return false;
+                }
+                continue;
+            }
+            let (ta, tb) = ((lo - la[k]) / d[k], (hi - la[k]) / d[k]);
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+            if t0 > t1 {
+                return false;
+            }
+        }
+        true
+    })
+}
+
 /// The world centre of `object`'s bounding box at `placement`.
 pub fn object_center(object: &SceneObject, placement: &Placement) -> [f32; 3] {
     placement.to_world([0.0, 0.0, object.size[2] / 2.0])
@@ -160,6 +186,50 @@ mod tests {
             (q[0] - 2.25).abs() < 1e-5 && (q[1] - 0.1).abs() < 1e-5,
             "{q:?}"
         );
+    }
+
+    #[test]
+    fn a_segment_hits_the_rotated_top_only_where_it_crosses_it() {
+        let t = table();
+        // The top spans world x 1.75..2.25, y -0.5..0.5, z 0.7..0.8.
+        assert!(segment_hits_object(
+            &t,
+            [1.0, 0.0, 0.75],
+            [3.0, 0.0, 0.75],
+            0.0
+        ));
+        assert!(!segment_hits_object(
+            &t,
+            [1.0, 0.0, 0.9],
+            [3.0, 0.0, 0.9],
+            0.0
+        ));
+        assert!(segment_hits_object(
+            &t,
+            [1.0, 0.0, 0.9],
+            [3.0, 0.0, 0.9],
+            0.11
+        ));
+        // Ends short of the box, along world y past its 0.5 half length.
+        assert!(!segment_hits_object(
+            &t,
+            [2.0, 1.5, 0.75],
+            [2.0, 0.6, 0.75],
+            0.0
+        ));
+        assert!(segment_hits_object(
+            &t,
+            [2.0, 1.5, 0.75],
+            [2.0, 0.4, 0.75],
+            0.0
+        ));
+        // Diagonal through a corner region that misses.
+        assert!(!segment_hits_object(
+            &t,
+            [1.0, 1.0, 0.75],
+            [1.7, 0.0, 0.75],
+            0.0
+        ));
     }
 
     #[test]

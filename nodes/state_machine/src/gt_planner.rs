@@ -23,7 +23,7 @@ use bibo_navigator::mapping::ObstacleMap;
 use bibo_tasks::object_ref::ObjectRef;
 use bibo_tasks::{Hand, Interaction, InteractionType, Task};
 
-use crate::geometry::{distance2, nearest_on_parts, part_box, xy};
+use crate::geometry::{distance2, nearest_on_parts, part_box, segment_hits_object, xy};
 
 /// Why a task could not be turned into commands.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -74,6 +74,11 @@ pub enum GtPlanError {
 
 /// Distances tried between the object's face and the stand location for touch, lift, reach.
 const REACH_GAPS: [f32; 4] = [0.3, 0.45, 0.6, 0.75];
+/// Half the thickness of a forearm, for the furniture an arm must clear on its way in.
+const REACH_ARM_RADIUS: f32 = 0.04;
+/// A reach's way in is checked up to this far from the hand's target (whose object may sit
+/// against a shelf's side panel).
+const REACH_STOP_SHORT: f32 = 0.06;
 /// Viewing distances tried in front of a watched object.
 const WATCH_GAPS: [f32; 4] = [1.5, 2.0, 1.0, 2.5];
 /// Directions tried, off the watched object's front normal, degrees: straight ahead first;
@@ -289,10 +294,61 @@ impl<'a> GtPlanner<'a> {
         object: &SceneObject,
         stands: impl IntoIterator<Item = Stand>,
     ) -> Option<Stand> {
+        stands.into_iter().find(|s| self.is_free(object, s))
+    }
+
+    fn is_free(&self, object: &SceneObject, stand: &Stand) -> bool {
+        let w = object.placement.to_world(stand.location);
+        self.map.is_free_at([w[0], w[1]])
+    }
+
+    /// The first stand pose on free floor from which the hands reach their targets with
+    /// no furniture in the way: a trinket on a bookshelf faces sideways as often as not,
+    /// and from beside the shelf its side panel stops the arm.
+    fn first_reachable(
+        &self,
+        object: &SceneObject,
+        kind: InteractionType,
+        hand: Option<Hand>,
+        stands: impl IntoIterator<Item = Stand>,
+    ) -> Option<Stand> {
+        // A reach has no key joints; its hand would go where a touch's does.
+        let kind = match kind {
+            InteractionType::Reach => InteractionType::Touch,
+            k => k,
+        };
         stands.into_iter().find(|s| {
-            let w = object.placement.to_world(s.location);
-            self.map.is_free_at([w[0], w[1]])
+            self.is_free(object, s)
+                && key_joint_targets(kind, hand, object, s.location, s.facing).is_ok_and(
+                    |targets| {
+                        targets
+                            .iter()
+                            .all(|(_, target, _)| self.reach_is_clear(object, s, *target))
+                    },
+                )
         })
+    }
+
+    /// Whether a hand can come in level with `target` (object frame) from above the stand
+    /// location: that segment, stopped short of the object and kept above the surface the
+    /// object rests on, passes no static part of another object within an arm's radius.
+    fn reach_is_clear(&self, object: &SceneObject, stand: &Stand, target: [f32; 3]) -> bool {
+        let z = target[2].max(REACH_ARM_RADIUS + 0.01);
+        let to = object.placement.to_world([target[0], target[1], z]);
+        let from = object
+            .placement
+            .to_world([stand.location[0], stand.location[1], z]);
+        let d: [f32; 3] = std::array::from_fn(|k| to[k] - from[k]);
+        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if len <= REACH_STOP_SHORT {
+            return true;
+        }
+        let end: [f32; 3] = std::array::from_fn(|k| to[k] - d[k] * REACH_STOP_SHORT / len);
+        self.scene
+            .objects
+            .iter()
+            .filter(|o| !o.dynamic && o.id != object.id)
+            .all(|o| !segment_hits_object(o, from, end, REACH_ARM_RADIUS))
     }
 
     /// Stand poses facing the object from each side (front first) at the given gaps.
@@ -394,8 +450,11 @@ impl<'a> GtPlanner<'a> {
                 )
             }
             InteractionType::Touch | InteractionType::Lift | InteractionType::Reach => {
+                let around = Self::around(object, &REACH_GAPS);
+                // Where furniture is in the way from every side, the nearest free floor.
                 let stand = self
-                    .first_free(object, Self::around(object, &REACH_GAPS))
+                    .first_reachable(object, kind, interaction.hand, around.iter().copied())
+                    .or_else(|| self.first_free(object, around))
                     .ok_or_else(no_stand)?;
                 let (interaction_type, caption) = match kind {
                     InteractionType::Touch => (

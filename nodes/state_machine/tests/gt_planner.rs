@@ -335,3 +335,100 @@ fn regression_a_sofa_under_a_painting_left_nowhere_to_stand_to_watch_it() {
     assert!(angle_between(facing, to_painting) < 1e-3, "faces it");
     std::fs::remove_dir_all(out).ok();
 }
+
+/// In bedroom_0002 of the benchmark (`bibo scene gen --count 100 --seed 0`; the first three
+/// scenes are the same with `--count 3`), trinket2 stands on the fourth board of bookshelf1
+/// with its own front towards the shelf's side panel. The stand went in front of the
+/// trinket, beside the shelf, and the hand pressed on the panel until the action timed out
+/// 0.31 m from the target (gt run of 23 Dec, `bedroom_0002/touch-10`).
+#[test]
+fn regression_a_trinket_on_a_bookshelf_was_touched_through_the_side_panel() {
+    let (out, fixtures) = fixtures("shelf", 3, 0);
+    let f = fixtures
+        .iter()
+        .find(|f| f.scene.name == "bedroom_0002")
+        .expect("the third scene is bedroom_0002");
+    let (scene, navigator) = (&f.scene, &f.navigator);
+    let shelf = scene.object("bookshelf1").unwrap();
+    let trinket = scene.object("trinket2").unwrap();
+    assert_eq!(trinket.parent, Some(shelf.id), "the fixture moved");
+    let task = parse_task(
+        r#"{"prompt": "Touch trinket2",
+            "mission": [[{"object": "trinket2", "type": "touch"}]]}"#,
+    )
+    .unwrap();
+    let steps = GtPlanner::new(scene, navigator.map())
+        .plan(&task, [0.0, 0.0])
+        .unwrap();
+    let c = &steps[0][0];
+    let stand = world(trinket, c.location.to_f32());
+    let local = shelf.placement.to_local(stand);
+    assert!(
+        local[0] > shelf.size[0] / 2.0 && local[1].abs() < shelf.size[1] / 2.0,
+        "in front of the shelf's open side, not beside it: {local:?}"
+    );
+    let hand = target(c, Joint::RightWrist);
+    assert!(
+        clear_level_reach(scene, trinket, stand, hand),
+        "nothing in the way"
+    );
+    std::fs::remove_dir_all(out).ok();
+}
+
+/// Whether the level segment from above `stand` to `target` (world) stays 3 cm clear of
+/// every static part of the scene but `object`'s, sampled every centimetre up to 6 cm short
+/// of the target and at least 5 cm above `object`'s base.
+fn clear_level_reach(
+    scene: &Scene,
+    object: &SceneObject,
+    stand: [f32; 3],
+    target: [f32; 3],
+) -> bool {
+    let z = target[2].max(object.placement.position[2] + 0.05);
+    let (a, b) = ([stand[0], stand[1], z], [target[0], target[1], z]);
+    let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+    let n = (len / 0.01) as usize;
+    (0..n)
+        .map(|i| i as f32 * 0.01)
+        .take_while(|t| *t <= len - 0.06)
+        .all(|t| {
+            let p: [f32; 3] = std::array::from_fn(|k| a[k] + (b[k] - a[k]) * t / len);
+            scene
+                .objects
+                .iter()
+                .filter(|o| !o.dynamic && o.id != object.id)
+                .all(|o| distance_to_object(o, &o.placement, p) > 0.03)
+        })
+}
+
+/// Over generated scenes: every touch's hand comes in with no furniture in the way (the
+/// planner falls back to a blocked side only when every side of an object is blocked).
+#[test]
+fn touch_stands_reach_their_target_with_no_furniture_in_the_way() {
+    let (out, fixtures) = fixtures("reach", 4, 5);
+    let (mut checked, mut clear) = (0, 0);
+    for f in &fixtures {
+        let planner = GtPlanner::new(&f.scene, f.navigator.map());
+        for entry in &f.tasks.tasks {
+            let Ok(steps) = planner.plan(&entry.task, [0.0, 0.0]) else {
+                continue;
+            };
+            for c in steps.iter().flatten() {
+                if kind_of(c) != InteractionType::Touch {
+                    continue;
+                }
+                let o = f.scene.object(&c.target_object).unwrap();
+                let stand = world(o, c.location.to_f32());
+                let hand = c.joint_targets[0].position.to_f32();
+                checked += 1;
+                clear += clear_level_reach(&f.scene, o, stand, hand) as usize;
+            }
+        }
+    }
+    assert!(checked >= 20, "only {checked} touches planned");
+    // Sampling (3 cm, every centimetre) is a little more lenient than the planner's test
+    // (4 cm, exact), so every stand the planner calls clear passes here. In these scenes
+    // every touched object has a clear side (before the check: 39 of 43 stands were).
+    assert_eq!(clear, checked, "{clear} of {checked} touches reach clear");
+    std::fs::remove_dir_all(out).ok();
+}
