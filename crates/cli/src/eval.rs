@@ -84,9 +84,10 @@ pub struct EvalArgs {
     /// 0.5 for the offline planner, 3 for a VLM.
     #[arg(long)]
     pub settle: Option<f64>,
-    /// The launch file of the graph.
-    #[arg(long, default_value = "launch_yaml/bibo.launch.yaml")]
-    pub launch: PathBuf,
+    /// The launch file of the graph (default: launch_yaml/bibo.launch.yaml in the share
+    /// directory, see --share).
+    #[arg(long)]
+    pub launch: Option<PathBuf>,
     /// Record a bag of every episode (off by default: bags are large).
     #[arg(long)]
     pub record: bool,
@@ -499,7 +500,11 @@ fn start_episode(
             .args(&args.vlm_model);
     }
     cmd.arg("--out").arg(&dir);
-    cmd.arg("--launch").arg(&args.launch);
+    if let Some(launch) = &args.launch {
+        cmd.arg("--launch").arg(std::path::absolute(launch)?);
+    }
+    // Every episode uses the share directory this eval found.
+    cmd.arg("--share").arg(crate::share::find()?.dir);
     cmd.arg("--time-limit").arg(args.time_limit.to_string());
     cmd.arg("--settle").arg(args.settle_s().to_string());
     if let Some(n) = args.max_frames {

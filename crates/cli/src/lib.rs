@@ -13,5 +13,6 @@ pub mod nodes;
 pub mod render;
 pub mod run;
 pub mod scene;
+pub mod share;
 pub mod topic;
 pub mod train;

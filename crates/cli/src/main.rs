@@ -17,6 +17,10 @@ use std::time::Duration;
     about = "A VLM-driven physics humanoid as a graph of ROS 2 nodes"
 )]
 struct Cli {
+    /// bibo's share directory (launch_yaml/, config/, models/); default: $BIBO_HOME, else
+    /// the tree above the bibo binary, else the working directory.
+    #[arg(long, global = true, value_name = "DIR")]
+    share: Option<PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -244,6 +248,9 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
     // Installed only by the commands that watch the flag: the others keep the default
     // action, so Ctrl-C ends them at once instead of being swallowed.
     let stop_flag = Shutdown::on_signals;
+    if let Some(dir) = cli.share {
+        bibo::share::set_flag(dir);
+    }
     match cli.command {
         Command::Scene(cmd) => bibo::scene::run(cmd),
         Command::Run(args) => {

@@ -378,3 +378,76 @@ fn live_mode_takes_instructions_from_rclpy_and_bibo_topic_pub() {
     assert!(s["episode_frames"].as_u64().unwrap() > 0, "{s:#}");
     assert!(s["real_time_factor"].as_f64().unwrap() > 0.0, "{s:#}");
 }
+
+/// #30 point 12: `bibo run` started outside the repository found neither its launch file nor
+/// its configs, and a `--task` file given without `--scene` ran in the default living room.
+/// Now the share directory is found through the binary's tree, the nodes run in it, and the
+/// task file's own scene (its directory) is the run's.
+#[test]
+fn regression_run_outside_the_repository_finds_its_files_and_the_task_files_own_scene() {
+    let d = domain(DOMAIN_BASE);
+    let cwd = temp("elsewhere");
+    // A scene that is not the default living room: another seed, no living rooms.
+    let mut g = bibo(0);
+    g.current_dir(&cwd).args([
+        "scene",
+        "gen",
+        "--count",
+        "1",
+        "--seed",
+        "3",
+        "--living-room-share",
+        "0",
+        "--out",
+        "scenes",
+    ]);
+    let out = run(g, Duration::from_secs(60));
+    assert!(out.status.success(), "{}", text(&out));
+    let name = std::fs::read_dir(cwd.join("scenes"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .find(|n| cwd.join("scenes").join(n).join("scene.json").exists())
+        .unwrap();
+    assert!(!name.starts_with("livingroom"), "{name}");
+    let tasks_rel = format!("scenes/{name}/tasks.json");
+    let tasks: Value =
+        serde_json::from_str(&std::fs::read_to_string(cwd.join(&tasks_rel)).unwrap()).unwrap();
+    let id = tasks["tasks"][0]["id"].as_str().unwrap().to_string();
+
+    let mut c = bibo(d);
+    c.current_dir(&cwd).env_remove("BIBO_HOME").args([
+        "run",
+        "--task",
+        &tasks_rel,
+        &id,
+        "--out",
+        "run",
+        "--no-record",
+        "--max-frames",
+        "20",
+        "--time-limit",
+        "180",
+    ]);
+    let out = run(c, Duration::from_secs(240));
+    let all = text(&out);
+    assert!(
+        all.contains(&format!(
+            "share directory {} (from the binary's tree)",
+            root().display()
+        )),
+        "{all}"
+    );
+    assert!(
+        all.contains(&format!("bibo run: scene scenes/{name},")),
+        "{all}"
+    );
+    let s = summary(&cwd.join("run"));
+    assert_eq!(s["scene"], format!("scenes/{name}"), "{s:#}");
+    // The graph came up from the share directory's files: the planner read its params and
+    // the task, the simulator its scene, the executor its model; no node died.
+    assert!(!s["actions"].as_array().unwrap().is_empty(), "{s:#}\n{all}");
+    assert!(s["frames"].as_u64().unwrap() >= 20, "{s:#}\n{all}");
+    for n in s["nodes"].as_array().unwrap() {
+        assert_eq!(n["starts"], 1, "{n}\n{all}");
+    }
+}

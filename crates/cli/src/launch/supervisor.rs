@@ -6,6 +6,7 @@ use super::file::{LaunchFile, NodeDecl};
 use crate::nodes;
 use bibo_runtime::{BiboNode, Shutdown};
 use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -99,11 +100,23 @@ pub struct Supervisor {
     procs: Vec<Supervised>,
     sink: LogSink,
     failures: u32,
+    working_dir: Option<PathBuf>,
 }
 
 impl Supervisor {
-    /// Starts every node of `launch`.
+    /// Starts every node of `launch` in this process's working directory.
     pub fn start(launch: &LaunchFile, sink: LogSink) -> anyhow::Result<Supervisor> {
+        Supervisor::start_in(launch, sink, None)
+    }
+
+    /// Starts every node of `launch`, in `working_dir` when given (with `BIBO_HOME` set to
+    /// it): `bibo run` starts its nodes in the share directory, so the relative paths of the
+    /// params files (`config/navigator.yaml`, `models/executor/...`) resolve against it.
+    pub fn start_in(
+        launch: &LaunchFile,
+        sink: LogSink,
+        working_dir: Option<&Path>,
+    ) -> anyhow::Result<Supervisor> {
         let mut s = Supervisor {
             procs: launch
                 .nodes
@@ -119,6 +132,7 @@ impl Supervisor {
                 .collect(),
             sink,
             failures: 0,
+            working_dir: working_dir.map(Path::to_path_buf),
         };
         for i in 0..s.procs.len() {
             if let Err(e) = s.spawn(i) {
@@ -132,7 +146,11 @@ impl Supervisor {
     fn spawn(&mut self, i: usize) -> anyhow::Result<()> {
         let s = &mut self.procs[i];
         let label = s.decl.label();
-        let mut child = command_for(&s.decl)?
+        let mut cmd = command_for(&s.decl)?;
+        if let Some(dir) = &self.working_dir {
+            cmd.current_dir(dir).env(crate::share::ENV, dir);
+        }
+        let mut child = cmd
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())

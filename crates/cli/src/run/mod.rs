@@ -56,8 +56,8 @@ pub struct RunOptions {
     pub max_frames: Option<u32>,
     /// Output directory; default `runs/<UTC time>`.
     pub out: Option<PathBuf>,
-    /// The graph to start.
-    pub launch_file: PathBuf,
+    /// The graph to start; default `launch_yaml/bibo.launch.yaml` in the share directory.
+    pub launch_file: Option<PathBuf>,
     /// When a finished episode counts as over.
     pub settle: SettleRule,
     /// Node parameter overrides, `NODE:NAME=VALUE` (VALUE in YAML), e.g. `sim_bridge:start_seed=3`.
@@ -80,7 +80,7 @@ impl Default for RunOptions {
             time_limit: Duration::from_secs(600),
             max_frames: None,
             out: None,
-            launch_file: PathBuf::from("launch_yaml/bibo.launch.yaml"),
+            launch_file: None,
             settle: SettleRule::default(),
             params: Vec::new(),
             judge: None,
@@ -169,6 +169,11 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     let log = std::fs::File::create(&log_path)
         .map_err(|e| anyhow::anyhow!("{}: {e}", log_path.display()))?;
     eprintln!(
+        "bibo run: share directory {} (from {})",
+        plan.share.dir.display(),
+        plan.share.source
+    );
+    eprintln!(
         "bibo run: scene {}, planner {}, {} mode, output {}",
         plan.scene_dir.display(),
         plan.planner,
@@ -199,7 +204,11 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         None
     };
     let started = Instant::now();
-    let mut graph = Supervisor::start(&plan.launch, LogSink::File(Arc::new(Mutex::new(log))))?;
+    let mut graph = Supervisor::start_in(
+        &plan.launch,
+        LogSink::File(Arc::new(Mutex::new(log))),
+        Some(&plan.share.dir),
+    )?;
 
     let mut episode = Episode::new(opts.settle);
     let mut stall: Option<StallWatch> = None;
@@ -477,9 +486,10 @@ pub struct RunArgs {
     /// the run ends, so a slow planner's next step can still arrive.
     #[arg(long, default_value_t = episode::DEFAULT_SETTLE_WALL_S)]
     pub settle: f64,
-    /// The launch file of the graph.
-    #[arg(long, default_value = "launch_yaml/bibo.launch.yaml")]
-    pub launch: PathBuf,
+    /// The launch file of the graph (default: launch_yaml/bibo.launch.yaml in the share
+    /// directory, see --share).
+    #[arg(long)]
+    pub launch: Option<PathBuf>,
     /// Override a node's parameter, NODE:NAME=VALUE (YAML value), e.g. sim_bridge:start_seed=3.
     #[arg(long, value_name = "NODE:NAME=VALUE")]
     pub param: Vec<String>,

@@ -14,12 +14,17 @@ use std::time::{SystemTime, UNIX_EPOCH};
 pub const DEFAULT_SCENE_CACHE: &str = "runs/scenes";
 /// Seed of the default scene's dataset.
 pub const DEFAULT_SCENE_SEED: u64 = 0;
+/// The graph `bibo run` starts, in the share directory.
+pub const DEFAULT_LAUNCH: &str = "launch_yaml/bibo.launch.yaml";
 /// The planner node the launch file names; `--task` puts the ground-truth planner there.
 pub const COMPILER_EXEC: &str = "compiler";
 
 /// Everything a run needs, resolved.
 #[derive(Debug, Clone)]
 pub struct Plan {
+    /// The share directory the launch file, configs and models come from; the nodes run in
+    /// it.
+    pub share: crate::share::Share,
     /// The run's output directory.
     pub out: PathBuf,
     /// The scene directory.
@@ -75,6 +80,20 @@ pub fn default_scene(cache: &Path) -> anyhow::Result<PathBuf> {
             .map_err(|e| anyhow::anyhow!("generating the default scene: {e}"))?;
     }
     Ok(dir)
+}
+
+/// The scene of a `--task` (or `--judge`) file given without `--scene`: the directory the
+/// file is in, when that is a scene directory (a scene's own `tasks.json`). Otherwise the
+/// run falls back to the default living room.
+fn task_scene(opts: &RunOptions) -> Option<PathBuf> {
+    let file = opts.task.as_ref().or(opts.judge.as_ref())?;
+    let dir = file.parent()?;
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    dir.join("scene.json").is_file().then(|| dir.to_path_buf())
 }
 
 /// The task a `--task` file and the instruction name.
@@ -203,9 +222,11 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
             out.display()
         );
     }
-    let scene_dir = match &opts.scene {
-        Some(dir) => dir.clone(),
-        None => default_scene(Path::new(DEFAULT_SCENE_CACHE))?,
+    let share = crate::share::find()?;
+    let scene_dir = match (&opts.scene, task_scene(opts)) {
+        (Some(dir), _) => dir.clone(),
+        (None, Some(dir)) => dir,
+        (None, None) => default_scene(Path::new(DEFAULT_SCENE_CACHE))?,
     };
     let scene = bibo_scene::load_scene(&scene_dir)
         .map_err(|e| anyhow::anyhow!("--scene {}: {e}", scene_dir.display()))?;
@@ -229,8 +250,18 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         })?;
     }
 
+    // The nodes run in the share directory: every path this run hands them is made absolute
+    // first (the user's relative paths are relative to where bibo was started).
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let launch_file = match &opts.launch_file {
+        Some(f) => abs(f),
+        None => share.join(DEFAULT_LAUNCH),
+    };
     let settings = BTreeMap::from([
-        ("scene_dir".to_string(), scene_dir.display().to_string()),
+        (
+            "scene_dir".to_string(),
+            abs(&scene_dir).display().to_string(),
+        ),
         (
             "mode".to_string(),
             if opts.realtime {
@@ -240,9 +271,9 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
             }
             .to_string(),
         ),
-        ("out_dir".to_string(), out.display().to_string()),
+        ("out_dir".to_string(), abs(&out).display().to_string()),
     ]);
-    let mut launch = LaunchFile::load(&opts.launch_file, &settings)?;
+    let mut launch = LaunchFile::load(&launch_file, &settings)?;
     let compiler = launch
         .nodes
         .iter_mut()
@@ -250,7 +281,7 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         .ok_or_else(|| {
             anyhow::anyhow!(
                 "{}: no '{COMPILER_EXEC}' node to plan with",
-                opts.launch_file.display()
+                launch_file.display()
             )
         })?;
     // The compiler's params file sits in config/, next to the planner's and the VLM's.
@@ -259,10 +290,10 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         .params_files
         .first()
         .and_then(|f| f.parent())
-        .map_or_else(|| PathBuf::from("config"), Path::to_path_buf);
+        .map_or_else(|| share.join("config"), abs);
     let planner = match (&opts.task, &opts.vlm) {
         (Some(file), _) => {
-            *compiler = gt_planner_decl(compiler, &config_dir, &scene_dir, file);
+            *compiler = gt_planner_decl(compiler, &config_dir, &abs(&scene_dir), &abs(file));
             format!("ground truth ({})", file.display())
         }
         (None, Some(vlm)) => {
@@ -285,7 +316,7 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     {
         anyhow::bail!(
             "{}: node '{}' is not built into this bibo (see `bibo node --list`)",
-            opts.launch_file.display(),
+            launch_file.display(),
             missing.exec
         );
     }
@@ -295,6 +326,7 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
         _ => opts.instruction.clone(),
     };
     Ok(Plan {
+        share,
         out,
         scene_dir,
         scene,
