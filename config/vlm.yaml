@@ -11,6 +11,7 @@ compiler:
       connect_timeout_s: 10.0
       request_timeout_s: 120.0
       max_retries: 4                  # on 429, 5xx, timeouts, transport errors, unreadable bodies
+      planning_budget_s: 240.0        # one planning step's VLM time, all attempts and waits; bibo run cuts it to fit --time-limit
       backoff_initial_s: 1.0          # doubled per retry
       backoff_max_s: 30.0             # cap on one wait, Retry-After included
       concurrency: 10                 # requests in flight at once (5 voting instances ask 2 each)

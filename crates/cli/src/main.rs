@@ -301,7 +301,11 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             let entry = nodes::find(&exec)
                 .with_context(|| format!("no bibo node '{exec}' (see `bibo node --list`)"))?;
             let args = NodeArgs::parse(ros_args)?;
-            let node = BiboNode::new(entry.default_name, &args, stop_flag()?)?;
+            let shutdown = stop_flag()?;
+            if let Some(grace) = entry.stop_grace {
+                exit_after_stop(shutdown.clone(), grace, entry.exec);
+            }
+            let node = BiboNode::new(entry.default_name, &args, shutdown)?;
             (entry.run)(node)?;
             Ok(0)
         }
@@ -497,6 +501,24 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             }
         },
     }
+}
+
+/// Ends this process `grace` after a stop was asked for (SIGINT, SIGTERM) if the node's loop
+/// has not returned by then (it returns into `main`, which exits first): a node blocked in
+/// a call that cannot see the flag (the compiler in a VLM request) still stops in time.
+fn exit_after_stop(shutdown: Shutdown, grace: Duration, exec: &'static str) {
+    std::thread::spawn(move || {
+        while !shutdown.requested() {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(grace);
+        eprintln!(
+            "bibo node {exec}: still busy {:.1} s after the stop signal (a request in flight); \
+             exiting now",
+            grace.as_secs_f64()
+        );
+        std::process::exit(0);
+    });
 }
 
 /// Keeps freed buffers in the heap for reuse. glibc hands every block over its mmap

@@ -225,3 +225,50 @@ fn bad_instructions_fail_with_a_reason_and_send_nothing() {
     // Our subscriber may have joined after the first failures: at least the last arrived.
     assert!(failed >= 1, "no failed status on /agent_status");
 }
+
+/// #30 point 4: the compiler ignored SIGTERM while a VLM request was in flight (it checks the
+/// flag between planning steps only). Now it exits within 2 s of SIGTERM.
+#[test]
+fn regression_the_compiler_exits_on_sigterm_with_a_vlm_request_in_flight() {
+    let d = domain(BASE);
+    let (dir, _) = scene_dir("sigterm");
+    let server = common::HangServer::start();
+    let mut c = bibo(d);
+    c.args([
+        "node",
+        "compiler",
+        "--ros-args",
+        "--params-file",
+        "config/compiler.yaml",
+        "-p",
+        &format!("scene_dir:={}", dir.display()),
+        "-p",
+        "backend:=vlm",
+        "-p",
+        &format!("vlm_url:={}", server.url()),
+        "-p",
+        "vlm_model:=hangs",
+    ])
+    .env_remove("OPENAI_API_KEY");
+    let mut compiler = Proc::spawn(c);
+    compiler.wait_for("ready, backend vlm", Duration::from_secs(30));
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while server.accepted() == 0 {
+        assert!(
+            Instant::now() < deadline,
+            "the compiler never asked the VLM"
+        );
+        common::instruct(d, "have a rest");
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    common::signal(compiler.child.id(), libc::SIGTERM);
+    let t = Instant::now();
+    while compiler.child.try_wait().unwrap().is_none() {
+        assert!(
+            t.elapsed() < Duration::from_secs(2),
+            "the compiler still runs {:?} after SIGTERM",
+            t.elapsed()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}

@@ -451,3 +451,52 @@ fn regression_run_outside_the_repository_finds_its_files_and_the_task_files_own_
         assert_eq!(n["starts"], 1, "{n}\n{all}");
     }
 }
+
+/// #30 point 4: a VLM that accepts and never answers gave no planner failure: 5 attempts of
+/// 120 s outlived the 600 s limit, the terminal showed nothing (retries only in nodes.log)
+/// and the run ended "time limit". Now the planning budget is cut to fit the time limit
+/// (with a note), every retried attempt is shown, and the run ends as a planner failure.
+#[test]
+fn regression_a_vlm_that_never_answers_fails_the_planner_within_the_time_limit_with_retries_shown()
+{
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("hung_vlm");
+    let (scene, _) = living_room(&dir);
+    let server = HangServer::start();
+    let out_dir = dir.join("run");
+    let limit = 45;
+    let mut c = bibo(d);
+    c.args(["run", "--scene"])
+        .arg(&scene)
+        .args(["--vlm-url", &server.url(), "--vlm-model", "hangs"])
+        .args(["--time-limit", &limit.to_string(), "--no-record", "--out"])
+        .arg(&out_dir)
+        .args([
+            "--param",
+            "compiler:vlm.request_timeout_s=4",
+            "--param",
+            "compiler:vlm.backoff_initial_s=0.2",
+            "have a rest",
+        ])
+        .env_remove("OPENAI_API_KEY");
+    let started = Instant::now();
+    let out = run(c, Duration::from_secs(limit + 60));
+    let took = started.elapsed();
+    let all = text(&out);
+    assert!(
+        all.contains("the VLM planning budget of 240 s")
+            && all.contains(&format!("using {} s", limit - 30)),
+        "{all}"
+    );
+    assert!(
+        all.contains("[run] compiler: VLM attempt 1 of 5 failed: timed out")
+            && all.contains("[run] compiler: VLM attempt 2 of 5 failed: timed out"),
+        "{all}"
+    );
+    let s = summary(&out_dir);
+    assert_eq!(s["ending"], "failed", "{s:#}\n{all}");
+    let reason = s["reason"].as_str().unwrap();
+    assert!(reason.contains("planning budget of 15 s"), "{reason}");
+    assert!(server.accepted() >= 2);
+    assert!(took < Duration::from_secs(limit), "took {took:?}");
+}

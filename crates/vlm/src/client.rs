@@ -4,7 +4,7 @@
 use crate::chat::{answer_text, Conversation};
 use crate::config::VlmConfig;
 use crate::secret::{scrub, ApiKey};
-use std::sync::{Condvar, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 /// Why a request produced no answer. Messages never contain the API key.
@@ -48,7 +48,38 @@ pub enum VlmError {
         /// The last fault.
         last: String,
     },
+    /// The planning step's budget (`planning_budget_s`) was spent before an answer came.
+    #[error(
+        "VLM server {url} gave no usable answer within the planning budget of {budget} \
+         (planning_budget_s) after {attempts} attempt(s); last: {last}"
+    )]
+    OutOfBudget {
+        /// The endpoint.
+        url: String,
+        /// The budget, e.g. `240 s`.
+        budget: String,
+        /// Attempts made.
+        attempts: u32,
+        /// The last fault (or why no attempt was made).
+        last: String,
+    },
 }
+
+/// A failed attempt that will be retried, as reported to the retry hook.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RetryNote {
+    /// The attempt that failed, from 1.
+    pub attempt: u32,
+    /// Attempts allowed in all (1 + `max_retries`).
+    pub of: u32,
+    /// Why it failed (never holds the key).
+    pub reason: String,
+    /// The wait before the next attempt.
+    pub wait: Duration,
+}
+
+/// Called (from the requesting thread) for every failed attempt that is retried.
+pub type RetryHook = Arc<dyn Fn(&RetryNote) + Send + Sync>;
 
 /// One answer with what it took to get it.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,6 +133,9 @@ pub struct VlmClient {
     key: Option<ApiKey>,
     http: reqwest::blocking::Client,
     gate: Gate,
+    /// End of the current planning step's budget ([`VlmClient::start_budget`]).
+    deadline: Mutex<Option<Instant>>,
+    on_retry: Option<RetryHook>,
 }
 
 impl std::fmt::Debug for VlmClient {
@@ -141,7 +175,22 @@ impl VlmClient {
             key,
             http,
             gate,
+            deadline: Mutex::new(None),
+            on_retry: None,
         })
+    }
+
+    /// Calls `hook` for every failed attempt that is retried (the compiler shows them on
+    /// `/status_text`).
+    pub fn set_retry_hook(&mut self, hook: RetryHook) {
+        self.on_retry = Some(hook);
+    }
+
+    /// Starts a planning step: every request until the next call shares one budget of
+    /// `planning_budget_s` from now.
+    pub fn start_budget(&self) {
+        *self.deadline.lock().unwrap_or_else(|e| e.into_inner()) =
+            Some(Instant::now() + self.config.planning_budget());
     }
 
     /// The settings in use.
@@ -160,10 +209,28 @@ impl VlmClient {
         let body = conversation.request_body(&c.model, c.temperature, c.max_tokens);
         let url = c.completions_url();
         let start = Instant::now();
+        // The step's budget, else one of its own for this request.
+        let deadline = self
+            .deadline
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .unwrap_or(start + c.planning_budget());
+        let out_of_budget = |attempts, last: String| VlmError::OutOfBudget {
+            url: url.clone(),
+            budget: format!("{} s", c.planning_budget_s),
+            attempts,
+            last,
+        };
         let mut attempts = 0;
+        let mut last = "no attempt made: the budget was already spent".to_string();
         loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left < Duration::from_millis(10) {
+                return Err(out_of_budget(attempts, last));
+            }
             attempts += 1;
-            let fault = match self.gate.run(|| self.attempt(&url, &body)) {
+            let timeout = c.request_timeout().min(left);
+            let fault = match self.gate.run(|| self.attempt(&url, &body, timeout)) {
                 Attempt::Answer(text) => {
                     return Ok(Completion {
                         text,
@@ -184,7 +251,19 @@ impl VlmClient {
             let wait = fault.retry_after.map_or(c.backoff(attempts - 1), |d| {
                 d.min(Duration::from_secs_f64(c.backoff_max_s))
             });
+            if Instant::now() + wait >= deadline {
+                return Err(out_of_budget(attempts, fault.reason));
+            }
             tracing::warn!(%url, attempt = attempts, wait_s = wait.as_secs_f64(), reason = %fault.reason, "VLM request failed, retrying");
+            if let Some(hook) = &self.on_retry {
+                hook(&RetryNote {
+                    attempt: attempts,
+                    of: c.max_retries + 1,
+                    reason: fault.reason.clone(),
+                    wait,
+                });
+            }
+            last = fault.reason;
             std::thread::sleep(wait);
         }
     }
@@ -211,8 +290,8 @@ impl VlmClient {
         })
     }
 
-    fn attempt(&self, url: &str, body: &serde_json::Value) -> Attempt {
-        let mut request = self.http.post(url).json(body);
+    fn attempt(&self, url: &str, body: &serde_json::Value, timeout: Duration) -> Attempt {
+        let mut request = self.http.post(url).json(body).timeout(timeout);
         if let Some(key) = &self.key {
             request = request.header(reqwest::header::AUTHORIZATION, key.bearer());
         }

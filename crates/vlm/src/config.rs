@@ -21,6 +21,12 @@ pub struct VlmConfig {
     pub request_timeout_s: f64,
     /// Retries after the first attempt on 429, 5xx, timeouts, transport errors and unreadable bodies.
     pub max_retries: u32,
+    /// Most wall seconds one planning step (an instruction, a replan) may spend asking, every
+    /// stage, attempt and backoff wait included (a request outside a step gets it alone).
+    /// Each attempt's timeout is cut to what is left of it, no backoff outlasts it, and once
+    /// it is spent requests fail at once, so a server that accepts and never answers ends
+    /// in a planner failure instead of outliving the run's time limit.
+    pub planning_budget_s: f64,
     /// Seconds before the first retry; doubled on each further retry.
     pub backoff_initial_s: f64,
     /// Upper bound on one backoff wait, also on an honoured `Retry-After`.
@@ -46,6 +52,7 @@ impl Default for VlmConfig {
             connect_timeout_s: 10.0,
             request_timeout_s: 120.0,
             max_retries: 4,
+            planning_budget_s: 240.0,
             backoff_initial_s: 1.0,
             backoff_max_s: 30.0,
             concurrency: 10,
@@ -101,6 +108,7 @@ impl VlmConfig {
         for (name, v) in [
             ("connect_timeout_s", self.connect_timeout_s),
             ("request_timeout_s", self.request_timeout_s),
+            ("planning_budget_s", self.planning_budget_s),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!(
@@ -149,6 +157,11 @@ impl VlmConfig {
     /// `request_timeout_s` as a duration.
     pub fn request_timeout(&self) -> Duration {
         Duration::from_secs_f64(self.request_timeout_s)
+    }
+
+    /// `planning_budget_s` as a duration.
+    pub fn planning_budget(&self) -> Duration {
+        Duration::from_secs_f64(self.planning_budget_s)
     }
 
     /// The wait before retry number `retry` (0-based): initial × 2^retry, at most `backoff_max_s`.

@@ -15,7 +15,7 @@ pub mod secret;
 pub mod template;
 
 pub use chat::{Conversation, Message, Part, PngImage, Role};
-pub use client::{Completion, VlmClient, VlmError};
+pub use client::{Completion, RetryHook, RetryNote, VlmClient, VlmError};
 pub use config::{check_base_url, redact_url, VlmConfig};
 pub use prompts::{Prompt, Prompts, Stage};
 pub use secret::ApiKey;

@@ -1,7 +1,7 @@
 //! A scripted OpenAI-compatible chat-completions server on 127.0.0.1 for tests: answers
 //! each request from a script (first rule whose text matches → its next reply; the last
-//! reply of a rule repeats), can fail with status codes, redirect, stall past timeouts or
-//! send garbage, and records every request with its prompt text and decoded images.
+//! reply of a rule repeats), can fail with status codes, redirect, stall past timeouts, hang
+//! or send garbage, and records every request with its prompt text and decoded images.
 
 use base64::Engine as _;
 use serde_json::{json, Value};
@@ -21,6 +21,9 @@ pub enum Reply {
     Status(u16, Option<String>),
     /// Waits, then sends the inner reply (the client may have timed out by then).
     Delay(Duration, Box<Reply>),
+    /// Accepts the request and never answers: the connection is held open, silent, until
+    /// the client gives up or the server stops (a VLM server that hangs).
+    Hang,
     /// HTTP 200 with this exact body (garbage, or another server dialect).
     Raw(String),
     /// This HTTP status with the request's headers as the body (a proxy that echoes what it
@@ -206,9 +209,13 @@ impl ScriptedServer {
             while !stopping.load(Ordering::Relaxed) {
                 match listener.accept() {
                     Ok((stream, _)) => {
-                        let (script, reqs, load) =
-                            (script.clone(), reqs.clone(), server_load.clone());
-                        std::thread::spawn(move || serve(stream, &script, &reqs, &load));
+                        let (script, reqs, load, stop) = (
+                            script.clone(),
+                            reqs.clone(),
+                            server_load.clone(),
+                            stopping.clone(),
+                        );
+                        std::thread::spawn(move || serve(stream, &script, &reqs, &load, &stop));
                     }
                     Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                         std::thread::sleep(Duration::from_millis(2));
@@ -260,6 +267,7 @@ fn serve(
     script: &Mutex<Script>,
     requests: &Mutex<Vec<RecordedRequest>>,
     load: &Load,
+    stop: &AtomicBool,
 ) {
     let _ = stream.set_nonblocking(false);
     let _ = stream.set_read_timeout(Some(Duration::from_secs(10)));
@@ -291,7 +299,25 @@ fn serve(
         all.push(request);
         all.len()
     };
-    send(stream, &reply, &model, seq, &echoed);
+    if matches!(reply, Reply::Hang) {
+        // Silent until the client hangs up (a read sees the end) or the server stops.
+        let _ = stream.set_read_timeout(Some(Duration::from_millis(20)));
+        let mut probe = [0u8; 64];
+        while !stop.load(Ordering::Relaxed) {
+            match (&stream).read(&mut probe) {
+                Ok(0) => break,
+                Ok(_) => {}
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) => {}
+                Err(_) => break,
+            }
+        }
+    } else {
+        send(stream, &reply, &model, seq, &echoed);
+    }
     load.now.fetch_sub(1, Ordering::SeqCst);
 }
 
@@ -435,6 +461,7 @@ fn send(mut stream: TcpStream, reply: &Reply, model: &str, seq: usize, echoed: &
             json!({"error": {"message": "moved"}}).to_string(),
         ),
         Reply::NumberAfter { .. } => unreachable!("resolved before sending"),
+        Reply::Hang => return,
     };
     let head = format!(
         "HTTP/1.1 {status} Scripted\r\nContent-Type: application/json\r\nContent-Length: {}\r\n{extra}Connection: close\r\n\r\n",

@@ -372,3 +372,54 @@ fn a_reply_can_quote_a_number_from_the_prompt() {
         .unwrap();
     assert_eq!(got.text, ">>>7<<<");
 }
+
+/// #30 point 4: a server that accepts and never answers held each attempt for the whole
+/// request timeout, and 5 attempts outlived the run. Now the attempts share the planning
+/// budget: each is cut to what is left, the error names the budget, and every retried
+/// attempt is reported to the hook as it fails.
+#[test]
+fn regression_a_hanging_server_ends_within_the_planning_budget_and_retries_are_reported() {
+    use std::sync::{Arc, Mutex};
+    let server = ScriptedServer::start(Script::new().otherwise(Reply::Hang)).unwrap();
+    let mut c = client(&server, |c| {
+        c.request_timeout_s = 0.6;
+        c.max_retries = 4;
+        c.planning_budget_s = 1.5;
+    });
+    let notes = Arc::new(Mutex::new(Vec::new()));
+    let seen = notes.clone();
+    c.set_retry_hook(Arc::new(move |n: &bibo_vlm::RetryNote| {
+        seen.lock()
+            .unwrap()
+            .push((n.attempt, n.of, n.reason.clone()));
+    }));
+    c.start_budget();
+    let t = Instant::now();
+    let e = c.complete(&question("hello?")).unwrap_err();
+    let took = t.elapsed();
+    assert!(
+        took < Duration::from_millis(2200),
+        "the 1.5 s budget held for {took:?}"
+    );
+    assert!(
+        matches!(e, VlmError::OutOfBudget { attempts, .. } if (2..=3).contains(&attempts)),
+        "{e:?}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains("planning budget of 1.5 s") && text.contains("timed out"),
+        "{text}"
+    );
+    let notes = notes.lock().unwrap().clone();
+    assert!(!notes.is_empty(), "no retry reported");
+    assert_eq!((notes[0].0, notes[0].1), (1, 5), "{notes:?}");
+    assert!(notes[0].2.contains("timed out"), "{notes:?}");
+    // The budget is the step's: a later request in the same step fails at once.
+    let t = Instant::now();
+    let e = c.complete(&question("again?")).unwrap_err();
+    assert!(t.elapsed() < Duration::from_millis(100), "{e:?}");
+    assert!(
+        matches!(e, VlmError::OutOfBudget { attempts: 0, .. }),
+        "{e:?}"
+    );
+}

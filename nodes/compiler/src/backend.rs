@@ -578,6 +578,10 @@ pub trait Backend: Send {
     fn take_exchanges(&mut self) -> Vec<Exchange> {
         Vec::new()
     }
+
+    /// A planning step starts (an instruction, a replan): the VLM backend starts the step's
+    /// request budget (`planning_budget_s`). Others have nothing to do.
+    fn begin_step(&mut self) {}
 }
 
 #[cfg(test)]

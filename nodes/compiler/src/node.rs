@@ -87,14 +87,23 @@ impl TryFrom<serde_yaml::Mapping> for CompilerNodeParams {
     }
 }
 
-/// The backend a `backend` parameter names.
-pub fn make_backend(name: &str, params: &CompilerNodeParams) -> anyhow::Result<Box<dyn Backend>> {
+/// The backend a `backend` parameter names; a VLM backend tells `on_retry` of every failed
+/// attempt it retries.
+pub fn make_backend(
+    name: &str,
+    params: &CompilerNodeParams,
+    on_retry: Option<bibo_vlm::RetryHook>,
+) -> anyhow::Result<Box<dyn Backend>> {
     match name {
         "offline" => Ok(Box::new(OfflinePlanner)),
-        "vlm" => Ok(Box::new(
-            crate::vlm::VlmBackend::from_params(&params.vlm)
-                .map_err(|e| anyhow::anyhow!("compiler: {e}"))?,
-        )),
+        "vlm" => {
+            let backend = crate::vlm::VlmBackend::from_params(&params.vlm)
+                .map_err(|e| anyhow::anyhow!("compiler: {e}"))?;
+            Ok(Box::new(match on_retry {
+                Some(hook) => backend.with_retry_hook(hook),
+                None => backend,
+            }))
+        }
         other => {
             anyhow::bail!(
                 "parameter backend: `{other}` is not a backend of this build (offline, vlm)"
@@ -138,6 +147,17 @@ fn is_direction_control(c: char) -> bool {
     matches!(
         c,
         '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}'
+    )
+}
+
+/// The status line of a retried VLM attempt, escaped (the reason may quote the server).
+pub fn retry_line(n: &bibo_vlm::RetryNote) -> String {
+    format!(
+        "compiler: VLM attempt {} of {} failed: {}; retrying in {:.1} s",
+        n.attempt,
+        n.of,
+        escape_controls(&n.reason),
+        n.wait.as_secs_f64()
     )
 }
 
@@ -198,7 +218,16 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
         .validate()
         .map_err(|e| anyhow::anyhow!("compiler: {e}"))?;
     let (scene, map) = load(&params)?;
-    let backend = make_backend(&params.backend, &params)?;
+    // Retried VLM attempts are shown on /status_text as they fail (`bibo run` prints them),
+    // from the requesting threads, while the loop below waits for the planning step.
+    let text_out = Arc::new(node.publisher::<StringMsg>(&topics::STATUS_TEXT)?);
+    let retry_text = text_out.clone();
+    let on_retry: bibo_vlm::RetryHook = Arc::new(move |n: &bibo_vlm::RetryNote| {
+        let data = retry_line(n);
+        tracing::warn!("{data}");
+        let _ = retry_text.publish(StringMsg { data });
+    });
+    let backend = make_backend(&params.backend, &params, Some(on_retry))?;
     let mut pipeline = Pipeline::new(backend, scene, map, params.pipeline.clone())
         .with_instruction_limit(params.max_instruction_bytes);
     let mut writer = (!params.output_dir.as_os_str().is_empty())
@@ -209,7 +238,6 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
     let mut statuses = node.subscription::<AgentStatus>(&topics::AGENT_STATUS)?;
     let commands = node.publisher::<ActionCommand>(&topics::ACTION_COMMAND)?;
     let status_out = node.publisher::<AgentStatus>(&topics::AGENT_STATUS)?;
-    let text_out = node.publisher::<StringMsg>(&topics::STATUS_TEXT)?;
     let mut waits = WaitSet::new()?;
     waits.add(&mut instructions)?;
     waits.add(&mut statuses)?;

@@ -460,6 +460,7 @@ impl Pipeline {
     fn plan(&mut self, trigger: Trigger, refine: bool) -> StepOutcome {
         self.last_plan_frame = self.agent.frame;
         self.log.clear();
+        self.backend.begin_step();
         let mut commands = Vec::new();
         let state = self.plan_rounds(refine, &mut commands);
         StepOutcome {

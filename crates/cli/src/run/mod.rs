@@ -260,8 +260,9 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
         }
         while let Some((t, _)) = texts.take().map_err(dds("reading status text"))? {
             // "frame N state: caption | ...": show it when anything but the numbers changes.
+            // A retried VLM attempt is always shown: only its numbers differ from the last.
             let gist: String = t.data.chars().filter(|c| !c.is_ascii_digit()).collect();
-            if gist != last_text {
+            if gist != last_text || t.data.contains(" VLM attempt ") {
                 eprintln!("[run] {}", shown(&t.data));
                 last_text = gist;
             }

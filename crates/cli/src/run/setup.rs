@@ -8,7 +8,7 @@ use bibo_state_machine::gt_node::{find_task, read_tasks};
 use serde_yaml::Value;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// Where the default scene is generated (once) and which one it is.
 pub const DEFAULT_SCENE_CACHE: &str = "runs/scenes";
@@ -172,6 +172,89 @@ fn use_vlm(compiler: &mut NodeDecl, config_dir: &Path, vlm: &VlmEndpoint) {
     ]);
 }
 
+/// Room left in a run's time limit after the VLM's planning budget: the graph's start-up
+/// before the instruction, and reporting "planner failed" (the settle window, stopping).
+pub const VLM_REPORT_ROOM: Duration = Duration::from_secs(30);
+
+/// The planning budget a VLM compiler may have in a run of `time_limit`: `budget_s` when
+/// it fits with [`VLM_REPORT_ROOM`] to spare, else as much as does (`Ok(Some)`), or an
+/// error when too little is left for any.
+pub fn fitted_vlm_budget(budget_s: f64, time_limit: Duration) -> Result<Option<f64>, String> {
+    let room = time_limit.saturating_sub(VLM_REPORT_ROOM).as_secs_f64();
+    if budget_s <= room {
+        return Ok(None);
+    }
+    if room < 5.0 {
+        return Err(format!(
+            "--time-limit {} s leaves no room for the VLM planner: its planning budget and \
+             {} s to report a planner failure need more (planning_budget_s is {budget_s} s)",
+            time_limit.as_secs_f64(),
+            VLM_REPORT_ROOM.as_secs()
+        ));
+    }
+    Ok(Some(room.floor()))
+}
+
+/// Fits the VLM compiler's planning budget (`config/vlm.yaml`, or a `--param
+/// compiler:vlm.planning_budget_s=…`) into the run's time limit: a budget that does not fit
+/// is cut, with a note on the terminal, so that a VLM which never answers ends the run as a
+/// planner failure rather than at the time limit. The offline planner has none.
+fn fit_vlm_budget(
+    launch: &mut LaunchFile,
+    config_dir: &Path,
+    time_limit: Duration,
+) -> anyhow::Result<()> {
+    const KEY: &str = "vlm.planning_budget_s";
+    let Some(compiler) = launch.nodes.iter_mut().find(|n| n.exec == COMPILER_EXEC) else {
+        return Ok(());
+    };
+    let backend = compiler
+        .args
+        .overrides
+        .iter()
+        .rev()
+        .find(|(k, _)| k == "backend")
+        .and_then(|(_, v)| v.as_str().map(str::to_string));
+    if backend.as_deref() != Some("vlm") {
+        return Ok(());
+    }
+    let file = config_dir.join("vlm.yaml");
+    let configured = compiler
+        .args
+        .overrides
+        .iter()
+        .rev()
+        .find(|(k, _)| k == KEY)
+        .and_then(|(_, v)| v.as_f64());
+    let (budget, from) = match configured {
+        Some(b) => (b, format!("--param compiler:{KEY}")),
+        None if file.exists() => (
+            bibo_compiler::vlm::config_file_budget(&file)?,
+            format!("planning_budget_s in {}", file.display()),
+        ),
+        None => (
+            bibo_compiler::vlm::default_budget_s(),
+            "the default planning_budget_s".to_string(),
+        ),
+    };
+    match fitted_vlm_budget(budget, time_limit).map_err(anyhow::Error::msg)? {
+        None => {}
+        Some(fitted) => {
+            eprintln!(
+                "bibo run: note: the VLM planning budget of {budget} s ({from}) does not fit \
+                 --time-limit {} s with {} s to report a planner failure; using {fitted} s",
+                time_limit.as_secs_f64(),
+                VLM_REPORT_ROOM.as_secs()
+            );
+            compiler
+                .args
+                .overrides
+                .push((KEY.to_string(), Value::from(fitted)));
+        }
+    }
+    Ok(())
+}
+
 /// Applies one `--param NODE:NAME=VALUE` to the launch node named NODE (its name or exec).
 fn apply_param(launch: &mut LaunchFile, spec: &str) -> anyhow::Result<()> {
     let bad = || anyhow::anyhow!("--param {spec:?}: expected NODE:NAME=VALUE");
@@ -309,6 +392,9 @@ pub fn prepare(opts: &RunOptions) -> anyhow::Result<Plan> {
     for spec in &opts.params {
         apply_param(&mut launch, spec)?;
     }
+    if opts.task.is_none() {
+        fit_vlm_budget(&mut launch, &config_dir, opts.time_limit)?;
+    }
     if let Some(missing) = launch
         .nodes
         .iter()
@@ -431,6 +517,17 @@ mod tests {
         );
         assert!(e.contains("http://***@127.0.0.1:9/v1"), "{e}");
         assert!(!e.contains("s3cret") && !e.contains("//user"), "{e}");
+    }
+
+    #[test]
+    fn the_vlm_planning_budget_is_cut_to_fit_the_time_limit_with_room_to_report() {
+        let secs = Duration::from_secs;
+        assert_eq!(fitted_vlm_budget(240.0, secs(600)), Ok(None));
+        assert_eq!(fitted_vlm_budget(240.0, secs(270)), Ok(None));
+        assert_eq!(fitted_vlm_budget(240.0, secs(100)), Ok(Some(70.0)));
+        assert_eq!(fitted_vlm_budget(240.0, secs(45)), Ok(Some(15.0)));
+        let e = fitted_vlm_budget(240.0, secs(20)).unwrap_err();
+        assert!(e.starts_with("--time-limit 20 s leaves no room"), "{e}");
     }
 
     #[test]

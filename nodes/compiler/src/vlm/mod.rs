@@ -77,6 +77,16 @@ impl VlmParams {
     }
 }
 
+/// The planning budget (`planning_budget_s`) a VLM config file gives.
+pub fn config_file_budget(file: &Path) -> anyhow::Result<f64> {
+    Ok(VlmConfig::from_file(file)?.planning_budget_s)
+}
+
+/// The default planning budget, seconds.
+pub fn default_budget_s() -> f64 {
+    VlmConfig::default().planning_budget_s
+}
+
 /// Distance labels drawn by the renderer match a planner label when this close, m.
 const DISTANCE_MATCH_M: f32 = 0.05;
 
@@ -126,6 +136,12 @@ impl VlmBackend {
     /// The client in use.
     pub fn client(&self) -> &VlmClient {
         &self.client
+    }
+
+    /// The backend with `hook` told of every VLM attempt that failed and is retried.
+    pub fn with_retry_hook(mut self, hook: bibo_vlm::RetryHook) -> Self {
+        self.client.set_retry_hook(hook);
+        self
     }
 
     fn render(
@@ -263,6 +279,10 @@ fn command_text(answer: &PlanAnswer) -> String {
 impl Backend for VlmBackend {
     fn name(&self) -> &str {
         "vlm"
+    }
+
+    fn begin_step(&mut self) {
+        self.client.start_budget();
     }
 
     fn refine(&mut self, query: &RefineQuery) -> Result<RefineAnswer, StageError> {
