@@ -130,10 +130,13 @@ pub fn retarget(frame: &JointPositions) -> Result<LinkPose, SimError> {
     let mut rotations = [Rot3::IDENTITY; NUM_LINKS];
     for (i, link) in LINKS.iter().enumerate() {
         rotations[i] = match link.joint {
+            // Up is pelvis → spine2, not the 9 cm pelvis → spine1 bone: in generated motion
+            // that bone shrinks to 2 cm and points sideways for a frame, which flipped the
+            // pelvis target by 90–180° and threw the body (a turn in place, 23 Dec).
             Joint::Pelvis => frame_rotation(
                 frame,
                 (Joint::RightHip, Joint::LeftHip),
-                (Joint::Pelvis, Joint::Spine1),
+                (Joint::Pelvis, Joint::Spine2),
                 "pelvis frame",
             )?,
             Joint::Spine3 => frame_rotation(
@@ -299,6 +302,23 @@ mod tests {
         // On our own skeleton it changes nothing.
         let own = rest_frame(Vec3::new(0.3, 0.2, 0.96), 1.0);
         assert!((retarget_grounded(&own).unwrap().root.z - 0.96).abs() < 1e-5);
+    }
+
+    /// Frame 41 of a generated half turn (livingroom_0009, touch-10 of the 23 Dec gt run):
+    /// spine1 sat 1.7 cm from the pelvis, beside it rather than above, and the pelvis
+    /// target flipped by 86° within a frame; the body was thrown and fell.
+    #[test]
+    fn regression_a_short_sideways_pelvis_to_spine1_bone_flipped_the_pelvis_target() {
+        let yaw = 0.6;
+        let mut frame = rest_frame(Vec3::new(0.0, 0.0, 0.9), yaw);
+        let pelvis = Vec3::from_array(frame[Joint::Pelvis as usize]);
+        let left = Vec3::from_array(frame[Joint::LeftHip as usize]) - pelvis;
+        frame[Joint::Spine1 as usize] =
+            (pelvis + left.normalize() * 0.016 - Vec3::Z * 0.003).to_array();
+        let pose = retarget(&frame).unwrap();
+        let turned = Rot3::from_rotation_z(yaw);
+        let off = pose.rotations[0].angle_between(turned).to_degrees();
+        assert!(off < 5.0, "the pelvis target is {off:.0}° off the turned rest pose");
     }
 
     #[test]
