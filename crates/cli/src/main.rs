@@ -302,6 +302,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
                 .with_context(|| format!("no bibo node '{exec}' (see `bibo node --list`)"))?;
             let args = NodeArgs::parse(ros_args)?;
             let shutdown = stop_flag()?;
+            supervisor::watch_parent(shutdown.clone(), entry.exec);
             if let Some(grace) = entry.stop_grace {
                 exit_after_stop(shutdown.clone(), grace, entry.exec);
             }
@@ -419,6 +420,9 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
         Command::Bag(cmd) => match cmd {
             BagCommand::Info { dir } => {
                 let bag = BagReader::open(&dir)?;
+                for note in bag.notes() {
+                    println!("Note:              {note}");
+                }
                 let counts = bag.counts()?;
                 let info = bag.info();
                 println!("Files:             {}", info.relative_file_paths.join(", "));

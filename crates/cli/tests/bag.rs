@@ -279,3 +279,62 @@ fn regression_bag_chunk_crc_mismatch_is_refused() {
         );
     }
 }
+
+/// #30 point 2: the bag of a `bibo run` killed with SIGKILL had no metadata.yaml and an MCAP
+/// file without its summary, which `bag info` and `bag play` refused. The recorder now
+/// checkpoints (chunk flushed, metadata rewritten) every second and marks the bag while it
+/// records; such a bag reads back up to its last checkpoint with a note, with or without
+/// its metadata.
+#[test]
+fn regression_a_bag_whose_recorder_was_killed_reads_back_with_a_note() {
+    use bibo::bag::metadata::QosDict;
+    use bibo::bag::BagWriter;
+    use bibo_msgs::topics::STATUS_TEXT;
+    let dir = scratch("killed");
+    let mut w = BagWriter::create(&dir).unwrap();
+    w.add_topic(
+        STATUS_TEXT.name,
+        STATUS_TEXT.type_name,
+        QosDict::from_kind(STATUS_TEXT.qos),
+    )
+    .unwrap();
+    let line = |i: u64| {
+        bibo_msgs::cdr::encode(&bibo_msgs::std_msgs::String {
+            data: format!("status line {i}"),
+        })
+    };
+    for i in 0..30u64 {
+        w.write(STATUS_TEXT.name, 1_000_000 * (i + 1), &line(i))
+            .unwrap();
+        if i == 19 {
+            w.checkpoint().unwrap();
+        }
+    }
+    // SIGKILL: no finish, no drop; what was not checkpointed never reaches the file.
+    std::mem::forget(w);
+    let d = dir.to_str().unwrap();
+    let info = |expect: &str| {
+        let mut c = bibo(domain(40));
+        c.args(["bag", "info", d]);
+        let out = run(c, Duration::from_secs(30));
+        let all = text(&out);
+        assert!(out.status.success(), "{all}");
+        assert!(
+            all.contains("Note:") && all.contains(expect) && all.contains("Messages:          20"),
+            "{all}"
+        );
+        assert!(
+            all.contains("Topic: /status_text") && all.contains("Count: 20"),
+            "{all}"
+        );
+    };
+    info("its recorder did not finish");
+    let mut c = bibo(domain(40));
+    c.args(["bag", "play", d, "--wait-matched", "0", "--rate", "100"]);
+    let out = run(c, Duration::from_secs(30));
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("note:"), "{}", text(&out));
+    // A bag left before the recorder checkpointed had no metadata at all.
+    std::fs::remove_file(dir.join("metadata.yaml")).unwrap();
+    info("no metadata.yaml");
+}

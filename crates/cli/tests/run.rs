@@ -500,3 +500,90 @@ fn regression_a_vlm_that_never_answers_fails_the_planner_within_the_time_limit_w
     assert!(server.accepted() >= 2);
     assert!(took < Duration::from_secs(limit), "took {took:?}");
 }
+
+/// Whether a process is still running (a zombie waiting to be reaped is not).
+fn alive(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .ok()
+        .and_then(|s| s.rsplit(')').next().map(|r| r.trim_start().to_string()))
+        .is_some_and(|r| !r.starts_with('Z') && !r.starts_with('X'))
+}
+
+/// #30 point 2: a SIGKILLed `bibo run` left its nodes running on the domain, the next run
+/// on it failed at frame 2 ("the humanoid fell"), and the bag had no metadata.yaml. Now the
+/// nodes die with their launcher, the bag reads back with a note, the next run on the same
+/// domain runs, and a run that finds another graph on its domain refuses with a clear line.
+#[test]
+fn regression_a_killed_bibo_run_takes_its_nodes_along_and_leaves_a_readable_bag() {
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("killed_run");
+    let (scene, sit) = living_room(&dir);
+    let first = dir.join("run1");
+    let mut c = run_cmd(d, &scene, &first);
+    c.arg(&sit);
+    let mut p = Proc::spawn(c);
+    p.wait_for("[run] action", Duration::from_secs(120));
+    p.wait_for("navigating", Duration::from_secs(120));
+    // Past a checkpoint of the bag.
+    std::thread::sleep(Duration::from_secs(2));
+    p.drain(Duration::from_millis(200));
+    let pids: Vec<u32> = p
+        .seen
+        .iter()
+        .filter(|l| l.contains("[launch] started "))
+        .map(|l| pid_in(l))
+        .collect();
+    assert!(pids.len() >= 6, "{}", p.seen.join("\n"));
+    signal(p.child.id(), libc::SIGKILL);
+    p.child.wait().unwrap();
+    let killed = Instant::now();
+    while pids.iter().any(|&pid| alive(pid)) {
+        let left: Vec<u32> = pids.iter().copied().filter(|&pid| alive(pid)).collect();
+        assert!(
+            killed.elapsed() < Duration::from_secs(8),
+            "nodes still running 8 s after their bibo run was killed: {left:?}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    eprintln!("every node gone {:?} after the kill", killed.elapsed());
+
+    let mut info = bibo(d);
+    info.args(["bag", "info"]).arg(first.join("bag"));
+    let info = run(info, Duration::from_secs(30));
+    let described = text(&info);
+    assert!(info.status.success(), "{described}");
+    assert!(
+        described.contains("Note:") && described.contains("/feedback"),
+        "{described}"
+    );
+
+    // The next run on the same domain finds it free and runs.
+    let second = dir.join("run2");
+    let mut c = run_cmd(d, &scene, &second);
+    c.arg(&sit)
+        .args(["--max-frames", "60", "--no-record", "--time-limit", "180"]);
+    let out = run(c, Duration::from_secs(240));
+    let s = summary(&second);
+    assert!(
+        s["reason"].as_str().unwrap().starts_with("frame limit of"),
+        "{s:#}\n{}",
+        text(&out)
+    );
+
+    // A graph this run did not start (here a relay node on /agent_status) is refused.
+    let mut relay = bibo(d);
+    relay.args(["node", "relay"]);
+    let mut relay = Proc::spawn(relay);
+    relay.wait_for("ready", Duration::from_secs(30));
+    let mut c = run_cmd(d, &scene, &dir.join("run3"));
+    c.arg(&sit).arg("--no-record");
+    let out = run(c, Duration::from_secs(60));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(
+        err.contains(&format!("ROS_DOMAIN_ID {d} already has a graph"))
+            && err.contains("/agent_status (1)"),
+        "{err}"
+    );
+    let _ = relay.interrupt(Duration::from_secs(10));
+}

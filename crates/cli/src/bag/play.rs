@@ -27,6 +27,9 @@ pub fn play(node: &mut BiboNode, dir: &Path, opts: &PlayOptions) -> anyhow::Resu
         anyhow::bail!("--rate must be a positive number, got {}", opts.rate);
     }
     let bag = BagReader::open(dir)?;
+    for note in bag.notes() {
+        eprintln!("bibo bag play: note: {note}");
+    }
     let messages = bag.messages()?;
     let mut publishers: BTreeMap<String, Box<dyn RawPublisher>> = BTreeMap::new();
     for t in &bag.info().topics_with_message_count {

@@ -1,6 +1,8 @@
 //! Reads a rosbag2 directory written by bibo, rosbag2 or rosbags (uncompressed MCAP).
 
-use super::metadata::{BagInfo, MetadataFile};
+use super::metadata::{
+    BagInfo, MetadataFile, Nanoseconds, NanosecondsSinceEpoch, TopicMetadata, TopicWithCount,
+};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -55,10 +57,45 @@ pub struct RecordedMessage {
 pub struct BagReader {
     dir: PathBuf,
     info: BagInfo,
+    notes: Vec<String>,
+    /// The recorder did not finish: files are read up to their last whole record.
+    unfinished: bool,
+}
+
+/// Whether an MCAP file's bytes end as a closed file does (footer, then the magic).
+fn is_closed(bytes: &[u8]) -> bool {
+    let magic = mcap::MAGIC;
+    bytes.len() >= 2 * magic.len() && bytes.ends_with(magic)
+}
+
+/// The length of the longest run of whole top-level records from the start of an MCAP
+/// file: where a file whose writer was killed can be read up to.
+fn complete_prefix(bytes: &[u8]) -> usize {
+    let magic = mcap::MAGIC;
+    if bytes.len() < magic.len() || bytes[..magic.len()] != *magic {
+        return 0;
+    }
+    let mut pos = magic.len();
+    while let Some(len) = bytes
+        .get(pos + 1..pos + 9)
+        .map(|b| u64::from_le_bytes(b.try_into().unwrap_or_default()))
+    {
+        match usize::try_from(len)
+            .ok()
+            .and_then(|l| (pos + 9).checked_add(l))
+            .filter(|&e| e <= bytes.len())
+        {
+            Some(end) => pos = end,
+            None => break,
+        }
+    }
+    pos
 }
 
 impl BagReader {
-    /// Opens a bag directory and checks its metadata.
+    /// Opens a bag directory and checks its metadata. A bag whose recorder was killed (an
+    /// MCAP file never closed, or no `metadata.yaml`) is read up to its last whole record,
+    /// its metadata rebuilt from the records, and [`BagReader::notes`] says so.
     pub fn open(dir: &Path) -> Result<BagReader, BagError> {
         let meta = dir.join("metadata.yaml");
         if !dir.is_dir() {
@@ -67,34 +104,149 @@ impl BagReader {
                 "not a directory (expected a rosbag2 bag directory)".into(),
             ));
         }
-        let text = std::fs::read_to_string(&meta)
-            .map_err(|e| BagError::Io(meta.clone(), e.to_string()))?;
-        let file: MetadataFile = serde_yaml::from_str(&text)
-            .map_err(|e| BagError::Invalid(meta.clone(), e.to_string()))?;
-        let info = file.rosbag2_bagfile_information;
-        if info.storage_identifier != "mcap" {
-            return Err(BagError::Invalid(
-                meta,
-                format!(
-                    "storage '{}' is not supported (only mcap)",
-                    info.storage_identifier
-                ),
+        let recorded = match std::fs::read_to_string(&meta) {
+            Ok(text) => {
+                let file: MetadataFile = serde_yaml::from_str(&text)
+                    .map_err(|e| BagError::Invalid(meta.clone(), e.to_string()))?;
+                Some(file.rosbag2_bagfile_information)
+            }
+            Err(e) => {
+                let mcaps = mcap_files(dir);
+                if mcaps.is_empty() {
+                    return Err(BagError::Io(meta.clone(), e.to_string()));
+                }
+                None
+            }
+        };
+        if let Some(info) = &recorded {
+            if info.storage_identifier != "mcap" {
+                return Err(BagError::Invalid(
+                    meta,
+                    format!(
+                        "storage '{}' is not supported (only mcap)",
+                        info.storage_identifier
+                    ),
+                ));
+            }
+            if !info.compression_mode.is_empty()
+                && !info.compression_mode.eq_ignore_ascii_case("none")
+            {
+                return Err(BagError::Invalid(
+                    meta,
+                    format!(
+                        "compression mode '{}' is not supported",
+                        info.compression_mode
+                    ),
+                ));
+            }
+        }
+        let mut notes = Vec::new();
+        let marker = dir.join(super::writer::RECORDING_MARKER);
+        if recorded.is_none() {
+            notes.push(format!(
+                "{}: no metadata.yaml (its recorder did not finish); rebuilt from the MCAP records",
+                dir.display()
+            ));
+        } else if marker.exists() {
+            notes.push(format!(
+                "{}: its recorder did not finish ({} is still there: killed, or still \
+                 recording); counts rebuilt from the MCAP records",
+                dir.display(),
+                marker.display()
             ));
         }
-        if !info.compression_mode.is_empty() && !info.compression_mode.eq_ignore_ascii_case("none")
-        {
-            return Err(BagError::Invalid(
-                meta,
-                format!(
-                    "compression mode '{}' is not supported",
-                    info.compression_mode
-                ),
-            ));
-        }
-        Ok(BagReader {
+        // Only an unfinished recording is read leniently: a closed bag cut short was damaged
+        // afterwards, and stays an error.
+        let unfinished = !notes.is_empty();
+        let info = recorded.clone().unwrap_or_else(|| BagInfo {
+            version: 9,
+            storage_identifier: "mcap".into(),
+            relative_file_paths: mcap_files(dir),
+            duration: Nanoseconds { nanoseconds: 0 },
+            starting_time: NanosecondsSinceEpoch {
+                nanoseconds_since_epoch: 0,
+            },
+            message_count: 0,
+            topics_with_message_count: Vec::new(),
+            compression_format: String::new(),
+            compression_mode: String::new(),
+            ros_distro: String::new(),
+        });
+        let mut reader = BagReader {
             dir: dir.to_path_buf(),
             info,
-        })
+            notes,
+            unfinished,
+        };
+        for rel in reader
+            .info
+            .relative_file_paths
+            .iter()
+            .filter(|_| unfinished)
+        {
+            let path = reader.file_path(rel);
+            let bytes =
+                std::fs::read(&path).map_err(|e| BagError::Io(path.clone(), e.to_string()))?;
+            if !is_closed(&bytes) {
+                reader.notes.push(format!(
+                    "{} was not closed (its recorder was killed?): read up to byte {} of {}, \
+                     the last whole record",
+                    path.display(),
+                    complete_prefix(&bytes),
+                    bytes.len()
+                ));
+            }
+        }
+        if !reader.notes.is_empty() {
+            reader.rebuild_info()?;
+        }
+        Ok(reader)
+    }
+
+    /// Remarks on how the bag was read (a recorder that did not finish), for the user.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    fn file_path(&self, rel: &str) -> PathBuf {
+        self.dir
+            .join(Path::new(rel).file_name().unwrap_or_default())
+    }
+
+    /// Counts, times and topics from the records themselves (QoS kept from the metadata).
+    fn rebuild_info(&mut self) -> Result<(), BagError> {
+        let messages = self.messages()?;
+        let mut topics: BTreeMap<String, TopicWithCount> = self
+            .info
+            .topics_with_message_count
+            .drain(..)
+            .map(|mut t| {
+                t.message_count = 0;
+                (t.topic_metadata.name.clone(), t)
+            })
+            .collect();
+        for m in &messages {
+            topics
+                .entry(m.topic.clone())
+                .or_insert_with(|| TopicWithCount {
+                    topic_metadata: TopicMetadata {
+                        name: m.topic.clone(),
+                        type_name: m.type_name.clone(),
+                        serialization_format: "cdr".into(),
+                        offered_qos_profiles: Vec::new(),
+                        type_description_hash: String::new(),
+                    },
+                    message_count: 0,
+                })
+                .message_count += 1;
+        }
+        let first = messages.first().map_or(0, |m| m.log_time);
+        let last = messages.last().map_or(0, |m| m.log_time);
+        self.info.topics_with_message_count = topics.into_values().collect();
+        self.info.message_count = messages.len() as u64;
+        self.info.starting_time.nanoseconds_since_epoch = first;
+        self.info.duration.nanoseconds = last.saturating_sub(first);
+        Ok(())
     }
 
     /// The bag's metadata.
@@ -106,17 +258,20 @@ impl BagReader {
     pub fn messages(&self) -> Result<Vec<RecordedMessage>, BagError> {
         let mut out = Vec::new();
         for rel in &self.info.relative_file_paths {
-            let path = self
-                .dir
-                .join(Path::new(rel).file_name().unwrap_or_default());
+            let path = self.file_path(rel);
             let bytes =
                 std::fs::read(&path).map_err(|e| BagError::Io(path.clone(), e.to_string()))?;
             verify_crcs(&path, &bytes)?;
-            let stream = mcap::MessageStream::new_with_options(
-                &bytes,
-                mcap::read::Options::ValidateChunkCrcs.into(),
-            )
-            .map_err(|e| BagError::Mcap(path.clone(), e.to_string()))?;
+            let mut options = mcap::read::Options::ValidateChunkCrcs.into();
+            let whole = if is_closed(&bytes) || !self.unfinished {
+                &bytes[..]
+            } else {
+                // A recorder that was killed: its whole records, with no footer.
+                options |= mcap::read::Options::IgnoreEndMagic;
+                &bytes[..complete_prefix(&bytes)]
+            };
+            let stream = mcap::MessageStream::new_with_options(whole, options)
+                .map_err(|e| BagError::Mcap(path.clone(), e.to_string()))?;
             for m in stream {
                 let m = m.map_err(|e| BagError::Mcap(path.clone(), e.to_string()))?;
                 let type_name = m
@@ -145,6 +300,18 @@ impl BagReader {
         }
         Ok(counts)
     }
+}
+
+/// The MCAP files of a bag directory, by name.
+fn mcap_files(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.ends_with(".mcap"))
+        .collect();
+    names.sort();
+    names
 }
 
 /// Checks every CRC an MCAP file stores before any of its messages is used: each chunk's

@@ -10,6 +10,10 @@ use std::collections::BTreeSet;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+/// How often the bag is made readable as it stands (chunk flushed, metadata rewritten): a
+/// recorder killed with SIGKILL loses at most this much.
+pub const CHECKPOINT_EVERY: Duration = Duration::from_secs(1);
+
 /// What to record and for how long.
 pub struct RecordOptions {
     /// Topics to record; empty with `all` records whatever is discovered.
@@ -37,6 +41,7 @@ pub fn record(node: &mut BiboNode, out: &Path, opts: &RecordOptions) -> anyhow::
     }
     tracing::info!("recording {} topic(s) into {}", subs.len(), out.display());
     let start = Instant::now();
+    let mut last_checkpoint = Instant::now();
     let mut last_discovery = Instant::now() - Duration::from_secs(10);
     loop {
         if node.shutdown().requested()
@@ -68,6 +73,10 @@ pub fn record(node: &mut BiboNode, out: &Path, opts: &RecordOptions) -> anyhow::
                 let time = stamp.map_or(now, |s| s.max(0) as u64);
                 writer.write(topic, time, &bytes)?;
             }
+        }
+        if last_checkpoint.elapsed() >= CHECKPOINT_EVERY {
+            last_checkpoint = Instant::now();
+            writer.checkpoint()?;
         }
     }
     let info = writer.finish()?;

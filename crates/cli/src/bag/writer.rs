@@ -7,6 +7,11 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+/// A file in the bag directory while it is being recorded, removed when the recorder
+/// finishes: a bag that still has it was left by a recorder that was killed, and readers
+/// take its MCAP file up to the last whole record.
+pub const RECORDING_MARKER: &str = ".recording";
+
 struct TopicState {
     channel: u16,
     type_name: String,
@@ -47,7 +52,7 @@ impl BagWriter {
             .library("bibo")
             .create(BufWriter::new(file))
             .map_err(|e| BagError::Mcap(dir.join(&file_name), e.to_string()))?;
-        Ok(BagWriter {
+        let writer = BagWriter {
             dir: dir.to_path_buf(),
             file_name,
             mcap: Some(mcap),
@@ -55,7 +60,13 @@ impl BagWriter {
             first: None,
             last: 0,
             count: 0,
-        })
+        };
+        // From the start: a recorder killed before its first checkpoint still leaves a bag.
+        let marker = dir.join(RECORDING_MARKER);
+        std::fs::write(&marker, format!("{}\n", std::process::id()))
+            .map_err(|e| BagError::Io(marker, e.to_string()))?;
+        writer.write_metadata()?;
+        Ok(writer)
     }
 
     /// Declares a topic before its first message; its type must be registered in bibo_msgs.
@@ -134,12 +145,34 @@ impl BagWriter {
         self.close()
     }
 
+    /// Makes everything written so far readable even if this process dies now (SIGKILL):
+    /// finishes the MCAP chunk being filled, flushes it to the file and rewrites
+    /// `metadata.yaml` with the counts so far. A reader of a bag whose recorder was killed
+    /// then finds its metadata and every message up to the last checkpoint.
+    pub fn checkpoint(&mut self) -> Result<(), BagError> {
+        let path = self.mcap_path();
+        if let Some(mcap) = self.mcap.as_mut() {
+            mcap.flush()
+                .map_err(|e| BagError::Mcap(path, e.to_string()))?;
+        }
+        self.write_metadata().map(|_| ())
+    }
+
     fn close(&mut self) -> Result<BagInfo, BagError> {
         let path = self.mcap_path();
         if let Some(mut mcap) = self.mcap.take() {
             mcap.finish()
                 .map_err(|e| BagError::Mcap(path.clone(), e.to_string()))?;
         }
+        let info = self.write_metadata()?;
+        let marker = self.dir.join(RECORDING_MARKER);
+        std::fs::remove_file(&marker).map_err(|e| BagError::Io(marker, e.to_string()))?;
+        Ok(info)
+    }
+
+    /// Writes `metadata.yaml` for what was written so far (through a temporary file and a
+    /// rename, so a reader never sees half a file).
+    fn write_metadata(&self) -> Result<BagInfo, BagError> {
         let start = self.first.unwrap_or(0);
         let info = BagInfo {
             version: 9,
@@ -176,7 +209,9 @@ impl BagWriter {
         let text = serde_yaml::to_string(&file)
             .map_err(|e| BagError::Invalid(self.dir.clone(), e.to_string()))?;
         let meta = self.dir.join("metadata.yaml");
-        std::fs::write(&meta, text).map_err(|e| BagError::Io(meta, e.to_string()))?;
+        let tmp = self.dir.join(".metadata.yaml.tmp");
+        std::fs::write(&tmp, text).map_err(|e| BagError::Io(tmp.clone(), e.to_string()))?;
+        std::fs::rename(&tmp, &meta).map_err(|e| BagError::Io(meta, e.to_string()))?;
         Ok(info)
     }
 

@@ -6,6 +6,7 @@ use super::file::{LaunchFile, NodeDecl};
 use crate::nodes;
 use bibo_runtime::{BiboNode, Shutdown};
 use std::io::{BufRead, BufReader, Write};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
@@ -13,6 +14,70 @@ use std::time::{Duration, Instant};
 
 /// How long children get to stop after SIGTERM before they are killed.
 const STOP_GRACE: Duration = Duration::from_secs(5);
+
+/// The environment variable through which a supervised node learns its launcher's pid, to
+/// stop when the launcher is gone (`bibo node` watches it; see [`watch_parent`]).
+pub const PARENT_PID_ENV: &str = "BIBO_PARENT_PID";
+
+/// How long a node whose launcher died gets to stop by itself before it exits.
+pub const ORPHAN_GRACE: Duration = Duration::from_secs(3);
+
+/// Makes `cmd`'s process die with this one: on Linux the kernel sends it SIGTERM when the
+/// thread that started it ends (`PR_SET_PDEATHSIG`), so a SIGKILLed `bibo run` or `bibo
+/// launch` leaves no node running on the domain. A launcher that died before the child set
+/// this up is noticed at once (the parent pid is no longer ours) and the child exits. The
+/// launcher's pid also goes to [`PARENT_PID_ENV`] for the nodes' own watch.
+fn die_with_parent(cmd: &mut Command) {
+    let parent = std::process::id();
+    cmd.env(PARENT_PID_ENV, parent.to_string());
+    #[cfg(target_os = "linux")]
+    // SAFETY: only async-signal-safe calls (prctl, getppid, _exit) between fork and exec.
+    unsafe {
+        cmd.pre_exec(move || {
+            if libc::prctl(
+                libc::PR_SET_PDEATHSIG,
+                libc::SIGTERM as libc::c_ulong,
+                0,
+                0,
+                0,
+            ) != 0
+            {
+                return Err(std::io::Error::last_os_error());
+            }
+            if libc::getppid() as u32 != parent {
+                libc::_exit(1);
+            }
+            Ok(())
+        });
+    }
+}
+
+/// The fallback of [`die_with_parent`] inside a node (`bibo node`): when the process named
+/// by [`PARENT_PID_ENV`] is no longer this one's parent, asks `shutdown` for a stop and, if
+/// the node has not ended [`ORPHAN_GRACE`] later, exits. Nothing happens without the
+/// variable (a node started by hand).
+pub fn watch_parent(shutdown: Shutdown, exec: &'static str) {
+    let Some(parent) = std::env::var(PARENT_PID_ENV)
+        .ok()
+        .and_then(|v| v.parse::<u32>().ok())
+    else {
+        return;
+    };
+    std::thread::spawn(move || {
+        // SAFETY: getppid has no preconditions.
+        while unsafe { libc::getppid() } as u32 == parent {
+            std::thread::sleep(Duration::from_millis(250));
+        }
+        eprintln!("bibo node {exec}: its launcher (pid {parent}) is gone; stopping");
+        shutdown.request();
+        std::thread::sleep(ORPHAN_GRACE);
+        eprintln!(
+            "bibo node {exec}: still running {:.0} s after its launcher died; exiting now",
+            ORPHAN_GRACE.as_secs_f64()
+        );
+        std::process::exit(1);
+    });
+}
 
 /// Where node output and the launcher's own lines go.
 #[derive(Clone)]
@@ -150,6 +215,7 @@ impl Supervisor {
         if let Some(dir) = &self.working_dir {
             cmd.current_dir(dir).env(crate::share::ENV, dir);
         }
+        die_with_parent(&mut cmd);
         let mut child = cmd
             .stdin(Stdio::null())
             .stdout(Stdio::piped())

@@ -197,6 +197,20 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     waits.add(&mut feedback)?;
     waits.add(&mut texts)?;
 
+    refuse_a_foreign_graph(|| {
+        let node = monitor.ros_node_ref();
+        [
+            (topics::FEEDBACK.name, feedback.get_publisher_count(node)),
+            (
+                topics::AGENT_STATUS.name,
+                statuses.get_publisher_count(node),
+            ),
+            (
+                topics::ACTION_COMMAND.name,
+                commands.get_publisher_count(node),
+            ),
+        ]
+    })?;
     let bag_dir = plan.out.join("bag");
     let recorder = if opts.record {
         Some(Recorder::start(bag_dir.clone())?)
@@ -387,6 +401,49 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     });
     summary.write(&plan.out.join("summary.json"))?;
     Ok((ending, summary))
+}
+
+/// How long `bibo run` looks for another graph on its domain before starting its own.
+const FOREIGN_GRAPH_WAIT: Duration = Duration::from_millis(2500);
+
+/// Refuses to start when nodes this run did not start already publish on the graph's
+/// topics (`counts`: each topic and its matched publishers, read while discovery has
+/// [`FOREIGN_GRAPH_WAIT`] to find them): a `bibo run` killed earlier could leave its nodes
+/// running, and their simulator on `/feedback` made the next run fail at frame 2 with "the
+/// humanoid fell".
+fn refuse_a_foreign_graph<const N: usize>(
+    counts: impl Fn() -> [(&'static str, usize); N],
+) -> anyhow::Result<()> {
+    let until = Instant::now() + FOREIGN_GRAPH_WAIT;
+    let found = loop {
+        let found = counts();
+        if found.iter().any(|(_, n)| *n > 0) || Instant::now() >= until {
+            break found;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    foreign_graph_error(
+        &found,
+        &std::env::var("ROS_DOMAIN_ID").unwrap_or_else(|_| "0".into()),
+    )
+}
+
+/// The refusal for the publishers `found` on domain `domain`, if there are any.
+fn foreign_graph_error(found: &[(&str, usize)], domain: &str) -> anyhow::Result<()> {
+    let busy: Vec<String> = found
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|(t, n)| format!("{t} ({n})"))
+        .collect();
+    if busy.is_empty() {
+        return Ok(());
+    }
+    anyhow::bail!(
+        "ROS_DOMAIN_ID {domain} already has a graph this run did not start (publishers on {}); \
+         stop it (nodes of an earlier `bibo run` that was killed? `bibo topic list` shows its \
+         topics) or set another ROS_DOMAIN_ID",
+        busy.join(", ")
+    )
 }
 
 /// `text` as shown on the terminal: control characters escaped, so an instruction (or a
