@@ -23,7 +23,9 @@ use bibo_navigator::mapping::ObstacleMap;
 use bibo_tasks::object_ref::ObjectRef;
 use bibo_tasks::{Hand, Interaction, InteractionType, Task};
 
-use crate::geometry::{distance2, nearest_on_parts, part_box, segment_hits_object, xy};
+use crate::geometry::{
+    distance2, distance_to_object, nearest_on_parts, part_box, segment_hits_object, xy,
+};
 
 /// Why a task could not be turned into commands.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -79,6 +81,11 @@ const REACH_ARM_RADIUS: f32 = 0.04;
 /// A reach's way in is checked up to this far from the hand's target (whose object may sit
 /// against a shelf's side panel).
 const REACH_STOP_SHORT: f32 = 0.06;
+/// Lateral distance from the pelvis to a shoulder joint (collar 0.08 + shoulder 0.11 m).
+const SHOULDER_HALF_WIDTH: f32 = 0.19;
+/// Distance a standing body keeps from furniture around its pelvis line (torso half depth
+/// and the toes ahead of the pelvis, with a margin).
+const BODY_CLEARANCE: f32 = 0.2;
 /// Viewing distances tried in front of a watched object.
 const WATCH_GAPS: [f32; 4] = [1.5, 2.0, 1.0, 2.5];
 /// Directions tried, off the watched object's front normal, degrees: straight ahead first;
@@ -92,6 +99,26 @@ const BED_GAPS: [f32; 3] = [0.3, 0.45, 0.6];
 const HIPS_FROM_SEAT_EDGE: f32 = 0.25;
 /// Key joints rest this far above the surface they go onto (body thickness).
 const BODY_ABOVE_SURFACE: f32 = 0.1;
+
+/// How far a shoulder sits beside the pelvis, left positive (the simulated body's collar
+/// and shoulder offsets); 0 for joints that are not wrists.
+fn shoulder_offset(joint: Joint) -> f32 {
+    match joint {
+        Joint::LeftWrist => SHOULDER_HALF_WIDTH,
+        Joint::RightWrist => -SHOULDER_HALF_WIDTH,
+        _ => 0.0,
+    }
+}
+
+/// The stand location moved `d` metres to the left of its facing (object frame).
+fn offset_along_left(stand: &Stand, d: f32) -> [f32; 3] {
+    let left = [-stand.facing[1], stand.facing[0]];
+    [
+        stand.location[0] + d * left[0],
+        stand.location[1] + d * left[1],
+        stand.location[2],
+    ]
+}
 
 /// A stand pose in the object's frame.
 #[derive(Debug, Clone, Copy)]
@@ -319,25 +346,41 @@ impl<'a> GtPlanner<'a> {
         };
         stands.into_iter().find(|s| {
             self.is_free(object, s)
+                && self.body_is_clear(object, s)
                 && key_joint_targets(kind, hand, object, s.location, s.facing).is_ok_and(
                     |targets| {
-                        targets
-                            .iter()
-                            .all(|(_, target, _)| self.reach_is_clear(object, s, *target))
+                        targets.iter().all(|(joint, target, _)| {
+                            let shoulder = offset_along_left(s, shoulder_offset(*joint));
+                            self.reach_is_clear(object, shoulder, *target)
+                        })
                     },
                 )
         })
     }
 
-    /// Whether a hand can come in level with `target` (object frame) from above the stand
-    /// location: that segment, stopped short of the object and kept above the surface the
-    /// object rests on, passes no static part of another object within an arm's radius.
-    fn reach_is_clear(&self, object: &SceneObject, stand: &Stand, target: [f32; 3]) -> bool {
+    /// Whether a standing body at the stand keeps [`BODY_CLEARANCE`] from the static parts
+    /// of other objects at knee, hip and chest height: a stand 0.3 m from a trinket deep in
+    /// a shelf put the knees against the shelf.
+    fn body_is_clear(&self, object: &SceneObject, stand: &Stand) -> bool {
+        [0.3f32, 0.8, 1.3].iter().all(|&z| {
+            let p = object
+                .placement
+                .to_world([stand.location[0], stand.location[1], z]);
+            self.scene
+                .objects
+                .iter()
+                .filter(|o| !o.dynamic && o.id != object.id)
+                .all(|o| distance_to_object(o, &o.placement, p) >= BODY_CLEARANCE)
+        })
+    }
+
+    /// Whether a hand can come in level with `target` from above `shoulder` (both in the
+    /// object frame): that segment, stopped short of the object and kept above the surface
+    /// the object rests on, passes no static part of another object within an arm's radius.
+    fn reach_is_clear(&self, object: &SceneObject, shoulder: [f32; 3], target: [f32; 3]) -> bool {
         let z = target[2].max(REACH_ARM_RADIUS + 0.01);
         let to = object.placement.to_world([target[0], target[1], z]);
-        let from = object
-            .placement
-            .to_world([stand.location[0], stand.location[1], z]);
+        let from = object.placement.to_world([shoulder[0], shoulder[1], z]);
         let d: [f32; 3] = std::array::from_fn(|k| to[k] - from[k]);
         let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         if len <= REACH_STOP_SHORT {
@@ -450,7 +493,15 @@ impl<'a> GtPlanner<'a> {
                 )
             }
             InteractionType::Touch | InteractionType::Lift | InteractionType::Reach => {
-                let around = Self::around(object, &REACH_GAPS);
+                let mut around = Self::around(object, &REACH_GAPS);
+                if kind == InteractionType::Touch {
+                    // The touching shoulder in line with the target, so the arm reaches
+                    // straight ahead (into a shelf's compartment, past its side panel).
+                    let shift = shoulder_offset(touch_hand(interaction.hand));
+                    for s in &mut around {
+                        s.location = offset_along_left(s, -shift);
+                    }
+                }
                 // Where furniture is in the way from every side, the nearest free floor.
                 let stand = self
                     .first_reachable(object, kind, interaction.hand, around.iter().copied())

@@ -367,12 +367,40 @@ fn regression_a_trinket_on_a_bookshelf_was_touched_through_the_side_panel() {
         local[0] > shelf.size[0] / 2.0 && local[1].abs() < shelf.size[1] / 2.0,
         "in front of the shelf's open side, not beside it: {local:?}"
     );
-    let hand = target(c, Joint::RightWrist);
+    let hand = world(trinket, target(c, Joint::RightWrist));
+    let from = shoulder(c, trinket, stand, Joint::RightWrist);
     assert!(
-        clear_level_reach(scene, trinket, stand, hand),
+        clear_level_reach(scene, trinket, from, hand),
         "nothing in the way"
     );
+    assert!(
+        distance_to_object(shelf, &shelf.placement, [stand[0], stand[1], 0.3]) >= 0.2,
+        "the knees clear the shelf"
+    );
+    // The right shoulder, not the pelvis, in line with the target (±1 cm).
+    let facing = xy(bibo_state_machine::geometry::rotate_to_world(
+        &trinket.placement,
+        c.facing.to_f32(),
+    ));
+    let off_line = |p: [f32; 3]| (p[0] - hand[0]) * facing[1] - (p[1] - hand[1]) * facing[0];
+    assert!(
+        off_line(from).abs() < 0.01,
+        "shoulder {:.3} m off the line",
+        off_line(from)
+    );
     std::fs::remove_dir_all(out).ok();
+}
+
+/// The shoulder of `wrist` for a body standing at `stand` (world) with `c`'s facing: 0.19 m
+/// to its left or right.
+fn shoulder(c: &ActionCommand, o: &SceneObject, stand: [f32; 3], wrist: Joint) -> [f32; 3] {
+    let f = bibo_state_machine::geometry::rotate_to_world(&o.placement, c.facing.to_f32());
+    let side = if wrist == Joint::LeftWrist {
+        0.19
+    } else {
+        -0.19
+    };
+    [stand[0] - f[1] * side, stand[1] + f[0] * side, stand[2]]
 }
 
 /// Whether the level segment from above `stand` to `target` (world) stays 3 cm clear of
@@ -419,16 +447,23 @@ fn touch_stands_reach_their_target_with_no_furniture_in_the_way() {
                 }
                 let o = f.scene.object(&c.target_object).unwrap();
                 let stand = world(o, c.location.to_f32());
-                let hand = c.joint_targets[0].position.to_f32();
+                let hand = world(o, c.joint_targets[0].position.to_f32());
+                let wrist = if c.joint_targets[0].joint == Joint::LeftWrist as u8 {
+                    Joint::LeftWrist
+                } else {
+                    Joint::RightWrist
+                };
                 checked += 1;
-                clear += clear_level_reach(&f.scene, o, stand, hand) as usize;
+                let from = shoulder(c, o, stand, wrist);
+                clear += clear_level_reach(&f.scene, o, from, hand) as usize;
             }
         }
     }
     assert!(checked >= 20, "only {checked} touches planned");
     // Sampling (3 cm, every centimetre) is a little more lenient than the planner's test
     // (4 cm, exact), so every stand the planner calls clear passes here. In these scenes
-    // every touched object has a clear side (before the check: 39 of 43 stands were).
+    // every touched object has a clear side (without the check and the shoulder shift: 29 of
+    // 43 stands were).
     assert_eq!(clear, checked, "{clear} of {checked} touches reach clear");
     std::fs::remove_dir_all(out).ok();
 }
