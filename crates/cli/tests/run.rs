@@ -587,3 +587,88 @@ fn regression_a_killed_bibo_run_takes_its_nodes_along_and_leaves_a_readable_bag(
     );
     let _ = relay.interrupt(Duration::from_secs(10));
 }
+
+/// #30 point 3: a real `/motion/reference` chunk scaled by 1e6 (finite) was accepted in a
+/// live run, the pelvis went to ~1e9 m, the lockstep simulator froze and every later
+/// instruction failed "the humanoid fell". Now the simulator refuses it, naming the topic
+/// and the field (shown on the run's terminal), and goes on with the humanoid in the room.
+#[test]
+fn regression_an_absurd_motion_chunk_is_refused_and_the_live_run_goes_on() {
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("absurd_chunk");
+    let (scene, sit) = sofa_task(&dir);
+    let mut c = run_cmd(d, &scene, &dir.join("run"));
+    c.args(["--live", "--no-record"]);
+    let mut p = Proc::spawn(c);
+    p.wait_for("started gt_planner", Duration::from_secs(60));
+    p.wait_for("[run] frame 0", Duration::from_secs(60));
+    // The planner may match /instruction after the monitor did: say it again until heard.
+    for _ in 0..4 {
+        instruct(d, sit["id"].as_str().unwrap());
+        p.drain(Duration::from_secs(15));
+        if p.seen.iter().any(|l| l.contains("[run] action")) {
+            break;
+        }
+    }
+    p.wait_for("[run] action", Duration::from_secs(1));
+    // A real chunk of the episode (not an executor's empty answer), scaled by 1e6.
+    let mut chunks = echo(d, "/motion/reference", 12);
+    let mut chunk: Option<Value> = None;
+    for n in 1..=12 {
+        let line = chunks.wait_for_count("out: ", n, Duration::from_secs(60))[n - 1].clone();
+        let v: Value = serde_json::from_str(line.strip_prefix("out: ").unwrap()).unwrap();
+        if v["positions"].as_array().is_some_and(|p| !p.is_empty()) {
+            chunk = Some(v);
+            break;
+        }
+    }
+    let mut chunk = chunk.expect("a chunk with frames");
+    for x in chunk["positions"].as_array_mut().unwrap() {
+        *x = Value::from(x.as_f64().unwrap() * 1e6);
+    }
+    let mut publish = bibo(d);
+    publish
+        .args([
+            "topic",
+            "pub",
+            "/motion/reference",
+            "bibo_msgs/msg/MotionChunk",
+        ])
+        .arg(chunk.to_string())
+        .args(["--wait-matched", "10"]);
+    let out = run(publish, Duration::from_secs(60));
+    assert!(out.status.success(), "{}", text(&out));
+    let line = p.wait_for(
+        "[run] sim_bridge: rejected /motion/reference chunk",
+        Duration::from_secs(30),
+    );
+    assert!(
+        line.contains("positions (frame 0, joint ") && line.contains("outside the scene"),
+        "{line}"
+    );
+    // The simulator goes on, the humanoid in the room.
+    let mut fb = echo(d, "/feedback", 40);
+    let lines = fb.wait_for_count("out: ", 40, Duration::from_secs(120));
+    let frames: Vec<(u64, [f64; 3])> = lines
+        .iter()
+        .map(|l| {
+            let v: Value = serde_json::from_str(l.strip_prefix("out: ").unwrap()).unwrap();
+            let at = &v["root_pose"]["position"];
+            let xyz = ["x", "y", "z"].map(|k| at[k].as_f64().unwrap());
+            (v["frame"].as_u64().unwrap(), xyz)
+        })
+        .collect();
+    assert!(
+        frames.last().unwrap().0 >= frames[0].0 + 30,
+        "frames: {:?}",
+        frames.iter().map(|f| f.0).collect::<Vec<_>>()
+    );
+    for (frame, xyz) in &frames {
+        assert!(
+            xyz[0].abs() < 20.0 && xyz[1].abs() < 20.0 && xyz[2] < 3.0,
+            "frame {frame}: pelvis at {xyz:?}"
+        );
+    }
+    let status = p.interrupt(Duration::from_secs(30));
+    assert_eq!(status.code(), Some(130), "{}", p.seen.join("\n"));
+}

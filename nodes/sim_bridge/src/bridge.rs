@@ -6,8 +6,10 @@
 use std::collections::VecDeque;
 
 use bibo_core::scene::Scene;
+use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
 use bibo_msgs::MotionChunk;
 
+use crate::body::rest_offset;
 use crate::convert::{chunk_frames, ChunkError};
 use crate::error::SimError;
 use crate::feedback::Feedback;
@@ -26,6 +28,125 @@ pub struct Accepted {
     pub replaced: usize,
 }
 
+/// How far outside the floor polygon's bounds (and above the walls) a reference joint may
+/// be, metres: a hand reaching over a wall top or a foot over the edge is still motion.
+pub const SCENE_MARGIN_M: f32 = 1.0;
+/// Lowest a reference joint may be, metres below the floor.
+pub const BELOW_FLOOR_M: f32 = 0.5;
+/// A reference bone may be this many times its rest length, plus [`BONE_SLACK_M`]
+/// (other people's proportions, a stretched reach); no longer.
+pub const BONE_STRETCH: f32 = 1.5;
+/// See [`BONE_STRETCH`], metres.
+pub const BONE_SLACK_M: f32 = 0.1;
+/// Farthest a reference joint may move from one frame of a chunk to the next, metres at 20
+/// fps (20 m/s, beyond any human joint's speed); scaled to other frame rates.
+pub const MAX_JOINT_STEP_M: f32 = 1.0;
+
+/// The box reference joints must stay in: the floor's bounds and the walls' height, with
+/// margins; and the skeleton's rest bone lengths.
+#[derive(Debug, Clone)]
+struct Plausible {
+    lo: [f32; 3],
+    hi: [f32; 3],
+    bones: [Option<(usize, f32)>; NUM_JOINTS],
+    max_step: f32,
+}
+
+impl Plausible {
+    fn new(scene: &Scene, fps: f32) -> Plausible {
+        let (lo, hi) = scene
+            .floor_bounds()
+            .unwrap_or(([-50.0, -50.0], [50.0, 50.0]));
+        let top = if scene.wall_height.is_finite() && scene.wall_height > 0.0 {
+            scene.wall_height
+        } else {
+            3.0
+        };
+        let bones = std::array::from_fn(|j| {
+            let joint = Joint::ALL[j];
+            joint.parent().map(|p| {
+                let o = rest_offset(joint, p);
+                (p as usize, (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt())
+            })
+        });
+        Plausible {
+            lo: [
+                lo[0] - SCENE_MARGIN_M,
+                lo[1] - SCENE_MARGIN_M,
+                -BELOW_FLOOR_M,
+            ],
+            hi: [
+                hi[0] + SCENE_MARGIN_M,
+                hi[1] + SCENE_MARGIN_M,
+                top + SCENE_MARGIN_M,
+            ],
+            bones,
+            max_step: MAX_JOINT_STEP_M * 20.0 / fps.max(1.0),
+        }
+    }
+
+    /// Why the frames cannot be a human's motion in this scene, naming the field: a joint
+    /// outside the scene, a bone far longer than the skeleton's, or a joint jumping between
+    /// frames.
+    fn check(&self, frames: &[JointPositions]) -> Result<(), ChunkError> {
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        let field = |i: usize, j: usize| format!("positions (frame {i}, joint {})", JOINT_NAMES[j]);
+        for (i, frame) in frames.iter().enumerate() {
+            for (j, p) in frame.iter().enumerate() {
+                for k in 0..3 {
+                    if p[k] < self.lo[k] || p[k] > self.hi[k] {
+                        return Err(ChunkError::new(
+                            field(i, j),
+                            format!(
+                                "{} = {} m is outside the scene ({:.2} to {:.2} m, margins \
+                                 included): not plausible motion",
+                                AXES[k], p[k], self.lo[k], self.hi[k]
+                            ),
+                        ));
+                    }
+                }
+                if let Some((parent, rest)) = self.bones[j] {
+                    let q = frame[parent];
+                    let len =
+                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                            .sqrt();
+                    let most = rest * BONE_STRETCH + BONE_SLACK_M;
+                    if len > most {
+                        return Err(ChunkError::new(
+                            field(i, j),
+                            format!(
+                                "bone {} -> {} is {len:.3} m long, the skeleton's is {rest:.3} m \
+                                 (at most {most:.3} m accepted)",
+                                JOINT_NAMES[parent], JOINT_NAMES[j]
+                            ),
+                        ));
+                    }
+                }
+            }
+            if let Some(prev) = i.checked_sub(1).map(|h| &frames[h]) {
+                for j in 0..NUM_JOINTS {
+                    let (p, q) = (frame[j], prev[j]);
+                    let step =
+                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                            .sqrt();
+                    if step > self.max_step {
+                        return Err(ChunkError::new(
+                            field(i, j),
+                            format!(
+                                "moves {step:.3} m from frame {} (at most {:.3} m a frame \
+                                 accepted)",
+                                i - 1,
+                                self.max_step
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A world plus the reference frames waiting to be executed.
 pub struct Bridge {
     world: World,
@@ -36,6 +157,7 @@ pub struct Bridge {
     /// The reference of the last executed frame: held when no motion arrives in real time.
     last_reference: JointPositions,
     initial: Feedback,
+    plausible: Plausible,
 }
 
 impl Bridge {
@@ -44,7 +166,9 @@ impl Bridge {
         let mut world = World::from_scene(scene, config)?;
         let stand = standing_frame(config.start.position, config.start.yaw);
         let initial = world.step_frame(&stand)?;
+        let plausible = Plausible::new(scene, config.motion_fps);
         Ok(Bridge {
+            plausible,
             world,
             next_frame: 1,
             pending: VecDeque::new(),
@@ -74,7 +198,10 @@ impl Bridge {
     }
 
     /// Checks a chunk and queues its frames that are not executed yet. Nothing is queued
-    /// when any frame is malformed or when the chunk would leave a gap after the queue.
+    /// when any frame is malformed or implausible (a joint outside the scene and its
+    /// margins, a bone far longer than the skeleton's, a joint jumping more than
+    /// [`MAX_JOINT_STEP_M`] between frames: finite but absurd motion sent the pelvis to
+    /// 1e9 m and froze the simulator) or when the chunk would leave a gap after the queue.
     /// A chunk without frames (an executor's answer) changes nothing.
     pub fn accept(&mut self, chunk: &MotionChunk) -> Result<Accepted, ChunkError> {
         let frames = chunk_frames(chunk, self.world.config().motion_fps)?;
@@ -89,6 +216,7 @@ impl Bridge {
             retarget_grounded(frame)
                 .map_err(|e| ChunkError::new(format!("positions (frame {i})"), e.to_string()))?;
         }
+        self.plausible.check(&frames)?;
         let start = chunk.start_frame as u64;
         let queue_end = self.next_frame + self.pending.len() as u64;
         if start > queue_end {
@@ -243,6 +371,40 @@ mod tests {
         // The bridge still takes good motion afterwards.
         b.accept(&motion_chunk(1, 20.0, &frames(1, 0.0))).unwrap();
         assert_eq!(b.step_queued().unwrap().unwrap().frame, 1);
+    }
+
+    /// #30 point 3: a real chunk scaled by 1e6 (finite) was accepted, sent the pelvis to
+    /// ~1e9 m and froze the simulator. Joints outside the scene, stretched bones and joints
+    /// jumping between frames are refused now, naming the field, and queue nothing.
+    #[test]
+    fn regression_a_finite_but_absurd_chunk_is_refused_naming_the_field() {
+        let mut b = bridge();
+        let good = frames(3, 0.0);
+        let scaled: Vec<JointPositions> =
+            good.iter().map(|f| f.map(|p| p.map(|v| v * 1e6))).collect();
+        let err = b.accept(&motion_chunk(1, 20.0, &scaled)).unwrap_err();
+        assert!(err.field.starts_with("positions (frame 0, joint "), "{err}");
+        assert!(err.message.contains("outside the scene"), "{err}");
+
+        let mut stretched = good.clone();
+        stretched[1][Joint::LeftWrist as usize][1] += 0.8;
+        let err = b.accept(&motion_chunk(1, 20.0, &stretched)).unwrap_err();
+        assert_eq!(err.field, "positions (frame 1, joint left_wrist)", "{err}");
+        assert!(
+            err.message.contains("bone left_elbow -> left_wrist"),
+            "{err}"
+        );
+
+        let mut jump = good.clone();
+        for p in jump[2].iter_mut() {
+            p[0] += 1.5;
+        }
+        let err = b.accept(&motion_chunk(1, 20.0, &jump)).unwrap_err();
+        assert!(err.field.starts_with("positions (frame 2, joint "), "{err}");
+        assert!(err.message.contains("from frame 1"), "{err}");
+        assert_eq!(b.pending(), 0);
+        // Plausible motion still goes through.
+        assert_eq!(b.accept(&motion_chunk(1, 20.0, &good)).unwrap().queued, 3);
     }
 
     #[test]

@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 
 use bibo_core::scene::Scene;
 use bibo_msgs::rosgraph_msgs::Clock;
+use bibo_msgs::std_msgs::String as StringMsg;
 use bibo_msgs::visualization_msgs::MarkerArray;
 use bibo_msgs::{topics, MotionChunk, RosMessage, SceneDescription, SimFeedback};
 use bibo_runtime::pacing::{FrameGate, LateReaders};
@@ -122,6 +123,7 @@ struct Outputs {
     feedback: Publisher<SimFeedback>,
     clock: Publisher<Clock>,
     markers: Publisher<MarkerArray>,
+    status_text: Publisher<StringMsg>,
 }
 
 fn publish<T: RosMessage>(p: &Publisher<T>, msg: T) -> anyhow::Result<()> {
@@ -136,6 +138,7 @@ impl Outputs {
             feedback: node.publisher(&topics::FEEDBACK)?,
             clock: node.publisher(&topics::CLOCK)?,
             markers: node.publisher(&topics::MARKERS)?,
+            status_text: node.publisher(&topics::STATUS_TEXT)?,
         })
     }
 
@@ -153,10 +156,16 @@ impl Outputs {
     }
 }
 
-/// Queues every chunk waiting on `/motion/reference`, logging the ones refused, and notes
-/// the executor's answers. A sample that does not even decode is logged and skipped too, so
-/// a broken publisher cannot stop the simulator.
-fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge, gate: &mut FrameGate) {
+/// Queues every chunk waiting on `/motion/reference`, logging the ones refused (and saying
+/// so on `/status_text`, which `bibo run` shows), and notes the executor's answers. A sample
+/// that does not even decode is logged and skipped too, so a broken publisher cannot stop
+/// the simulator.
+fn take_chunks(
+    motion: &Subscription<MotionChunk>,
+    bridge: &mut Bridge,
+    gate: &mut FrameGate,
+    status_text: &Publisher<StringMsg>,
+) {
     loop {
         let chunk = match motion.take() {
             Ok(Some((chunk, _))) => chunk,
@@ -179,12 +188,17 @@ fn take_chunks(motion: &Subscription<MotionChunk>, bridge: &mut Bridge, gate: &m
                 a.stale,
                 a.replaced
             ),
-            Err(e) => tracing::error!(
-                "rejected {} chunk (command {}, start_frame {}): {e}",
-                topics::MOTION_REFERENCE.name,
-                chunk.command_id,
-                chunk.start_frame
-            ),
+            Err(e) => {
+                let data = format!(
+                    "sim_bridge: rejected {} chunk (command {}, start_frame {}): {e}",
+                    topics::MOTION_REFERENCE.name,
+                    chunk.command_id,
+                    chunk.start_frame
+                );
+                tracing::error!("{}", &data["sim_bridge: ".len()..]);
+                // Best effort: the log has it in any case.
+                let _ = status_text.publish(StringMsg { data });
+            }
         }
     }
 }
@@ -225,7 +239,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
             Mode::Realtime => next_tick.saturating_duration_since(Instant::now()),
         };
         waits.wait(timeout.min(Duration::from_millis(100)))?;
-        take_chunks(&motion, &mut bridge, &mut gate);
+        take_chunks(&motion, &mut bridge, &mut gate, &out.status_text);
         match params.mode {
             Mode::Lockstep => {
                 while bridge.pending() > 0 && gate.may_go(bridge.next_frame() - 1, Instant::now()) {
@@ -235,7 +249,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
                     latest = fb?;
                     out.frame(&latest, fps)?;
                     // The answer to this frame may be on its way already.
-                    take_chunks(&motion, &mut bridge, &mut gate);
+                    take_chunks(&motion, &mut bridge, &mut gate, &out.status_text);
                 }
             }
             Mode::Realtime => {

@@ -193,6 +193,15 @@ impl Episode {
             .collect()
     }
 
+    /// The ids of the actions still pending or executing, in the order first seen.
+    pub fn unfinished(&self) -> Vec<String> {
+        self.actions()
+            .into_iter()
+            .filter(|a| a.status == "pending" || a.status == "executing")
+            .map(|a| a.id)
+            .collect()
+    }
+
     fn finished(&self) -> bool {
         let idle = matches!(
             self.last_state,

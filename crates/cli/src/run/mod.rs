@@ -226,6 +226,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
 
     let mut episode = Episode::new(opts.settle);
     let mut stall: Option<StallWatch> = None;
+    let mut live_watch: Option<StallWatch> = None;
     let mut judge = plan
         .task
         .as_ref()
@@ -325,7 +326,17 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
                 format!("frame limit of {} reached", episode.frames()),
             );
         }
-        if opts.live || sent_at.is_none() {
+        if sent_at.is_none() {
+            continue;
+        }
+        if opts.live {
+            // Live runs go on until Ctrl-C, but not stuck: frames that stop while an action
+            // is under way fail the run, as in an episode (the lockstep simulator waits for
+            // motion that never comes, and every later instruction would fail).
+            let now_s = started.elapsed().as_secs_f64();
+            if let Some(why) = live_stall(&episode, &mut live_watch, now_s) {
+                break (Ending::Failed, format!("{why}; see {}", log_path.display()));
+            }
             continue;
         }
         if !planned {
@@ -401,6 +412,25 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     });
     summary.write(&plan.out.join("summary.json"))?;
     Ok((ending, summary))
+}
+
+/// The live-mode stall watch: armed while an action of `episode` is pending or executing
+/// (an idle live graph may well make no frame), it gives the failure once the frames have not
+/// moved for [`STALL_LIMIT`].
+fn live_stall(episode: &Episode, watch: &mut Option<StallWatch>, now_s: f64) -> Option<String> {
+    let busy = episode.unfinished();
+    if busy.is_empty() {
+        *watch = None;
+        return None;
+    }
+    let frame = watch
+        .get_or_insert_with(|| StallWatch::new(STALL_LIMIT.as_secs_f64(), now_s))
+        .check(episode.frames(), now_s)?;
+    Some(format!(
+        "no simulator frame after frame {frame} for {STALL_LIMIT:?} while action {} was under \
+         way (live mode): the graph is stuck",
+        busy.join(", ")
+    ))
 }
 
 /// How long `bibo run` looks for another graph on its domain before starting its own.
@@ -605,6 +635,33 @@ mod tests {
         let mut own = Some((t0, 3));
         first_instruction(&mut own, "have a rest", t0 + Duration::from_secs(1), 4);
         assert_eq!(own, Some((t0, 3)));
+    }
+
+    /// #30 point 3: a live run had no stall watch: a simulator frozen by an absurd chunk
+    /// held the run (and every later instruction) with no word until Ctrl-C.
+    #[test]
+    fn regression_a_live_run_whose_frames_stop_during_an_action_fails_with_a_clear_reason() {
+        let mut e = Episode::new(SettleRule::default());
+        let mut watch = None;
+        // Idle: no action, no frames, no stall however long.
+        assert_eq!(live_stall(&e, &mut watch, 0.0), None);
+        assert_eq!(live_stall(&e, &mut watch, 500.0), None);
+        e.on_command(&ActionCommand {
+            id: "0.0-sit-sofa1".into(),
+            op: ActionCommand::OP_START,
+            ..Default::default()
+        });
+        e.on_frame(40);
+        assert_eq!(live_stall(&e, &mut watch, 500.0), None);
+        e.on_frame(41);
+        assert_eq!(live_stall(&e, &mut watch, 530.0), None);
+        let limit = STALL_LIMIT.as_secs_f64();
+        assert_eq!(live_stall(&e, &mut watch, 530.0 + limit - 1.0), None);
+        let why = live_stall(&e, &mut watch, 530.0 + limit).unwrap();
+        assert!(
+            why.contains("after frame 41") && why.contains("0.0-sit-sofa1") && why.contains("live"),
+            "{why}"
+        );
     }
 
     #[test]
