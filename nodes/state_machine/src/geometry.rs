@@ -113,6 +113,18 @@ pub fn nearest_footprint_point(
     xy(placement.to_world(clamped))
 }
 
+/// Distance from `p` to the segment `a`–`b` on the floor plane.
+pub fn distance_to_segment2(p: [f32; 2], a: [f32; 2], b: [f32; 2]) -> f32 {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    distance2(p, [a[0] + t * d[0], a[1] + t * d[1]])
+}
+
 /// Whether the world segment `a`–`b` passes within `margin` of one of `object`'s boxes
 /// (slab test per box, in the object's frame).
 pub fn segment_hits_object(object: &SceneObject, a: [f32; 3], b: [f32; 3], margin: f32) -> bool {
@@ -230,6 +242,14 @@ mod tests {
             [1.7, 0.0, 0.75],
             0.0
         ));
+    }
+
+    #[test]
+    fn distance_to_a_segment_clamps_to_its_ends() {
+        let (a, b) = ([0.0, 0.0], [2.0, 0.0]);
+        assert!((distance_to_segment2([1.0, 0.5], a, b) - 0.5).abs() < 1e-6);
+        assert!((distance_to_segment2([3.0, 0.0], a, b) - 1.0).abs() < 1e-6);
+        assert!((distance_to_segment2([-0.3, -0.4], a, b) - 0.5).abs() < 1e-6);
     }
 
     #[test]

@@ -24,7 +24,8 @@ use bibo_tasks::object_ref::ObjectRef;
 use bibo_tasks::{Hand, Interaction, InteractionType, Task};
 
 use crate::geometry::{
-    distance2, distance_to_object, nearest_on_parts, part_box, segment_hits_object, xy,
+    distance2, distance_to_object, distance_to_segment2, nearest_on_parts, part_box,
+    segment_hits_object, xy,
 };
 
 /// Why a task could not be turned into commands.
@@ -81,6 +82,11 @@ const REACH_ARM_RADIUS: f32 = 0.04;
 /// A reach's way in is checked up to this far from the hand's target (whose object may sit
 /// against a shelf's side panel).
 const REACH_STOP_SHORT: f32 = 0.06;
+/// Distances tried between a supporting piece of furniture's face and the stand location.
+const SUPPORT_GAPS: [f32; 3] = [0.25, 0.35, 0.45];
+/// How far past the stand location a hand reaches to the near face of an object (arm
+/// 0.51 m, hand 0.08 m, a little lean).
+const MAX_REACH: f32 = 0.65;
 /// Lateral distance from the pelvis to a shoulder joint (collar 0.08 + shoulder 0.11 m).
 const SHOULDER_HALF_WIDTH: f32 = 0.19;
 /// Distance a standing body keeps from furniture around its pelvis line (torso half depth
@@ -358,20 +364,27 @@ impl<'a> GtPlanner<'a> {
         })
     }
 
-    /// Whether a standing body at the stand keeps [`BODY_CLEARANCE`] from the static parts
-    /// of other objects at knee, hip and chest height: a stand 0.3 m from a trinket deep in
-    /// a shelf put the knees against the shelf.
+    /// Whether a standing body at the stand keeps [`BODY_CLEARANCE`] from the walls and
+    /// from the static parts of other objects at knee, hip and chest height: a stand 0.3 m
+    /// from a trinket deep in a shelf put the knees against the shelf, and one 0.13 m from
+    /// a wall behind a desk pinned the body between them (bedroom_0002/touch-8).
     fn body_is_clear(&self, object: &SceneObject, stand: &Stand) -> bool {
-        [0.3f32, 0.8, 1.3].iter().all(|&z| {
-            let p = object
-                .placement
-                .to_world([stand.location[0], stand.location[1], z]);
-            self.scene
-                .objects
-                .iter()
-                .filter(|o| !o.dynamic && o.id != object.id)
-                .all(|o| distance_to_object(o, &o.placement, p) >= BODY_CLEARANCE)
-        })
+        let at = xy(object.placement.to_world(stand.location));
+        let floor = &self.scene.floor;
+        let walls_clear = (0..floor.len()).all(|i| {
+            distance_to_segment2(at, floor[i], floor[(i + 1) % floor.len()]) >= BODY_CLEARANCE
+        });
+        walls_clear
+            && [0.3f32, 0.8, 1.3].iter().all(|&z| {
+                let p = object
+                    .placement
+                    .to_world([stand.location[0], stand.location[1], z]);
+                self.scene
+                    .objects
+                    .iter()
+                    .filter(|o| !o.dynamic && o.id != object.id)
+                    .all(|o| distance_to_object(o, &o.placement, p) >= BODY_CLEARANCE)
+            })
     }
 
     /// Whether a hand can come in level with `target` from above `shoulder` (both in the
@@ -392,6 +405,54 @@ impl<'a> GtPlanner<'a> {
             .iter()
             .filter(|o| !o.dynamic && o.id != object.id)
             .all(|o| !segment_hits_object(o, from, end, REACH_ARM_RADIUS))
+    }
+
+    /// The static object `object` rests on or in, if any.
+    fn support(&self, object: &SceneObject) -> Option<&'a SceneObject> {
+        let parent = self.scene.object_by_id(object.parent?)?;
+        (!parent.dynamic).then_some(parent)
+    }
+
+    /// Stand poses (in `object`'s frame) square to each face of its `support` (front
+    /// first), level with the object along the face, at [`SUPPORT_GAPS`] from the face, and
+    /// within [`MAX_REACH`] of the object.
+    fn facing_support(object: &SceneObject, support: &SceneObject) -> Vec<Stand> {
+        let (lo, hi) = object_box(support);
+        let at = support.placement.to_local(object.placement.position);
+        let sides: [([f32; 2], f32); 4] = [
+            ([1.0, 0.0], hi[0]),
+            ([0.0, 1.0], hi[1]),
+            ([0.0, -1.0], -lo[1]),
+            ([-1.0, 0.0], -lo[0]),
+        ];
+        let turn = support.placement.yaw - object.placement.yaw;
+        let (st, ct) = turn.sin_cos();
+        let to_object_frame = |v: [f32; 2]| [ct * v[0] - st * v[1], st * v[0] + ct * v[1], 0.0];
+        let (olo, ohi) = object_box(object);
+        let half = ohi[0].max(-olo[0]).max(ohi[1]).max(-olo[1]);
+        sides
+            .iter()
+            .flat_map(|&(dir, face)| {
+                SUPPORT_GAPS.iter().filter_map(move |g| {
+                    // Along the face, level with the object; out from the face by g.
+                    let along = [dir[1].abs() * at[0], dir[0].abs() * at[1]];
+                    let p = [
+                        along[0] + dir[0] * (face + g),
+                        along[1] + dir[1] * (face + g),
+                    ];
+                    let reach = (p[0] - at[0]).hypot(p[1] - at[1]) - half;
+                    (reach <= MAX_REACH).then(|| {
+                        let w = support.placement.to_world([p[0], p[1], 0.0]);
+                        let mut location = object.placement.to_local(w);
+                        location[2] = 0.0;
+                        Stand {
+                            location,
+                            facing: to_object_frame([-dir[0], -dir[1]]),
+                        }
+                    })
+                })
+            })
+            .collect()
     }
 
     /// Stand poses facing the object from each side (front first) at the given gaps.
@@ -493,18 +554,26 @@ impl<'a> GtPlanner<'a> {
                 )
             }
             InteractionType::Touch | InteractionType::Lift | InteractionType::Reach => {
-                let mut around = Self::around(object, &REACH_GAPS);
+                let around = Self::around(object, &REACH_GAPS);
+                // On furniture, first square to the furniture's faces: a book stack lies
+                // at any angle on its desk, and its own sides put the stand diagonally off
+                // the desk's corner.
+                let mut preferred: Vec<Stand> = self
+                    .support(object)
+                    .map(|support| Self::facing_support(object, support))
+                    .unwrap_or_default();
+                preferred.extend(around.iter().copied());
                 if kind == InteractionType::Touch {
                     // The touching shoulder in line with the target, so the arm reaches
                     // straight ahead (into a shelf's compartment, past its side panel).
                     let shift = shoulder_offset(touch_hand(interaction.hand));
-                    for s in &mut around {
+                    for s in &mut preferred {
                         s.location = offset_along_left(s, -shift);
                     }
                 }
                 // Where furniture is in the way from every side, the nearest free floor.
                 let stand = self
-                    .first_reachable(object, kind, interaction.hand, around.iter().copied())
+                    .first_reachable(object, kind, interaction.hand, preferred)
                     .or_else(|| self.first_free(object, around))
                     .ok_or_else(no_stand)?;
                 let (interaction_type, caption) = match kind {

@@ -467,3 +467,38 @@ fn touch_stands_reach_their_target_with_no_furniture_in_the_way() {
     assert_eq!(clear, checked, "{clear} of {checked} touches reach clear");
     std::fs::remove_dir_all(out).ok();
 }
+
+/// In bedroom_0002 (as above), book stack2 lies on desk1 near the room's corner; the stand
+/// went 0.13 m from the wall behind the desk, and the body, pinned between wall and desk,
+/// fell reaching (gt run of 24 Dec, `bedroom_0002/touch-8`).
+#[test]
+fn regression_a_touch_stand_between_a_desk_and_the_wall_pinned_the_body() {
+    let (out, fixtures) = fixtures("wall", 3, 0);
+    let f = fixtures
+        .iter()
+        .find(|f| f.scene.name == "bedroom_0002")
+        .expect("the third scene is bedroom_0002");
+    let task = parse_task(
+        r#"{"prompt": "Touch book stack2",
+            "mission": [[{"object": "book stack2", "type": "touch"}]]}"#,
+    )
+    .unwrap();
+    let steps = GtPlanner::new(&f.scene, f.navigator.map())
+        .plan(&task, [0.0, 0.0])
+        .unwrap();
+    let c = &steps[0][0];
+    let books = f.scene.object("book stack2").unwrap();
+    let stand = xy(world(books, c.location.to_f32()));
+    let floor = &f.scene.floor;
+    let to_wall = (0..floor.len())
+        .map(|i| {
+            bibo_state_machine::geometry::distance_to_segment2(
+                stand,
+                floor[i],
+                floor[(i + 1) % floor.len()],
+            )
+        })
+        .fold(f32::INFINITY, f32::min);
+    assert!(to_wall >= 0.2, "the stand is {to_wall:.2} m from a wall");
+    std::fs::remove_dir_all(out).ok();
+}
