@@ -672,3 +672,60 @@ fn regression_an_absurd_motion_chunk_is_refused_and_the_live_run_goes_on() {
     let status = p.interrupt(Duration::from_secs(30));
     assert_eq!(status.code(), Some(130), "{}", p.seen.join("\n"));
 }
+
+/// #30 point 1: with the default offline planner a killed state machine was restarted but
+/// never given its action again, and the run idled until its time limit (the ground-truth
+/// planner re-sends it). Now the compiler sends the actions a restarted state machine no
+/// longer lists, and the run ends by its own verdict.
+#[test]
+fn regression_a_killed_state_machine_gets_the_offline_planners_action_again() {
+    let d = domain(DOMAIN_BASE);
+    let dir = temp("killed_sm_offline");
+    let (scene, _) = living_room(&dir);
+    let out_dir = dir.join("run");
+    let limit = 300;
+    let mut c = bibo(d);
+    c.args(["run", "--scene"])
+        .arg(&scene)
+        .args(["--no-record", "--time-limit", &limit.to_string(), "--out"])
+        .arg(&out_dir)
+        .arg("have a rest");
+    let mut p = Proc::spawn(c);
+    p.wait_for("[run] action", Duration::from_secs(120));
+    p.wait_for("navigating", Duration::from_secs(120));
+    let line = p.wait_for("started state_machine (pid", Duration::from_secs(1));
+    signal(pid_in(&line), libc::SIGKILL);
+    let killed = Instant::now();
+    p.wait_for("respawning state_machine", Duration::from_secs(30));
+    p.wait_for(
+        "[run] compiler: the state machine lost action(s)",
+        Duration::from_secs(60),
+    );
+    let resent = killed.elapsed();
+    let bound = Duration::from_secs(limit + 30);
+    while p.child.try_wait().unwrap().is_none() {
+        assert!(
+            killed.elapsed() < bound,
+            "bibo run still running {bound:?} after the kill"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    let ended = killed.elapsed();
+    p.drain(Duration::from_millis(200));
+    let s = summary(&out_dir);
+    // #30's fault matrix: over within 60 s of the kill.
+    assert!(
+        ended < Duration::from_secs(60),
+        "ended {ended:?} after the kill: {s:#}"
+    );
+    assert!(
+        s["ending"] == "done" || s["ending"] == "failed",
+        "the run should end by its own verdict, not its time limit: {s:#}\n{}",
+        p.seen.join("\n")
+    );
+    assert_eq!(node_starts(&s, "state_machine"), 2, "{s:#}");
+    eprintln!(
+        "action sent again {resent:?} after the kill; run ended {ended:?} after it: {} ({})",
+        s["ending"], s["reason"]
+    );
+}

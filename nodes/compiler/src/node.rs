@@ -29,6 +29,34 @@ pub const STATUS_FRAME: &str = "compiler";
 /// Default limit on an instruction's size, bytes.
 pub const MAX_INSTRUCTION_BYTES: usize = 10_000;
 
+/// Statuses of the state machine in a row that must lack an action before it is sent
+/// again: a restarted state machine forgets every action (as the ground-truth planner does).
+pub const RESEND_AFTER_STATUSES: u32 = 10;
+
+/// Counts the state machine's statuses that lack some of the actions under way, and says
+/// which to send again once they have been missing for [`RESEND_AFTER_STATUSES`] statuses.
+#[derive(Debug, Default)]
+pub struct Resender {
+    missing_for: u32,
+}
+
+impl Resender {
+    /// Reads one status of the state machine, after the pipeline has.
+    pub fn on_status(&mut self, pipeline: &Pipeline, status: &AgentStatus) -> Vec<ActionCommand> {
+        let forgotten = pipeline.forgotten(status);
+        if forgotten.is_empty() {
+            self.missing_for = 0;
+            return forgotten;
+        }
+        self.missing_for += 1;
+        if self.missing_for < RESEND_AFTER_STATUSES {
+            return Vec::new();
+        }
+        self.missing_for = 0;
+        forgotten
+    }
+}
+
 /// Parameters of the node (`config/compiler.yaml`).
 #[derive(Debug, Deserialize)]
 #[serde(try_from = "serde_yaml::Mapping")]
@@ -246,6 +274,7 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
     let mut instruction = String::new();
     let mut frame = 0u32;
     let mut last_state: Option<CompilerState> = None;
+    let mut resender = Resender::default();
     while !node.shutdown().requested() {
         waits.wait(Duration::from_millis(100))?;
         let mut outcomes: Vec<(String, StepOutcome)> = Vec::new();
@@ -262,6 +291,7 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
                 }
             }
         }
+        let mut again: Vec<ActionCommand> = Vec::new();
         while let Some((status, _)) = statuses.take().map_err(dds("reading agent status"))? {
             if status.header.frame_id == STATUS_FRAME {
                 continue;
@@ -270,6 +300,25 @@ pub fn run_compiler(mut node: BiboNode) -> anyhow::Result<()> {
             if let Some(out) = pipeline.on_status(&status) {
                 outcomes.push((instruction.clone(), out));
             }
+            again.extend(resender.on_status(&pipeline, &status));
+        }
+        again.dedup_by(|a, b| a.id == b.id);
+        if !again.is_empty() {
+            let ids: Vec<String> = again.iter().map(|c| escape_controls(&c.id)).collect();
+            let data = format!(
+                "compiler: the state machine lost action(s) {} (restarted?); sending them again",
+                ids.join(", ")
+            );
+            tracing::warn!("{data}");
+            text_out
+                .publish(StringMsg { data })
+                .map_err(dds("publishing status text"))?;
+        }
+        for mut c in again {
+            c.header = Header::world(node.now());
+            commands
+                .publish(c)
+                .map_err(dds("publishing action command"))?;
         }
         let publish_status = |state: &CompilerState, text: &str| -> anyhow::Result<()> {
             let mut s = status_of(state, text, frame);

@@ -401,6 +401,23 @@ impl Pipeline {
         None
     }
 
+    /// The commands of this instruction's actions still pending or executing that
+    /// `status` does not list: a state machine that was restarted has forgotten them and
+    /// needs them again (the node sends them once they have been missing for a while, not
+    /// for a command merely still in flight). Finished and stopped actions are not included.
+    pub fn forgotten(&self, status: &AgentStatus) -> Vec<ActionCommand> {
+        if self.state() != CompilerState::Running {
+            return Vec::new();
+        }
+        self.talk
+            .current
+            .iter()
+            .filter(|p| matches!(p.progress, Progress::Pending | Progress::Executing))
+            .filter(|p| !status.actions.iter().any(|a| a.id == p.command.id))
+            .map(|p| p.command.clone())
+            .collect()
+    }
+
     fn ctx(&self) -> StageContext {
         let mut agent = self.agent.clone();
         agent.actions = self.talk.current.iter().map(Planned::report).collect();

@@ -575,3 +575,51 @@ fn the_offline_planner_without_labels_takes_its_next_side_after_each_rejection()
         });
     }
 }
+
+/// #30 point 1: a killed state machine, restarted by the launcher, was never given its
+/// action again with the offline planner (the ground-truth planner re-sends it): the run
+/// idled until its time limit. Actions under way that the state machine's statuses stop
+/// listing are sent again, once they have been missing for a while; finished ones are not.
+#[test]
+fn regression_actions_a_restarted_state_machine_forgot_are_sent_again() {
+    use bibo_compiler::node::{Resender, RESEND_AFTER_STATUSES};
+    let mut p = pipeline(Scripted::default());
+    let out = p.on_instruction("Sit on sofa1, then turn on floor lamp1");
+    let sit = out.commands[0].clone();
+    let mut r = Resender::default();
+    // A command in flight: the first statuses do not list it yet, then it is executing.
+    for f in 1..4 {
+        let s = status(f, &[]);
+        p.on_status(&s);
+        assert!(r.on_status(&p, &s).is_empty());
+    }
+    for f in 4..40 {
+        let s = status(f, &[(&sit.id, ActionStatus::EXECUTING)]);
+        p.on_status(&s);
+        assert!(r.on_status(&p, &s).is_empty());
+    }
+    // The state machine is killed and restarted: it reports no action at all.
+    let mut again = Vec::new();
+    for f in 40..40 + RESEND_AFTER_STATUSES {
+        let s = status(f, &[]);
+        p.on_status(&s);
+        again = r.on_status(&p, &s);
+        if f + 1 < 40 + RESEND_AFTER_STATUSES {
+            assert!(again.is_empty(), "sent again too soon, at frame {f}");
+        }
+    }
+    assert_eq!(again.len(), 1, "{again:?}");
+    assert_eq!(again[0].id, sit.id);
+    assert_eq!(again[0].op, ActionCommand::OP_START);
+    assert_eq!(again[0].target_object, "sofa1");
+    // Once the sit is done and stopped, a state machine not listing it needs nothing.
+    let next = p
+        .on_status(&status(200, &[(&sit.id, ActionStatus::DONE)]))
+        .unwrap();
+    let lamp = next.commands[1].id.clone();
+    for f in 201..230 {
+        let s = status(f, &[(&lamp, ActionStatus::EXECUTING)]);
+        p.on_status(&s);
+        assert!(r.on_status(&p, &s).is_empty());
+    }
+}
