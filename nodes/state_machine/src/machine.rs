@@ -351,8 +351,8 @@ impl<P: PathPlanner> StateMachine<P> {
         }
     }
 
-    /// Non-distal actions with a target object close in to `approach_distance` of it
-    /// (`seat_approach_distance` with a pelvis target).
+    /// Non-distal actions with a target object close in to `approach_distance` of it, or
+    /// of the static furniture it rests on (`seat_approach_distance` with a pelvis target).
     fn approach_location(
         &self,
         index: usize,
@@ -368,6 +368,17 @@ impl<P: PathPlanner> StateMachine<P> {
             .and_then(|t| locate(&self.scene, feedback, t))
         else {
             return location;
+        };
+        // An object on furniture is closed in on to the furniture's edge: closing in on the
+        // object itself walked the body onto the coffee table under a book stack
+        // (livingroom_0005/touch-6 of the benchmark).
+        let support = object
+            .parent
+            .and_then(|id| self.scene.object_by_id(id))
+            .filter(|s| !s.dynamic);
+        let (object, placement) = match support {
+            Some(s) => (s, s.placement),
+            None => (object, placement),
         };
         let surface = nearest_footprint_point(object, &placement, location);
         let gap = distance2(surface, location);

@@ -1263,3 +1263,74 @@ fn feedback_missing_a_joint_is_an_error_naming_it() {
         })
     ));
 }
+
+/// livingroom_0005/touch-6 of the benchmark: a book stack on a coffee table, the stand
+/// 0.45 m from the table's edge. Closing in to 0.3 m of the book stack's own footprint put
+/// the approach point over the table, and the body walked onto it. It closes in on the
+/// table's edge instead.
+#[test]
+fn regression_closing_in_on_a_book_on_a_table_walked_onto_the_table() {
+    let mut scene = scene();
+    scene.objects.push(object(
+        10,
+        "coffee table1",
+        [0.0, -1.5, 0.0],
+        0.0,
+        [1.0, 0.6, 0.4],
+        vec![part("top", [0.0, 0.0, 0.38], [1.0, 0.6, 0.04])],
+        false,
+    ));
+    let mut books = object(
+        11,
+        "book stack1",
+        [0.2, -1.5, 0.4],
+        0.3,
+        [0.2, 0.15, 0.08],
+        vec![],
+        true,
+    );
+    books.parent = Some(10);
+    scene.objects.push(books);
+    let nav = Navigator::new(
+        &scene,
+        &NavigatorParams {
+            map_resolution: 160,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut m = StateMachine::new(scene, nav, StateMachineParams::default());
+    // In front of the table's +Y edge (y = -1.2), 0.45 m out, facing -Y.
+    let stand = [0.2, -0.75];
+    let c = target(
+        at(
+            start(
+                "touch",
+                "A person touches the book stack with the right hand.",
+                ActionCommand::TYPE_CONTACT,
+                "book stack1",
+            ),
+            [stand[0], stand[1], 0.0],
+            [0.0, -1.0, 0.0],
+        ),
+        Joint::RightWrist,
+        [0.2, -1.45, 0.44],
+        true,
+    );
+    // Without an anchor object the command's points are world points.
+    let c = ActionCommand {
+        anchor_object: String::new(),
+        ..c
+    };
+    m.handle_command(c);
+    let u = m.update(&feedback(
+        0,
+        &Body::standing(stand, -PI / 2.0),
+        &World::default(),
+    ));
+    let goal = loc(&u.command);
+    assert!(
+        goal[1] >= -1.2 + 0.3 - 1e-3,
+        "closed in to {goal:?}, past 0.3 m from the table's edge at y = -1.2"
+    );
+}
