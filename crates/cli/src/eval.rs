@@ -513,6 +513,9 @@ fn start_episode(
     if !args.record {
         cmd.arg("--no-record");
     }
+    // The domain is claimed for this slot (crate::claim), and the launcher's nodes die
+    // with their run: no foreign graph to wait 2.5 s for.
+    cmd.arg("--claimed-domain");
     cmd.arg("--param")
         .arg(format!("sim_bridge:start_seed={}", spec.seed));
     for p in params {

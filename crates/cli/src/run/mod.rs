@@ -65,6 +65,9 @@ pub struct RunOptions {
     /// A task file whose task (the instruction is its id or prompt) judges the episode, the
     /// planner unchanged: how the offline and VLM planners are scored.
     pub judge: Option<PathBuf>,
+    /// The caller holds `ROS_DOMAIN_ID` for this run (`bibo eval` claims its domains):
+    /// skip the wait for a foreign graph on it.
+    pub claimed_domain: bool,
 }
 
 impl Default for RunOptions {
@@ -82,6 +85,7 @@ impl Default for RunOptions {
             out: None,
             launch_file: None,
             settle: SettleRule::default(),
+            claimed_domain: false,
             params: Vec::new(),
             judge: None,
         }
@@ -197,20 +201,22 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     waits.add(&mut feedback)?;
     waits.add(&mut texts)?;
 
-    refuse_a_foreign_graph(|| {
-        let node = monitor.ros_node_ref();
-        [
-            (topics::FEEDBACK.name, feedback.get_publisher_count(node)),
-            (
-                topics::AGENT_STATUS.name,
-                statuses.get_publisher_count(node),
-            ),
-            (
-                topics::ACTION_COMMAND.name,
-                commands.get_publisher_count(node),
-            ),
-        ]
-    })?;
+    if !opts.claimed_domain {
+        refuse_a_foreign_graph(|| {
+            let node = monitor.ros_node_ref();
+            [
+                (topics::FEEDBACK.name, feedback.get_publisher_count(node)),
+                (
+                    topics::AGENT_STATUS.name,
+                    statuses.get_publisher_count(node),
+                ),
+                (
+                    topics::ACTION_COMMAND.name,
+                    commands.get_publisher_count(node),
+                ),
+            ]
+        })?;
+    }
     let bag_dir = plan.out.join("bag");
     let recorder = if opts.record {
         Some(Recorder::start(bag_dir.clone())?)
@@ -585,6 +591,10 @@ pub struct RunArgs {
     /// keeping the planner (offline or VLM).
     #[arg(long, conflicts_with = "task")]
     pub judge: Option<PathBuf>,
+    /// ROS_DOMAIN_ID is held for this run by its caller (bibo eval passes it for the domains
+    /// it claims): skip the 2.5 s wait for a graph this run did not start.
+    #[arg(long)]
+    pub claimed_domain: bool,
 }
 
 impl RunArgs {
@@ -615,6 +625,7 @@ impl RunArgs {
             settle,
             params: self.param,
             judge: self.judge,
+            claimed_domain: self.claimed_domain,
         })
     }
 }
