@@ -563,14 +563,6 @@ impl<'a> GtPlanner<'a> {
                     .map(|support| Self::facing_support(object, support))
                     .unwrap_or_default();
                 preferred.extend(around.iter().copied());
-                if kind == InteractionType::Touch {
-                    // The touching shoulder in line with the target, so the arm reaches
-                    // straight ahead (into a shelf's compartment, past its side panel).
-                    let shift = shoulder_offset(touch_hand(interaction.hand));
-                    for s in &mut preferred {
-                        s.location = offset_along_left(s, -shift);
-                    }
-                }
                 // Where furniture is in the way from every side, the nearest free floor.
                 let stand = self
                     .first_reachable(object, kind, interaction.hand, preferred)

@@ -377,17 +377,6 @@ fn regression_a_trinket_on_a_bookshelf_was_touched_through_the_side_panel() {
         distance_to_object(shelf, &shelf.placement, [stand[0], stand[1], 0.3]) >= 0.2,
         "the knees clear the shelf"
     );
-    // The right shoulder, not the pelvis, in line with the target (±1 cm).
-    let facing = xy(bibo_state_machine::geometry::rotate_to_world(
-        &trinket.placement,
-        c.facing.to_f32(),
-    ));
-    let off_line = |p: [f32; 3]| (p[0] - hand[0]) * facing[1] - (p[1] - hand[1]) * facing[0];
-    assert!(
-        off_line(from).abs() < 0.01,
-        "shoulder {:.3} m off the line",
-        off_line(from)
-    );
     std::fs::remove_dir_all(out).ok();
 }
 
@@ -462,8 +451,7 @@ fn touch_stands_reach_their_target_with_no_furniture_in_the_way() {
     assert!(checked >= 20, "only {checked} touches planned");
     // Sampling (3 cm, every centimetre) is a little more lenient than the planner's test
     // (4 cm, exact), so every stand the planner calls clear passes here. In these scenes
-    // every touched object has a clear side (without the check and the shoulder shift: 29 of
-    // 43 stands were).
+    // every touched object has a clear side (without the check: 29 of 43 stands were).
     assert_eq!(clear, checked, "{clear} of {checked} touches reach clear");
     std::fs::remove_dir_all(out).ok();
 }
