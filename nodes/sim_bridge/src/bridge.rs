@@ -33,11 +33,14 @@ pub struct Accepted {
 pub const SCENE_MARGIN_M: f32 = 1.0;
 /// Lowest a reference joint may be, metres below the floor.
 pub const BELOW_FLOOR_M: f32 = 0.5;
-/// A reference bone may be this many times its rest length, plus [`BONE_SLACK_M`]
-/// (other people's proportions, a stretched reach); no longer.
-pub const BONE_STRETCH: f32 = 1.5;
+/// A reference bone may be this many times its rest length, plus [`BONE_SLACK_M`]; no
+/// longer. Generous on purpose: the retargeter uses bone directions only, and generated
+/// motion stretches bones by up to 2.9× (a 0.33 m pelvis → hip, an IK'd 0.51 m upper arm),
+/// which at 1.5× + 0.1 m were refused and left the lockstep simulator waiting until the
+/// run's stall watch ended it (5 of 69 touches of the reduced set, 24 Dec).
+pub const BONE_STRETCH: f32 = 3.0;
 /// See [`BONE_STRETCH`], metres.
-pub const BONE_SLACK_M: f32 = 0.1;
+pub const BONE_SLACK_M: f32 = 0.5;
 /// Farthest a reference joint may move from one frame of a chunk to the next, metres at 20
 /// fps (20 m/s, beyond any human joint's speed); scaled to other frame rates.
 pub const MAX_JOINT_STEP_M: f32 = 1.0;
@@ -373,6 +376,24 @@ mod tests {
         assert_eq!(b.step_queued().unwrap().unwrap().frame, 1);
     }
 
+    /// Generated motion stretches bones: bedroom_0004/touch-8 of the reduced set sent a
+    /// pelvis → left hip of 0.326 m (rest 0.114) and an IK'd upper arm of 0.513 m (rest
+    /// 0.26); refused, they left the lockstep simulator waiting until the run failed "stuck".
+    #[test]
+    fn regression_generated_motion_with_stretched_bones_was_refused_and_stalled_the_run() {
+        let mut b = bridge();
+        let mut f = frames(2, 0.0);
+        for frame in f.iter_mut() {
+            let pelvis = frame[Joint::Pelvis as usize];
+            let hip = &mut frame[Joint::LeftHip as usize];
+            let d: [f32; 3] = std::array::from_fn(|k| hip[k] - pelvis[k]);
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            *hip = std::array::from_fn(|k| pelvis[k] + d[k] * 0.326 / n);
+        }
+        b.accept(&motion_chunk(1, 20.0, &f)).unwrap();
+        assert_eq!(b.pending(), 2);
+    }
+
     /// #30 point 3: a real chunk scaled by 1e6 (finite) was accepted, sent the pelvis to
     /// ~1e9 m and froze the simulator. Joints outside the scene, stretched bones and joints
     /// jumping between frames are refused now, naming the field, and queue nothing.
@@ -387,9 +408,9 @@ mod tests {
         assert!(err.message.contains("outside the scene"), "{err}");
 
         let mut stretched = good.clone();
-        stretched[1][Joint::LeftWrist as usize][1] += 0.8;
+        stretched[0][Joint::LeftWrist as usize][1] += 1.5;
         let err = b.accept(&motion_chunk(1, 20.0, &stretched)).unwrap_err();
-        assert_eq!(err.field, "positions (frame 1, joint left_wrist)", "{err}");
+        assert_eq!(err.field, "positions (frame 0, joint left_wrist)", "{err}");
         assert!(
             err.message.contains("bone left_elbow -> left_wrist"),
             "{err}"
