@@ -611,10 +611,13 @@ fn regression_an_absurd_motion_chunk_is_refused_and_the_live_run_goes_on() {
         }
     }
     p.wait_for("[run] action", Duration::from_secs(1));
-    // A real chunk of the episode (not an executor's empty answer), scaled by 1e6.
-    let mut chunks = echo(d, "/motion/reference", 12);
+    // A real chunk of the episode (not an executor's empty answer), scaled by 1e6. The
+    // executor answers every frame and generates about every 30 frames, so 12 messages
+    // could all be empty answers (it happened with the cores busy); 80 span two
+    // generations.
+    let mut chunks = echo(d, "/motion/reference", 80);
     let mut chunk: Option<Value> = None;
-    for n in 1..=12 {
+    for n in 1..=80 {
         let line = chunks.wait_for_count("out: ", n, Duration::from_secs(60))[n - 1].clone();
         let v: Value = serde_json::from_str(line.strip_prefix("out: ").unwrap()).unwrap();
         if v["positions"].as_array().is_some_and(|p| !p.is_empty()) {
