@@ -4,7 +4,6 @@
 mod common;
 use common::*;
 
-
 use bibo_core::skeleton::Joint;
 use bibo_motion::bvh::{load_bvh, BvhError, BvhOptions};
 use bibo_motion::metrics::measure;

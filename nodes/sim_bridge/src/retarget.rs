@@ -318,7 +318,10 @@ mod tests {
         let pose = retarget(&frame).unwrap();
         let turned = Rot3::from_rotation_z(yaw);
         let off = pose.rotations[0].angle_between(turned).to_degrees();
-        assert!(off < 5.0, "the pelvis target is {off:.0}° off the turned rest pose");
+        assert!(
+            off < 5.0,
+            "the pelvis target is {off:.0}° off the turned rest pose"
+        );
     }
 
     #[test]
