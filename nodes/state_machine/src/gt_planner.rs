@@ -133,6 +133,17 @@ struct Stand {
     facing: [f32; 3],
 }
 
+/// The four vertical faces of the box `lo`..`hi`, front first: each outward normal on the
+/// floor and the face's distance from the origin along it.
+fn faces(lo: [f32; 3], hi: [f32; 3]) -> [([f32; 2], f32); 4] {
+    [
+        ([1.0, 0.0], hi[0]),
+        ([0.0, 1.0], hi[1]),
+        ([0.0, -1.0], -lo[1]),
+        ([-1.0, 0.0], -lo[0]),
+    ]
+}
+
 fn object_box(o: &SceneObject) -> ([f32; 3], [f32; 3]) {
     let [sx, sy, sz] = o.size;
     ([-sx / 2.0, -sy / 2.0, 0.0], [sx / 2.0, sy / 2.0, sz])
@@ -364,6 +375,17 @@ impl<'a> GtPlanner<'a> {
         })
     }
 
+    /// The static objects of the scene other than `object`: what a body and an arm must clear.
+    fn furniture_besides<'s>(
+        &'s self,
+        object: &'s SceneObject,
+    ) -> impl Iterator<Item = &'a SceneObject> + 's {
+        self.scene
+            .objects
+            .iter()
+            .filter(move |o| !o.dynamic && o.id != object.id)
+    }
+
     /// Whether a standing body at the stand keeps [`BODY_CLEARANCE`] from the walls and
     /// from the static parts of other objects at knee, hip and chest height: a stand 0.3 m
     /// from a trinket deep in a shelf put the knees against the shelf, and one 0.13 m from
@@ -379,10 +401,7 @@ impl<'a> GtPlanner<'a> {
                 let p = object
                     .placement
                     .to_world([stand.location[0], stand.location[1], z]);
-                self.scene
-                    .objects
-                    .iter()
-                    .filter(|o| !o.dynamic && o.id != object.id)
+                self.furniture_besides(object)
                     .all(|o| distance_to_object(o, &o.placement, p) >= BODY_CLEARANCE)
             })
     }
@@ -400,10 +419,7 @@ impl<'a> GtPlanner<'a> {
             return true;
         }
         let end: [f32; 3] = std::array::from_fn(|k| to[k] - d[k] * REACH_STOP_SHORT / len);
-        self.scene
-            .objects
-            .iter()
-            .filter(|o| !o.dynamic && o.id != object.id)
+        self.furniture_besides(object)
             .all(|o| !segment_hits_object(o, from, end, REACH_ARM_RADIUS))
     }
 
@@ -419,12 +435,7 @@ impl<'a> GtPlanner<'a> {
     fn facing_support(object: &SceneObject, support: &SceneObject) -> Vec<Stand> {
         let (lo, hi) = object_box(support);
         let at = support.placement.to_local(object.placement.position);
-        let sides: [([f32; 2], f32); 4] = [
-            ([1.0, 0.0], hi[0]),
-            ([0.0, 1.0], hi[1]),
-            ([0.0, -1.0], -lo[1]),
-            ([-1.0, 0.0], -lo[0]),
-        ];
+        let sides = faces(lo, hi);
         let turn = support.placement.yaw - object.placement.yaw;
         let (st, ct) = turn.sin_cos();
         let to_object_frame = |v: [f32; 2]| [ct * v[0] - st * v[1], st * v[0] + ct * v[1], 0.0];
@@ -458,12 +469,7 @@ impl<'a> GtPlanner<'a> {
     /// Stand poses facing the object from each side (front first) at the given gaps.
     fn around(object: &SceneObject, gaps: &[f32]) -> Vec<Stand> {
         let (lo, hi) = object_box(object);
-        let sides: [([f32; 2], f32); 4] = [
-            ([1.0, 0.0], hi[0]),
-            ([0.0, 1.0], hi[1]),
-            ([0.0, -1.0], -lo[1]),
-            ([-1.0, 0.0], -lo[0]),
-        ];
+        let sides = faces(lo, hi);
         sides
             .iter()
             .flat_map(|&(dir, face)| {

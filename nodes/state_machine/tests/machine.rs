@@ -102,7 +102,10 @@ fn single_check() -> StateMachine<Navigator> {
 }
 
 fn machine_with(params: StateMachineParams) -> StateMachine<Navigator> {
-    let scene = scene();
+    machine_in(scene(), params)
+}
+
+fn machine_in(scene: Scene, params: StateMachineParams) -> StateMachine<Navigator> {
     let nav = Navigator::new(
         &scene,
         &NavigatorParams {
@@ -1291,15 +1294,7 @@ fn regression_closing_in_on_a_book_on_a_table_walked_onto_the_table() {
     );
     books.parent = Some(10);
     scene.objects.push(books);
-    let nav = Navigator::new(
-        &scene,
-        &NavigatorParams {
-            map_resolution: 160,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let mut m = StateMachine::new(scene, nav, StateMachineParams::default());
+    let mut m = machine_in(scene, StateMachineParams::default());
     // In front of the table's +Y edge (y = -1.2), 0.45 m out, facing -Y.
     let stand = [0.2, -0.75];
     let c = target(
