@@ -74,6 +74,9 @@ pub struct TrackedAction {
     pub object_start: Option<[f32; 3]>,
     /// Frames in a row its completion check has held.
     pub held_frames: u32,
+    /// The anchor object's placement when the action was first resolved: its stand and
+    /// facing stay there, and its targets keep that yaw (see [`TrackedAction::to_world`]).
+    pub anchor: Option<Placement>,
 }
 
 /// A key-joint target in the world frame.
@@ -144,6 +147,7 @@ impl TrackedAction {
             pressing,
             object_start: None,
             held_frames: 0,
+            anchor: None,
         })
     }
 
@@ -198,9 +202,19 @@ impl TrackedAction {
     }
 
     /// Converts the command's anchor-frame positions and directions into the world.
-    pub fn to_world(&self, scene: &Scene, feedback: &AgentFeedback) -> Result<WorldAction, String> {
+    ///
+    /// The anchor's placement is taken once, at the first conversion: the stand and facing
+    /// stay where they were then, and the targets follow the object's position but keep that
+    /// yaw. A desk lamp the approach jostled tipped over, and a stand that turned with it
+    /// swung 0.5-1 m around the side table each frame; the body chased it into the table
+    /// (livingroom_0005/touch-8 of the benchmark).
+    pub fn to_world(
+        &mut self,
+        scene: &Scene,
+        feedback: &AgentFeedback,
+    ) -> Result<WorldAction, String> {
         let c = &self.command;
-        let anchor = match non_empty(&c.anchor_object) {
+        let live = match non_empty(&c.anchor_object) {
             None => Placement {
                 position: [0.0; 3],
                 yaw: 0.0,
@@ -212,6 +226,11 @@ impl TrackedAction {
                     })?
                     .1
             }
+        };
+        let anchor = *self.anchor.get_or_insert(live);
+        let follow = Placement {
+            position: live.position,
+            yaw: anchor.yaw,
         };
         let location = c.has_location.then(|| anchor.to_world(c.location.to_f32()));
         let facing = if c.has_facing {
@@ -235,7 +254,7 @@ impl TrackedAction {
                 }
                 Ok(WorldTarget {
                     joint: t.joint as usize,
-                    position: anchor.to_world(t.position.to_f32()),
+                    position: follow.to_world(t.position.to_f32()),
                     exert_force: t.exert_force,
                     object: non_empty(&t.object).or(self.target()).map(str::to_string),
                 })

@@ -1329,3 +1329,41 @@ fn regression_closing_in_on_a_book_on_a_table_walked_onto_the_table() {
         "closed in to {goal:?}, past 0.3 m from the table's edge at y = -1.2"
     );
 }
+
+/// livingroom_0005/touch-8 of the benchmark: the approach jostled a desk lamp, it tipped
+/// over, and a stand that turned with its yaw swung 0.5-1 m around the side table each
+/// frame; the body chased it into the table. The stand and facing stay where the object
+/// was when the action was first resolved, and the hand's target follows the object's
+/// position at that yaw.
+#[test]
+fn regression_a_stand_turning_with_a_tipped_over_object_swung_round_the_table() {
+    let mut m = machine();
+    m.handle_command(touch_box());
+    let stand = [-1.0, 1.5];
+    let body = Body::standing(stand, PI / 2.0);
+    let u = m.update(&feedback(0, &body, &World::default()));
+    assert_eq!(status_of(&u, "touch").status, ActionStatus::EXECUTING);
+    assert!(near(loc(&u.command), stand, 1e-4));
+    // The box is knocked 0.1 m along +X and turned a quarter turn.
+    let (s, c) = (PI / 4.0).sin_cos();
+    let mut world = box_at([-0.9, 2.0, 0.0]);
+    world.objects[0].pose.orientation = Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: s as f64,
+        w: c as f64,
+    };
+    let u = m.update(&feedback(1, &body, &world));
+    assert!(
+        near(loc(&u.command), stand, 1e-4),
+        "the stand moved to {:?}",
+        loc(&u.command)
+    );
+    let f = &u.command.facing;
+    assert!(near([f.x as f32, f.y as f32], [0.0, 1.0], 1e-4), "facing {f:?}");
+    let t = &u.command.joint_targets[0].position;
+    assert!(
+        near([t.x as f32, t.y as f32], [-0.9, 1.85], 1e-4),
+        "the hand's target {t:?} did not follow the box at its first yaw"
+    );
+}
