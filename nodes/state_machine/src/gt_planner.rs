@@ -105,6 +105,9 @@ const BED_GAPS: [f32; 3] = [0.3, 0.45, 0.6];
 const HIPS_FROM_SEAT_EDGE: f32 = 0.25;
 /// Key joints rest this far above the surface they go onto (body thickness).
 const BODY_ABOVE_SURFACE: f32 = 0.1;
+/// Height above the floor a touch aims its hand at, where the object spans it: about a
+/// standing person's elbow, reached with neither a stretch nor a bend.
+const TOUCH_HEIGHT: f32 = 1.0;
 
 /// How far a shoulder sits beside the pelvis, left positive (the simulated body's collar
 /// and shoulder offsets); 0 for joints that are not wrists.
@@ -180,7 +183,7 @@ pub type KeyJointTarget = (Joint, [f32; 3], bool);
 ///
 /// - sit: hips near the seat's front edge, just above it;
 /// - sleep: pelvis on the mattress, head on the pillow on the agent's side;
-/// - touch: the hand on the near face at mid height, pushing;
+/// - touch: the hand on the near face nearest elbow height, pushing;
 /// - lift: both hands on the sides left and right of the agent;
 /// - watch, reach: none.
 pub fn key_joint_targets(
@@ -231,10 +234,13 @@ pub fn key_joint_targets(
             let mid = (lo[2] + hi[2]) / 2.0;
             let half = [hi[0].max(-lo[0]), hi[1].max(-lo[1])];
             if kind == InteractionType::Touch {
-                // The point of the near face at mid height.
+                // The point of the near face nearest elbow height. At mid height, a floor
+                // lamp's pole lay 0.2 m in under its shade: the body bent in towards it, its
+                // head hit the shade and it fell (livingroom_0007/touch-17).
                 let toward = [-facing[0], -facing[1]];
+                let height = (TOUCH_HEIGHT - object.placement.position[2]).clamp(lo[2], hi[2]);
                 let face =
-                    nearest_on_parts(object, [toward[0] * half[0], toward[1] * half[1], mid]);
+                    nearest_on_parts(object, [toward[0] * half[0], toward[1] * half[1], height]);
                 vec![(touch_hand(hand), face, true)]
             } else {
                 // Facing f, the agent's left is f turned +90°; each hand on the face along it.

@@ -490,3 +490,49 @@ fn regression_a_touch_stand_between_a_desk_and_the_wall_pinned_the_body() {
     assert!(to_wall >= 0.2, "the stand is {to_wall:.2} m from a wall");
     std::fs::remove_dir_all(out).ok();
 }
+
+/// livingroom_0007/touch-17 of the benchmark: the touch aimed at the floor lamp's pole at
+/// mid height, 0.2 m in under its shade; the body bent in, its head hit the shade and it
+/// fell. The hand aims at the point of the near face nearest elbow height: the shade's rim.
+#[test]
+fn regression_a_floor_lamps_pole_under_its_shade_was_the_touch_target() {
+    use bibo_core::scene::{BoxPart, Placement};
+    use bibo_state_machine::gt_planner::key_joint_targets;
+    let part = |name: &str, center: [f32; 3], size: [f32; 3]| BoxPart {
+        name: name.into(),
+        center,
+        size,
+    };
+    let lamp = SceneObject {
+        id: 1,
+        name: "floor lamp1".into(),
+        category: "floor lamp".into(),
+        placement: Placement {
+            position: [0.0; 3],
+            yaw: 0.0,
+        },
+        size: [0.42, 0.42, 1.38],
+        parts: vec![
+            part("base", [0.0, 0.0, 0.015], [0.26, 0.26, 0.03]),
+            part("pole", [0.0, 0.0, 0.56], [0.03, 0.03, 1.05]),
+            part("shade", [0.0, 0.0, 1.23], [0.42, 0.42, 0.29]),
+        ],
+        dynamic: false,
+        parent: None,
+    };
+    // Standing 0.5 m in front (+X), facing the lamp.
+    let targets = key_joint_targets(
+        InteractionType::Touch,
+        None,
+        &lamp,
+        [0.5, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+    )
+    .unwrap();
+    let (_, p, pushes) = targets[0];
+    assert!(pushes);
+    assert!(
+        p[0] > 0.2 && (1.0..1.1).contains(&p[2]),
+        "aimed at {p:?}, not the shade's near rim"
+    );
+}
