@@ -33,6 +33,9 @@ state_machine:
     distal_frames: 120             # distal done after executing this many frames
     manipulation_move_distance: 0.1  # m: manipulation done when the object moved this far ...
     manipulation_hand_distance: 0.1  # m: ... while this close to a hand
+    lift_squeeze: 0.05             # m: a two-hand lift's hands aim this far past the object's sides until both press on it ...
+    lift_raise_height: 0.4         # m: ... then their targets rise this far from the grip ...
+    lift_raise_frames: 40          # ... over this many frames; the lift is done only after them
     action_timeout_frames: 1200    # an action not done this long after it arrived failed
     replan_interval_frames: 20     # replan the path at least this often while navigating
     replan_goal_shift: 0.1         # m: replan at once when the goal moves this far

@@ -77,6 +77,8 @@ pub struct TrackedAction {
     /// The anchor object's placement when the action was first resolved: its stand and
     /// facing stay there, and its targets keep that yaw (see [`TrackedAction::to_world`]).
     pub anchor: Option<Placement>,
+    /// A two-hand lift's grip, once both hands pressed on the object ([`crate::grip`]).
+    pub grip: Option<crate::grip::Grip>,
 }
 
 /// A key-joint target in the world frame.
@@ -148,6 +150,7 @@ impl TrackedAction {
             object_start: None,
             held_frames: 0,
             anchor: None,
+            grip: None,
         })
     }
 

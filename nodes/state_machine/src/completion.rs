@@ -6,6 +6,7 @@ use bibo_core::skeleton::{contact_point, Joint};
 use crate::action::{locate, InteractionKind, TrackedAction, WorldAction};
 use crate::feedback::AgentFeedback;
 use crate::geometry::{distance3, distance_to_object};
+use crate::grip::is_two_hand_lift;
 use crate::params::StateMachineParams;
 
 /// Whether the key joint `joint` counts as on the surface of `object`: within `near` of its
@@ -53,7 +54,8 @@ fn force_on_key_joint(joint: usize, feedback: &AgentFeedback, object: Option<&st
 /// - non-contact: every key joint within `non_contact_distance` of its target;
 /// - distal: executed more than `distal_frames`;
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
-///   start and lies within `manipulation_hand_distance` of a hand.
+///   start and lies within `manipulation_hand_distance` of a hand; a two-hand lift also
+///   has finished its raise ([`crate::grip`]).
 ///
 /// A wrist is measured at its hand's centre (`bibo_core::skeleton::contact_point`).
 /// A contact or non-contact action without key joints has nothing to check and holds from
@@ -106,7 +108,13 @@ pub fn is_complete(
                 distance_to_object(object, &placement, joint(h as usize))
                     <= params.manipulation_hand_distance
             });
-            moved && in_hand
+            // A two-hand lift is done once its raise is over, not as it begins.
+            let raised = !is_two_hand_lift(action)
+                || action
+                    .grip
+                    .as_ref()
+                    .is_some_and(|g| g.rise_share(feedback.frame, params) >= 1.0);
+            moved && in_hand && raised
         }
     }
 }

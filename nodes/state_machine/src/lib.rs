@@ -18,6 +18,7 @@ pub mod action;
 pub mod completion;
 pub mod feedback;
 pub mod geometry;
+pub mod grip;
 pub mod gt_node;
 pub mod gt_planner;
 pub mod machine;

@@ -14,6 +14,7 @@ use crate::feedback::AgentFeedback;
 use crate::geometry::{
     angle_between, distance2, distance3, nearest_footprint_point, normalize2, object_center, xy,
 };
+use crate::grip::{both_hands_press, is_two_hand_lift, reaching_targets, Grip};
 use crate::merge::merge_captions;
 use crate::navigation::{navigation_step, remaining_length};
 use crate::params::StateMachineParams;
@@ -63,6 +64,9 @@ pub struct StateMachine<P: PathPlanner> {
     rejected: Vec<(String, String)>,
     path: Option<CachedPath>,
     last_command: Option<ExecutorCommand>,
+    /// The command sent last frame: what a seated or lifting body keeps once done (the
+    /// last numbered one lags up to `new_command_distance` behind a rising grip).
+    last_sent: Option<ExecutorCommand>,
     command_id: u32,
     /// The turn in place in progress (also the navigation's turn hysteresis).
     turn: Option<TurnInPlace>,
@@ -84,6 +88,7 @@ impl<P: PathPlanner> StateMachine<P> {
             rejected: Vec::new(),
             path: None,
             last_command: None,
+            last_sent: None,
             command_id: 0,
             turn: None,
             turned: false,
@@ -151,6 +156,7 @@ impl<P: PathPlanner> StateMachine<P> {
             self.turn = None;
         }
         let command = self.number(command);
+        self.last_sent = Some(command.clone());
         let status = self.status(feedback, state);
         let text = self.status_text(frame, state, &command);
         Update {
@@ -191,6 +197,17 @@ impl<P: PathPlanner> StateMachine<P> {
                         return None;
                     }
                 };
+                if a.is_executing() && a.grip.is_none() && is_two_hand_lift(a) {
+                    let pressing = a
+                        .target()
+                        .is_some_and(|name| both_hands_press(&world.targets, name, feedback, p));
+                    if pressing {
+                        a.grip = Some(Grip {
+                            frame,
+                            targets: lift_goals(a, &world, &self.scene, feedback, p),
+                        });
+                    }
+                }
                 a.held_frames = if is_complete(a, &world, &self.scene, feedback, p) {
                     a.held_frames + 1
                 } else {
@@ -444,15 +461,16 @@ impl<P: PathPlanner> StateMachine<P> {
     }
 
     /// With nothing to do: after a done sit or lie-down (the newest action, with a pelvis
-    /// target), the command it ended on, so the body stays on the seat; else standing.
+    /// target), the command it ended on, so the body stays on the seat, and after a done
+    /// two-hand lift, so the hands keep the object up; else standing.
     /// "Standing still" made a seated humanoid get up, so a sit held for the state machine's
     /// 30 frames was gone before the evaluator's own 30.
     fn rest_command(&self, agent: [f32; 2], facing: [f32; 2]) -> ExecutorCommand {
-        let seated = self
-            .actions
-            .last()
-            .is_some_and(|a| matches!(a.progress, Progress::Done { .. }) && a.targets_pelvis());
-        match &self.last_command {
+        let seated = self.actions.last().is_some_and(|a| {
+            matches!(a.progress, Progress::Done { .. })
+                && (a.targets_pelvis() || is_two_hand_lift(a))
+        });
+        match &self.last_sent {
             Some(last) if seated => last.clone(),
             _ => self.idle_command(agent, facing),
         }
@@ -543,8 +561,13 @@ impl<P: PathPlanner> StateMachine<P> {
         for &i in &chosen {
             let world = worlds[i].as_ref().expect("executing actions are resolved");
             use_ik |= self.actions[i].command.use_ik;
+            let lift = is_two_hand_lift(&self.actions[i])
+                .then(|| lift_goals(&self.actions[i], world, &self.scene, feedback, &self.params));
             for (k, t) in world.targets.iter().enumerate() {
-                let position = self.joint_goal(i, k, t, feedback);
+                let position = match &lift {
+                    Some(goals) => goals[k],
+                    None => self.joint_goal(i, k, t, feedback),
+                };
                 // Newer actions overwrite an older target of the same joint.
                 targets.retain(|o| o.joint as usize != t.joint);
                 targets.push(JointTarget {
@@ -735,4 +758,25 @@ fn hold_pelvis_over(command: &mut ExecutorCommand, at: [f32; 2], feedback: &Agen
         position: Point::from_f32([at[0], at[1], height]),
         ..Default::default()
     });
+}
+
+/// A two-hand lift's wrist goals: squeezed past the object's sides until the grip, then
+/// rising from where they were at the grip ([`crate::grip`]).
+fn lift_goals(
+    action: &TrackedAction,
+    world: &WorldAction,
+    scene: &Scene,
+    feedback: &AgentFeedback,
+    params: &StateMachineParams,
+) -> Vec<[f32; 3]> {
+    if let Some(grip) = &action.grip {
+        return grip.raised(feedback.frame, params);
+    }
+    match action
+        .target()
+        .and_then(|name| locate(scene, feedback, name))
+    {
+        Some((object, placement)) => reaching_targets(&world.targets, object, &placement, params),
+        None => world.targets.iter().map(|t| t.position).collect(),
+    }
 }

@@ -80,6 +80,13 @@ pub struct StateMachineParams {
     pub manipulation_move_distance: f32,
     /// Manipulation: ... while within this of a hand, metres.
     pub manipulation_hand_distance: f32,
+    /// Two-hand lift: the hands aim this far past the object's sides, so they press on it,
+    /// metres ([`crate::grip`]) ...
+    pub lift_squeeze: f32,
+    /// ... and once both press, their targets rise this far, metres ...
+    pub lift_raise_height: f32,
+    /// ... over this many frames; the lift is done only after them.
+    pub lift_raise_frames: u32,
     /// An action not done this many frames after it arrived has failed.
     pub action_timeout_frames: u32,
     /// Replan the path at least this often while navigating, frames.
@@ -132,6 +139,9 @@ impl Default for StateMachineParams {
             distal_frames: 120,
             manipulation_move_distance: 0.1,
             manipulation_hand_distance: 0.1,
+            lift_squeeze: 0.05,
+            lift_raise_height: 0.4,
+            lift_raise_frames: 40,
             action_timeout_frames: 1200,
             replan_interval_frames: 20,
             replan_goal_shift: 0.1,
@@ -185,6 +195,8 @@ impl StateMachineParams {
             ("new_command_distance", self.new_command_distance),
             ("new_command_speed", self.new_command_speed),
             ("replan_keep_margin", self.replan_keep_margin),
+            ("lift_squeeze", self.lift_squeeze),
+            ("lift_raise_height", self.lift_raise_height),
         ];
         for (field, value) in non_negative {
             if !(value.is_finite() && value >= 0.0) {

@@ -1034,49 +1034,163 @@ fn box_at(p: [f32; 3]) -> World {
     }
 }
 
+/// box1 at `p`, pressed by both hands with 5 N each.
+fn gripped_box_at(p: [f32; 3]) -> World {
+    World {
+        contacts: vec![
+            force(Joint::LeftWrist, "box1", 5.0),
+            force(Joint::RightWrist, "box1", 5.0),
+        ],
+        ..box_at(p)
+    }
+}
+
+/// Lifting box1 with both hands from its −Y side.
+fn lift_box() -> ActionCommand {
+    let c = at(
+        start(
+            "lift",
+            "A person lifts the box.",
+            ActionCommand::TYPE_MANIPULATION,
+            "box1",
+        ),
+        [0.0, -0.5, 0.0],
+        [0.0, 1.0, 0.0],
+    );
+    let c = target(c, Joint::LeftWrist, [0.15, 0.0, 0.15], false);
+    target(c, Joint::RightWrist, [-0.15, 0.0, 0.15], false)
+}
+
 #[test]
 fn manipulation_is_done_when_the_object_moved_while_in_hand() {
-    let lift = || {
-        let c = at(
-            start(
-                "lift",
-                "A person lifts the box.",
-                ActionCommand::TYPE_MANIPULATION,
-                "box1",
-            ),
-            [0.0, -0.5, 0.0],
-            [0.0, 1.0, 0.0],
-        );
-        let c = target(c, Joint::LeftWrist, [0.15, 0.0, 0.15], false);
-        target(c, Joint::RightWrist, [-0.15, 0.0, 0.15], false)
-    };
     let body = |hand_y: f32| {
         Body::standing([-1.0, 1.5], PI / 2.0).with(Joint::RightWrist, [-1.0, hand_y, 0.6])
     };
-    // Lifted 0.4 m with the hand at the box's side.
+    // Gripped at frame 0, raised over 40 frames, lifted 0.4 m with the hand at the box's side.
     let mut m = single_check();
-    m.handle_command(lift());
+    m.handle_command(lift_box());
     for f in 0..60 {
-        m.update(&feedback(f, &body(1.85), &box_at([-1.0, 2.0, 0.0])));
+        m.update(&feedback(f, &body(1.85), &gripped_box_at([-1.0, 2.0, 0.0])));
     }
-    let u = m.update(&feedback(60, &body(1.85), &box_at([-1.0, 2.0, 0.4])));
+    let u = m.update(&feedback(
+        60,
+        &body(1.85),
+        &gripped_box_at([-1.0, 2.0, 0.4]),
+    ));
     assert_eq!(status_of(&u, "lift").status, ActionStatus::DONE);
     // Moved as far, but the hands are 0.35 m away: someone else moved it.
     let mut m = single_check();
-    m.handle_command(lift());
+    m.handle_command(lift_box());
     for f in 0..60 {
-        m.update(&feedback(f, &body(1.5), &box_at([-1.0, 2.0, 0.0])));
+        m.update(&feedback(f, &body(1.5), &gripped_box_at([-1.0, 2.0, 0.0])));
     }
-    let u = m.update(&feedback(60, &body(1.5), &box_at([-1.0, 2.0, 0.4])));
+    let u = m.update(&feedback(60, &body(1.5), &gripped_box_at([-1.0, 2.0, 0.4])));
     assert_eq!(status_of(&u, "lift").status, ActionStatus::EXECUTING);
     // In hand but barely moved (5 cm).
     let mut m = single_check();
-    m.handle_command(lift());
+    m.handle_command(lift_box());
     for f in 0..60 {
-        m.update(&feedback(f, &body(1.85), &box_at([-1.0, 2.0, 0.0])));
+        m.update(&feedback(f, &body(1.85), &gripped_box_at([-1.0, 2.0, 0.0])));
     }
-    let u = m.update(&feedback(60, &body(1.85), &box_at([-1.0, 2.0, 0.05])));
+    let u = m.update(&feedback(
+        60,
+        &body(1.85),
+        &gripped_box_at([-1.0, 2.0, 0.05]),
+    ));
     assert_eq!(status_of(&u, "lift").status, ActionStatus::EXECUTING);
+}
+
+fn wrist_goal(u: &Update, joint: Joint) -> [f32; 3] {
+    let t = u
+        .command
+        .joint_targets
+        .iter()
+        .find(|t| t.joint == joint as u8)
+        .expect("a wrist target");
+    t.position.to_f32()
+}
+
+/// The planner's lift targets lie on the box's sides: the IK stopped the palms there, and
+/// friction had nothing to hold. Until both press on it they aim `lift_squeeze` inside.
+#[test]
+fn regression_lift_hands_stopped_on_the_sides_and_friction_had_nothing_to_hold() {
+    let mut m = machine();
+    m.handle_command(lift_box());
+    let body = Body::standing([-1.0, 1.5], PI / 2.0);
+    let u = m.update(&feedback(0, &body, &box_at([-1.0, 2.0, 0.0])));
+    assert_eq!(status_of(&u, "lift").status, ActionStatus::EXECUTING);
+    let squeeze = StateMachineParams::default().lift_squeeze;
+    // The box's frame is the world's shifted to (-1, 2): left hand at x = -1 + 0.15.
+    let l = wrist_goal(&u, Joint::LeftWrist);
+    let r = wrist_goal(&u, Joint::RightWrist);
+    assert!((l[0] - (-0.85 - squeeze)).abs() < 1e-4, "left {l:?}");
+    assert!((r[0] - (-1.15 + squeeze)).abs() < 1e-4, "right {r:?}");
+    assert!((l[2] - 0.15).abs() < 1e-4 && (l[1] - 2.0).abs() < 1e-4);
+}
+
+/// Once both hands press, the targets rise from where they were at the grip, not with the
+/// box: targets tied to a rising box would rise with it without end.
+#[test]
+fn a_gripped_lift_raises_its_targets_from_the_grip_and_is_done_after_the_raise() {
+    let p = StateMachineParams {
+        completion_hold_frames: 1,
+        ..Default::default()
+    };
+    let (raise, frames) = (p.lift_raise_height, p.lift_raise_frames);
+    let mut m = machine_with(p);
+    m.handle_command(lift_box());
+    let body = Body::standing([-1.0, 1.5], PI / 2.0)
+        .with(Joint::LeftWrist, [-0.85, 2.0, 0.3])
+        .with(Joint::RightWrist, [-1.15, 2.0, 0.3]);
+    // The action starts at frame 0; the grip is checked from the next frame on.
+    m.update(&feedback(0, &body, &gripped_box_at([-1.0, 2.0, 0.0])));
+    let u = m.update(&feedback(1, &body, &gripped_box_at([-1.0, 2.0, 0.0])));
+    let start = wrist_goal(&u, Joint::LeftWrist);
+    // Halfway through the raise, with the box already 0.3 m up.
+    let half = 1 + frames / 2;
+    let u = m.update(&feedback(half, &body, &gripped_box_at([-1.0, 2.0, 0.3])));
+    let l = wrist_goal(&u, Joint::LeftWrist);
+    assert!(
+        (l[2] - (start[2] + raise / 2.0)).abs() < 1e-4 && (l[0] - start[0]).abs() < 1e-4,
+        "halfway: {l:?} from {start:?}"
+    );
+    assert_eq!(status_of(&u, "lift").status, ActionStatus::EXECUTING);
+    // Moved 0.3 m in hand, but the raise is not over: not done before frame `frames`.
+    for f in half + 1..=frames {
+        let u = m.update(&feedback(f, &body, &gripped_box_at([-1.0, 2.0, 0.3])));
+        if f < 60 {
+            continue;
+        }
+        assert_eq!(
+            status_of(&u, "lift").status,
+            ActionStatus::EXECUTING,
+            "frame {f}"
+        );
+    }
+    // The raise is over, the box 0.4 m up between the hands.
+    let body = Body::standing([-1.0, 1.5], PI / 2.0)
+        .with(Joint::LeftWrist, [-0.9, 2.0, 0.55])
+        .with(Joint::RightWrist, [-1.1, 2.0, 0.55]);
+    let mut done = None;
+    for f in frames + 1..frames + 80 {
+        let u = m.update(&feedback(f, &body, &gripped_box_at([-1.0, 2.0, 0.4])));
+        if status_of(&u, "lift").status == ActionStatus::DONE {
+            done = Some(u);
+            break;
+        }
+    }
+    let u = done.expect("the lift was never done");
+    let l = wrist_goal(&u, Joint::LeftWrist);
+    assert!((l[2] - (start[2] + raise)).abs() < 1e-4, "after: {l:?}");
+    // With nothing left to do the hands keep the box up.
+    let u = m.update(&feedback(
+        frames + 100,
+        &body,
+        &gripped_box_at([-1.0, 2.0, 0.4]),
+    ));
+    assert_eq!(u.state, AgentState::Idle);
+    let l = wrist_goal(&u, Joint::LeftWrist);
+    assert!((l[2] - (start[2] + raise)).abs() < 1e-4, "held: {l:?}");
 }
 
 fn wave() -> ActionCommand {
@@ -1360,7 +1474,10 @@ fn regression_a_stand_turning_with_a_tipped_over_object_swung_round_the_table() 
         loc(&u.command)
     );
     let f = &u.command.facing;
-    assert!(near([f.x as f32, f.y as f32], [0.0, 1.0], 1e-4), "facing {f:?}");
+    assert!(
+        near([f.x as f32, f.y as f32], [0.0, 1.0], 1e-4),
+        "facing {f:?}"
+    );
     let t = &u.command.joint_targets[0].position;
     assert!(
         near([t.x as f32, t.y as f32], [-0.9, 1.85], 1e-4),
