@@ -6,7 +6,7 @@ use bibo_core::skeleton::{contact_point, Joint};
 use crate::action::{locate, InteractionKind, TrackedAction, WorldAction};
 use crate::feedback::AgentFeedback;
 use crate::geometry::{distance3, distance_to_object};
-use crate::grip::is_two_hand_lift;
+use crate::grip::{is_two_hand_lift, risen};
 use crate::params::StateMachineParams;
 
 /// Whether the key joint `joint` counts as on the surface of `object`: within `near` of its
@@ -54,8 +54,8 @@ fn force_on_key_joint(joint: usize, feedback: &AgentFeedback, object: Option<&st
 /// - non-contact: every key joint within `non_contact_distance` of its target;
 /// - distal: executed more than `distal_frames`;
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
-///   start and lies within `manipulation_hand_distance` of a hand; a two-hand lift also
-///   has finished its raise ([`crate::grip`]).
+///   start and lies within `manipulation_hand_distance` of a hand; a two-hand lift must
+///   have risen that far and finished its raise ([`crate::grip`]).
 ///
 /// A wrist is measured at its hand's centre (`bibo_core::skeleton::contact_point`).
 /// A contact or non-contact action without key joints has nothing to check and holds from
@@ -103,7 +103,13 @@ pub fn is_complete(
             let Some((object, placement)) = locate(scene, feedback, name) else {
                 return false;
             };
-            let moved = distance3(placement.position, start) > params.manipulation_move_distance;
+            // A two-hand lift counts the rise only: pushing a plant 0.13 m across the floor
+            // was a done lift (bedroom_0000/lift-13).
+            let moved = if is_two_hand_lift(action) {
+                risen(start, placement.position) > params.manipulation_move_distance
+            } else {
+                distance3(placement.position, start) > params.manipulation_move_distance
+            };
             let in_hand = [Joint::LeftWrist, Joint::RightWrist].iter().any(|&h| {
                 distance_to_object(object, &placement, joint(h as usize))
                     <= params.manipulation_hand_distance

@@ -1,8 +1,10 @@
 //! A two-hand lift (a manipulation action with a target for each wrist): the hands aim
-//! `lift_squeeze` past the object's sides, so that they press on it from both sides; once
+//! `lift_squeeze` past the object's sides, towards each other, so that they press on it
+//! from both sides; once
 //! both are under force from it, the grip is taken, and the targets rise from where they
 //! were by `lift_raise_height` over `lift_raise_frames`. The lift is done only once the
-//! rise is over (and the object moved with a hand on it, the paper's manipulation rule).
+//! rise is over and the object rose `manipulation_move_distance` with a hand on it (the
+//! paper's manipulation rule, upwards: a lift that only pushed the object was done).
 //!
 //! The planner's targets lie on the sides' surfaces: the IK stopped the palms there, and
 //! friction had nothing to hold. And targets tied to the object rise with it, so a raise
@@ -37,14 +39,15 @@ pub fn is_two_hand_lift(action: &TrackedAction) -> bool {
     action.kind == InteractionKind::Manipulation && has(Joint::LeftWrist) && has(Joint::RightWrist)
 }
 
-/// `target` moved `squeeze` metres across the floor towards `center`.
-pub fn squeezed(target: [f32; 3], center: [f32; 3], squeeze: f32) -> [f32; 3] {
-    let (dx, dy) = (center[0] - target[0], center[1] - target[1]);
+/// `target` moved `squeeze` metres across the floor towards `other` (the other hand's).
+pub fn squeezed(target: [f32; 3], other: [f32; 3], squeeze: f32) -> [f32; 3] {
+    let (dx, dy) = (other[0] - target[0], other[1] - target[1]);
     let length = dx.hypot(dy);
     if length < 1e-6 {
         return target;
     }
-    let step = squeeze.min(length);
+    // Never past the midpoint between the hands.
+    let step = squeeze.min(length / 2.0);
     [
         target[0] + dx / length * step,
         target[1] + dy / length * step,
@@ -52,7 +55,8 @@ pub fn squeezed(target: [f32; 3], center: [f32; 3], squeeze: f32) -> [f32; 3] {
     ]
 }
 
-/// The targets of a lift not yet gripped: squeezed past the sides of `object` at `placement`.
+/// The targets of a lift not yet gripped: each hand's moved `lift_squeeze` towards the
+/// other's, across the object; with one target, towards the object's centre.
 pub fn reaching_targets(
     targets: &[WorldTarget],
     object: &SceneObject,
@@ -62,7 +66,15 @@ pub fn reaching_targets(
     let center = object_center(object, placement);
     targets
         .iter()
-        .map(|t| squeezed(t.position, center, params.lift_squeeze))
+        .enumerate()
+        .map(|(k, t)| {
+            let other = targets
+                .iter()
+                .enumerate()
+                .find(|(j, _)| *j != k)
+                .map_or(center, |(_, o)| o.position);
+            squeezed(t.position, other, params.lift_squeeze)
+        })
         .collect()
 }
 
@@ -93,4 +105,9 @@ impl Grip {
         let since = frame.saturating_sub(self.frame) as f32;
         (since / params.lift_raise_frames.max(1) as f32).min(1.0)
     }
+}
+
+/// How far `object` rose since `start` (its position when the action started), metres.
+pub fn risen(start: [f32; 3], now: [f32; 3]) -> f32 {
+    now[2] - start[2]
 }

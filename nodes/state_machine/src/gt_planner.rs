@@ -108,6 +108,8 @@ const BODY_ABOVE_SURFACE: f32 = 0.1;
 /// Height above the floor a touch aims its hand at, where the object spans it: about a
 /// standing person's elbow, reached with neither a stretch nor a bend.
 const TOUCH_HEIGHT: f32 = 1.0;
+/// How far behind the near face a lift's hands hold the sides, metres.
+const LIFT_GRIP_INSET: f32 = 0.1;
 
 /// How far a shoulder sits beside the pelvis, left positive (the simulated body's collar
 /// and shoulder offsets); 0 for joints that are not wrists.
@@ -184,7 +186,7 @@ pub type KeyJointTarget = (Joint, [f32; 3], bool);
 /// - sit: hips near the seat's front edge, just above it;
 /// - sleep: pelvis on the mattress, head on the pillow on the agent's side;
 /// - touch: the hand on the near face nearest elbow height, pushing;
-/// - lift: both hands on the sides left and right of the agent;
+/// - lift: both hands on the sides left and right of the agent, near the front;
 /// - watch, reach: none.
 pub fn key_joint_targets(
     kind: InteractionType,
@@ -243,10 +245,23 @@ pub fn key_joint_targets(
                     nearest_on_parts(object, [toward[0] * half[0], toward[1] * half[1], height]);
                 vec![(touch_hand(hand), face, true)]
             } else {
-                // Facing f, the agent's left is f turned +90°; each hand on the face along it.
+                // Facing f, the agent's left is f turned +90°; each hand on the face along
+                // it, `LIFT_GRIP_INSET` behind the near face. At the sides' middle, the
+                // forearms met a large plant container's near face before the palms
+                // reached its sides (bedroom_0000/lift-13).
                 let left = [-facing[1], facing[0]];
+                let toward = [-facing[0], -facing[1]];
+                let depth = facing[0].abs() * half[0] + facing[1].abs() * half[1];
+                let inset = (depth - LIFT_GRIP_INSET).max(0.0);
                 let side = |s: f32| {
-                    nearest_on_parts(object, [s * left[0] * half[0], s * left[1] * half[1], mid])
+                    nearest_on_parts(
+                        object,
+                        [
+                            s * left[0] * half[0] + toward[0] * inset,
+                            s * left[1] * half[1] + toward[1] * inset,
+                            mid,
+                        ],
+                    )
                 };
                 vec![
                     (Joint::LeftWrist, side(1.0), false),

@@ -1484,3 +1484,24 @@ fn regression_a_stand_turning_with_a_tipped_over_object_swung_round_the_table() 
         "the hand's target {t:?} did not follow the box at its first yaw"
     );
 }
+
+/// bedroom_0000/lift-13 of the benchmark: the hands pushed a large plant container 0.13 m
+/// across the floor, and the lift was done. A two-hand lift counts only the rise.
+#[test]
+fn regression_a_lift_that_pushed_the_plant_across_the_floor_was_done() {
+    let mut m = single_check();
+    m.handle_command(lift_box());
+    let body = Body::standing([-1.0, 1.5], PI / 2.0)
+        .with(Joint::LeftWrist, [-0.9, 2.3, 0.15])
+        .with(Joint::RightWrist, [-1.1, 2.3, 0.15]);
+    for f in 0..120 {
+        // Pushed 0.3 m on from frame 1.
+        let y = if f == 0 { 2.0 } else { 2.3 };
+        let u = m.update(&feedback(f, &body, &gripped_box_at([-1.0, y, 0.0])));
+        assert_eq!(
+            status_of(&u, "lift").status,
+            ActionStatus::EXECUTING,
+            "frame {f}"
+        );
+    }
+}
