@@ -125,6 +125,10 @@ impl Refiner {
         }
         let mut targets = [None, None];
         let mut pelvis = None;
+        // A pelvis target on an object (a seat, a bed) owns the body's posture; one on no
+        // object only holds the body over a spot of floor (turning, closing in, a hand at
+        // work), and the body may still bend and crouch under it for a low hand target.
+        let mut seat = false;
         for (index, t) in chunk.joint_targets.iter().enumerate() {
             let arm = match t.joint as usize {
                 j if j == Joint::Pelvis as usize => None,
@@ -141,7 +145,10 @@ impl Refiner {
             }
             match arm {
                 Some(arm) => targets[arm as usize] = Some(p),
-                None => pelvis = Some(p),
+                None => {
+                    pelvis = Some(p);
+                    seat = !t.object.is_empty();
+                }
             }
         }
         for arm in Arm::BOTH {
@@ -156,7 +163,14 @@ impl Refiner {
         if let Some(p) = pelvis {
             let limits = RootLimits {
                 max_shift: self.params.pelvis_max_shift,
-                max_rise: self.params.pelvis_max_rise,
+                // A floor hold puts no ceiling on the pelvis (its height is just where the
+                // body was when it was sent); MAX, not infinity, keeps the ceiling's easing
+                // finite.
+                max_rise: if seat {
+                    self.params.pelvis_max_rise
+                } else {
+                    f32::MAX
+                },
             };
             let before = chunk
                 .start_frame
@@ -196,9 +210,9 @@ impl Refiner {
                     .filter(|_| now[arm as usize] > 0.0)
                     .map(|t| (arm, t, now[arm as usize]))
             });
-            // A pelvis target owns the body's posture (a seat); only a standing body reaches
-            // down, once, for the lower of its targets.
-            if pelvis.is_none() {
+            // A seat owns the body's posture; only a standing body reaches down, once, for
+            // the lower of its targets.
+            if !seat {
                 let lowest = blending
                     .iter()
                     .flatten()

@@ -287,3 +287,41 @@ fn a_target_within_reach_bends_nothing_but_the_arm() {
         assert_eq!(joint(&out, 39, j), joint(&input, 39, j), "{j:?}");
     }
 }
+
+/// A pelvis target on no object (the state machine's hold over where the body closed in
+/// for a touch or a lift) keeps the body there and still lets it bend and crouch for a low
+/// hand target; a seat's pelvis target owns the posture and it does not.
+#[test]
+fn a_floor_hold_keeps_the_reach_down_a_seat_does_not() {
+    let pose = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
+    let pelvis = pose[Joint::Pelvis as usize];
+    let shoulder = pose[Joint::RightShoulder as usize];
+    let target = [pelvis[0] + 0.45, shoulder[1], shoulder[2] - 0.8];
+    let held = |object: &str| {
+        let mut chunk = standing_chunk(0, 40, Some(target), true);
+        chunk.joint_targets.push(JointTarget {
+            joint: Joint::Pelvis as u8,
+            position: Point::from_f32([pelvis[0] + 0.1, pelvis[1], pelvis[2]]),
+            exert_force: false,
+            object: object.into(),
+        });
+        Refiner::new(RefineParams::default())
+            .refine(&chunk)
+            .unwrap()
+    };
+    let last = 39;
+    let hold = held("");
+    let wrist = joint(&hold, last, Joint::RightWrist);
+    assert!(
+        dist(wrist, target) < 0.01,
+        "held: wrist {wrist:?}, target {target:?}"
+    );
+    let p = joint(&hold, last, Joint::Pelvis);
+    assert!((p[0] - (pelvis[0] + 0.1)).abs() < 1e-3, "held pelvis {p:?}");
+    let seat = held("sofa1");
+    let wrist = joint(&seat, last, Joint::RightWrist);
+    assert!(
+        dist(wrist, target) > 0.2,
+        "seat: wrist {wrist:?} reached down"
+    );
+}

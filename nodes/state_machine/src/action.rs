@@ -196,6 +196,15 @@ impl TrackedAction {
         has_pelvis_target(&self.command.joint_targets)
     }
 
+    /// Whether it puts a hand somewhere (touching, lifting).
+    pub fn has_wrist_target(&self) -> bool {
+        use bibo_core::skeleton::Joint;
+        self.command.joint_targets.iter().any(|t| {
+            t.joint as usize == Joint::LeftWrist as usize
+                || t.joint as usize == Joint::RightWrist as usize
+        })
+    }
+
     /// Whether it may run while the agent navigates: distal, manipulation or object-free.
     pub fn runs_while_walking(&self) -> bool {
         matches!(

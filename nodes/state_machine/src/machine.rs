@@ -581,7 +581,7 @@ impl<P: PathPlanner> StateMachine<P> {
         let pose = pose_of.and_then(|i| worlds[i].as_ref());
         let location = pose.and_then(|w| w.location);
         let facing = pose.and_then(|w| w.facing);
-        ExecutorCommand {
+        let mut command = ExecutorCommand {
             caption,
             has_location: location.is_some(),
             location: location.map(Point::from_f32).unwrap_or_default(),
@@ -592,7 +592,19 @@ impl<P: PathPlanner> StateMachine<P> {
             joint_targets: targets,
             use_ik,
             ..Default::default()
+        };
+        // A hand at work holds the body where it closed in: the executor's motion for a
+        // touch or a lift walked on into the object (bedroom_0000/lift-13: the pelvis 5 cm
+        // from a plant container's face, the arms with no room to reach its sides).
+        let reaching = pose_of.filter(|&i| {
+            let a = &self.actions[i];
+            a.is_executing() && a.binds_agent() && !a.targets_pelvis() && a.has_wrist_target()
+        });
+        if let (Some(i), Some(at), true) = (reaching, location, self.params.reach_pelvis_hold) {
+            let approach = self.approach_location(i, xy(at), feedback);
+            hold_pelvis_over(&mut command, approach, feedback);
         }
+        command
     }
 
     /// A force contact targets the surface point until the joint (a wrist: its hand's centre)

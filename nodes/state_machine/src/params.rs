@@ -57,6 +57,10 @@ pub struct StateMachineParams {
     /// turn began, so the IK node's root refinement keeps the body there (the executor's
     /// turns wander forwards). false: location and facing only (the paper).
     pub turn_pelvis_target: bool,
+    /// An executing touch or lift holds the pelvis over where the body closed in (a pelvis
+    /// target with no object, which the IK's root refinement follows without giving up the
+    /// bend and crouch towards a low hand target).
+    pub reach_pelvis_hold: bool,
     /// A force contact retargets from the surface point to the object centre within this, metres.
     pub force_retarget_distance: f32,
     /// Completion is first checked after this many frames of execution.
@@ -129,6 +133,7 @@ impl Default for StateMachineParams {
             start_position_error: 0.2,
             approach_pelvis_target: true,
             turn_pelvis_target: true,
+            reach_pelvis_hold: true,
             force_retarget_distance: 0.1,
             completion_check_frames: 60,
             completion_hold_frames: 30,

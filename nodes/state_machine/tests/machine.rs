@@ -1505,3 +1505,40 @@ fn regression_a_lift_that_pushed_the_plant_across_the_floor_was_done() {
         );
     }
 }
+
+/// bedroom_0000/lift-13 of the benchmark: the executor's motion for a lift walked on into
+/// the plant container, the pelvis 5 cm from its face and the arms with no room to reach
+/// its sides. An executing touch or lift holds the pelvis where the body closed in, as a
+/// pelvis target on no object (a floor hold, not a seat).
+#[test]
+fn regression_the_body_walked_on_into_the_plant_it_was_to_lift() {
+    let hold = |params: StateMachineParams| {
+        let mut m = machine_with(params);
+        m.handle_command(touch_box());
+        let u = m.update(&feedback(
+            0,
+            &Body::standing([-1.0, 1.5], PI / 2.0),
+            &World::default(),
+        ));
+        assert_eq!(status_of(&u, "touch").status, ActionStatus::EXECUTING);
+        u.command
+            .joint_targets
+            .iter()
+            .find(|t| t.joint == Joint::Pelvis as u8)
+            .cloned()
+    };
+    let t = hold(StateMachineParams::default()).expect("no pelvis hold");
+    assert!(
+        t.object.is_empty(),
+        "a hold names no object: {:?}",
+        t.object
+    );
+    // Closed in to 0.3 m of the box's face at y = 1.85.
+    let p = t.position.to_f32();
+    assert!(near([p[0], p[1]], [-1.0, 1.55], 1e-3), "held at {p:?}");
+    let off = StateMachineParams {
+        reach_pelvis_hold: false,
+        ..Default::default()
+    };
+    assert!(hold(off).is_none());
+}
