@@ -266,6 +266,7 @@ pub fn parse_instruction(
     scene: &Scene,
     agent: [f32; 2],
 ) -> Result<Vec<Vec<Clause>>, String> {
+    check_length(text)?;
     let text = normalise(text);
     let mut steps: Vec<Vec<Reading>> = Vec::new();
     for step in step_texts(&text) {
@@ -363,9 +364,24 @@ pub fn parse_instruction(
     Ok(out)
 }
 
+/// Longest instruction read, in characters. The paper's longest are about 200; reading
+/// takes time quadratic in the number of clauses, and 400 KB of clauses took 5 s.
+pub const MAX_INSTRUCTION_CHARS: usize = 2000;
+
+fn check_length(text: &str) -> Result<(), String> {
+    let n = text.chars().count();
+    if n > MAX_INSTRUCTION_CHARS {
+        return Err(format!(
+            "the instruction is {n} characters long; at most {MAX_INSTRUCTION_CHARS} are read"
+        ));
+    }
+    Ok(())
+}
+
 /// Reads a clear instruction (one verb, an exact object name), as [`Clause::clear_text`]
 /// writes them.
 pub fn parse_clear(text: &str, scene: &Scene) -> Result<Clause, String> {
+    check_length(text)?;
     let text = normalise(text);
     match read_clause(&text, scene)? {
         Some(Reading {
@@ -428,6 +444,21 @@ mod tests {
             .iter()
             .map(|s| s.iter().map(|c| (c.kind, c.object.as_str())).collect())
             .collect()
+    }
+
+    #[test]
+    fn regression_long_instruction_is_refused_quickly() {
+        // Found by the instruction fuzzer: a megabyte of repeated clauses took over 2 s
+        // (the time grows with the square of the clause count).
+        let s = scene();
+        let long = "then sit on sofa1 while you grab a book from book stack1, ".repeat(2_000);
+        let started = std::time::Instant::now();
+        let err = parse_instruction(&long, &s, [0.0, 0.0]).unwrap_err();
+        assert!(started.elapsed().as_secs_f64() < 0.1);
+        assert!(err.contains("at most 2000"), "{err}");
+        assert!(parse_clear(&long, &s).unwrap_err().contains("at most 2000"));
+        let fine = "then sit on sofa1 while you grab a book from book stack1, ".repeat(30);
+        assert!(!parse_instruction(&fine, &s, [0.0, 0.0]).is_err_and(|e| e.contains("at most")));
     }
 
     #[test]

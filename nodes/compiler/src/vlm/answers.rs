@@ -12,26 +12,38 @@ pub const MAX_JOINT_DISTANCE_M: f64 = 2.0;
 
 /// Exactly one `skip()`, `start("...")` or `stop("...")` (`end(...)` reads as stop).
 pub fn plan_answer(text: &str) -> Result<PlanAnswer, FormatError> {
-    let lower = text.to_lowercase();
-    let mut found: Vec<(usize, &str, String)> = Vec::new();
+    // ASCII lower-casing keeps every byte offset of `text` valid (full Unicode lower-casing
+    // does not: 'İ' grows from 2 to 3 bytes).
+    let lower = text.to_ascii_lowercase();
+    let closes: Vec<usize> = text.match_indices(')').map(|(i, _)| i).collect();
+    // Only the first command is kept: any other makes the answer wrong, and keeping them
+    // all made a long answer of repeated "stop('" cost memory quadratic in its length.
+    let mut found: Option<(&str, String)> = None;
+    let mut count = 0;
     for word in ["skip(", "start(", "stop(", "end("] {
         for (i, _) in lower.match_indices(word) {
             if i > 0 && lower.as_bytes()[i - 1].is_ascii_alphanumeric() {
                 continue; // "restart(", "append(" ...
             }
             let open = i + word.len();
-            let close = text[open..].find(')').map(|c| c + open).ok_or_else(|| {
-                FormatError::new(format!("'{}' has no closing ')'", &text[i..open]))
-            })?;
-            let arg = text[open..close]
-                .trim()
-                .trim_matches(['"', '\'', '`'])
-                .trim();
-            found.push((i, word, arg.to_string()));
+            let close = closes
+                .get(closes.partition_point(|&c| c < open))
+                .copied()
+                .ok_or_else(|| {
+                    FormatError::new(format!("'{}' has no closing ')'", &text[i..open]))
+                })?;
+            count += 1;
+            if found.is_none() {
+                let arg = text[open..close]
+                    .trim()
+                    .trim_matches(['"', '\'', '`'])
+                    .trim();
+                found = Some((word, arg.to_string()));
+            }
         }
     }
-    let [(_, word, arg)] = found.as_slice() else {
-        return Err(FormatError::new(match found.len() {
+    let (Some((word, arg)), 1) = (&found, count) else {
+        return Err(FormatError::new(match count {
             0 => "no skip(), start(\"...\") or stop(\"...\") command".to_string(),
             n => format!("{n} commands given, exactly one is allowed"),
         }));
@@ -285,6 +297,22 @@ mod tests {
             .contains("2 commands"));
         assert!(plan_answer("restart(\"x\")").is_err());
         assert!(plan_answer("start(\"x\"").is_err());
+    }
+
+    #[test]
+    fn regression_plan_answer_non_ascii_and_repeated_commands() {
+        // Found by the vlm_answer fuzzer: Unicode lower-casing moved the byte offsets
+        // ('İ' and 'ẞ' change length), so slicing the answer panicked.
+        assert!(plan_answer("İ stop(").is_err());
+        assert!(plan_answer("ẞstart(").is_err());
+        assert_eq!(
+            plan_answer("İẞ: START(\"Sitting on sofa1.\")"),
+            Ok(PlanAnswer::Start("Sitting on sofa1.".into()))
+        );
+        // A 230 KB answer of repeated "stop('" kept every command's text: gigabytes.
+        let long = format!("{})", "stop('".repeat(40_000));
+        let err = plan_answer(&long).unwrap_err().0;
+        assert!(err.contains("40000 commands"), "{err}");
     }
 
     #[test]
