@@ -150,6 +150,24 @@ impl Plausible {
     }
 }
 
+/// The object a chunk asks both hands onto, pushing neither (a lift): its left and right
+/// wrist targets name the same object. The request holds from the chunk's acceptance,
+/// a few frames before its first frame runs.
+fn grasp_request(chunk: &MotionChunk) -> Option<String> {
+    let on = |joint: Joint| {
+        chunk
+            .joint_targets
+            .iter()
+            .find(|t| t.joint as usize == joint as usize && !t.exert_force)
+            .map(|t| t.object.as_str())
+            .filter(|o| !o.is_empty())
+    };
+    match (on(Joint::LeftWrist), on(Joint::RightWrist)) {
+        (Some(l), Some(r)) if l == r => Some(l.to_string()),
+        _ => None,
+    }
+}
+
 /// A world plus the reference frames waiting to be executed.
 pub struct Bridge {
     world: World,
@@ -231,6 +249,7 @@ impl Bridge {
                 ),
             ));
         }
+        self.world.request_grasp(grasp_request(chunk).as_deref());
         let stale = (self.next_frame.saturating_sub(start) as usize).min(frames.len());
         let keep = start.saturating_sub(self.next_frame) as usize;
         let replaced = self.pending.len() - keep.min(self.pending.len());
@@ -443,5 +462,38 @@ mod tests {
         // Held at the last reference (x = 0.1), not pulled back to the start.
         let pelvis = fb.joints[Joint::Pelvis as usize];
         assert!((pelvis[0] - 0.1).abs() < 0.03, "{pelvis:?}");
+    }
+
+    #[test]
+    fn only_a_chunk_with_both_wrists_sent_onto_one_object_without_pushing_asks_for_a_grasp() {
+        use bibo_msgs::JointTarget;
+        let target = |joint: Joint, object: &str, exert_force: bool| JointTarget {
+            joint: joint as u8,
+            object: object.into(),
+            exert_force,
+            ..Default::default()
+        };
+        let chunk = |targets: Vec<JointTarget>| MotionChunk {
+            joint_targets: targets,
+            ..Default::default()
+        };
+        let lift = chunk(vec![
+            target(Joint::LeftWrist, "box1", false),
+            target(Joint::RightWrist, "box1", false),
+            target(Joint::Pelvis, "", false),
+        ]);
+        assert_eq!(grasp_request(&lift).as_deref(), Some("box1"));
+        let touch = chunk(vec![target(Joint::RightWrist, "box1", true)]);
+        assert_eq!(grasp_request(&touch), None);
+        let apart = chunk(vec![
+            target(Joint::LeftWrist, "box1", false),
+            target(Joint::RightWrist, "box2", false),
+        ]);
+        assert_eq!(grasp_request(&apart), None);
+        let pushing = chunk(vec![
+            target(Joint::LeftWrist, "box1", true),
+            target(Joint::RightWrist, "box1", true),
+        ]);
+        assert_eq!(grasp_request(&pushing), None);
     }
 }

@@ -47,6 +47,10 @@ pub struct SimConfig {
     pub dynamic_density: f32,
     /// Friction coefficient of every collider.
     pub friction: f32,
+    /// A two-hand grasp constraint ([`crate::world`]): while the reference asks both hands
+    /// onto one dynamic object, both touch it from opposing sides and it is within reach,
+    /// fixed joints hold it to the hands; off: friction alone.
+    pub grasp: bool,
     /// Fall flag: the pelvis is this much lower than the reference's, metres.
     pub fall_height_drop: f32,
     /// Fall flag: the torso tilts this much more than the reference's, radians.
@@ -90,6 +94,7 @@ impl Default for SimConfig {
             },
             dynamic_density: 50.0,
             friction: 0.9,
+            grasp: true,
             fall_height_drop: 0.3,
             fall_extra_tilt: 0.8,
             start: StartPose {

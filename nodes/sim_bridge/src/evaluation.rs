@@ -89,6 +89,7 @@ mod tests {
             contacts,
             objects,
             held: Vec::new(),
+            grasped: None,
             pelvis_height: 1.0,
             torso_tilt: 0.0,
             fallen: false,

@@ -51,6 +51,9 @@ pub struct Feedback {
     pub objects: Vec<ObjectPose>,
     /// Objects held: touched by both hands, or touched by a hand and resting on nothing else.
     pub held: Vec<String>,
+    /// The object the grasp constraint holds to both hands, if one is in force
+    /// ([`crate::grasp`]; it is also in `held`).
+    pub grasped: Option<String>,
     /// Pelvis joint height above the floor, metres.
     pub pelvis_height: f32,
     /// Angle between the torso (pelvis → neck) and world up, radians.

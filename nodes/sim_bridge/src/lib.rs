@@ -24,6 +24,7 @@ pub mod convert;
 pub mod error;
 pub mod evaluation;
 pub mod feedback;
+pub mod grasp;
 mod humanoid;
 pub mod markers;
 pub mod node;

@@ -52,6 +52,8 @@ pub struct SimBridgeParams {
     pub friction: f32,
     /// Density of dynamic objects, kg/m³.
     pub dynamic_density: f32,
+    /// Two-hand grasp constraint on (see `SimConfig::grasp`).
+    pub grasp: bool,
     /// Fall flag: pelvis this far below the reference's, metres.
     pub fall_height_drop: f32,
     /// Fall flag: torso tilted this much more than the reference's, radians.
@@ -72,6 +74,7 @@ impl Default for SimBridgeParams {
             solver_iterations: sim.solver_iterations,
             friction: sim.friction,
             dynamic_density: sim.dynamic_density,
+            grasp: sim.grasp,
             fall_height_drop: sim.fall_height_drop,
             fall_extra_tilt: sim.fall_extra_tilt,
             answer_timeout: 5.0,
@@ -103,6 +106,7 @@ impl SimBridgeParams {
             solver_iterations: self.solver_iterations,
             friction: self.friction,
             dynamic_density: self.dynamic_density,
+            grasp: self.grasp,
             fall_height_drop: self.fall_height_drop,
             fall_extra_tilt: self.fall_extra_tilt,
             start,

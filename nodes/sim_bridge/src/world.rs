@@ -13,6 +13,7 @@ use crate::body::{link_of_joint, rest_offset, LINKS};
 use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::feedback::{BodyPose, Contact, Feedback, ObjectPose};
+use crate::grasp::{opposing, Grasp};
 use crate::humanoid::{Humanoid, Target};
 use crate::poses::standing_frame;
 use crate::retarget::{retarget_grounded, JointPositions, LinkPose};
@@ -82,7 +83,13 @@ pub struct World {
     /// The link pose of the last reference frame tracked.
     previous: LinkPose,
     frame: u64,
+    /// The dynamic object the reference motion asks both hands onto ([`crate::grasp`]).
+    grasp_request: Option<usize>,
+    grasp: Option<Grasp>,
 }
+
+/// The smallest horizontal contact force on each palm, newtons, for a grasp to engage.
+const GRASP_MIN_FORCE: f32 = 1.0;
 
 impl World {
     /// Builds the scene (floor, walls, static furniture, dynamic objects) and puts the
@@ -121,7 +128,66 @@ impl World {
             objects,
             previous: pose,
             frame: 0,
+            grasp_request: None,
+            grasp: None,
         })
+    }
+
+    /// Which dynamic object the reference motion now asks both hands onto, if any: a grasp
+    /// of it may engage, and any other grasp lets go ([`crate::grasp`]). An unknown or
+    /// static object's name asks for nothing.
+    pub fn request_grasp(&mut self, object: Option<&str>) {
+        self.grasp_request = object.and_then(|name| {
+            self.objects
+                .iter()
+                .position(|o| o.dynamic && o.name == name)
+        });
+    }
+
+    /// The object held by the grasp constraint, if one is in force.
+    pub fn grasped(&self) -> Option<&str> {
+        self.grasp.map(|g| self.objects[g.object].name.as_str())
+    }
+
+    /// Lets go of a grasp no longer asked for; engages the asked-for one once both arms
+    /// (hand or forearm) squeeze its object from opposing sides (`forces`: this frame's
+    /// summed contacts).
+    fn update_grasp(&mut self, forces: &BTreeMap<(usize, Owner), ContactSum>) {
+        if let Some(g) = self.grasp {
+            if self.grasp_request == Some(g.object) && self.config.grasp {
+                return;
+            }
+            g.release(&mut self.physics);
+            self.grasp = None;
+        }
+        let Some(object) = self.grasp_request.filter(|_| self.config.grasp) else {
+            return;
+        };
+        let palm = |part: &str| self.humanoid.colliders.iter().position(|c| c.part == part);
+        let (Some(left), Some(right)) = (palm("left_hand"), palm("right_hand")) else {
+            return;
+        };
+        // A lifted box or plant is squeezed between the forearms as much as the palms.
+        let n = self.config.substeps as f32;
+        let arm_force = |side: &str| {
+            let parts = [format!("{side}_hand"), format!("{side}_forearm")];
+            self.humanoid
+                .colliders
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| parts.iter().any(|p| p == c.part))
+                .filter_map(|(i, _)| forces.get(&(i, Owner::Object(object))))
+                .fold(Vec3::ZERO, |sum, s| sum + s.force / n)
+        };
+        if !opposing(arm_force("left"), arm_force("right"), GRASP_MIN_FORCE) {
+            return;
+        }
+        let palms = [
+            self.humanoid.colliders[left].handle,
+            self.humanoid.colliders[right].handle,
+        ];
+        let body = self.objects[object].body;
+        self.grasp = Grasp::engage(&mut self.physics, object, body, palms);
     }
 
     /// Moves the humanoid to a reference frame at rest, so the next frames track from there.
@@ -148,6 +214,7 @@ impl World {
             self.accumulate_contacts(&mut forces);
         }
         self.previous = next;
+        self.update_grasp(&forces);
         let feedback = self.feedback(&forces, reference)?;
         self.frame += 1;
         Ok(feedback)
@@ -266,7 +333,7 @@ impl World {
             .collect();
         let hand_touches =
             |hand: &str, name: &str| contacts.iter().any(|c| c.part == hand && c.object == name);
-        let held = self
+        let mut held: Vec<String> = self
             .objects
             .iter()
             .filter(|o| o.dynamic)
@@ -277,6 +344,11 @@ impl World {
             })
             .map(|o| o.name.clone())
             .collect();
+        if let Some(name) = self.grasped() {
+            if !held.iter().any(|h| h == name) {
+                held.push(name.to_string());
+            }
+        }
         let objects = self
             .objects
             .iter()
@@ -299,6 +371,7 @@ impl World {
             contacts,
             objects,
             held,
+            grasped: self.grasped().map(str::to_string),
             pelvis_height,
             torso_tilt,
             fallen,

@@ -44,6 +44,17 @@ fn world_of(o: &SceneObject, local: [f32; 3]) -> [f32; 3] {
 }
 
 fn simulate(scene: &Scene, start: [f32; 2], yaw: f32, motion: &[JointPositions]) -> Vec<Feedback> {
+    simulate_grasping(scene, start, yaw, motion, None)
+}
+
+/// Steps `motion`, asking both hands onto `grasp` (object name, until frame index) if given.
+fn simulate_grasping(
+    scene: &Scene,
+    start: [f32; 2],
+    yaw: f32,
+    motion: &[JointPositions],
+    grasp: Option<(&str, usize)>,
+) -> Vec<Feedback> {
     let config = SimConfig {
         start: StartPose {
             position: start,
@@ -52,7 +63,14 @@ fn simulate(scene: &Scene, start: [f32; 2], yaw: f32, motion: &[JointPositions])
         ..SimConfig::default()
     };
     let mut world = World::from_scene(scene, &config).expect("scene builds");
-    let feedback = world.step_motion(motion).expect("steps");
+    let feedback: Vec<Feedback> = motion
+        .iter()
+        .enumerate()
+        .map(|(i, frame)| {
+            world.request_grasp(grasp.filter(|(_, until)| i < *until).map(|(o, _)| o));
+            world.step_frame(frame).expect("steps")
+        })
+        .collect();
     assert!(feedback.iter().all(|f| !f.fallen), "the humanoid fell");
     feedback
 }
@@ -250,6 +268,18 @@ const LIFT_PLANT: &str = r#"{"prompt": "Pick up the plant by the wall", "mission
 /// the hands (4 cm in from each side), then raises the hands by `rise` while straightening
 /// up the fraction `straighten` (0: stay bent, 1: stand) of the way.
 fn plant_lift_episode(scene: &Scene, rise: f32, straighten: f32) -> Vec<Feedback> {
+    let (motion, feet, yaw) = plant_lift_motion(scene, rise, straighten, -0.04);
+    simulate(scene, feet, yaw, &motion)
+}
+
+/// The motion of [`plant_lift_episode`], the hands closing to `close` off the plant box's
+/// sides (negative: in), and where it starts (feet, yaw).
+fn plant_lift_motion(
+    scene: &Scene,
+    rise: f32,
+    straighten: f32,
+    close: f32,
+) -> (Vec<JointPositions>, [f32; 2], f32) {
     let plant = object(scene, "large plant container1");
     let body = plant
         .part("plant")
@@ -275,13 +305,13 @@ fn plant_lift_episode(scene: &Scene, rise: f32, straighten: f32) -> Vec<Feedback
         reach(&l, Side::Right, at(right), [right[0], right[1], -1.0])
     };
     let open = grip(&bent, 0.1, 0.0);
-    let closed = grip(&bent, -0.04, 0.0);
-    let lifted = grip(&blend(&bent, &standing, straighten), -0.04, rise);
+    let closed = grip(&bent, close, 0.0);
+    let lifted = grip(&blend(&bent, &standing, straighten), close, rise);
     let mut motion = transition(&standing, &open, 30);
     motion.extend(transition(&open, &closed, 10));
     motion.extend(transition(&closed, &lifted, 30));
     motion.extend(std::iter::repeat_n(lifted, 40));
-    simulate(scene, feet, yaw, &motion)
+    (motion, feet, yaw)
 }
 
 fn plant_height(feedback: &Feedback) -> f32 {
@@ -310,4 +340,32 @@ fn lifting_the_plant_only_a_tenth_of_a_metre_fails_lift() {
     let report = judge(LIFT_PLANT, &scene, &feedback);
     assert!(report.reached, "{report:?}");
     assert!(!report.success, "{report:?}");
+}
+
+/// The grasp constraint (`bibo_sim::grasp`): arms touching the plant box's sides (1 cm in)
+/// and asked onto it engage the grasp, which raises it over 0.25 m and holds it 2 s; asked
+/// no longer, it lets go. Never asked, it never engages.
+#[test]
+fn a_grasp_asked_for_holds_the_plant_up_two_seconds_and_lets_go_when_no_longer_asked() {
+    let scene = living_room();
+    let name = "large plant container1";
+    let (mut motion, feet, yaw) = plant_lift_motion(&scene, 0.45, 1.0, -0.01);
+    let held_until = motion.len();
+    let last = *motion.last().unwrap();
+    motion.extend(std::iter::repeat_n(last, 60));
+    let start = |f: &[Feedback]| plant_height(&f[0]);
+    // Not asked for: no grasp, whatever the hands touch.
+    let loose = simulate_grasping(&scene, feet, yaw, &motion, None);
+    assert!(loose.iter().all(|f| f.grasped.is_none()));
+    // Asked for: engaged, up, held for the last 40 frames (2 s) of the request.
+    let gripped = simulate_grasping(&scene, feet, yaw, &motion, Some((name, held_until)));
+    for f in &gripped[held_until - 40..held_until] {
+        assert_eq!(f.grasped.as_deref(), Some(name), "frame {}", f.frame);
+        let rose = plant_height(f) - start(&gripped);
+        assert!(rose > 0.25, "frame {}: {rose} m up", f.frame);
+    }
+    let report = judge(LIFT_PLANT, &scene, &gripped[..held_until]);
+    assert!(report.success, "{report:?}");
+    // Asked no longer: let go (the squeezing forearms still hold it by friction).
+    assert!(gripped[held_until..].iter().all(|f| f.grasped.is_none()));
 }
