@@ -99,6 +99,7 @@ fn sections_for(
         path: path.to_path_buf(),
         why,
     };
+    check_nesting(text).map_err(format)?;
     let doc: Value = serde_yaml::from_str(text).map_err(|e| format(e.to_string()))?;
     let top = match doc {
         Value::Mapping(m) => m,
@@ -134,6 +135,57 @@ fn sections_for(
         }
     }
     Ok(out)
+}
+
+/// Deepest `{...}` / `[...]` nesting a YAML text may have: serde_yaml refuses deeper
+/// documents anyway (its recursion limit is 128), but only after the scanner, which takes
+/// time quadratic in the depth of nested flow mappings (a 300 KB `{a: {a: ...` takes
+/// seconds per read).
+pub const MAX_YAML_NESTING: usize = 128;
+
+/// Refuses YAML text whose flow collections (`{`, `[` outside quotes and comments) nest
+/// deeper than [`MAX_YAML_NESTING`], naming the line, before it reaches the YAML parser.
+pub fn check_nesting(text: &str) -> Result<(), String> {
+    let (mut depth, mut line) = (0usize, 1usize);
+    let mut quote: Option<char> = None;
+    let (mut comment, mut escaped, mut prev) = (false, false, '\n');
+    for c in text.chars() {
+        if c == '\n' {
+            line += 1;
+            comment = false;
+        } else if comment {
+        } else if let Some(q) = quote {
+            if escaped {
+                escaped = false;
+            } else if q == '"' && c == '\\' {
+                escaped = true;
+            } else if c == q {
+                quote = None;
+            }
+        } else {
+            match c {
+                '#' if prev.is_whitespace() => comment = true,
+                // A quote opens a scalar only where one may start (not `it's`).
+                '"' | '\''
+                    if prev.is_whitespace() || matches!(prev, ':' | '[' | '{' | ',' | '-') =>
+                {
+                    quote = Some(c)
+                }
+                '{' | '[' => {
+                    depth += 1;
+                    if depth > MAX_YAML_NESTING {
+                        return Err(format!(
+                            "line {line}: '{{'/'[' nested deeper than {MAX_YAML_NESTING} levels"
+                        ));
+                    }
+                }
+                '}' | ']' => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+        }
+        prev = c;
+    }
+    Ok(())
 }
 
 /// Deep-merges `from` into `into`: nested mappings merge, everything else replaces.
@@ -186,6 +238,36 @@ mod tests {
     struct Nested {
         a: i64,
         b: i64,
+    }
+
+    #[test]
+    fn regression_deep_flow_nesting_is_refused_quickly() {
+        // Found by the params_yaml fuzzer: 14,000 nested `{a: ` took 1 s per read (6.5 s
+        // for a node's start), and the time grows with the square of the depth.
+        let text = format!("n:\n  ros__parameters:\n    x: {}\n", "{a: ".repeat(14_000));
+        let args = NodeArgs {
+            params_files: vec![file(&text)],
+            ..NodeArgs::default()
+        };
+        let started = std::time::Instant::now();
+        let err = Params::load("n", "/n", &args).unwrap_err().to_string();
+        assert!(started.elapsed().as_secs_f64() < 0.5);
+        assert!(
+            err.contains("line 3") && err.contains("nested deeper than 128"),
+            "{err}"
+        );
+        // Brackets in quotes and comments do not count; ordinary nesting passes.
+        let fine = format!(
+            "n:\n  ros__parameters:\n    s: '{}'\n    t: \"[[\\\"\"  # {}\n    l: [[1, 2], {{a: [3]}}]\n",
+            "{".repeat(300),
+            "[".repeat(300)
+        );
+        assert!(check_nesting(&fine).is_ok());
+        let args = NodeArgs {
+            params_files: vec![file(&fine)],
+            ..NodeArgs::default()
+        };
+        assert!(Params::load("n", "/n", &args).is_ok());
     }
 
     fn file(text: &str) -> PathBuf {

@@ -69,6 +69,8 @@ impl LaunchFile {
             why,
         };
         let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot read: {e}")))?;
+        bibo_runtime::params::check_nesting(&text)
+            .map_err(|e| err(format!("not valid YAML: {e}")))?;
         let doc: Value =
             serde_yaml::from_str(&text).map_err(|e| err(format!("not valid YAML: {e}")))?;
         let entries = doc
@@ -221,6 +223,9 @@ fn parse_node(node: &Value, subst: &Substitutions) -> Result<NodeDecl, String> {
 /// A launch parameter's text as a value: numbers, bools and `[...]` lists are read as YAML,
 /// anything else stays text (so "done:" is not mistaken for a mapping).
 fn param_value(text: String) -> Value {
+    if bibo_runtime::params::check_nesting(&text).is_err() {
+        return Value::String(text);
+    }
     match serde_yaml::from_str::<Value>(&text) {
         Ok(v @ (Value::Bool(_) | Value::Number(_))) => v,
         Ok(v @ Value::Sequence(_)) if text.trim_start().starts_with('[') => v,
@@ -260,6 +265,22 @@ mod tests {
         let p = dir.join(format!("t{}.launch.yaml", text.len()));
         std::fs::write(&p, text).unwrap();
         p
+    }
+
+    #[test]
+    fn regression_deep_flow_nesting_is_refused_quickly() {
+        // Found by the launch_yaml fuzzer: 28,000 nested `{a: ` took 4.5 s per read, and the
+        // time grows with the square of the depth.
+        let p = write(&format!("launch:\n- {}\n", "{a: ".repeat(28_000)));
+        let started = std::time::Instant::now();
+        let err = LaunchFile::load(&p, &BTreeMap::new())
+            .unwrap_err()
+            .to_string();
+        assert!(started.elapsed().as_secs_f64() < 0.5);
+        assert!(
+            err.contains("line 2") && err.contains("nested deeper than 128"),
+            "{err}"
+        );
     }
 
     #[test]
