@@ -262,6 +262,7 @@ impl BagReader {
             let bytes =
                 std::fs::read(&path).map_err(|e| BagError::Io(path.clone(), e.to_string()))?;
             verify_crcs(&path, &bytes)?;
+            check_string_lengths(&path, &bytes)?;
             let mut options = mcap::read::Options::ValidateChunkCrcs.into();
             let whole = if is_closed(&bytes) || !self.unfinished {
                 &bytes[..]
@@ -400,6 +401,122 @@ pub fn verify_crcs(path: &Path, bytes: &[u8]) -> Result<(), BagError> {
     Ok(())
 }
 
+/// Checks that every length-prefixed string of the MCAP records that have them (at the top
+/// level and inside uncompressed chunks) fits in its record. The `mcap` crate reserves a
+/// string's stated length (up to 4 GiB) before reading it, so one corrupt length in a
+/// small file is a huge allocation, an abort where memory is short. Other structural
+/// damage is left to the MCAP reader, which reports it.
+pub fn check_string_lengths(path: &Path, bytes: &[u8]) -> Result<(), BagError> {
+    let magic = mcap::MAGIC;
+    if bytes.len() < magic.len() || bytes[..magic.len()] != *magic {
+        return Ok(());
+    }
+    check_records(bytes, magic.len(), 0).map_err(|(offset, record)| {
+        BagError::Mcap(
+            path.to_path_buf(),
+            format!(
+                "{record} record at byte offset {offset}: a string's length runs past the \
+                 end of the record"
+            ),
+        )
+    })
+}
+
+/// Walks the records of `bytes` from `pos` (`base`: the offset of `bytes` in the file);
+/// the first record with a string that does not fit, as (file offset, record name).
+fn check_records(bytes: &[u8], mut pos: usize, base: usize) -> Result<(), (usize, &'static str)> {
+    while let (Some(&op), Some(len)) = (bytes.get(pos), bytes.get(pos + 1..pos + 9)) {
+        let len = u64::from_le_bytes(len.try_into().expect("8 bytes"));
+        let body_start = pos + 9;
+        let Some(body) = usize::try_from(len)
+            .ok()
+            .and_then(|l| bytes.get(body_start..body_start.checked_add(l)?))
+        else {
+            return Ok(());
+        };
+        let mut c = Fields { body, at: 0 };
+        let fits = match op {
+            0x01 => c.string() && c.string(),              // header
+            0x03 => c.skip(2) && c.string() && c.string(), // schema
+            0x04 => c.skip(4) && c.string() && c.string() && c.string_map(), // channel
+            0x06 => {
+                // chunk: its records too, when they are stored uncompressed
+                let fits = c.skip(28) && c.string();
+                let compressed = c.at != 32;
+                if fits && !compressed && c.skip(8) {
+                    check_records(&body[c.at..], 0, base + body_start + c.at)?;
+                }
+                fits
+            }
+            0x08 => c.skip(32) && c.bytes_u32() && c.skip(8) && c.string(), // chunk index
+            0x09 => c.skip(16) && c.string() && c.string(),                 // attachment
+            0x0A => c.skip(40) && c.string() && c.string(),                 // attachment index
+            0x0C => c.string() && c.string_map(),                           // metadata
+            0x0D => c.skip(16) && c.string(),                               // metadata index
+            _ => true,
+        };
+        if !fits {
+            let name = match op {
+                0x01 => "Header",
+                0x03 => "Schema",
+                0x04 => "Channel",
+                0x06 => "Chunk",
+                0x08 => "Chunk index",
+                0x09 => "Attachment",
+                0x0A => "Attachment index",
+                0x0C => "Metadata",
+                _ => "Metadata index",
+            };
+            return Err((base + pos, name));
+        }
+        pos = body_start + body.len();
+    }
+    Ok(())
+}
+
+/// A cursor over a record's body; each step says whether the field fit.
+struct Fields<'a> {
+    body: &'a [u8],
+    at: usize,
+}
+
+impl Fields<'_> {
+    fn skip(&mut self, n: usize) -> bool {
+        self.at += n;
+        self.at <= self.body.len()
+    }
+
+    fn u32(&mut self) -> Option<usize> {
+        let v = self.body.get(self.at..self.at + 4)?;
+        self.at += 4;
+        Some(u32::from_le_bytes(v.try_into().expect("4 bytes")) as usize)
+    }
+
+    /// A u32 length and that many bytes (a string, or a map given by its byte length).
+    fn bytes_u32(&mut self) -> bool {
+        self.u32().is_some_and(|n| self.skip(n))
+    }
+
+    fn string(&mut self) -> bool {
+        self.bytes_u32()
+    }
+
+    /// A map of strings to strings: its byte length, then key and value strings within it.
+    fn string_map(&mut self) -> bool {
+        let Some(n) = self.u32() else { return false };
+        let end = self.at + n;
+        if end > self.body.len() {
+            return false;
+        }
+        while self.at < end {
+            if !(self.string() && self.string()) || self.at > end {
+                return false;
+            }
+        }
+        true
+    }
+}
+
 /// CRC-32 (IEEE 802.3, the polynomial MCAP uses), table-driven.
 fn crc32(bytes: &[u8]) -> u32 {
     static TABLE: std::sync::OnceLock<[u32; 256]> = std::sync::OnceLock::new();
@@ -426,6 +543,43 @@ fn crc32(bytes: &[u8]) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn regression_huge_string_length_is_an_error_not_an_allocation() {
+        // Found by the mcap fuzzer: one flipped byte in a channel's topic length made the
+        // mcap crate reserve 1.9 GB for a 66 KB bag.
+        let record = |op: u8, body: &[u8]| {
+            let mut r = vec![op];
+            r.extend_from_slice(&(body.len() as u64).to_le_bytes());
+            r.extend_from_slice(body);
+            r
+        };
+        let string = |s: &str| [&(s.len() as u32).to_le_bytes()[..], s.as_bytes()].concat();
+        let header = record(0x01, &[string("ros2"), string("bibo")].concat());
+        let mut channel = vec![1, 0, 1, 0];
+        channel.extend_from_slice(&0x7554_0000u32.to_le_bytes());
+        channel.extend_from_slice(b"/motion/raw");
+        let bytes = [&mcap::MAGIC[..], &header, &record(0x04, &channel)].concat();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bag_0.mcap");
+        let err = check_string_lengths(&path, &bytes).unwrap_err().to_string();
+        let at = mcap::MAGIC.len() + header.len();
+        assert!(
+            err.contains(&format!("Channel record at byte offset {at}"))
+                && err.contains("bag_0.mcap"),
+            "{err}"
+        );
+        // The same bytes as a bag whose recorder was killed: an error, not an abort.
+        std::fs::write(&path, &bytes).unwrap();
+        let Err(err) = BagReader::open(dir.path()) else {
+            panic!("a channel whose topic runs past its record was read");
+        };
+        let err = err.to_string();
+        assert!(err.contains("Channel record"), "{err}");
+        // A well-formed file passes.
+        let fine = [&mcap::MAGIC[..], &header].concat();
+        assert!(check_string_lengths(&path, &fine).is_ok());
+    }
 
     #[test]
     fn crc32_matches_the_standard_check_value() {
