@@ -145,7 +145,7 @@ impl Default for StateMachineParams {
             manipulation_move_distance: 0.1,
             manipulation_hand_distance: 0.1,
             lift_squeeze: 0.05,
-            lift_raise_height: 0.4,
+            lift_raise_height: 0.6,
             lift_raise_frames: 40,
             action_timeout_frames: 1200,
             replan_interval_frames: 20,
