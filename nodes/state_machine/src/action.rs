@@ -68,7 +68,10 @@ pub struct TrackedAction {
     pub received_frame: Option<u32>,
     /// Its progress.
     pub progress: Progress,
-    /// Per joint target: a force contact that reached the surface now targets the centre.
+    /// Per joint target: a force contact that reached its approach point now targets the
+    /// surface point ...
+    pub approached: Vec<bool>,
+    /// ... and one that reached the surface now targets the centre.
     pub pressing: Vec<bool>,
     /// Position of the target object when execution started (manipulation).
     pub object_start: Option<[f32; 3]>,
@@ -146,6 +149,7 @@ impl TrackedAction {
             kind,
             received_frame: None,
             progress: Progress::Pending,
+            approached: pressing.clone(),
             pressing,
             object_start: None,
             held_frames: 0,

@@ -607,8 +607,13 @@ impl<P: PathPlanner> StateMachine<P> {
         command
     }
 
-    /// A force contact targets the surface point until the joint (a wrist: its hand's centre)
-    /// is within `force_retarget_distance` of it, then the object's centre (to press on it).
+    /// A force contact first targets an approach point `force_approach_offset` out from
+    /// the surface point (away from the object's centre), until the joint (a wrist: its
+    /// hand's centre) is within `force_retarget_distance` of it or `completion_check_frames`
+    /// have passed; then the surface point, until it is that close to it; then the
+    /// object's centre (to press on it). Sent straight to a plant on a bookshelf board at
+    /// 1.48 m, the arm rose into the board below and stuck under its edge for the whole
+    /// action (livingroom_0005/touch-14).
     fn joint_goal(
         &mut self,
         action: usize,
@@ -626,19 +631,29 @@ impl<P: PathPlanner> StateMachine<P> {
         else {
             return t.position;
         };
+        let center = object_center(object, &placement);
+        let p = &self.params;
         let a = &mut self.actions[action];
-        if !a.pressing[k]
-            && distance3(
-                contact_point(&feedback.joints, Joint::ALL[t.joint]),
-                t.position,
-            ) < self.params.force_retarget_distance
+        let hand = contact_point(&feedback.joints, Joint::ALL[t.joint]);
+        let approach = away_from(t.position, center, p.force_approach_offset);
+        if !a.approached[k]
+            && (distance3(hand, approach) < p.force_retarget_distance
+                || a.executed_frames(feedback.frame) >= p.completion_check_frames)
+        {
+            a.approached[k] = true;
+        }
+        if a.approached[k]
+            && !a.pressing[k]
+            && distance3(hand, t.position) < p.force_retarget_distance
         {
             a.pressing[k] = true;
         }
         if a.pressing[k] {
-            object_center(object, &placement)
-        } else {
+            center
+        } else if a.approached[k] {
             t.position
+        } else {
+            approach
         }
     }
 
@@ -791,4 +806,23 @@ fn lift_goals(
         Some((object, placement)) => reaching_targets(&world.targets, object, &placement, params),
         None => world.targets.iter().map(|t| t.position).collect(),
     }
+}
+
+/// `point` moved `offset` further along the direction from `center` to it (unchanged when
+/// they coincide).
+fn away_from(point: [f32; 3], center: [f32; 3], offset: f32) -> [f32; 3] {
+    let d = [
+        point[0] - center[0],
+        point[1] - center[1],
+        point[2] - center[2],
+    ];
+    let length = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    if length < 1e-6 {
+        return point;
+    }
+    [
+        point[0] + d[0] / length * offset,
+        point[1] + d[1] / length * offset,
+        point[2] + d[2] / length * offset,
+    ]
 }

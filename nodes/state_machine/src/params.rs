@@ -61,6 +61,9 @@ pub struct StateMachineParams {
     /// target with no object, which the IK's root refinement follows without giving up the
     /// bend and crouch towards a low hand target).
     pub reach_pelvis_hold: bool,
+    /// A force contact first aims this far out from its surface point, metres (0: straight
+    /// at the surface) ...
+    pub force_approach_offset: f32,
     /// A force contact retargets from the surface point to the object centre within this, metres.
     pub force_retarget_distance: f32,
     /// Completion is first checked after this many frames of execution.
@@ -134,6 +137,7 @@ impl Default for StateMachineParams {
             approach_pelvis_target: true,
             turn_pelvis_target: true,
             reach_pelvis_hold: true,
+            force_approach_offset: 0.15,
             force_retarget_distance: 0.1,
             completion_check_frames: 60,
             completion_hold_frames: 30,
@@ -200,6 +204,7 @@ impl StateMachineParams {
             ("new_command_distance", self.new_command_distance),
             ("new_command_speed", self.new_command_speed),
             ("replan_keep_margin", self.replan_keep_margin),
+            ("force_approach_offset", self.force_approach_offset),
             ("lift_squeeze", self.lift_squeeze),
             ("lift_raise_height", self.lift_raise_height),
         ];

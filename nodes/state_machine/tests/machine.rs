@@ -875,50 +875,65 @@ fn touch_box() -> ActionCommand {
     target(c, Joint::RightWrist, [0.0, -0.15, 0.2], true)
 }
 
+/// livingroom_0005/touch-14 of the benchmark: sent straight at a plant on a bookshelf board,
+/// the arm rose into the board below and stuck under its edge. A force contact aims first
+/// at a point `force_approach_offset` out from the surface point, then at the surface
+/// point, then at the object's centre.
 #[test]
-fn force_contact_targets_the_surface_then_the_object_centre() {
+fn regression_an_arm_sent_straight_at_a_shelf_rose_into_the_board_below() {
     let mut m = machine();
     m.handle_command(touch_box());
     let stand = [-1.0, 1.5];
     let facing = PI / 2.0;
+    let goal = |u: &Update| u.command.joint_targets[0].position.to_f32();
     let u = m.update(&feedback(
         0,
         &Body::standing(stand, facing),
         &World::default(),
     ));
     assert_eq!(status_of(&u, "touch").status, ActionStatus::EXECUTING);
-    let t = &u.command.joint_targets[0];
+    assert!(u.command.joint_targets[0].exert_force);
+    // Out from the surface point (-1, 1.85, 0.2), away from the centre (-1, 2, 0.15).
+    let offset = StateMachineParams::default().force_approach_offset;
+    let out = {
+        let d = [0.0f32, -0.15, 0.05];
+        let n = (d[1] * d[1] + d[2] * d[2]).sqrt();
+        d.map(|v| v / n * offset)
+    };
+    let approach = [-1.0 + out[0], 1.85 + out[1], 0.2 + out[2]];
+    let g = goal(&u);
     assert!(
-        near(
-            [t.position.x as f32, t.position.y as f32],
-            [-1.0, 1.85],
-            1e-4
-        ),
-        "surface point first: {:?}",
-        t.position
+        (0..3).all(|i| (g[i] - approach[i]).abs() < 1e-4),
+        "approach point first: {g:?}, not {approach:?}"
     );
-    assert!(t.exert_force);
+    // At the approach point: the surface point.
+    let body = Body::standing(stand, facing).with(Joint::RightWrist, [-1.0, 1.66, 0.25]);
+    let u = m.update(&feedback(1, &body, &World::default()));
+    assert!(
+        near(xy2(goal(&u)), [-1.0, 1.85], 1e-4),
+        "surface: {:?}",
+        goal(&u)
+    );
     // The hand reaches within 0.1 m of the surface point: now the box's centre.
     let body = Body::standing(stand, facing).with(Joint::RightWrist, [-1.0, 1.8, 0.2]);
-    let u = m.update(&feedback(1, &body, &World::default()));
-    let t = &u.command.joint_targets[0];
+    let u = m.update(&feedback(2, &body, &World::default()));
     assert!(
-        near(
-            [t.position.x as f32, t.position.y as f32],
-            [-1.0, 2.0],
-            1e-4
-        ),
+        near(xy2(goal(&u)), [-1.0, 2.0], 1e-4),
         "centre: {:?}",
-        t.position
+        goal(&u)
     );
-    assert!((t.position.z - 0.15).abs() < 1e-5);
+    assert!((goal(&u)[2] - 0.15).abs() < 1e-5);
     // It keeps pressing towards the centre even when the hand slips back a little.
     let u = m.update(&feedback(
-        2,
+        3,
         &Body::standing(stand, facing),
         &World::default(),
     ));
-    assert!((u.command.joint_targets[0].position.y - 2.0).abs() < 1e-4);
+    assert!((goal(&u)[1] - 2.0).abs() < 1e-4);
+}
+
+fn xy2(p: [f32; 3]) -> [f32; 2] {
+    [p[0], p[1]]
 }
 
 /// The simulated hand reaches 0.16 m past the wrist: with the fingertips pressing on the
@@ -1451,7 +1466,11 @@ fn regression_closing_in_on_a_book_on_a_table_walked_onto_the_table() {
 /// position at that yaw.
 #[test]
 fn regression_a_stand_turning_with_a_tipped_over_object_swung_round_the_table() {
-    let mut m = machine();
+    // Straight at the surface point, to read the target's own position.
+    let mut m = machine_with(StateMachineParams {
+        force_approach_offset: 0.0,
+        ..Default::default()
+    });
     m.handle_command(touch_box());
     let stand = [-1.0, 1.5];
     let body = Body::standing(stand, PI / 2.0);
