@@ -137,9 +137,71 @@ struct NamedBox {
     size: [f32; 3],
 }
 
+/// Deepest element nesting a URDF may have; bibo's files nest 5 deep (robot, link,
+/// collision, geometry, box).
+pub const MAX_XML_DEPTH: usize = 64;
+
+/// Refuses XML whose elements nest deeper than [`MAX_XML_DEPTH`], naming the line. urdf-rs
+/// skips unknown elements recursively, so 20,000 nested `<a>` overflowed a 2 MiB stack (an
+/// abort, not an error). Comments, CDATA, declarations and quoted attribute values are
+/// skipped; well-formedness is left to urdf-rs.
+fn check_depth(text: &str) -> Result<(), String> {
+    let bytes = text.as_bytes();
+    let (mut depth, mut i) = (0usize, 0usize);
+    let line = |at: usize| 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+    let skip_to = |from: usize, end: &str| {
+        text[from..]
+            .find(end)
+            .map_or(bytes.len(), |e| from + e + end.len())
+    };
+    while let Some(open) = text[i..].find('<').map(|o| i + o) {
+        let rest = &text[open..];
+        if rest.starts_with("<!--") {
+            i = skip_to(open, "-->");
+        } else if rest.starts_with("<![CDATA[") {
+            i = skip_to(open, "]]>");
+        } else if rest.starts_with("<?") {
+            i = skip_to(open, "?>");
+        } else if rest.starts_with("<!") {
+            i = skip_to(open, ">");
+        } else if rest.starts_with("</") {
+            depth = depth.saturating_sub(1);
+            i = skip_to(open, ">");
+        } else {
+            // An opening tag: find its '>' outside quoted attribute values.
+            let mut quote = None;
+            let mut end = bytes.len();
+            for (k, &b) in bytes.iter().enumerate().skip(open + 1) {
+                match (quote, b) {
+                    (Some(q), _) if b == q => quote = None,
+                    (Some(_), _) => {}
+                    (None, b'"' | b'\'') => quote = Some(b),
+                    (None, b'>') => {
+                        end = k;
+                        break;
+                    }
+                    _ => {}
+                }
+            }
+            if end < bytes.len() && bytes[end - 1] != b'/' {
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    return Err(format!(
+                        "line {}: elements nested deeper than {MAX_XML_DEPTH} levels",
+                        line(open)
+                    ));
+                }
+            }
+            i = (end + 1).min(bytes.len());
+        }
+    }
+    Ok(())
+}
+
 /// Reads the named boxes of the single link of a URDF file.
 fn read_boxes(path: &Path) -> Result<Vec<NamedBox>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    check_depth(&text).map_err(|e| format!("not a readable URDF: {e}"))?;
     let robot =
         urdf_rs::read_from_string(&text).map_err(|e| format!("not a readable URDF: {e}"))?;
     let link = match robot.links.as_slice() {
@@ -206,4 +268,45 @@ pub fn check_walls(path: &Path) -> Result<usize, String> {
         ));
     }
     Ok(boxes.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regression_deep_nesting_is_an_error_not_a_stack_overflow() {
+        // Found by the urdf fuzzer: 19,780 nested `<a>` inside a `<geometry>` overflowed the
+        // 2 MiB stack of the thread reading the file (urdf-rs skips unknown elements
+        // recursively).
+        let deep = format!(
+            "<robot name=\"r\">\n<link name=\"base_link\">\n<collision><geometry>\n{}{}</geometry></collision></link></robot>\n",
+            "<a>".repeat(20_000),
+            "</a>".repeat(20_000)
+        );
+        let path = std::env::temp_dir().join(format!("bibo-urdf-deep-{}.urdf", std::process::id()));
+        std::fs::write(&path, &deep).unwrap();
+        let err = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn({
+                let path = path.clone();
+                move || read_parts(&path).unwrap_err()
+            })
+            .unwrap()
+            .join()
+            .unwrap();
+        std::fs::remove_file(&path).unwrap();
+        assert!(
+            err.contains("line 4") && err.contains("nested deeper than 64"),
+            "{err}"
+        );
+        // Comments, CDATA, quoted '>' and self-closing tags do not count.
+        let fine = format!(
+            "<?xml version=\"1.0\"?>\n<!-- {} -->\n<robot name=\"a>b\"><link name=\"l\"><![CDATA[{}]]><box size=\"1 1 1\"/></link></robot>",
+            "<a>".repeat(100),
+            "<b>".repeat(100)
+        );
+        assert!(check_depth(&fine).is_ok());
+        assert!(check_depth(&"<a/>".repeat(1000)).is_ok());
+    }
 }
