@@ -94,6 +94,10 @@ impl<'a> Tokens<'a> {
     }
 }
 
+/// Longest frame time read, s. Resampling to 20 fps makes `frames × frame time × 20` poses,
+/// so a huge frame time turned a 9 KB file into a 10^14-byte allocation.
+pub const MAX_FRAME_TIME: f64 = 1.0;
+
 /// Parses BVH text; the error says what is wrong and on which line.
 pub fn parse(text: &str) -> Result<BvhFile, String> {
     let items = text
@@ -115,6 +119,11 @@ pub fn parse(text: &str) -> Result<BvhFile, String> {
     let frame_time = tokens.number()?;
     if frame_time <= 0.0 {
         return Err(format!("frame time {frame_time} is not positive"));
+    }
+    if frame_time > MAX_FRAME_TIME {
+        return Err(format!(
+            "frame time {frame_time} s is longer than {MAX_FRAME_TIME} s (BVH files use 1/120 to 1/24 s)"
+        ));
     }
     let mut values = Vec::new();
     while tokens.peek().is_some() {
@@ -224,6 +233,18 @@ mod tests {
         assert_eq!(bvh.frames.len(), 2);
         assert_eq!(bvh.frames[0][8], 9.0);
         assert_eq!(bvh.frame_time, 0.05);
+    }
+
+    #[test]
+    fn regression_huge_frame_time_is_an_error_not_an_abort() {
+        // Found by the bvh fuzzer: "Frame Time: 4294967296" made load_bvh allocate 10^14
+        // bytes for the resampled clip (an abort).
+        for huge in ["4294967296", "1e300", "1.5"] {
+            let bad = TINY.replace("Frame Time: 0.05", &format!("Frame Time: {huge}"));
+            let err = parse(&bad).unwrap_err();
+            assert!(err.contains("longer than 1 s"), "{huge}: {err}");
+        }
+        assert!(parse(&TINY.replace("Frame Time: 0.05", "Frame Time: 1")).is_ok());
     }
 
     #[test]
