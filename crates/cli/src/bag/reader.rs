@@ -262,7 +262,6 @@ impl BagReader {
             let bytes =
                 std::fs::read(&path).map_err(|e| BagError::Io(path.clone(), e.to_string()))?;
             verify_crcs(&path, &bytes)?;
-            check_string_lengths(&path, &bytes)?;
             let mut options = mcap::read::Options::ValidateChunkCrcs.into();
             let whole = if is_closed(&bytes) || !self.unfinished {
                 &bytes[..]
@@ -271,6 +270,7 @@ impl BagReader {
                 options |= mcap::read::Options::IgnoreEndMagic;
                 &bytes[..complete_prefix(&bytes)]
             };
+            check_string_lengths(&path, whole)?;
             let stream = mcap::MessageStream::new_with_options(whole, options)
                 .map_err(|e| BagError::Mcap(path.clone(), e.to_string()))?;
             for m in stream {
@@ -428,12 +428,14 @@ fn check_records(bytes: &[u8], mut pos: usize, base: usize) -> Result<(), (usize
     while let (Some(&op), Some(len)) = (bytes.get(pos), bytes.get(pos + 1..pos + 9)) {
         let len = u64::from_le_bytes(len.try_into().expect("8 bytes"));
         let body_start = pos + 9;
-        let Some(body) = usize::try_from(len)
-            .ok()
-            .and_then(|l| bytes.get(body_start..body_start.checked_add(l)?))
-        else {
+        let end = usize::try_from(len).map_or(usize::MAX, |l| body_start.saturating_add(l));
+        // The reader streams a chunk's records before the whole chunk is there, so a chunk
+        // cut short is checked as far as it goes; any other cut record is the reader's error.
+        let truncated = end > bytes.len();
+        if truncated && op != 0x06 {
             return Ok(());
-        };
+        }
+        let body = &bytes[body_start.min(bytes.len())..end.min(bytes.len())];
         let mut c = Fields { body, at: 0 };
         let fits = match op {
             0x01 => c.string() && c.string(),              // header
@@ -455,6 +457,9 @@ fn check_records(bytes: &[u8], mut pos: usize, base: usize) -> Result<(), (usize
             0x0D => c.skip(16) && c.string(),                               // metadata index
             _ => true,
         };
+        if !fits && truncated {
+            return Ok(());
+        }
         if !fits {
             let name = match op {
                 0x01 => "Header",
@@ -575,6 +580,20 @@ mod tests {
             panic!("a channel whose topic runs past its record was read");
         };
         let err = err.to_string();
+        assert!(err.contains("Channel record"), "{err}");
+        // A chunk cut short (a recorder killed mid-chunk, or a damaged file) holding that
+        // channel: the reader streams the chunk's records, so it is checked too.
+        let mut chunk = vec![0u8; 24];
+        chunk.extend_from_slice(&1u32.to_le_bytes()); // records CRC
+        chunk.extend_from_slice(&string("")); // no compression
+        let records = record(0x04, &channel);
+        chunk.extend_from_slice(&(records.len() as u64 + 100).to_le_bytes());
+        chunk.extend_from_slice(&records);
+        let mut cut = record(0x06, &chunk);
+        let chunk_len = (chunk.len() as u64 + 100).to_le_bytes();
+        cut[1..9].copy_from_slice(&chunk_len);
+        let bytes = [&mcap::MAGIC[..], &header, &cut].concat();
+        let err = check_string_lengths(&path, &bytes).unwrap_err().to_string();
         assert!(err.contains("Channel record"), "{err}");
         // A well-formed file passes.
         let fine = [&mcap::MAGIC[..], &header].concat();
