@@ -411,29 +411,39 @@ pub fn check_string_lengths(path: &Path, bytes: &[u8]) -> Result<(), BagError> {
     if bytes.len() < magic.len() || bytes[..magic.len()] != *magic {
         return Ok(());
     }
-    check_records(bytes, magic.len(), 0).map_err(|(offset, record)| {
+    check_records(bytes, magic.len(), 0, false).map_err(|(offset, record)| {
         BagError::Mcap(
             path.to_path_buf(),
-            format!(
-                "{record} record at byte offset {offset}: a string's length runs past the \
-                 end of the record"
-            ),
+            format!("{record} at byte offset {offset}"),
         )
     })
 }
 
 /// Walks the records of `bytes` from `pos` (`base`: the offset of `bytes` in the file);
 /// the first record with a string that does not fit, as (file offset, record name).
-fn check_records(bytes: &[u8], mut pos: usize, base: usize) -> Result<(), (usize, &'static str)> {
+/// `whole`: `bytes` are a chunk's entire records, so a record running past their end is an
+/// error (the mcap crate panics on one), not a file cut short.
+fn check_records(
+    bytes: &[u8],
+    mut pos: usize,
+    base: usize,
+    whole: bool,
+) -> Result<(), (usize, &'static str)> {
     while let (Some(&op), Some(len)) = (bytes.get(pos), bytes.get(pos + 1..pos + 9)) {
         let len = u64::from_le_bytes(len.try_into().expect("8 bytes"));
         let body_start = pos + 9;
         let end = usize::try_from(len).map_or(usize::MAX, |l| body_start.saturating_add(l));
+        if whole && end > bytes.len() {
+            return Err((base + pos, "a record running past the end of its chunk"));
+        }
         // The reader streams a chunk's records before the whole chunk is there, so a chunk
         // cut short is checked as far as it goes; any other cut record is the reader's error.
         let truncated = end > bytes.len();
-        if truncated && op != 0x06 {
-            return Ok(());
+        if truncated {
+            // mcap is given whole records only (a killed recorder's file is cut to its last
+            // whole record), so this file was damaged; mcap's streaming reader panics on
+            // some such chunks.
+            return Err((base + pos, "a record running past the end of the file"));
         }
         let body = &bytes[body_start.min(bytes.len())..end.min(bytes.len())];
         let mut c = Fields { body, at: 0 };
@@ -445,8 +455,14 @@ fn check_records(bytes: &[u8], mut pos: usize, base: usize) -> Result<(), (usize
                 // chunk: its records too, when they are stored uncompressed
                 let fits = c.skip(28) && c.string();
                 let compressed = c.at != 32;
-                if fits && !compressed && c.skip(8) {
-                    check_records(&body[c.at..], 0, base + body_start + c.at)?;
+                let records = body
+                    .get(c.at..c.at + 8)
+                    .map(|n| u64::from_le_bytes(n.try_into().expect("8 bytes")));
+                if let (true, false, Some(n)) = (fits, compressed, records) {
+                    let from = c.at + 8;
+                    let to = usize::try_from(n).map_or(usize::MAX, |n| from.saturating_add(n));
+                    let region = &body[from.min(body.len())..to.min(body.len())];
+                    check_records(region, 0, base + body_start + from, !truncated)?;
                 }
                 fits
             }
@@ -462,19 +478,22 @@ fn check_records(bytes: &[u8], mut pos: usize, base: usize) -> Result<(), (usize
         }
         if !fits {
             let name = match op {
-                0x01 => "Header",
-                0x03 => "Schema",
-                0x04 => "Channel",
-                0x06 => "Chunk",
-                0x08 => "Chunk index",
-                0x09 => "Attachment",
-                0x0A => "Attachment index",
-                0x0C => "Metadata",
-                _ => "Metadata index",
+                0x01 => "a string running past the end of the Header record",
+                0x03 => "a string running past the end of the Schema record",
+                0x04 => "a string running past the end of the Channel record",
+                0x06 => "a string running past the end of the Chunk record",
+                0x08 => "a string running past the end of the Chunk index record",
+                0x09 => "a string running past the end of the Attachment record",
+                0x0A => "a string running past the end of the Attachment index record",
+                0x0C => "a string running past the end of the Metadata record",
+                _ => "a string running past the end of the Metadata index record",
             };
             return Err((base + pos, name));
         }
         pos = body_start + body.len();
+    }
+    if whole && pos < bytes.len() {
+        return Err((base + pos, "a record running past the end of its chunk"));
     }
     Ok(())
 }
@@ -594,10 +613,33 @@ mod tests {
         cut[1..9].copy_from_slice(&chunk_len);
         let bytes = [&mcap::MAGIC[..], &header, &cut].concat();
         let err = check_string_lengths(&path, &bytes).unwrap_err().to_string();
-        assert!(err.contains("Channel record"), "{err}");
+        assert!(err.contains("past the end of the file"), "{err}");
         // A well-formed file passes.
         let fine = [&mcap::MAGIC[..], &header].concat();
         assert!(check_string_lengths(&path, &fine).is_ok());
+    }
+
+    #[test]
+    fn regression_a_record_running_past_its_chunk_is_an_error_not_a_panic() {
+        // Found by the mcap fuzzer: a chunk whose records length ends inside a record made
+        // the mcap crate slice past its buffer ("range start index 9 out of range").
+        let mut chunk = vec![0u8; 24];
+        chunk.extend_from_slice(&0u32.to_le_bytes());
+        chunk.extend_from_slice(&0u32.to_le_bytes()); // no compression
+        let inner = [&[0x05u8][..], &20u64.to_le_bytes(), &[0u8; 20]].concat();
+        chunk.extend_from_slice(&7u64.to_le_bytes()); // records: 7 of its 29 bytes
+        chunk.extend_from_slice(&inner);
+        let mut record = vec![0x06u8];
+        record.extend_from_slice(&(chunk.len() as u64).to_le_bytes());
+        record.extend_from_slice(&chunk);
+        let bytes = [&mcap::MAGIC[..], &record].concat();
+        let err = check_string_lengths(Path::new("x.mcap"), &bytes)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("a record running past the end of its chunk"),
+            "{err}"
+        );
     }
 
     #[test]
