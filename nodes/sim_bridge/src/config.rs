@@ -47,9 +47,9 @@ pub struct SimConfig {
     pub dynamic_density: f32,
     /// Friction coefficient of every collider.
     pub friction: f32,
-    /// A two-hand grasp constraint ([`crate::world`]): while the reference asks both hands
-    /// onto one dynamic object, both touch it from opposing sides and it is within reach,
-    /// fixed joints hold it to the hands; off: friction alone.
+    /// A two-hand grasp constraint ([`crate::grasp`]): while the reference asks both hands
+    /// onto one dynamic object and both arms touch it from opposing sides, fixed joints
+    /// hold it to the hands; off: friction alone.
     pub grasp: bool,
     /// Fall flag: the pelvis is this much lower than the reference's, metres.
     pub fall_height_drop: f32,

@@ -200,13 +200,18 @@ impl TrackedAction {
         has_pelvis_target(&self.command.joint_targets)
     }
 
+    /// Whether it has a target for `joint`.
+    pub fn has_target(&self, joint: bibo_core::skeleton::Joint) -> bool {
+        self.command
+            .joint_targets
+            .iter()
+            .any(|t| t.joint as usize == joint as usize)
+    }
+
     /// Whether it puts a hand somewhere (touching, lifting).
     pub fn has_wrist_target(&self) -> bool {
         use bibo_core::skeleton::Joint;
-        self.command.joint_targets.iter().any(|t| {
-            t.joint as usize == Joint::LeftWrist as usize
-                || t.joint as usize == Joint::RightWrist as usize
-        })
+        self.has_target(Joint::LeftWrist) || self.has_target(Joint::RightWrist)
     }
 
     /// Whether it may run while the agent navigates: distal, manipulation or object-free.

@@ -10,12 +10,10 @@
 //! friction had nothing to hold. And targets tied to the object rise with it, so a raise
 //! added to them would run away: the raise starts from the targets frozen at the grip.
 
-use bibo_core::scene::{Placement, SceneObject};
 use bibo_core::skeleton::Joint;
 
 use crate::action::{InteractionKind, TrackedAction, WorldTarget};
 use crate::feedback::AgentFeedback;
-use crate::geometry::object_center;
 use crate::params::StateMachineParams;
 
 /// The grip of a lift: when both hands first pressed on the object, and their targets then.
@@ -29,14 +27,9 @@ pub struct Grip {
 
 /// Whether `action` is a two-hand lift: a manipulation with a target for each wrist.
 pub fn is_two_hand_lift(action: &TrackedAction) -> bool {
-    let has = |j: Joint| {
-        action
-            .command
-            .joint_targets
-            .iter()
-            .any(|t| t.joint as usize == j as usize)
-    };
-    action.kind == InteractionKind::Manipulation && has(Joint::LeftWrist) && has(Joint::RightWrist)
+    action.kind == InteractionKind::Manipulation
+        && action.has_target(Joint::LeftWrist)
+        && action.has_target(Joint::RightWrist)
 }
 
 /// `target` moved `squeeze` metres across the floor towards `other` (the other hand's).
@@ -56,24 +49,19 @@ pub fn squeezed(target: [f32; 3], other: [f32; 3], squeeze: f32) -> [f32; 3] {
 }
 
 /// The targets of a lift not yet gripped: each hand's moved `lift_squeeze` towards the
-/// other's, across the object; with one target, towards the object's centre.
-pub fn reaching_targets(
-    targets: &[WorldTarget],
-    object: &SceneObject,
-    placement: &Placement,
-    params: &StateMachineParams,
-) -> Vec<[f32; 3]> {
-    let center = object_center(object, placement);
+/// other's, across the object.
+pub fn reaching_targets(targets: &[WorldTarget], params: &StateMachineParams) -> Vec<[f32; 3]> {
     targets
         .iter()
         .enumerate()
         .map(|(k, t)| {
-            let other = targets
+            targets
                 .iter()
                 .enumerate()
                 .find(|(j, _)| *j != k)
-                .map_or(center, |(_, o)| o.position);
-            squeezed(t.position, other, params.lift_squeeze)
+                .map_or(t.position, |(_, o)| {
+                    squeezed(t.position, o.position, params.lift_squeeze)
+                })
         })
         .collect()
 }

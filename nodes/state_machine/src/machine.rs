@@ -204,7 +204,7 @@ impl<P: PathPlanner> StateMachine<P> {
                     if pressing {
                         a.grip = Some(Grip {
                             frame,
-                            targets: lift_goals(a, &world, &self.scene, feedback, p),
+                            targets: lift_goals(a, &world, frame, p),
                         });
                     }
                 }
@@ -562,7 +562,7 @@ impl<P: PathPlanner> StateMachine<P> {
             let world = worlds[i].as_ref().expect("executing actions are resolved");
             use_ik |= self.actions[i].command.use_ik;
             let lift = is_two_hand_lift(&self.actions[i])
-                .then(|| lift_goals(&self.actions[i], world, &self.scene, feedback, &self.params));
+                .then(|| lift_goals(&self.actions[i], world, feedback.frame, &self.params));
             for (k, t) in world.targets.iter().enumerate() {
                 let position = match &lift {
                     Some(goals) => goals[k],
@@ -792,19 +792,12 @@ fn hold_pelvis_over(command: &mut ExecutorCommand, at: [f32; 2], feedback: &Agen
 fn lift_goals(
     action: &TrackedAction,
     world: &WorldAction,
-    scene: &Scene,
-    feedback: &AgentFeedback,
+    frame: u32,
     params: &StateMachineParams,
 ) -> Vec<[f32; 3]> {
-    if let Some(grip) = &action.grip {
-        return grip.raised(feedback.frame, params);
-    }
-    match action
-        .target()
-        .and_then(|name| locate(scene, feedback, name))
-    {
-        Some((object, placement)) => reaching_targets(&world.targets, object, &placement, params),
-        None => world.targets.iter().map(|t| t.position).collect(),
+    match &action.grip {
+        Some(grip) => grip.raised(frame, params),
+        None => reaching_targets(&world.targets, params),
     }
 }
 
