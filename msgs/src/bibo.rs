@@ -178,6 +178,17 @@ ros_message! {
 }
 
 ros_message! {
+    /// The root assist's wrench on the pelvis in one frame (`/sim/root_assist`).
+    "bibo_msgs" / "../msg/RootAssist.msg" => pub struct RootAssist {
+        pub header: Header,
+        pub frame: u32,
+        pub force: Vector3,
+        pub torque: Vector3,
+        pub body_weight: f32,
+    }
+}
+
+ros_message! {
     /// One named box of an object, in the object frame.
     "bibo_msgs" / "../msg/BoxPart.msg" => pub struct BoxPart {
         pub name: String,

@@ -68,6 +68,7 @@ registry! {
     bibo::Contact => "bibo_msgs/msg/Contact",
     bibo::ObjectPose => "bibo_msgs/msg/ObjectPose",
     bibo::SimFeedback => "bibo_msgs/msg/SimFeedback",
+    bibo::RootAssist => "bibo_msgs/msg/RootAssist",
     bibo::BoxPart => "bibo_msgs/msg/BoxPart",
     bibo::SceneObject => "bibo_msgs/msg/SceneObject",
     bibo::SceneDescription => "bibo_msgs/msg/SceneDescription",

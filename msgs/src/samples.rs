@@ -216,6 +216,13 @@ pub fn all() -> Vec<(String, Vec<u8>, serde_json::Value)> {
         entry(command),
         entry(motion_chunk(3)),
         entry(feedback),
+        entry(RootAssist {
+            header: header(3),
+            frame: 61,
+            force: v(-12.5, 3.0, 240.25),
+            torque: v(1.5, -0.5, 0.0),
+            body_weight: 690.6,
+        }),
         entry(scene),
         entry(status),
     ]

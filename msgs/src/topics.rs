@@ -67,6 +67,13 @@ pub const FEEDBACK: TopicSpec = TopicSpec {
     qos: QosKind::Reliable,
     doc: "executed motion, contacts, object poses, simulator -> all",
 };
+/// The root assist's force and torque on the pelvis, simulator → evaluators and bags.
+pub const ROOT_ASSIST: TopicSpec = TopicSpec {
+    name: "/sim/root_assist",
+    type_name: "bibo_msgs/msg/RootAssist",
+    qos: QosKind::Reliable,
+    doc: "the root assist's wrench on the pelvis per frame, simulator -> eval",
+};
 /// The loaded scene, latched.
 pub const SCENE: TopicSpec = TopicSpec {
     name: "/scene",
@@ -106,6 +113,7 @@ pub const ALL: &[TopicSpec] = &[
     MOTION_RAW,
     MOTION_REFERENCE,
     FEEDBACK,
+    ROOT_ASSIST,
     SCENE,
     CLOCK,
     MARKERS,

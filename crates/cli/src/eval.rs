@@ -37,14 +37,16 @@ pub enum Planner {
     Vlm,
 }
 
-/// The Table 2 ablations: which node parameter each one sets.
-const ABLATIONS: [(&str, &str); 6] = [
+/// The Table 2 ablations, then those of our extras beyond the paper: which node parameter
+/// each one sets.
+const ABLATIONS: [(&str, &str); 7] = [
     ("no voting", "compiler:instances=1"),
     ("no image labels", "compiler:image_labels=false"),
     ("executed motion only", "executor:mode=executed_only"),
     ("generated motion only", "executor:mode=generated_only"),
     ("no IK", "ik:enabled=false"),
     ("no speed control", "state_machine:speed_control=false"),
+    ("no root assist", "sim_bridge:root_assist=0"),
 ];
 
 /// The `bibo eval` command line.
@@ -116,6 +118,10 @@ pub struct EvalArgs {
     /// Ablation: no speed control while walking.
     #[arg(long)]
     pub no_speed_control: bool,
+    /// Without the simulator's root assist (the spring that pulls the pelvis to the
+    /// reference root): what it carries shows in the force figures and the falls.
+    #[arg(long)]
+    pub no_root_assist: bool,
     /// Any other node parameter, NODE:NAME=VALUE, passed to every episode.
     #[arg(long, value_name = "NODE:NAME=VALUE")]
     pub param: Vec<String>,
@@ -167,6 +173,7 @@ impl EvalArgs {
             self.generated_motion_only,
             self.no_ik,
             self.no_speed_control,
+            self.no_root_assist,
         ];
         ABLATIONS
             .into_iter()

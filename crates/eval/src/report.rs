@@ -1,7 +1,8 @@
 //! The Markdown report: Table 1 layout in percent, failure reasons, success by room size,
 //! the plots, and where the numbers come from.
 
-use crate::table::{Rate, Table, TABLE_COLUMNS};
+use crate::forces::{self, Figure};
+use crate::table::{ForceSummary, Rate, Table, TABLE_COLUMNS};
 use std::fmt::Write as _;
 
 /// What the report says about the evaluation besides its numbers.
@@ -87,6 +88,9 @@ pub fn markdown(table: &Table, meta: &ReportMeta) -> String {
             p.frames
         );
     }
+    if let Some(f) = &table.forces {
+        write_forces(&mut md, f);
+    }
     if let Some(a) = table.discontinuity_mps2 {
         let _ = writeln!(
             md,
@@ -106,6 +110,48 @@ pub fn markdown(table: &Table, meta: &ReportMeta) -> String {
          comparable to the paper's."
     );
     md
+}
+
+fn figure_cells(f: Option<Figure>) -> String {
+    match f {
+        Some(f) => format!("{:.2} | {:.2} | {}", f.mean, f.peak, f.frames),
+        None => "– | – | 0".to_string(),
+    }
+}
+
+/// The force section: what the root assist carries and what furniture carries, against
+/// issue #26's targets.
+fn write_forces(md: &mut String, f: &ForceSummary) {
+    let _ = writeln!(md, "\n## Forces, body weights\n");
+    let _ = writeln!(
+        md,
+        "Over the {} episodes with `/sim/root_assist` figures, frames from the instruction on. \
+         The root assist is an external spring on the pelvis; resting frames are those with \
+         the pelvis on a scene object, walking frames those with the pelvis moving at least \
+         {} m/s and not resting.\n",
+        f.episodes,
+        forces::WALKING_SPEED
+    );
+    let _ = writeln!(md, "| Figure | Mean | Peak | Frames |\n|---|---|---|---|");
+    for (name, fig) in [
+        ("root assist, magnitude", f.assist),
+        ("root assist, upward (− presses down)", f.assist_up),
+        ("root assist while walking", f.walking_assist),
+        ("furniture support while resting", f.resting_support),
+    ] {
+        let _ = writeln!(md, "| {name} | {} |", figure_cells(fig));
+    }
+    let range = forces::SUPPORT_RANGE;
+    let _ = writeln!(
+        md,
+        "\nEpisodes meeting the targets: mean walking assist at most {}: {}; mean resting \
+         support within {}–{}: {}.",
+        forces::WALKING_ASSIST_LIMIT,
+        cell(f.walking_ok),
+        range.start(),
+        range.end(),
+        cell(f.support_ok)
+    );
 }
 
 #[cfg(test)]
@@ -131,6 +177,13 @@ mod tests {
             frames: 40,
         });
         ok.discontinuity_mps2 = Some(3.5);
+        let fig = |frames, mean, peak| crate::forces::Figure { frames, mean, peak };
+        ok.forces = Some(crate::ForceFigures {
+            assist: fig(200, 0.25, 1.5),
+            assist_up: fig(200, 0.125, 0.75),
+            walking_assist: fig(80, 0.5, 1.5),
+            resting_support: fig(60, 1.0, 1.25),
+        });
         let bad = classify_run(&spec("c-1", TaskKind::Medium, None), None, "exit 1");
         let t = Table::from_results([&ok, &bad]);
         let meta = ReportMeta {
@@ -162,5 +215,16 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("![success_by_type.png](success_by_type.png)"));
+        assert!(md.contains("Over the 1 episodes"), "{md}");
+        assert!(
+            md.contains("| root assist while walking | 0.50 | 1.50 | 80 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| furniture support while resting | 1.00 | 1.25 | 60 |"),
+            "{md}"
+        );
+        assert!(md.contains("at most 0.3: 0.0 (0/1)"), "{md}");
+        assert!(md.contains("within 0.6–1.3: 100.0 (1/1)"), "{md}");
     }
 }

@@ -2,6 +2,7 @@
 //! that keeps one line per finished episode (what resuming skips).
 
 use crate::episodes::EpisodeSpec;
+use crate::forces::ForceFigures;
 use crate::physics::Plausibility;
 use anyhow::Context as _;
 use bibo_tasks::{InteractionType, TaskKind};
@@ -95,6 +96,9 @@ pub struct EpisodeResult {
     /// Physical plausibility of the executed motion, when measured.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plausibility: Option<Plausibility>,
+    /// The root assist's and the furniture's forces, body weights, when measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forces: Option<ForceFigures>,
 }
 
 /// An episode's result from `bibo run`'s summary (`None` when the run wrote none, with
@@ -118,6 +122,7 @@ pub fn classify_run(spec: &EpisodeSpec, summary: Option<&Value>, exit: &str) -> 
         reached: None,
         discontinuity_mps2: None,
         plausibility: None,
+        forces: None,
     };
     let Some(s) = summary else {
         return result;
@@ -136,6 +141,7 @@ pub fn classify_run(spec: &EpisodeSpec, summary: Option<&Value>, exit: &str) -> 
         .or(s["episode_frames"].as_u64())
         .unwrap_or(0) as u32;
     result.wall_s = s["wall_s"].as_f64().unwrap_or(0.0);
+    result.forces = serde_json::from_value(s["forces"].clone()).ok().flatten();
     let failed_reasons: Vec<&str> = s["actions"]
         .as_array()
         .map(|a| {
@@ -333,6 +339,26 @@ pub(crate) mod tests {
         );
         assert_eq!(r.failure, Some(Failure::RunError));
         assert!(r.detail.contains("does not fit"));
+    }
+
+    #[test]
+    fn the_force_figures_come_from_the_summary_and_are_none_without_them() {
+        let s = spec("sit-1", TaskKind::Simple, None);
+        let mut with = summary("done", "all done", json!([]), true, 1);
+        with["forces"] = json!({
+            "assist": {"frames": 100, "mean": 0.2, "peak": 0.9},
+            "assist_up": {"frames": 100, "mean": 0.1, "peak": 0.5},
+            "walking_assist": {"frames": 40, "mean": 0.25, "peak": 0.6},
+            "resting_support": {"frames": 50, "mean": 1.1, "peak": 1.4},
+        });
+        let f = classify_run(&s, Some(&with), "").forces.unwrap();
+        assert_eq!(f.walking_assist.frames, 40);
+        assert_eq!(f.resting_support.mean, 1.1);
+        let plain = summary("done", "all done", json!([]), true, 1);
+        assert_eq!(classify_run(&s, Some(&plain), "").forces, None);
+        let mut null = plain.clone();
+        null["forces"] = json!(null);
+        assert_eq!(classify_run(&s, Some(&null), "").forces, None);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The paper's Table 1 layout: success rate of single tasks per interaction type (Reach,
 //! Watch, Sit, Sleep, Touch, Lift) and of composite tasks per difficulty (Simple, Medium,
-//! Hard), plus the failure reasons and success by room size.
+//! Hard), plus the failure reasons, success by room size and the pooled force figures.
 
+use crate::forces::{Figure, ForceFigures};
 use crate::physics::{frame_weighted, Plausibility};
 use crate::results::{EpisodeResult, Failure};
 use bibo_tasks::{InteractionType, TaskKind};
@@ -113,6 +114,52 @@ pub struct Table {
     pub plausibility: Option<Plausibility>,
     /// Mean transition discontinuity over the episodes that have it, m/s².
     pub discontinuity_mps2: Option<f32>,
+    /// The force figures pooled over the episodes that have them.
+    pub forces: Option<ForceSummary>,
+}
+
+/// The force figures of many episodes, body weights.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ForceSummary {
+    /// Episodes with force figures.
+    pub episodes: usize,
+    /// Frame-weighted pools of each figure ([`Figure::pooled`]).
+    pub assist: Option<Figure>,
+    /// The vertical assist.
+    pub assist_up: Option<Figure>,
+    /// The assist while walking.
+    pub walking_assist: Option<Figure>,
+    /// The furniture's support while resting on it.
+    pub resting_support: Option<Figure>,
+    /// Episodes that walked, and those whose mean walking assist met the target.
+    pub walking_ok: Rate,
+    /// Episodes that rested on furniture, and those whose mean support met the target.
+    pub support_ok: Rate,
+}
+
+impl ForceSummary {
+    fn of(figures: &[ForceFigures]) -> Option<ForceSummary> {
+        if figures.is_empty() {
+            return None;
+        }
+        let mut s = ForceSummary {
+            episodes: figures.len(),
+            assist: Figure::pooled(figures.iter().map(|f| &f.assist)),
+            assist_up: Figure::pooled(figures.iter().map(|f| &f.assist_up)),
+            walking_assist: Figure::pooled(figures.iter().map(|f| &f.walking_assist)),
+            resting_support: Figure::pooled(figures.iter().map(|f| &f.resting_support)),
+            ..ForceSummary::default()
+        };
+        for f in figures {
+            if let Some(ok) = f.walking_ok() {
+                s.walking_ok.add(ok);
+            }
+            if let Some(ok) = f.support_ok() {
+                s.support_ok.add(ok);
+            }
+        }
+        Some(s)
+    }
 }
 
 impl Table {
@@ -123,8 +170,10 @@ impl Table {
         let (mut frames, mut succeeded) = (0u64, 0u64);
         let mut measured = Vec::new();
         let mut jumps = Vec::new();
+        let mut forces = Vec::new();
         for r in results {
             measured.extend(r.plausibility);
+            forces.extend(r.forces);
             jumps.extend(r.discontinuity_mps2);
             if let Some(c) = Column::of(r) {
                 t.columns.entry(c).or_default().add(r.success);
@@ -165,6 +214,7 @@ impl Table {
         }
         t.by_room_size = by_size.into_values().collect();
         t.plausibility = frame_weighted(&measured);
+        t.forces = ForceSummary::of(&forces);
         t.discontinuity_mps2 =
             (!jumps.is_empty()).then(|| jumps.iter().sum::<f32>() / jumps.len() as f32);
         t.mean_success_frames = (succeeded > 0).then(|| frames as f64 / succeeded as f64);

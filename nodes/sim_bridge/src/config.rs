@@ -20,6 +20,16 @@ pub struct Gains {
     pub kd: f32,
 }
 
+impl Gains {
+    /// Both gains times `factor`.
+    pub fn scaled(self, factor: f32) -> Gains {
+        Gains {
+            kp: self.kp * factor,
+            kd: self.kd * factor,
+        }
+    }
+}
+
 /// Parameters of the simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {

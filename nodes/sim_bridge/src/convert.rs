@@ -6,7 +6,7 @@ use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
 use bibo_msgs::builtin_interfaces::Time;
 use bibo_msgs::geometry_msgs::{Point, Pose, Quaternion, Vector3};
 use bibo_msgs::std_msgs::Header;
-use bibo_msgs::{MotionChunk, SceneDescription, SimFeedback};
+use bibo_msgs::{MotionChunk, RootAssist, SceneDescription, SimFeedback};
 
 use crate::feedback::{BodyPose, Feedback};
 use crate::retarget::JointPositions;
@@ -236,6 +236,17 @@ pub fn sim_feedback(fb: &Feedback, stamp: Time) -> SimFeedback {
             .collect(),
         held_objects: fb.held.clone(),
         fallen: fb.fallen,
+    }
+}
+
+/// One frame's root assist as the `/sim/root_assist` message, stamped `stamp`.
+pub fn root_assist(fb: &Feedback, stamp: Time) -> RootAssist {
+    RootAssist {
+        header: Header::world(stamp),
+        frame: fb.frame as u32,
+        force: Vector3::from_f32(fb.assist_force),
+        torque: Vector3::from_f32(fb.assist_torque),
+        body_weight: fb.body_weight,
     }
 }
 

@@ -54,6 +54,13 @@ pub struct Feedback {
     /// The object the grasp constraint holds to both hands, if one is in force
     /// ([`crate::grasp`]; it is also in `held`).
     pub grasped: Option<String>,
+    /// The root assist's mean force on the pelvis over the frame, newtons, world frame
+    /// (+z holds the body up).
+    pub assist_force: [f32; 3],
+    /// The root assist's mean torque on the pelvis over the frame, N·m, world frame.
+    pub assist_torque: [f32; 3],
+    /// The humanoid's weight, newtons: the unit of the force figures.
+    pub body_weight: f32,
     /// Pelvis joint height above the floor, metres.
     pub pelvis_height: f32,
     /// Angle between the torso (pelvis → neck) and world up, radians.

@@ -76,6 +76,18 @@ pub(crate) struct Humanoid {
     /// Tracking gains per link; the root's are the angular root assist.
     gains: [Gains; NUM_LINKS],
     root_linear: Gains,
+    /// The explicit part of the root assist's generalized force in the coming substep,
+    /// `kp·error + kd·v*` per free coordinate (translation, then rotation), set by `track`.
+    assist_drive: [f32; 6],
+}
+
+/// The root assist's wrench on the pelvis, world frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Wrench {
+    /// Force, newtons.
+    pub force: Vec3,
+    /// Torque, newton-metres.
+    pub torque: Vec3,
 }
 
 impl Humanoid {
@@ -166,6 +178,7 @@ impl Humanoid {
             link_ids,
             gains,
             root_linear: config.root_linear_assist,
+            assist_drive: [0.0; 6],
         };
         humanoid.teleport(world, pose);
         humanoid
@@ -203,7 +216,7 @@ impl Humanoid {
     }
 
     /// Aims every joint spring (and the root assist) at `target` for the next substep.
-    pub fn track(&self, world: &mut PhysicsWorld, target: &Target) {
+    pub fn track(&mut self, world: &mut PhysicsWorld, target: &Target) {
         let mb = world
             .multibody_joints
             .get_multibody_mut(self.multibody)
@@ -228,6 +241,9 @@ impl Humanoid {
             for a in 0..3 {
                 let rest = coords[3 + a] + error[a] + lead(gains) * target.joint_velocities[i][a];
                 link.joint.set_spring(3 + a, gains.kp, rest);
+                if i == 0 {
+                    self.assist_drive[3 + a] = gains.kp * (rest - coords[3 + a]);
+                }
             }
             if i == 0 {
                 let shift = target.pose.root - position;
@@ -235,6 +251,7 @@ impl Humanoid {
                     let rest =
                         coords[a] + shift[a] + lead(self.root_linear) * target.root_velocity[a];
                     link.joint.set_spring(a, self.root_linear.kp, rest);
+                    self.assist_drive[a] = self.root_linear.kp * (rest - coords[a]);
                 }
             }
             let damping = mb.damping_mut();
@@ -245,6 +262,38 @@ impl Humanoid {
                 }
             }
         }
+    }
+
+    /// The wrench the root assist applied in the substep just stepped. Rapier's implicit
+    /// joint spring and damping exert `k·(rest − q) − (k·dt + d)·v⁺` on each coordinate, with
+    /// `q` the coordinate before the step and `v⁺` the velocity after it; the root's free
+    /// coordinates are world translation and rotation, so this is the force and torque on
+    /// the pelvis in the world frame.
+    pub fn assist_wrench(&self, world: &PhysicsWorld) -> Wrench {
+        let dt = world.integration_parameters.dt;
+        let mb = world
+            .multibody_joints
+            .get_multibody(self.multibody)
+            .expect("the humanoid's multibody exists");
+        let base = mb
+            .link(self.link_ids[0])
+            .expect("root link exists")
+            .assembly_id();
+        let v = mb.generalized_velocity();
+        let gains = [self.root_linear, self.gains[0]];
+        let generalized: [f32; 6] = std::array::from_fn(|a| {
+            let g = gains[a / 3];
+            self.assist_drive[a] - (g.kp * dt + g.kd) * v[base + a]
+        });
+        Wrench {
+            force: Vec3::new(generalized[0], generalized[1], generalized[2]),
+            torque: Vec3::new(generalized[3], generalized[4], generalized[5]),
+        }
+    }
+
+    /// The humanoid's total mass, kilograms.
+    pub fn mass(&self, world: &PhysicsWorld) -> f32 {
+        self.bodies.iter().map(|b| world.bodies[*b].mass()).sum()
     }
 
     /// World pose of each link's body.

@@ -1,6 +1,6 @@
 //! The `sim_bridge` ROS 2 node: loads a scene directory, publishes `/scene`, executes the
-//! reference frames of `/motion/reference` and publishes `/feedback`, `/clock` and
-//! `/markers`. The stepping itself lives in [`crate::bridge`]; this is the wiring.
+//! reference frames of `/motion/reference` and publishes `/feedback`, `/sim/root_assist`,
+//! `/clock` and `/markers`. The stepping itself lives in [`crate::bridge`]; this is the wiring.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -9,7 +9,7 @@ use bibo_core::scene::Scene;
 use bibo_msgs::rosgraph_msgs::Clock;
 use bibo_msgs::std_msgs::String as StringMsg;
 use bibo_msgs::visualization_msgs::MarkerArray;
-use bibo_msgs::{topics, MotionChunk, RosMessage, SceneDescription, SimFeedback};
+use bibo_msgs::{topics, MotionChunk, RootAssist, RosMessage, SceneDescription, SimFeedback};
 use bibo_runtime::pacing::{FrameGate, LateReaders};
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::BiboNode;
@@ -17,7 +17,7 @@ use ros2_client::{Publisher, Subscription};
 use serde::Deserialize;
 
 use crate::bridge::Bridge;
-use crate::convert::{frame_time, scene_description, sim_feedback};
+use crate::convert::{frame_time, root_assist, scene_description, sim_feedback};
 use crate::feedback::Feedback;
 use crate::markers::{scene_markers, skeleton_marker};
 use crate::{sample_start_pose, SimConfig};
@@ -54,6 +54,8 @@ pub struct SimBridgeParams {
     pub dynamic_density: f32,
     /// Two-hand grasp constraint on (see `SimConfig::grasp`).
     pub grasp: bool,
+    /// Scale of the root assist's gains: 1 as tuned, 0 off (see `SimConfig::root_assist`).
+    pub root_assist: f32,
     /// Fall flag: pelvis this far below the reference's, metres.
     pub fall_height_drop: f32,
     /// Fall flag: torso tilted this much more than the reference's, radians.
@@ -75,6 +77,7 @@ impl Default for SimBridgeParams {
             friction: sim.friction,
             dynamic_density: sim.dynamic_density,
             grasp: sim.grasp,
+            root_assist: 1.0,
             fall_height_drop: sim.fall_height_drop,
             fall_extra_tilt: sim.fall_extra_tilt,
             answer_timeout: 5.0,
@@ -101,7 +104,16 @@ impl SimBridgeParams {
         let scene = bibo_scene::load_scene(&dir)
             .map_err(|e| anyhow::anyhow!("parameter scene_dir: {e}"))?;
         let start = sample_start_pose(&scene, self.start_seed, self.start_padding)?;
+        if !(self.root_assist.is_finite() && self.root_assist >= 0.0) {
+            anyhow::bail!(
+                "parameter root_assist: {} is not a non-negative scale (1: as tuned, 0: off)",
+                self.root_assist
+            );
+        }
+        let tuned = SimConfig::default();
         let config = SimConfig {
+            root_linear_assist: tuned.root_linear_assist.scaled(self.root_assist),
+            root_angular_assist: tuned.root_angular_assist.scaled(self.root_assist),
             substeps: self.substeps,
             solver_iterations: self.solver_iterations,
             friction: self.friction,
@@ -110,7 +122,7 @@ impl SimBridgeParams {
             fall_height_drop: self.fall_height_drop,
             fall_extra_tilt: self.fall_extra_tilt,
             start,
-            ..SimConfig::default()
+            ..tuned
         };
         let bridge = Bridge::new(&scene, &config)?;
         Ok((scene, bridge))
@@ -125,6 +137,7 @@ const SCENE_MARKER_PERIOD: Duration = Duration::from_secs(1);
 struct Outputs {
     scene: Publisher<SceneDescription>,
     feedback: Publisher<SimFeedback>,
+    root_assist: Publisher<RootAssist>,
     clock: Publisher<Clock>,
     markers: Publisher<MarkerArray>,
     status_text: Publisher<StringMsg>,
@@ -140,15 +153,18 @@ impl Outputs {
         Ok(Outputs {
             scene: node.publisher(&topics::SCENE)?,
             feedback: node.publisher(&topics::FEEDBACK)?,
+            root_assist: node.publisher(&topics::ROOT_ASSIST)?,
             clock: node.publisher(&topics::CLOCK)?,
             markers: node.publisher(&topics::MARKERS)?,
             status_text: node.publisher(&topics::STATUS_TEXT)?,
         })
     }
 
-    /// Publishes one executed frame: feedback, the clock at the frame's time, the skeleton.
+    /// Publishes one executed frame: the root assist, feedback, the clock at the frame's
+    /// time, the skeleton. The assist goes first, so a reader of a frame's feedback has it.
     fn frame(&self, fb: &Feedback, fps: f32) -> anyhow::Result<()> {
         let stamp = frame_time(fb.frame, fps);
+        publish(&self.root_assist, root_assist(fb, stamp.clone()))?;
         publish(&self.feedback, sim_feedback(fb, stamp.clone()))?;
         publish(
             &self.clock,

@@ -14,7 +14,7 @@ use crate::config::SimConfig;
 use crate::error::SimError;
 use crate::feedback::{BodyPose, Contact, Feedback, ObjectPose};
 use crate::grasp::{opposing, Grasp};
-use crate::humanoid::{Humanoid, Target};
+use crate::humanoid::{Humanoid, Target, Wrench};
 use crate::poses::standing_frame;
 use crate::retarget::{retarget_grounded, JointPositions, LinkPose};
 use crate::scene_build::{build_object, build_room, validate_scene, SimObject};
@@ -74,6 +74,9 @@ impl ContactSum {
     }
 }
 
+/// Gravitational acceleration, m/s².
+pub const GRAVITY: f32 = 9.81;
+
 /// A scene in rapier with the physics humanoid in it.
 pub struct World {
     physics: PhysicsWorld,
@@ -98,7 +101,7 @@ impl World {
         config.validate()?;
         validate_scene(scene)?;
         let mut physics = PhysicsWorld::new();
-        physics.gravity = Vec3::new(0.0, 0.0, -9.81);
+        physics.gravity = Vec3::new(0.0, 0.0, -GRAVITY);
         physics.integration_parameters.dt = config.dt();
         physics.integration_parameters.num_solver_iterations = config.solver_iterations;
         build_room(
@@ -206,16 +209,20 @@ impl World {
         let n = self.config.substeps;
         let frame_seconds = 1.0 / self.config.motion_fps;
         let mut forces: BTreeMap<(usize, Owner), ContactSum> = BTreeMap::new();
+        let mut assist = Wrench::default();
         for s in 1..=n {
             let at = from.lerp(&next, s as f32 / n as f32);
             let target = Target::between(&from, &next, frame_seconds, at);
             self.humanoid.track(&mut self.physics, &target);
             self.physics.step();
             self.accumulate_contacts(&mut forces);
+            let w = self.humanoid.assist_wrench(&self.physics);
+            assist.force += w.force / n as f32;
+            assist.torque += w.torque / n as f32;
         }
         self.previous = next;
         self.update_grasp(&forces);
-        let feedback = self.feedback(&forces, reference)?;
+        let feedback = self.feedback(&forces, reference, assist)?;
         self.frame += 1;
         Ok(feedback)
     }
@@ -315,6 +322,7 @@ impl World {
         &self,
         forces: &BTreeMap<(usize, Owner), ContactSum>,
         reference: &JointPositions,
+        assist: Wrench,
     ) -> Result<Feedback, SimError> {
         let poses = self.humanoid.link_poses(&self.physics);
         let joints = executed_joints(&poses);
@@ -372,6 +380,9 @@ impl World {
             objects,
             held,
             grasped: self.grasped().map(str::to_string),
+            assist_force: assist.force.to_array(),
+            assist_torque: assist.torque.to_array(),
+            body_weight: self.humanoid.mass(&self.physics) * GRAVITY,
             pelvis_height,
             torso_tilt,
             fallen,

@@ -116,6 +116,89 @@ fn walking_to_a_sofa_and_sitting_rests_the_hips_on_the_seat() {
         "sat for {held} of 40 frames; last: {:?}",
         feedback.last().unwrap()
     );
+    // Honest forces: the sofa carries about the body's weight, not the assist's push too.
+    for fb in &feedback[sitting_from..] {
+        let seat = vertical_from(fb, |o| o == "sofa1") / fb.body_weight;
+        assert!(
+            (0.6..=1.3).contains(&seat),
+            "frame {}: the sofa carries {seat:.2} body weights",
+            fb.frame
+        );
+        let pressing = -fb.assist_force[2] / fb.body_weight;
+        assert!(
+            pressing < 0.3,
+            "frame {}: the assist presses {pressing:.2}",
+            fb.frame
+        );
+    }
+}
+
+/// The summed upward force on the humanoid from the things `from` accepts, newtons.
+fn vertical_from(fb: &Feedback, from: impl Fn(&str) -> bool) -> f32 {
+    fb.contacts
+        .iter()
+        .filter(|c| from(&c.object))
+        .map(|c| c.force[2])
+        .sum()
+}
+
+#[test]
+fn the_measured_root_assist_and_the_contacts_together_carry_the_body_weight() {
+    let scene = empty_room(6.0, 6.0);
+    // Standing: the floor carries the body and the assist next to nothing.
+    let mut world = World::from_scene(&scene, &config_at([0.5, -0.5], 0.7)).unwrap();
+    let standing = run(&mut world, &stand([0.5, -0.5], 0.7, 40));
+    // Held 0.5 m above the floor: the assist alone carries it.
+    let mut raised = stand([0.5, -0.5], 0.7, 40);
+    for frame in raised.iter_mut() {
+        for joint in frame.iter_mut() {
+            joint[2] += 0.5;
+        }
+    }
+    let mut world = World::from_scene(&scene, &config_at([0.5, -0.5], 0.7)).unwrap();
+    let floating = run(&mut world, &raised);
+    let weight = bibo_sim::body::total_mass() * 9.81;
+    for fb in standing[20..].iter().chain(&floating[20..]) {
+        assert!((fb.body_weight - weight).abs() < 1e-3 * weight);
+        let floor = vertical_from(fb, |o| o == "floor");
+        // Still bodies: momentum balance says contacts and assist sum to the weight.
+        let total = floor + fb.assist_force[2];
+        assert!(
+            (total - weight).abs() < 0.02 * weight,
+            "frame {}: floor {floor} N + assist {:?} N vs weight {weight} N",
+            fb.frame,
+            fb.assist_force
+        );
+    }
+    let last_standing = standing.last().unwrap();
+    assert!(
+        norm(last_standing.assist_force) < 0.05 * weight,
+        "{last_standing:?}"
+    );
+    let last_floating = floating.last().unwrap();
+    assert!(last_floating.contacts.is_empty(), "{last_floating:?}");
+    assert!((last_floating.assist_force[2] - weight).abs() < 0.01 * weight);
+}
+
+#[test]
+fn with_the_root_assist_off_its_force_is_zero_and_the_body_is_not_held() {
+    let off = SimConfig {
+        root_linear_assist: SimConfig::default().root_linear_assist.scaled(0.0),
+        root_angular_assist: SimConfig::default().root_angular_assist.scaled(0.0),
+        ..config_at([0.0, 0.0], 0.0)
+    };
+    let mut raised = stand([0.0, 0.0], 0.0, 20);
+    for frame in raised.iter_mut() {
+        for joint in frame.iter_mut() {
+            joint[2] += 0.5;
+        }
+    }
+    let mut world = World::from_scene(&empty_room(6.0, 6.0), &off).unwrap();
+    let feedback = run(&mut world, &raised);
+    assert!(feedback.iter().all(|fb| fb.assist_force == [0.0; 3]));
+    // Nothing holds it up: it falls back to the floor.
+    let last = feedback.last().unwrap();
+    assert!(vertical_from(last, |o| o == "floor") > 0.5 * last.body_weight);
 }
 
 /// A counter with a light box on it, the agent standing in front facing +X.

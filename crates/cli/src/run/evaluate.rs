@@ -86,17 +86,12 @@ impl<'s> TaskJudge<'s> {
         })
     }
 
-    /// Reads one feedback frame; a malformed one is skipped with a warning.
-    pub fn on_feedback(&mut self, fb: &SimFeedback) {
-        match frame_state(fb) {
-            Ok(state) => {
-                if self.judge.update(&state) && self.success_frame.is_none() {
-                    self.success_frame = Some(fb.frame);
-                }
-                self.last = Some(state);
-            }
-            Err(e) => tracing::warn!("not evaluated: {e}"),
+    /// Reads one frame.
+    pub fn on_frame(&mut self, state: &FrameState) {
+        if self.judge.update(state) && self.success_frame.is_none() {
+            self.success_frame = Some(state.frame as u32);
         }
+        self.last = Some(state.clone());
     }
 
     /// Whether a criterion is being held but not yet for long enough.
@@ -191,12 +186,13 @@ mod tests {
         let body = bibo_tasks::success::synthetic::standing([front[0], front[1], 0.9], 0.0);
         let mut judge = TaskJudge::new(&task, &scene).unwrap();
         for frame in 0..40 {
-            judge.on_feedback(&SimFeedback {
+            let fb = SimFeedback {
                 frame,
                 joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
                 joint_positions: body.iter().flatten().copied().collect(),
                 ..Default::default()
-            });
+            };
+            judge.on_frame(&frame_state(&fb).unwrap());
             // The reach criterion holds from frame 0 and must hold 30 frames.
             assert_eq!(judge.reached(), frame >= 29, "frame {frame}");
         }

@@ -14,8 +14,9 @@ pub mod summary;
 
 use crate::bag::record::{self, RecordOptions};
 use crate::launch::supervisor::{LogSink, Supervisor};
+use bibo_eval::forces::{AssistSample, ForceLedger};
 use bibo_msgs::std_msgs::String as StringMsg;
-use bibo_msgs::{topics, ActionCommand, AgentStatus, SimFeedback};
+use bibo_msgs::{topics, ActionCommand, AgentStatus, RootAssist, SimFeedback};
 use bibo_runtime::wait::WaitSet;
 use bibo_runtime::{BiboNode, NodeArgs, Shutdown};
 use episode::{Episode, Outcome, SettleRule, StallWatch};
@@ -193,12 +194,14 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     let mut commands = monitor.subscription::<ActionCommand>(&topics::ACTION_COMMAND)?;
     let mut statuses = monitor.subscription::<AgentStatus>(&topics::AGENT_STATUS)?;
     let mut feedback = monitor.subscription::<SimFeedback>(&topics::FEEDBACK)?;
+    let mut assists = monitor.subscription::<RootAssist>(&topics::ROOT_ASSIST)?;
     let mut texts = monitor.subscription::<StringMsg>(&topics::STATUS_TEXT)?;
     let instruction_pub = monitor.publisher::<StringMsg>(&topics::INSTRUCTION)?;
     let mut waits = WaitSet::new()?;
     waits.add(&mut commands)?;
     waits.add(&mut statuses)?;
     waits.add(&mut feedback)?;
+    waits.add(&mut assists)?;
     waits.add(&mut texts)?;
 
     if !opts.claimed_domain {
@@ -233,6 +236,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
     let mut episode = Episode::new(opts.settle);
     let mut stall: Option<StallWatch> = None;
     let mut live_watch: Option<StallWatch> = None;
+    let mut forces = ForceLedger::new();
     let mut judge = plan
         .task
         .as_ref()
@@ -273,10 +277,26 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
             graph_up = true;
             episode.on_status(&s);
         }
+        while let Some((a, _)) = assists.take().map_err(dds("reading the root assist"))? {
+            forces.on_assist(AssistSample {
+                frame: u64::from(a.frame),
+                force: a.force.to_f32(),
+                body_weight: a.body_weight,
+            });
+        }
         while let Some((f, _)) = feedback.take().map_err(dds("reading feedback"))? {
             episode.on_frame(f.frame);
-            if let Some(j) = judge.as_mut().filter(|_| sent_at.is_some()) {
-                j.on_feedback(&f);
+            if sent_at.is_none() {
+                continue;
+            }
+            match evaluate::frame_state(&f) {
+                Ok(state) => {
+                    forces.on_frame(&state);
+                    if let Some(j) = judge.as_mut() {
+                        j.on_frame(&state);
+                    }
+                }
+                Err(e) => tracing::warn!("not evaluated: {e}"),
             }
         }
         while let Some((t, _)) = texts.take().map_err(dds("reading status text"))? {
@@ -411,6 +431,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
                 reached: j.reached(),
                 unmet: j.unmet(),
             }),
+        forces: forces.figures(),
         nodes,
         bag: opts.record.then_some((bag_dir, bag_messages.unwrap_or(0))),
         video,

@@ -4,6 +4,7 @@ use super::episode::{ActionRecord, Episode};
 use super::setup::Plan;
 use super::Ending;
 use crate::launch::supervisor::NodeReport;
+use bibo_eval::ForceFigures;
 use serde::Serialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -100,6 +101,9 @@ pub struct RunSummary {
     pub real_time_factor: f64,
     /// The task's success criteria, with `--task`.
     pub task: Option<TaskResult>,
+    /// The root assist's and the furniture's forces from the instruction on, body weights
+    /// (`bibo_eval::forces`); `null` when no frame came with its `/sim/root_assist` sample.
+    pub forces: Option<ForceFigures>,
     /// Per node: starts and CPU time.
     pub nodes: Vec<NodeFigures>,
     /// Where the outputs are.
@@ -122,6 +126,8 @@ pub struct RunFacts<'a> {
     pub since_instruction: Option<(Duration, u32)>,
     /// The task's success criteria, with `--task`.
     pub task: Option<TaskResult>,
+    /// The root assist's and the furniture's forces from the instruction on.
+    pub forces: Option<ForceFigures>,
     /// Per-node figures.
     pub nodes: Vec<NodeFigures>,
     /// The bag and its message count, when recorded.
@@ -173,6 +179,7 @@ impl RunSummary {
             episode_wall_s: episode_wall,
             real_time_factor: rtf,
             task: f.task,
+            forces: f.forces,
             nodes: f.nodes,
             outputs: Outputs {
                 dir: f.plan.out.clone(),
@@ -190,6 +197,44 @@ impl RunSummary {
         let text = serde_json::to_string_pretty(self)?;
         std::fs::write(path, text + "\n")
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))
+    }
+}
+
+/// The force figures as the summary's lines.
+struct ForceLines<'a>(&'a ForceFigures);
+
+impl fmt::Display for ForceLines<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        writeln!(
+            f,
+            "forces:     root assist mean {:.2}, peak {:.2} body weights ({:+.2} upward on \
+             average) over {} frames",
+            x.assist.mean, x.assist.peak, x.assist_up.mean, x.assist.frames
+        )?;
+        if x.walking_assist.frames > 0 {
+            writeln!(
+                f,
+                "            walking: assist mean {:.2} over {} frames (target at most {})",
+                x.walking_assist.mean,
+                x.walking_assist.frames,
+                bibo_eval::forces::WALKING_ASSIST_LIMIT
+            )?;
+        }
+        if x.resting_support.frames > 0 {
+            let range = bibo_eval::forces::SUPPORT_RANGE;
+            writeln!(
+                f,
+                "            resting on furniture: support mean {:.2}, peak {:.2} over {} frames \
+                 (target {}-{})",
+                x.resting_support.mean,
+                x.resting_support.peak,
+                x.resting_support.frames,
+                range.start(),
+                range.end()
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -255,6 +300,9 @@ impl fmt::Display for RunSummary {
             if let Some(unmet) = &t.unmet {
                 writeln!(f, "            unmet at the end: {unmet}")?;
             }
+        }
+        if let Some(forces) = &self.forces {
+            write!(f, "{}", ForceLines(forces))?;
         }
         writeln!(f, "node CPU:")?;
         for n in &self.nodes {
