@@ -53,6 +53,9 @@ pub struct SimConfig {
     pub root_linear_assist: Gains,
     /// Root assist on the pelvis orientation.
     pub root_angular_assist: Gains,
+    /// The most the root assist's spring may push the pelvis sideways or down, body
+    /// weights (infinite: no limit); holding it up is not limited.
+    pub root_assist_push_limit: f32,
     /// Density of dynamic objects, kg/m³.
     pub dynamic_density: f32,
     /// Friction coefficient of every collider.
@@ -102,6 +105,7 @@ impl Default for SimConfig {
                 kp: 4000.0,
                 kd: 300.0,
             },
+            root_assist_push_limit: 0.5,
             dynamic_density: 50.0,
             friction: 0.9,
             grasp: true,
@@ -157,6 +161,13 @@ impl SimConfig {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SimError::InvalidConfig { field, value });
             }
+        }
+        // Infinite is allowed: no limit.
+        if !(self.root_assist_push_limit >= 0.0) {
+            return Err(SimError::InvalidConfig {
+                field: "root_assist_push_limit",
+                value: self.root_assist_push_limit,
+            });
         }
         for (field, value) in [
             ("start.position[0]", self.start.position[0]),

@@ -20,6 +20,7 @@ use rapier3d::prelude::{
 use crate::body::{rest_offset, Geometry, LINKS, NUM_LINKS};
 use crate::config::{Gains, SimConfig};
 use crate::retarget::LinkPose;
+use crate::world::GRAVITY;
 
 /// A reference target for one physics substep: the pose and its rates of change.
 #[derive(Debug, Clone, Copy)]
@@ -76,6 +77,8 @@ pub(crate) struct Humanoid {
     /// Tracking gains per link; the root's are the angular root assist.
     gains: [Gains; NUM_LINKS],
     root_linear: Gains,
+    /// The most the root assist's spring may push sideways or down, newtons.
+    push_limit: f32,
     /// The explicit part of the root assist's generalized force in the coming substep,
     /// `kp·error + kd·v*` per free coordinate (translation, then rotation), set by `track`.
     assist_drive: [f32; 6],
@@ -178,6 +181,7 @@ impl Humanoid {
             link_ids,
             gains,
             root_linear: config.root_linear_assist,
+            push_limit: config.root_assist_push_limit * crate::body::total_mass() * GRAVITY,
             assist_drive: [0.0; 6],
         };
         humanoid.teleport(world, pose);
@@ -217,6 +221,7 @@ impl Humanoid {
 
     /// Aims every joint spring (and the root assist) at `target` for the next substep.
     pub fn track(&mut self, world: &mut PhysicsWorld, target: &Target) {
+        let dt = world.integration_parameters.dt;
         let mb = world
             .multibody_joints
             .get_multibody_mut(self.multibody)
@@ -233,6 +238,10 @@ impl Humanoid {
                 let error = rotation_vector(target.pose.relative(i) * current.inverse());
                 (link.assembly_id(), error, link.local_to_world().translation)
             };
+            let velocity = {
+                let v = mb.generalized_velocity();
+                Vec3::new(v[base], v[base + 1], v[base + 2])
+            };
             let angular_base = if i == 0 { base + 3 } else { base };
             let gains = self.gains[i];
             let link = mb.link_mut(id).expect("link exists");
@@ -246,12 +255,16 @@ impl Humanoid {
                 }
             }
             if i == 0 {
-                let shift = target.pose.root - position;
+                let offset = self.root_offset(
+                    target.pose.root - position,
+                    target.root_velocity,
+                    velocity,
+                    dt,
+                );
                 for a in 0..3 {
-                    let rest =
-                        coords[a] + shift[a] + lead(self.root_linear) * target.root_velocity[a];
-                    link.joint.set_spring(a, self.root_linear.kp, rest);
-                    self.assist_drive[a] = self.root_linear.kp * (rest - coords[a]);
+                    link.joint
+                        .set_spring(a, self.root_linear.kp, coords[a] + offset[a]);
+                    self.assist_drive[a] = self.root_linear.kp * offset[a];
                 }
             }
             let damping = mb.damping_mut();
@@ -294,6 +307,30 @@ impl Humanoid {
     /// The humanoid's total mass, kilograms.
     pub fn mass(&self, world: &PhysicsWorld) -> f32 {
         self.bodies.iter().map(|b| world.bodies[*b].mass()).sum()
+    }
+
+    /// The root spring's rest offset from the pelvis, for the reference root `shift` away
+    /// moving at `reference_velocity`, the pelvis moving at `velocity`, in a step of `dt`.
+    /// Unlimited, the implicit spring and damper exert about `kp·shift + kd·v* − (kp·dt +
+    /// kd)·v` ([`Self::assist_wrench`]); that force may push the pelvis sideways, or down, by
+    /// at most `push_limit` newtons, and the offset is chosen so they exert the limited force
+    /// instead. Without a limit a reference root inside a shelf pressed the chest into it
+    /// with 2.6 body weights. Holding the body up is not limited.
+    fn root_offset(&self, shift: Vec3, reference_velocity: Vec3, velocity: Vec3, dt: f32) -> Vec3 {
+        let Gains { kp, kd } = self.root_linear;
+        let unlimited = shift + lead(self.root_linear) * reference_velocity;
+        if !(kp > 0.0 && self.push_limit.is_finite()) {
+            return unlimited;
+        }
+        let damping = (kp * dt + kd) * velocity;
+        let wanted = kp * unlimited - damping;
+        let sideways = Vec3::new(wanted.x, wanted.y, 0.0);
+        if sideways.length() <= self.push_limit && wanted.z >= -self.push_limit {
+            return unlimited;
+        }
+        let sideways = sideways * (self.push_limit / sideways.length().max(self.push_limit));
+        let limited = Vec3::new(sideways.x, sideways.y, wanted.z.max(-self.push_limit));
+        (limited + damping) / kp
     }
 
     /// World pose of each link's body.

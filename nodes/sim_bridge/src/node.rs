@@ -54,8 +54,11 @@ pub struct SimBridgeParams {
     pub dynamic_density: f32,
     /// Two-hand grasp constraint on (see `SimConfig::grasp`).
     pub grasp: bool,
-    /// Scale of the root assist's gains: 1 as tuned, 0 off (see `SimConfig::root_assist`).
+    /// Scale of the root assist's gains: 1 as tuned, 0 off.
     pub root_assist: f32,
+    /// The most the root assist may push sideways or down, body weights
+    /// (`SimConfig::root_assist_push_limit`; `.inf` in YAML: no limit).
+    pub root_assist_push_limit: f32,
     /// Fall flag: pelvis this far below the reference's, metres.
     pub fall_height_drop: f32,
     /// Fall flag: torso tilted this much more than the reference's, radians.
@@ -78,6 +81,7 @@ impl Default for SimBridgeParams {
             dynamic_density: sim.dynamic_density,
             grasp: sim.grasp,
             root_assist: 1.0,
+            root_assist_push_limit: sim.root_assist_push_limit,
             fall_height_drop: sim.fall_height_drop,
             fall_extra_tilt: sim.fall_extra_tilt,
             answer_timeout: 5.0,
@@ -114,6 +118,7 @@ impl SimBridgeParams {
         let config = SimConfig {
             root_linear_assist: tuned.root_linear_assist.scaled(self.root_assist),
             root_angular_assist: tuned.root_angular_assist.scaled(self.root_assist),
+            root_assist_push_limit: self.root_assist_push_limit,
             substeps: self.substeps,
             solver_iterations: self.solver_iterations,
             friction: self.friction,

@@ -155,7 +155,12 @@ fn the_measured_root_assist_and_the_contacts_together_carry_the_body_weight() {
             joint[2] += 0.5;
         }
     }
-    let mut world = World::from_scene(&scene, &config_at([0.5, -0.5], 0.7)).unwrap();
+    // Unlimited, so that the assist brings the body up there without bouncing for long.
+    let unlimited = SimConfig {
+        root_assist_push_limit: f32::INFINITY,
+        ..config_at([0.5, -0.5], 0.7)
+    };
+    let mut world = World::from_scene(&scene, &unlimited).unwrap();
     let floating = run(&mut world, &raised);
     let weight = bibo_sim::body::total_mass() * 9.81;
     for fb in standing[20..].iter().chain(&floating[20..]) {
@@ -178,6 +183,43 @@ fn the_measured_root_assist_and_the_contacts_together_carry_the_body_weight() {
     let last_floating = floating.last().unwrap();
     assert!(last_floating.contacts.is_empty(), "{last_floating:?}");
     assert!((last_floating.assist_force[2] - weight).abs() < 0.01 * weight);
+}
+
+/// The horizontal assist force of each frame, body weights, for a reference that walks
+/// 0.4 m into a wardrobe standing 0.3 m in front of the pelvis, then stays there.
+fn pushing_into_a_wardrobe(push_limit: f32) -> Vec<f32> {
+    let mut scene = empty_room(6.0, 6.0);
+    scene.objects.push(box_object(
+        1,
+        "wardrobe1",
+        [0.6, 0.0, 0.0],
+        0.0,
+        [0.6, 1.2, 2.0],
+        false,
+    ));
+    let config = SimConfig {
+        root_assist_push_limit: push_limit,
+        ..config_at([0.0, 0.0], 0.0)
+    };
+    let mut world = World::from_scene(&scene, &config).unwrap();
+    let mut motion = stand([0.0, 0.0], 0.0, 10);
+    motion.extend(walk([0.0, 0.0], [0.7, 0.0], 0.8));
+    let last = *motion.last().unwrap();
+    motion.extend(std::iter::repeat_n(last, 40));
+    run(&mut world, &motion)
+        .iter()
+        .map(|fb| fb.assist_force[0].hypot(fb.assist_force[1]) / fb.body_weight)
+        .collect()
+}
+
+#[test]
+fn regression_the_root_assist_pressed_the_body_into_a_shelf_with_several_body_weights() {
+    let unlimited = pushing_into_a_wardrobe(f32::INFINITY);
+    let limited = pushing_into_a_wardrobe(0.5);
+    let held = |f: &[f32]| f[f.len() - 20..].iter().sum::<f32>() / 20.0;
+    assert!(held(&unlimited) > 1.5, "unlimited: {:.2}", held(&unlimited));
+    // The implicit damper's share makes the exerted force differ a little from the aim.
+    assert!(held(&limited) < 0.55, "limited: {:.2}", held(&limited));
 }
 
 #[test]
