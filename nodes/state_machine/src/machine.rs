@@ -608,7 +608,7 @@ impl<P: PathPlanner> StateMachine<P> {
     }
 
     /// A force contact first targets an approach point `force_approach_offset` out from
-    /// the surface point (away from the object's centre), until the joint (a wrist: its
+    /// the surface point (horizontally away from the object's centre), until the joint (a wrist: its
     /// hand's centre) is within `force_retarget_distance` of it or `completion_check_frames`
     /// have passed; then the surface point, until it is that close to it; then the
     /// object's centre (to press on it). Sent straight to a plant on a bookshelf board at
@@ -804,18 +804,23 @@ fn lift_goals(
 /// `point` moved `offset` further along the direction from `center` to it (unchanged when
 /// they coincide).
 fn away_from(point: [f32; 3], center: [f32; 3], offset: f32) -> [f32; 3] {
-    let d = [
-        point[0] - center[0],
-        point[1] - center[1],
-        point[2] - center[2],
-    ];
-    let length = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-    if length < 1e-6 {
-        return point;
+    // Horizontally out, at the point's own height: straight out from the centre, the
+    // approach to a point low on a trinket went down into the cabinet it stood on, and the
+    // bending head knocked the trinket off (livingroom_0005/touch-15). A point over the
+    // centre (a top face) is approached from above.
+    let d = [point[0] - center[0], point[1] - center[1]];
+    let length = d[0].hypot(d[1]);
+    if length < 1e-3 {
+        let up = if point[2] >= center[2] {
+            offset
+        } else {
+            -offset
+        };
+        return [point[0], point[1], point[2] + up];
     }
     [
         point[0] + d[0] / length * offset,
         point[1] + d[1] / length * offset,
-        point[2] + d[2] / length * offset,
+        point[2],
     ]
 }

@@ -893,14 +893,9 @@ fn regression_an_arm_sent_straight_at_a_shelf_rose_into_the_board_below() {
     ));
     assert_eq!(status_of(&u, "touch").status, ActionStatus::EXECUTING);
     assert!(u.command.joint_targets[0].exert_force);
-    // Out from the surface point (-1, 1.85, 0.2), away from the centre (-1, 2, 0.15).
+    // Out from the surface point (-1, 1.85, 0.2), horizontally away from the centre (-1, 2).
     let offset = StateMachineParams::default().force_approach_offset;
-    let out = {
-        let d = [0.0f32, -0.15, 0.05];
-        let n = (d[1] * d[1] + d[2] * d[2]).sqrt();
-        d.map(|v| v / n * offset)
-    };
-    let approach = [-1.0 + out[0], 1.85 + out[1], 0.2 + out[2]];
+    let approach = [-1.0, 1.85 - offset, 0.2];
     let g = goal(&u);
     assert!(
         (0..3).all(|i| (g[i] - approach[i]).abs() < 1e-4),
@@ -930,6 +925,45 @@ fn regression_an_arm_sent_straight_at_a_shelf_rose_into_the_board_below() {
         &World::default(),
     ));
     assert!((goal(&u)[1] - 2.0).abs() < 1e-4);
+}
+
+/// livingroom_0005/touch-15 of the benchmark: a trinket's surface point lay low on its near
+/// face, and the approach point straight out from the trinket's centre went down into the
+/// cabinet under it; the body bent towards it and its head knocked the trinket off. The
+/// approach is horizontal, at the surface point's height; a top face is approached from
+/// above.
+#[test]
+fn regression_the_approach_to_a_low_surface_point_went_down_into_the_cabinet_below() {
+    let goal_for = |surface: [f32; 3]| {
+        let mut m = machine();
+        let c = at(
+            start(
+                "touch",
+                "A person touches the box.",
+                ActionCommand::TYPE_CONTACT,
+                "box1",
+            ),
+            [0.0, -0.5, 0.0],
+            [0.0, 1.0, 0.0],
+        );
+        m.handle_command(target(c, Joint::RightWrist, surface, true));
+        let body = Body::standing([-1.0, 1.5], PI / 2.0);
+        let u = m.update(&feedback(0, &body, &World::default()));
+        u.command.joint_targets[0].position.to_f32()
+    };
+    let offset = StateMachineParams::default().force_approach_offset;
+    // Near the bottom of the near face (the centre is at 0.15 m).
+    let g = goal_for([0.0, -0.15, 0.02]);
+    assert!(
+        near(xy2(g), [-1.0, 1.85 - offset], 1e-4) && (g[2] - 0.02).abs() < 1e-5,
+        "{g:?}"
+    );
+    // The middle of the top face.
+    let g = goal_for([0.0, 0.0, 0.3]);
+    assert!(
+        near(xy2(g), [-1.0, 2.0], 1e-4) && (g[2] - (0.3 + offset)).abs() < 1e-5,
+        "{g:?}"
+    );
 }
 
 fn xy2(p: [f32; 3]) -> [f32; 2] {
