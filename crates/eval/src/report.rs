@@ -2,7 +2,8 @@
 //! the plots, and where the numbers come from.
 
 use crate::forces::{self, Figure};
-use crate::table::{ForceSummary, Rate, Table, TABLE_COLUMNS};
+use crate::table::{Column, ForceSummary, Rate, Table, TABLE_COLUMNS};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 /// What the report says about the evaluation besides its numbers.
@@ -89,7 +90,7 @@ pub fn markdown(table: &Table, meta: &ReportMeta) -> String {
         );
     }
     if let Some(f) = &table.forces {
-        write_forces(&mut md, f);
+        write_forces(&mut md, f, &table.forces_by_column);
     }
     if let Some(a) = table.discontinuity_mps2 {
         let _ = writeln!(
@@ -121,7 +122,7 @@ fn figure_cells(f: Option<Figure>) -> String {
 
 /// The force section: what the root assist carries and what furniture carries, against
 /// issue #26's targets.
-fn write_forces(md: &mut String, f: &ForceSummary) {
+fn write_forces(md: &mut String, f: &ForceSummary, by_column: &BTreeMap<Column, ForceSummary>) {
     let _ = writeln!(md, "\n## Forces, body weights\n");
     let _ = writeln!(
         md,
@@ -152,6 +153,26 @@ fn write_forces(md: &mut String, f: &ForceSummary) {
         range.end(),
         cell(f.support_ok)
     );
+    let _ = writeln!(
+        md,
+        "\nBy task type, frame-weighted means (frames):\n\n| Tasks | Episodes | Root assist | \
+         Root assist while walking | Furniture support while resting |\n|---|---|---|---|---|"
+    );
+    let mean = |f: Option<Figure>| match f {
+        Some(f) => format!("{:.2} ({})", f.mean, f.frames),
+        None => "–".to_string(),
+    };
+    for (c, s) in by_column {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} |",
+            c.heading(),
+            s.episodes,
+            mean(s.assist),
+            mean(s.walking_assist),
+            mean(s.resting_support)
+        );
+    }
 }
 
 #[cfg(test)]
@@ -226,5 +247,9 @@ mod tests {
         );
         assert!(md.contains("at most 0.3: 0.0 (0/1)"), "{md}");
         assert!(md.contains("within 0.6–1.3: 100.0 (1/1)"), "{md}");
+        assert!(
+            md.contains("| Sit | 1 | 0.25 (200) | 0.50 (80) | 1.00 (60) |"),
+            "{md}"
+        );
     }
 }

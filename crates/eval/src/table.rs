@@ -116,6 +116,8 @@ pub struct Table {
     pub discontinuity_mps2: Option<f32>,
     /// The force figures pooled over the episodes that have them.
     pub forces: Option<ForceSummary>,
+    /// The same per Table 1 column (Reach left out: it is not a task of its own).
+    pub forces_by_column: BTreeMap<Column, ForceSummary>,
 }
 
 /// The force figures of many episodes, body weights.
@@ -171,9 +173,13 @@ impl Table {
         let mut measured = Vec::new();
         let mut jumps = Vec::new();
         let mut forces = Vec::new();
+        let mut column_forces: BTreeMap<Column, Vec<ForceFigures>> = BTreeMap::new();
         for r in results {
             measured.extend(r.plausibility);
             forces.extend(r.forces);
+            if let (Some(c), Some(f)) = (Column::of(r), r.forces) {
+                column_forces.entry(c).or_default().push(f);
+            }
             jumps.extend(r.discontinuity_mps2);
             if let Some(c) = Column::of(r) {
                 t.columns.entry(c).or_default().add(r.success);
@@ -215,6 +221,10 @@ impl Table {
         t.by_room_size = by_size.into_values().collect();
         t.plausibility = frame_weighted(&measured);
         t.forces = ForceSummary::of(&forces);
+        t.forces_by_column = column_forces
+            .into_iter()
+            .filter_map(|(c, f)| Some((c, ForceSummary::of(&f)?)))
+            .collect();
         t.discontinuity_mps2 =
             (!jumps.is_empty()).then(|| jumps.iter().sum::<f32>() / jumps.len() as f32);
         t.mean_success_frames = (succeeded > 0).then(|| frames as f64 / succeeded as f64);
