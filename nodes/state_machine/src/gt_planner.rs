@@ -108,6 +108,10 @@ const BODY_ABOVE_SURFACE: f32 = 0.1;
 /// Height above the floor a touch aims its hand at, where the object spans it: about a
 /// standing person's elbow, reached with neither a stretch nor a bend.
 const TOUCH_HEIGHT: f32 = 1.0;
+/// The free room over a movable object's top for a touch to come down onto it, metres: a
+/// hand pushing a cup's near face slid it across its table and off it
+/// (livingroom_0009/touch-10), pressed down on its top it stays put.
+const TOP_TOUCH_HEADROOM: f32 = 0.3;
 /// How far behind the near face a lift's hands hold the sides, metres.
 const LIFT_GRIP_INSET: f32 = 0.1;
 
@@ -179,13 +183,53 @@ pub fn touch_hand(hand: Option<Hand>) -> Joint {
 /// A key joint, its target point in the object frame, and whether it pushes on the object.
 pub type KeyJointTarget = (Joint, [f32; 3], bool);
 
+/// The free room over `object`'s top: the gap to the lowest box of another static object
+/// above its footprint (a shelf board), metres; infinite under the open sky of a table.
+pub fn headroom(scene: &Scene, object: &SceneObject) -> f32 {
+    let top = object.placement.position[2] + object.size[2];
+    let (lo, hi) = world_aabb(object, object_box(object));
+    scene
+        .objects
+        .iter()
+        .filter(|o| !o.dynamic && o.id != object.id)
+        .flat_map(|o| {
+            crate::geometry::local_boxes(o)
+                .into_iter()
+                .map(move |b| world_aabb(o, b))
+        })
+        .filter(|(blo, bhi)| blo[0] < hi[0] && bhi[0] > lo[0] && blo[1] < hi[1] && bhi[1] > lo[1])
+        .map(|(blo, _)| blo[2] - top)
+        .filter(|gap| *gap > -0.01)
+        .fold(f32::INFINITY, f32::min)
+        .max(0.0)
+}
+
+/// The world axis-aligned bounds of a box of `object` given in its frame.
+fn world_aabb(object: &SceneObject, (lo, hi): ([f32; 3], [f32; 3])) -> ([f32; 3], [f32; 3]) {
+    let mut out = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for corner in 0..8 {
+        let p = [
+            if corner & 1 == 0 { lo[0] } else { hi[0] },
+            if corner & 2 == 0 { lo[1] } else { hi[1] },
+            if corner & 4 == 0 { lo[2] } else { hi[2] },
+        ];
+        let w = object.placement.to_world(p);
+        for k in 0..3 {
+            out.0[k] = out.0[k].min(w[k]);
+            out.1[k] = out.1[k].max(w[k]);
+        }
+    }
+    out
+}
+
 /// The key-joint targets of `kind` with `object` for an agent standing at `location` facing
 /// `facing` (both in the object's frame): `(joint, point in the object frame, exert force)`.
 /// Errs with the name of the part the object lacks.
 ///
 /// - sit: hips near the seat's front edge, just above it;
 /// - sleep: pelvis on the mattress, head on the pillow on the agent's side;
-/// - touch: the hand on the near face nearest elbow height, pushing;
+/// - touch: the hand on the near face nearest elbow height, pushing; on a movable object
+///   with `headroom` (see [`headroom`]) of at least [`TOP_TOUCH_HEADROOM`], on its top;
 /// - lift: both hands on the sides left and right of the agent, near the front;
 /// - watch, reach: none.
 pub fn key_joint_targets(
@@ -194,6 +238,7 @@ pub fn key_joint_targets(
     object: &SceneObject,
     location: [f32; 3],
     facing: [f32; 3],
+    headroom: f32,
 ) -> Result<Vec<KeyJointTarget>, &'static str> {
     Ok(match kind {
         InteractionType::Sit => {
@@ -241,9 +286,12 @@ pub fn key_joint_targets(
                 // head hit the shade and it fell (livingroom_0007/touch-17).
                 let toward = [-facing[0], -facing[1]];
                 let height = (TOUCH_HEIGHT - object.placement.position[2]).clamp(lo[2], hi[2]);
-                let face =
-                    nearest_on_parts(object, [toward[0] * half[0], toward[1] * half[1], height]);
-                vec![(touch_hand(hand), face, true)]
+                let point = if object.dynamic && headroom >= TOP_TOUCH_HEADROOM {
+                    [0.0, 0.0, hi[2]]
+                } else {
+                    [toward[0] * half[0], toward[1] * half[1], height]
+                };
+                vec![(touch_hand(hand), nearest_on_parts(object, point), true)]
             } else {
                 // Facing f, the agent's left is f turned +90°; each hand on the face along
                 // it, `LIFT_GRIP_INSET` behind the near face. At the sides' middle, the
@@ -382,10 +430,11 @@ impl<'a> GtPlanner<'a> {
             InteractionType::Reach => InteractionType::Touch,
             k => k,
         };
+        let room = headroom(self.scene, object);
         stands.into_iter().find(|s| {
             self.is_free(object, s)
                 && self.body_is_clear(object, s)
-                && key_joint_targets(kind, hand, object, s.location, s.facing).is_ok_and(
+                && key_joint_targets(kind, hand, object, s.location, s.facing, room).is_ok_and(
                     |targets| {
                         targets.iter().all(|(joint, target, _)| {
                             let shoulder = offset_along_left(s, shoulder_offset(*joint));
@@ -619,9 +668,15 @@ impl<'a> GtPlanner<'a> {
                 (interaction_type, caption, stand)
             }
         };
-        let targets =
-            key_joint_targets(kind, interaction.hand, object, stand.location, stand.facing)
-                .map_err(missing)?;
+        let targets = key_joint_targets(
+            kind,
+            interaction.hand,
+            object,
+            stand.location,
+            stand.facing,
+            headroom(self.scene, object),
+        )
+        .map_err(missing)?;
         Ok(ActionCommand {
             op: ActionCommand::OP_START,
             caption,

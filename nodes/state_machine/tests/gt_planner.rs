@@ -527,6 +527,7 @@ fn regression_a_floor_lamps_pole_under_its_shade_was_the_touch_target() {
         &lamp,
         [0.5, 0.0, 0.0],
         [-1.0, 0.0, 0.0],
+        f32::INFINITY,
     )
     .unwrap();
     let (_, p, pushes) = targets[0];
@@ -535,4 +536,63 @@ fn regression_a_floor_lamps_pole_under_its_shade_was_the_touch_target() {
         p[0] > 0.2 && (1.0..1.1).contains(&p[2]),
         "aimed at {p:?}, not the shade's near rim"
     );
+}
+
+/// livingroom_0009/touch-10 of the benchmark: the hand pushing a cup's near face slid it
+/// across the coffee table and off. A movable object with room over it is touched on its
+/// top, pressing down; one under a shelf board keeps the near face.
+#[test]
+fn regression_a_cup_pushed_on_its_near_face_slid_off_its_table() {
+    use bibo_core::scene::{Placement, Scene};
+    use bibo_state_machine::gt_planner::{headroom, key_joint_targets};
+    let boxy =
+        |id: u32, name: &str, position: [f32; 3], size: [f32; 3], dynamic: bool| SceneObject {
+            id,
+            name: name.into(),
+            category: name.trim_end_matches(char::is_numeric).into(),
+            placement: Placement { position, yaw: 0.3 },
+            size,
+            parts: Vec::new(),
+            dynamic,
+            parent: None,
+        };
+    let table = boxy(1, "coffee table1", [0.0, 0.0, 0.0], [1.0, 0.6, 0.4], false);
+    let cup = boxy(2, "cup1", [0.1, 0.0, 0.4], [0.08, 0.08, 0.1], true);
+    // A board 0.15 m over the cup, and a lamp standing beside the table.
+    let board = boxy(3, "bookshelf1", [0.1, 0.0, 0.65], [0.3, 0.3, 0.02], false);
+    let lamp = boxy(4, "floor lamp1", [1.0, 0.0, 0.0], [0.3, 0.3, 1.5], false);
+    let mut scene = Scene {
+        name: "room".into(),
+        room_type: bibo_core::scene::RoomType::LivingRoom,
+        floor: vec![[-3.0, -3.0], [3.0, -3.0], [3.0, 3.0], [-3.0, 3.0]],
+        wall_height: 2.8,
+        objects: vec![table, cup.clone(), lamp],
+    };
+    assert_eq!(
+        headroom(&scene, &cup),
+        f32::INFINITY,
+        "the table under it is no ceiling"
+    );
+    let touch = |room: f32| {
+        key_joint_targets(
+            InteractionType::Touch,
+            None,
+            &cup,
+            [0.5, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            room,
+        )
+        .unwrap()[0]
+    };
+    let (_, top, pushes) = touch(headroom(&scene, &cup));
+    assert!(pushes);
+    assert!(
+        top[0].abs() < 1e-5 && top[1].abs() < 1e-5 && (top[2] - 0.1).abs() < 1e-5,
+        "{top:?}"
+    );
+    scene.objects.push(board);
+    let room = headroom(&scene, &cup);
+    assert!((room - 0.15).abs() < 1e-4, "{room}");
+    let (_, face, _) = touch(room);
+    assert!((face[0] - 0.04).abs() < 1e-5, "the near face: {face:?}");
 }

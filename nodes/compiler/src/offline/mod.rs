@@ -22,7 +22,7 @@ pub mod parse;
 use bibo_core::labels::{DirectionLabel, DistanceLabel, FacingLabel, GridLabel, JointDirection};
 use bibo_core::scene::{Scene, SceneObject};
 use bibo_state_machine::geometry::part_box;
-use bibo_state_machine::gt_planner::{key_joint_targets, seat_part};
+use bibo_state_machine::gt_planner::{headroom, key_joint_targets, seat_part};
 use bibo_tasks::{Hand, InteractionType};
 
 use crate::backend::StageContext;
@@ -481,7 +481,7 @@ impl Backend for OfflinePlanner {
             n if n > 1e-4 => [-local[0] / n, -local[1] / n, 0.0],
             _ => [-1.0, 0.0, 0.0],
         };
-        let targets = key_joint_targets(c.kind, c.hand, o, local, facing)
+        let targets = key_joint_targets(c.kind, c.hand, o, local, facing, headroom(scene, o))
             .map_err(|part| refused(format!("{} has no {part}", o.name)))?;
         let joint = query.joint.joint();
         let (_, mut point, exert_force) = targets
