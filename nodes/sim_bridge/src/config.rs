@@ -105,7 +105,7 @@ impl Default for SimConfig {
                 kp: 4000.0,
                 kd: 300.0,
             },
-            root_assist_push_limit: 0.5,
+            root_assist_push_limit: f32::INFINITY,
             dynamic_density: 50.0,
             friction: 0.9,
             grasp: true,
