@@ -110,8 +110,11 @@ const BODY_ABOVE_SURFACE: f32 = 0.1;
 const TOUCH_HEIGHT: f32 = 1.0;
 /// The free room over a movable object's top for a touch to come down onto it, metres: a
 /// hand pushing a cup's near face slid it across its table and off it
-/// (livingroom_0009/touch-10), pressed down on its top it stays put.
-const TOP_TOUCH_HEADROOM: f32 = 0.3;
+/// (livingroom_0009/touch-10), pressed down on its top it stays put. Only open space above
+/// counts: come down into a bookshelf's 0.33 m of room, the bent arm pressed a book stack
+/// on and off and slid it along its board and off it, where the near face had been met
+/// (bedroom_0000/touch-10).
+const TOP_TOUCH_HEADROOM: f32 = 0.6;
 /// How far behind the near face a lift's hands hold the sides, metres.
 const LIFT_GRIP_INSET: f32 = 0.1;
 

@@ -558,8 +558,9 @@ fn regression_a_cup_pushed_on_its_near_face_slid_off_its_table() {
         };
     let table = boxy(1, "coffee table1", [0.0, 0.0, 0.0], [1.0, 0.6, 0.4], false);
     let cup = boxy(2, "cup1", [0.1, 0.0, 0.4], [0.08, 0.08, 0.1], true);
-    // A board 0.15 m over the cup, and a lamp standing beside the table.
-    let board = boxy(3, "bookshelf1", [0.1, 0.0, 0.65], [0.3, 0.3, 0.02], false);
+    // A board 0.35 m over the cup (a bookshelf's room), and a lamp standing beside the
+    // table.
+    let board = boxy(3, "bookshelf1", [0.1, 0.0, 0.85], [0.3, 0.3, 0.02], false);
     let lamp = boxy(4, "floor lamp1", [1.0, 0.0, 0.0], [0.3, 0.3, 1.5], false);
     let mut scene = Scene {
         name: "room".into(),
@@ -592,7 +593,7 @@ fn regression_a_cup_pushed_on_its_near_face_slid_off_its_table() {
     );
     scene.objects.push(board);
     let room = headroom(&scene, &cup);
-    assert!((room - 0.15).abs() < 1e-4, "{room}");
+    assert!((room - 0.35).abs() < 1e-4, "{room}");
     let (_, face, _) = touch(room);
     assert!((face[0] - 0.04).abs() < 1e-5, "the near face: {face:?}");
 }
