@@ -232,6 +232,11 @@ enum BagCommand {
         /// The bag directory.
         dir: PathBuf,
     },
+    /// The root assist's and the furniture's forces of a recorded run, in body weights.
+    Forces {
+        /// The bag directory.
+        dir: PathBuf,
+    },
 }
 
 fn tool_node(shutdown: Shutdown) -> anyhow::Result<BiboNode> {
@@ -418,6 +423,17 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             Ok(0)
         }
         Command::Bag(cmd) => match cmd {
+            BagCommand::Forces { dir } => match bibo::bag::forces::bag_forces(&dir)? {
+                Some(f) => {
+                    print!("{}", bibo::run::summary::ForceLines(&f));
+                    Ok(0)
+                }
+                None => anyhow::bail!(
+                    "{}: no /feedback frame with its /sim/root_assist sample (recorded before \
+                     the simulator published it?)",
+                    dir.display()
+                ),
+            },
             BagCommand::Info { dir } => {
                 let bag = BagReader::open(&dir)?;
                 for note in bag.notes() {

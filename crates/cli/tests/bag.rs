@@ -338,3 +338,68 @@ fn regression_a_bag_whose_recorder_was_killed_reads_back_with_a_note() {
     std::fs::remove_file(dir.join("metadata.yaml")).unwrap();
     info("no metadata.yaml");
 }
+
+/// `bibo bag forces` reads the root assist's figures back from a recorded run: 40 standing
+/// frames with the assist holding up 0.1 body weights, and a bag without the topic is an
+/// error naming it.
+#[test]
+fn bag_forces_reads_the_root_assist_back_and_names_a_bag_without_it() {
+    use bibo::bag::metadata::QosDict;
+    use bibo::bag::BagWriter;
+    use bibo_core::skeleton::JOINT_NAMES;
+    use bibo_msgs::geometry_msgs::Vector3;
+    use bibo_msgs::topics::{FEEDBACK, ROOT_ASSIST};
+    let write = |name: &str, with_assist: bool| {
+        let dir = scratch(name);
+        let mut w = BagWriter::create(&dir).unwrap();
+        for t in [FEEDBACK, ROOT_ASSIST] {
+            w.add_topic(t.name, t.type_name, QosDict::from_kind(t.qos))
+                .unwrap();
+        }
+        let body = bibo_tasks::success::synthetic::standing([1.0, 2.0, 0.9], 0.0);
+        for frame in 0..40u32 {
+            let time = 50_000_000 * u64::from(frame + 1);
+            if with_assist {
+                let assist = bibo_msgs::RootAssist {
+                    frame,
+                    force: Vector3::from_f32([0.0, 0.0, 70.0]),
+                    body_weight: 700.0,
+                    ..Default::default()
+                };
+                w.write(ROOT_ASSIST.name, time, &bibo_msgs::cdr::encode(&assist))
+                    .unwrap();
+            }
+            let fb = bibo_msgs::SimFeedback {
+                frame,
+                joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+                joint_positions: body.iter().flatten().copied().collect(),
+                ..Default::default()
+            };
+            w.write(FEEDBACK.name, time + 1, &bibo_msgs::cdr::encode(&fb))
+                .unwrap();
+        }
+        w.finish().unwrap();
+        dir
+    };
+    let dir = write("forces", true);
+    let mut c = bibo(domain(41));
+    c.args(["bag", "forces", dir.to_str().unwrap()]);
+    let out = run(c, Duration::from_secs(30));
+    let all = text(&out);
+    assert!(out.status.success(), "{all}");
+    assert!(
+        all.contains("root assist mean 0.10, peak 0.10 body weights (+0.10 upward on average) over 40 frames"),
+        "{all}"
+    );
+    assert!(!all.contains("walking"), "standing still is no walk: {all}");
+    let bare = write("forces-bare", false);
+    let mut c = bibo(domain(41));
+    c.args(["bag", "forces", bare.to_str().unwrap()]);
+    let out = run(c, Duration::from_secs(30));
+    let all = text(&out);
+    assert!(!out.status.success(), "{all}");
+    assert!(
+        all.contains("/sim/root_assist") && all.contains(bare.to_str().unwrap()),
+        "{all}"
+    );
+}

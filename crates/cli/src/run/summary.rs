@@ -200,8 +200,8 @@ impl RunSummary {
     }
 }
 
-/// The force figures as the summary's lines.
-struct ForceLines<'a>(&'a ForceFigures);
+/// The force figures as the summary's lines (also `bibo bag forces`).
+pub struct ForceLines<'a>(pub &'a ForceFigures);
 
 impl fmt::Display for ForceLines<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
