@@ -862,6 +862,11 @@ fn falling_fails_the_active_actions() {
 
 /// Touching the box with the right hand, pushing (force), standing in front of it (−Y side).
 fn touch_box() -> ActionCommand {
+    touch_box_at([0.0, -0.15, 0.2])
+}
+
+/// [`touch_box`] with the hand sent to `surface` (box frame).
+fn touch_box_at(surface: [f32; 3]) -> ActionCommand {
     let c = at(
         start(
             "touch",
@@ -872,7 +877,7 @@ fn touch_box() -> ActionCommand {
         [0.0, -0.5, 0.0],
         [0.0, 1.0, 0.0],
     );
-    target(c, Joint::RightWrist, [0.0, -0.15, 0.2], true)
+    target(c, Joint::RightWrist, surface, true)
 }
 
 /// livingroom_0005/touch-14 of the benchmark: sent straight at a plant on a bookshelf board,
@@ -936,17 +941,7 @@ fn regression_an_arm_sent_straight_at_a_shelf_rose_into_the_board_below() {
 fn regression_the_approach_to_a_low_surface_point_went_down_into_the_cabinet_below() {
     let goal_for = |surface: [f32; 3]| {
         let mut m = machine();
-        let c = at(
-            start(
-                "touch",
-                "A person touches the box.",
-                ActionCommand::TYPE_CONTACT,
-                "box1",
-            ),
-            [0.0, -0.5, 0.0],
-            [0.0, 1.0, 0.0],
-        );
-        m.handle_command(target(c, Joint::RightWrist, surface, true));
+        m.handle_command(touch_box_at(surface));
         let body = Body::standing([-1.0, 1.5], PI / 2.0);
         let u = m.update(&feedback(0, &body, &World::default()));
         u.command.joint_targets[0].position.to_f32()
