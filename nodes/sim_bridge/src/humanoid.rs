@@ -77,6 +77,8 @@ pub(crate) struct Humanoid {
     /// Tracking gains per link; the root's are the angular root assist.
     gains: [Gains; NUM_LINKS],
     root_linear: Gains,
+    /// The humanoid's weight, newtons.
+    weight: f32,
     /// The most the root assist's spring may push sideways or down, newtons.
     push_limit: f32,
     /// The explicit part of the root assist's generalized force in the coming substep,
@@ -174,6 +176,7 @@ impl Humanoid {
         for (i, link) in LINKS.iter().enumerate().skip(1) {
             gains[i] = config.gains_for(link.joint);
         }
+        let weight = crate::body::total_mass() * GRAVITY;
         let mut humanoid = Humanoid {
             bodies,
             colliders,
@@ -181,7 +184,8 @@ impl Humanoid {
             link_ids,
             gains,
             root_linear: config.root_linear_assist,
-            push_limit: config.root_assist_push_limit * crate::body::total_mass() * GRAVITY,
+            weight,
+            push_limit: config.root_assist_push_limit * weight,
             assist_drive: [0.0; 6],
         };
         humanoid.teleport(world, pose);
@@ -238,10 +242,11 @@ impl Humanoid {
                 let error = rotation_vector(target.pose.relative(i) * current.inverse());
                 (link.assembly_id(), error, link.local_to_world().translation)
             };
-            let velocity = {
+            // The pelvis's translation rate, for the root assist's push limit.
+            let velocity = (i == 0).then(|| {
                 let v = mb.generalized_velocity();
                 Vec3::new(v[base], v[base + 1], v[base + 2])
-            };
+            });
             let angular_base = if i == 0 { base + 3 } else { base };
             let gains = self.gains[i];
             let link = mb.link_mut(id).expect("link exists");
@@ -254,7 +259,7 @@ impl Humanoid {
                     self.assist_drive[3 + a] = gains.kp * (rest - coords[3 + a]);
                 }
             }
-            if i == 0 {
+            if let Some(velocity) = velocity {
                 let offset = self.root_offset(
                     target.pose.root - position,
                     target.root_velocity,
@@ -304,9 +309,9 @@ impl Humanoid {
         }
     }
 
-    /// The humanoid's total mass, kilograms.
-    pub fn mass(&self, world: &PhysicsWorld) -> f32 {
-        self.bodies.iter().map(|b| world.bodies[*b].mass()).sum()
+    /// The humanoid's weight (total mass × g), newtons.
+    pub fn weight(&self) -> f32 {
+        self.weight
     }
 
     /// The root spring's rest offset from the pelvis, for the reference root `shift` away

@@ -382,7 +382,7 @@ impl World {
             grasped: self.grasped().map(str::to_string),
             assist_force: assist.force.to_array(),
             assist_torque: assist.torque.to_array(),
-            body_weight: self.humanoid.mass(&self.physics) * GRAVITY,
+            body_weight: self.humanoid.weight(),
             pelvis_height,
             torso_tilt,
             fallen,
