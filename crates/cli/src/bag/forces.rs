@@ -2,9 +2,9 @@
 //! from its `/feedback` and `/sim/root_assist` ([`bibo_eval::forces`]), over every frame.
 
 use super::BagReader;
-use crate::run::evaluate::frame_state;
+use crate::run::evaluate::{assist_sample, frame_state};
 use anyhow::Context as _;
-use bibo_eval::forces::{AssistSample, ForceFigures, ForceLedger};
+use bibo_eval::forces::{ForceFigures, ForceLedger};
 use bibo_msgs::topics::{FEEDBACK, ROOT_ASSIST};
 use bibo_msgs::{RootAssist, SimFeedback};
 use std::path::Path;
@@ -18,11 +18,7 @@ pub fn bag_forces(dir: &Path) -> anyhow::Result<Option<ForceFigures>> {
         if m.topic == ROOT_ASSIST.name {
             let a: RootAssist = bibo_msgs::cdr::decode(&m.data)
                 .with_context(|| format!("{}: malformed CDR", at()))?;
-            ledger.on_assist(AssistSample {
-                frame: u64::from(a.frame),
-                force: a.force.to_f32(),
-                body_weight: a.body_weight,
-            });
+            ledger.on_assist(assist_sample(&a));
         } else if m.topic == FEEDBACK.name {
             let fb: SimFeedback = bibo_msgs::cdr::decode(&m.data)
                 .with_context(|| format!("{}: malformed CDR", at()))?;

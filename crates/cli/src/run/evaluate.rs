@@ -1,9 +1,11 @@
 //! The paper's success criteria on a run: the simulator's `/feedback` frames, as the
-//! evaluator's snapshots, fed to `bibo_tasks`' mission evaluator.
+//! evaluator's snapshots, fed to `bibo_tasks`' mission evaluator (and `/sim/root_assist`
+//! as the force ledger's samples).
 
 use bibo_core::scene::Scene;
 use bibo_core::skeleton::{JOINT_NAMES, NUM_JOINTS};
-use bibo_msgs::SimFeedback;
+use bibo_eval::forces::AssistSample;
+use bibo_msgs::{RootAssist, SimFeedback};
 use bibo_tasks::success::{Contact, Criteria, FrameState, MissionJudge, ObjectState};
 use bibo_tasks::Task;
 
@@ -65,6 +67,15 @@ pub fn frame_state(fb: &SimFeedback) -> Result<FrameState, String> {
         contacts,
         objects,
     })
+}
+
+/// One `/sim/root_assist` message as the force ledger's sample.
+pub fn assist_sample(a: &RootAssist) -> AssistSample {
+    AssistSample {
+        frame: u64::from(a.frame),
+        force: a.force.to_f32(),
+        body_weight: a.body_weight,
+    }
 }
 
 /// Follows a task's success criteria (and the Reach column's) over the run's feedback.

@@ -14,7 +14,7 @@ pub mod summary;
 
 use crate::bag::record::{self, RecordOptions};
 use crate::launch::supervisor::{LogSink, Supervisor};
-use bibo_eval::forces::{AssistSample, ForceLedger};
+use bibo_eval::forces::ForceLedger;
 use bibo_msgs::std_msgs::String as StringMsg;
 use bibo_msgs::{topics, ActionCommand, AgentStatus, RootAssist, SimFeedback};
 use bibo_runtime::wait::WaitSet;
@@ -278,11 +278,7 @@ pub fn run(opts: &RunOptions, shutdown: &Shutdown) -> anyhow::Result<(Ending, Ru
             episode.on_status(&s);
         }
         while let Some((a, _)) = assists.take().map_err(dds("reading the root assist"))? {
-            forces.on_assist(AssistSample {
-                frame: u64::from(a.frame),
-                force: a.force.to_f32(),
-                body_weight: a.body_weight,
-            });
+            forces.on_assist(evaluate::assist_sample(&a));
         }
         while let Some((f, _)) = feedback.take().map_err(dds("reading feedback"))? {
             episode.on_frame(f.frame);
