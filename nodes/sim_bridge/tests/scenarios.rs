@@ -217,9 +217,64 @@ fn regression_the_root_assist_pressed_the_body_into_a_shelf_with_several_body_we
     let unlimited = pushing_into_a_wardrobe(f32::INFINITY);
     let limited = pushing_into_a_wardrobe(0.5);
     let held = |f: &[f32]| f[f.len() - 20..].iter().sum::<f32>() / 20.0;
+    eprintln!(
+        "pushed into the wardrobe: {:.2} body weights unlimited, {:.2} limited to 0.5",
+        held(&unlimited),
+        held(&limited)
+    );
     assert!(held(&unlimited) > 1.5, "unlimited: {:.2}", held(&unlimited));
     // The implicit damper's share makes the exerted force differ a little from the aim.
     assert!(held(&limited) < 0.55, "limited: {:.2}", held(&limited));
+}
+
+/// What the root assist does in a scripted 6 m walk at 1.2 m/s on the simulator's own
+/// skeleton (docs/results.md, "Honest forces"; `-- --nocapture` prints the figures): it
+/// brakes a body its legs push forward, and the floor's reported contact forces carry none
+/// of that push, because they leave friction out (docs/simulator.md, Feedback).
+#[test]
+fn a_scripted_walk_is_braked_by_the_root_assist_and_the_floors_friction_goes_unreported() {
+    let scene = empty_room(10.0, 6.0);
+    let walk_with = |push_limit: f32| {
+        let config = SimConfig {
+            root_assist_push_limit: push_limit,
+            ..config_at([-3.0, 0.0], 0.0)
+        };
+        let mut world = World::from_scene(&scene, &config).unwrap();
+        let mut motion = stand([-3.0, 0.0], 0.0, 10);
+        motion.extend(walk([-3.0, 0.0], [3.0, 0.0], 1.2));
+        run(&mut world, &motion)
+    };
+    let feedback = walk_with(f32::INFINITY);
+    let weight = feedback[0].body_weight;
+    let steady = &feedback[30..feedback.len() - 20];
+    let mean =
+        |f: &dyn Fn(&Feedback) -> f32| steady.iter().map(f).sum::<f32>() / steady.len() as f32;
+    let magnitude = mean(&|fb| norm(fb.assist_force) / weight);
+    let forward = mean(&|fb| fb.assist_force[0] / weight);
+    let floor_forward = mean(&|fb| {
+        fb.contacts
+            .iter()
+            .filter(|c| c.object == "floor")
+            .map(|c| c.force[0])
+            .sum::<f32>()
+            / weight
+    });
+    let overshoot = |fb: &[Feedback]| fb.last().unwrap().joints[0][0] - 3.0;
+    let limited = walk_with(0.5);
+    eprintln!(
+        "scripted walk: assist {magnitude:.2} body weights on average, {forward:+.2} forward; \
+         floor {floor_forward:+.3} forward; end {:+.3} m past the goal, {:+.3} m with a 0.5 \
+         push limit",
+        overshoot(&feedback),
+        overshoot(&limited)
+    );
+    assert!(forward < -0.1, "the assist brakes: {forward}");
+    assert!(
+        floor_forward.abs() < 0.01,
+        "no friction in the contacts: {floor_forward}"
+    );
+    assert!(magnitude > 0.3, "{magnitude}");
+    assert!(overshoot(&limited).abs() < 0.1, "{}", overshoot(&limited));
 }
 
 #[test]
