@@ -12,7 +12,9 @@ use bibo_executor::dataset::WindowOptions;
 use bibo_executor::guidance::Guidance;
 use bibo_executor::metrics::{control_errors, reconstruction_mpjpe, MetricsOptions};
 use bibo_executor::text::TextEncoder;
-use bibo_executor::training::{load_split, Progress, RunOptions, Stage, TrainingRun};
+use bibo_executor::training::{
+    load_mixture, load_split, Progress, RunOptions, SplitData, Stage, TrainingRun,
+};
 use bibo_executor::{ExecutorConfig, ExecutorModel};
 use bibo_runtime::Shutdown;
 use candle_core::Device;
@@ -31,9 +33,15 @@ pub enum StageArg {
 #[derive(Debug, Clone, Args)]
 pub struct DataArgs {
     /// HumanML3D-format directory; default: the procedural corpus runs/corpus-<clips>-seed<seed>,
-    /// generated when missing.
+    /// generated when missing. `bibo train` takes it more than once to mix corpora (say the
+    /// procedural corpus and `bibo motion import`ed mocap); the first one's Mean/Std
+    /// normalise them all.
     #[arg(long)]
-    pub data: Option<PathBuf>,
+    pub data: Vec<PathBuf>,
+    /// With several `--data`: each one's share of the training windows, comma-separated in
+    /// the same order (need not sum to 1); default: in proportion to their windows.
+    #[arg(long, value_delimiter = ',')]
+    pub data_weights: Vec<f64>,
     /// Clips of the default procedural corpus.
     #[arg(long, default_value_t = 3000)]
     pub corpus_clips: usize,
@@ -214,39 +222,98 @@ pub(crate) fn set_threads(threads: Option<usize>) {
     }
 }
 
-/// The corpus directory: `--data`, or the procedural corpus of the seed (generated if absent).
+/// The one corpus directory of a command that reads a single corpus: `--data`, or the
+/// procedural corpus of the seed (generated if absent).
 pub(crate) fn corpus_dir(args: &DataArgs) -> anyhow::Result<HumanMl3dDir> {
-    let dir = match &args.data {
-        Some(dir) => {
-            if !dir.is_dir() {
-                bail!("--data {}: no such directory", dir.display());
-            }
-            dir.clone()
+    match corpus_dirs(args)?.as_slice() {
+        [(dir, _)] => Ok(dir.clone()),
+        _ => bail!("this command reads one corpus: give --data once"),
+    }
+}
+
+/// The corpus directories of `bibo train` with their weights: every `--data` (weighted by
+/// `--data-weights`; `None`: by its window count), or the
+/// procedural corpus of the seed (generated if absent).
+pub(crate) fn corpus_dirs(args: &DataArgs) -> anyhow::Result<Vec<(HumanMl3dDir, Option<f64>)>> {
+    if !args.data_weights.is_empty() && args.data_weights.len() != args.data.len() {
+        bail!(
+            "--data-weights has {} values for {} --data directories",
+            args.data_weights.len(),
+            args.data.len()
+        );
+    }
+    if let Some(w) = args
+        .data_weights
+        .iter()
+        .find(|w| !(w.is_finite() && **w > 0.0))
+    {
+        bail!("--data-weights {w}: each weight must be a positive number");
+    }
+    let mut out = Vec::new();
+    for (k, dir) in args.data.iter().enumerate() {
+        if !dir.is_dir() {
+            bail!("--data {}: no such directory", dir.display());
         }
-        None => {
-            let dir = PathBuf::from(format!(
-                "runs/corpus-{}-seed{}",
-                args.corpus_clips, args.corpus_seed
-            ));
-            if !dir.join("new_joint_vecs").is_dir() {
-                eprintln!(
-                    "generating the procedural corpus ({} clips, seed {}) in {}",
-                    args.corpus_clips,
-                    args.corpus_seed,
-                    dir.display()
-                );
-                let opts = bibo_motion::CorpusOptions {
-                    clips: args.corpus_clips,
-                    seed: args.corpus_seed,
-                    ..Default::default()
-                };
-                bibo_motion::generate_corpus(&opts, &dir)
-                    .with_context(|| format!("generating the corpus in {}", dir.display()))?;
-            }
-            dir
+        let opened =
+            HumanMl3dDir::open(dir).with_context(|| format!("--data {}", dir.display()))?;
+        out.push((opened, args.data_weights.get(k).copied()));
+    }
+    if !out.is_empty() {
+        return Ok(out);
+    }
+    let dir = PathBuf::from(format!(
+        "runs/corpus-{}-seed{}",
+        args.corpus_clips, args.corpus_seed
+    ));
+    if !dir.join("new_joint_vecs").is_dir() {
+        eprintln!(
+            "generating the procedural corpus ({} clips, seed {}) in {}",
+            args.corpus_clips,
+            args.corpus_seed,
+            dir.display()
+        );
+        let opts = bibo_motion::CorpusOptions {
+            clips: args.corpus_clips,
+            seed: args.corpus_seed,
+            ..Default::default()
+        };
+        bibo_motion::generate_corpus(&opts, &dir)
+            .with_context(|| format!("generating the corpus in {}", dir.display()))?;
+    }
+    let opened = HumanMl3dDir::open(&dir).with_context(|| format!("--data {}", dir.display()))?;
+    Ok(vec![(opened, None)])
+}
+
+/// One split of the sources, errors naming the directories. A source of several without
+/// clips in the validation split (a small mocap import whose clips all hashed into train)
+/// is left out of that split only, and said so.
+fn load_sources(
+    dirs: &[(HumanMl3dDir, Option<f64>)],
+    split: &str,
+    windows: WindowOptions,
+    encoder: Option<&TextEncoder>,
+) -> anyhow::Result<SplitData> {
+    let mut used = Vec::with_capacity(dirs.len());
+    for (dir, weight) in dirs {
+        if split != "train" && dirs.len() > 1 && dir.ids(Some(split))?.is_empty() {
+            eprintln!(
+                "--data {}: no {split} clips; its {split} share comes from the other directories",
+                dir.root().display()
+            );
+            continue;
         }
-    };
-    HumanMl3dDir::open(&dir).with_context(|| format!("--data {}", dir.display()))
+        used.push((dir, *weight));
+    }
+    if used.is_empty() {
+        bail!("no --data directory has {split} clips");
+    }
+    load_mixture(&used, Some(split), windows, encoder).with_context(|| {
+        let names: Vec<String> = used
+            .iter()
+            .map(|(d, _)| d.root().display().to_string())
+            .collect();
+        format!("loading the {split} split of {}", names.join(", "))
+    })
 }
 
 pub(crate) fn text_encoder(args: &DataArgs, device: &Device) -> anyhow::Result<TextEncoder> {
@@ -268,7 +335,8 @@ pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         StageArg::Vae => Stage::Vae,
         StageArg::Denoiser => Stage::Denoiser,
     };
-    let dir = corpus_dir(&args.data)?;
+    let dirs = corpus_dirs(&args.data)?;
+    let dir = &dirs[0].0;
     let mut model = match (&args.resume, &args.init, stage) {
         (Some(ckpt), _, _) => ExecutorModel::load(ckpt, &device)
             .with_context(|| format!("--resume {}", ckpt.display()))?,
@@ -326,10 +394,18 @@ pub fn train(args: TrainArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         Stage::Vae => None,
     };
     let started = std::time::Instant::now();
-    let train_data = load_split(&dir, Some("train"), windows.clone(), encoder.as_ref())
-        .context("loading the train split")?;
-    let val_data = load_split(&dir, Some("val"), windows, encoder.as_ref())
-        .context("loading the val split")?;
+    let train_data = load_sources(&dirs, "train", windows.clone(), encoder.as_ref())?;
+    let val_data = load_sources(&dirs, "val", windows, encoder.as_ref())?;
+    if dirs.len() > 1 {
+        let shares: Vec<String> = dirs
+            .iter()
+            .map(|(d, w)| {
+                let w = w.map_or("its windows".to_string(), |w| format!("weight {w}"));
+                format!("{} ({w})", d.root().display())
+            })
+            .collect();
+        eprintln!("{}: mixing {}", stage.name(), shares.join(", "));
+    }
     let n = train_data.sampler.counts();
     eprintln!(
         "{}: {} train clips ({} windows, {} moving, {} arriving, {} stance), {} val clips, loaded in {:.1} s",

@@ -139,3 +139,108 @@ fn bad_inputs_are_errors_naming_them() {
         "{err}"
     );
 }
+
+/// Where `scripts/install-test-deps.sh` (Debian's `assimp-testmodels`) puts two real CMU clips.
+const CMU_DIR: &str = "/usr/share/assimp/models/BVH";
+
+#[test]
+fn training_mixes_the_procedural_corpus_with_imported_cmu_mocap_by_weight() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let (corpus, mocap, imported, run, config) = (
+        tmp.path().join("corpus"),
+        tmp.path().join("mocap"),
+        tmp.path().join("imported"),
+        tmp.path().join("run"),
+        tmp.path().join("tiny.yaml"),
+    );
+    std::fs::write(&config, TINY).unwrap();
+    std::fs::create_dir_all(&mocap).unwrap();
+    for clip in ["01_01.bvh", "01_03.bvh"] {
+        let from = Path::new(CMU_DIR).join(clip);
+        assert!(
+            from.exists(),
+            "{}: run scripts/install-test-deps.sh",
+            from.display()
+        );
+        std::fs::copy(&from, mocap.join(clip)).unwrap();
+    }
+    ok(&[
+        "motion",
+        "corpus",
+        "--clips",
+        "24",
+        "--seed",
+        "11",
+        "--captions",
+        "1",
+        "--out",
+        &s(&corpus),
+    ]);
+    let out = bibo(&[
+        "motion",
+        "import",
+        &s(&mocap),
+        "--out",
+        &s(&imported),
+        "--caption",
+        "A person moves about.",
+    ]);
+    assert!(out.status.success());
+    let mix = [
+        "--data",
+        &s(&corpus),
+        "--data",
+        &s(&imported),
+        "--batch",
+        "4",
+        "--out",
+        &s(&run),
+    ];
+    let out = bibo(
+        &[
+            &["train", "vae", "--config", &s(&config), "--steps", "2"],
+            &mix[..],
+            &["--data-weights", "3,1"],
+        ]
+        .concat(),
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("mixing") && err.contains("weight 3"), "{err}");
+    // Both CMU clips hash into train: validation comes from the corpus alone, and says so.
+    assert!(err.contains("no val clips"), "{err}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["steps"], 2);
+    ExecutorModel::load(run.join("vae.safetensors"), &Device::Cpu).unwrap();
+    // Unweighted, the directories share by their windows; the denoiser mixes the same way.
+    let den = ok(&[&["train", "denoiser", "--steps", "1"], &mix[..]].concat());
+    assert_eq!(den["steps"], 1);
+
+    for (args, named) in [
+        (
+            vec!["--data-weights", "1"],
+            "--data-weights has 1 values for 2",
+        ),
+        (vec!["--data-weights", "1,0"], "--data-weights 0"),
+    ] {
+        let out = bibo(&[&["train", "vae", "--steps", "1"], &mix[..], &args[..]].concat());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(named), "{err}");
+    }
+    let out = bibo(&[
+        "executor",
+        "metrics",
+        "--checkpoint",
+        &s(&run.join("vae.safetensors")),
+        "--data",
+        &s(&corpus),
+        "--data",
+        &s(&imported),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("give --data once"),
+        "{err}"
+    );
+}

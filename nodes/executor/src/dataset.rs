@@ -6,6 +6,8 @@
 use bibo_motion::features::{layout, Pose};
 use bibo_motion::{recover_from_ric, Features, FEATURE_DIM};
 
+use std::ops::Range;
+
 use crate::data::HumanMl3dDir;
 use crate::rng::SeededRng;
 use crate::{ExecutorError, Result};
@@ -188,31 +190,35 @@ pub struct WindowCounts {
     pub stance: usize,
 }
 
-/// A seeded sampler of windows over a corpus.
+/// A seeded sampler of windows over a corpus, or over a mixture of corpora loaded one after
+/// the other into one [`MotionCorpus`], each drawn from with its own weight.
 #[derive(Debug, Clone)]
 pub struct WindowSampler {
     options: WindowOptions,
+    sources: Vec<Pools>,
+    /// The sources' weights, summed and normalised to end at 1.
+    cumulative: Vec<f64>,
+}
+
+/// The windows of one source, by kind.
+#[derive(Debug, Clone, Default)]
+struct Pools {
     regular: Vec<Window>,
     moving: Vec<Window>,
     arriving: Vec<Window>,
     stance: Vec<Window>,
 }
 
-impl WindowSampler {
-    /// Lists the windows of `corpus`; errors if it has no window of the needed length.
-    pub fn new(corpus: &MotionCorpus, options: WindowOptions) -> Result<Self> {
+impl Pools {
+    /// The windows of `corpus`'s clips in `clips`.
+    fn new(corpus: &MotionCorpus, clips: Range<usize>, options: &WindowOptions) -> Self {
         let (p, f) = (options.prefix, options.future);
-        let mut sampler = Self {
-            options,
-            regular: Vec::new(),
-            moving: Vec::new(),
-            arriving: Vec::new(),
-            stance: Vec::new(),
-        };
+        let mut pools = Pools::default();
         let still = ARRIVAL_STILL_ROWS.min(f);
-        for (c, clip) in corpus.clips.iter().enumerate() {
+        for c in clips {
+            let clip = &corpus.clips[c];
             if clip.rows() >= f {
-                sampler.stance.push(Window {
+                pools.stance.push(Window {
                     clip: c,
                     start: 0,
                     stance: true,
@@ -227,50 +233,30 @@ impl WindowSampler {
                     start,
                     stance: false,
                 };
-                sampler.regular.push(w);
+                pools.regular.push(w);
                 let poses = window_poses(corpus, &w, f);
-                if root_travel(poses.reference, &poses.future[f - 1])
-                    >= sampler.options.moving_distance
-                {
-                    sampler.moving.push(w);
+                if root_travel(poses.reference, &poses.future[f - 1]) >= options.moving_distance {
+                    pools.moving.push(w);
                 }
                 let joints = &clip.joints;
                 let prefix_travel = root_travel(&joints[start - p], poses.reference);
                 let end_travel = root_travel(&poses.future[f - still], &poses.future[f - 1]);
-                if prefix_travel >= sampler.options.moving_distance && end_travel < 0.05 {
-                    sampler.arriving.push(w);
+                if prefix_travel >= options.moving_distance && end_travel < 0.05 {
+                    pools.arriving.push(w);
                 }
             }
         }
-        if sampler.regular.is_empty() && sampler.stance.is_empty() {
-            return Err(ExecutorError::input(
-                "corpus",
-                format!("no clip has the {f} rows a window needs"),
-            ));
-        }
-        Ok(sampler)
+        pools
     }
 
-    /// The options the sampler was built with.
-    pub fn options(&self) -> &WindowOptions {
-        &self.options
-    }
-
-    /// Number of windows available per pool.
-    pub fn counts(&self) -> WindowCounts {
-        WindowCounts {
-            regular: self.regular.len(),
-            moving: self.moving.len(),
-            arriving: self.arriving.len(),
-            stance: self.stance.len(),
-        }
+    fn is_empty(&self) -> bool {
+        self.regular.is_empty() && self.stance.is_empty()
     }
 
     /// Draws one window: stance with probability `stance_fraction` (or when no regular
     /// window exists), else an arriving one with probability `arriving_fraction`, else a
     /// moving one with probability `moving_fraction`, else any.
-    pub fn sample(&self, rng: &mut SeededRng) -> Window {
-        let o = &self.options;
+    fn sample(&self, o: &WindowOptions, rng: &mut SeededRng) -> Window {
         let stance = rng.uniform() < o.stance_fraction;
         let moving = rng.uniform() < o.moving_fraction;
         let arriving = rng.uniform() < o.arriving_fraction;
@@ -284,6 +270,92 @@ impl WindowSampler {
             &self.regular
         };
         pool[rng.below(pool.len())]
+    }
+}
+
+impl WindowSampler {
+    /// Lists the windows of `corpus`; errors if it has no window of the needed length.
+    pub fn new(corpus: &MotionCorpus, options: WindowOptions) -> Result<Self> {
+        Self::mixture(corpus, options, &[(0..corpus.clips.len(), None)])
+    }
+
+    /// Lists the windows of each source, a range of `corpus`'s clips with the weight of
+    /// its share of the draws (weights need not sum to 1; `None`: its number of windows,
+    /// as if the sources were one corpus); errors name the source whose weight is unusable
+    /// or that has no window of the needed length.
+    pub fn mixture(
+        corpus: &MotionCorpus,
+        options: WindowOptions,
+        sources: &[(Range<usize>, Option<f64>)],
+    ) -> Result<Self> {
+        if sources.is_empty() {
+            return Err(ExecutorError::input("corpus", "no source of windows"));
+        }
+        let mut pools = Vec::with_capacity(sources.len());
+        let mut cumulative = Vec::with_capacity(sources.len());
+        let mut total = 0.0;
+        for (k, (clips, weight)) in sources.iter().enumerate() {
+            let name = if sources.len() == 1 {
+                "corpus".to_string()
+            } else {
+                format!("source {} (clips {}..{})", k + 1, clips.start, clips.end)
+            };
+            let source = Pools::new(corpus, clips.clone(), &options);
+            if source.is_empty() {
+                return Err(ExecutorError::input(
+                    &name,
+                    format!("no clip has the {} rows a window needs", options.future),
+                ));
+            }
+            let weight = weight.unwrap_or((source.regular.len() + source.stance.len()) as f64);
+            if !(weight.is_finite() && weight > 0.0) {
+                return Err(ExecutorError::input(
+                    &name,
+                    format!("weight {weight} must be a positive number"),
+                ));
+            }
+            pools.push(source);
+            total += weight;
+            cumulative.push(total);
+        }
+        for c in &mut cumulative {
+            *c /= total;
+        }
+        Ok(Self {
+            options,
+            sources: pools,
+            cumulative,
+        })
+    }
+
+    /// The options the sampler was built with.
+    pub fn options(&self) -> &WindowOptions {
+        &self.options
+    }
+
+    /// Number of windows available per pool, over every source.
+    pub fn counts(&self) -> WindowCounts {
+        let sum = |f: fn(&Pools) -> usize| self.sources.iter().map(f).sum();
+        WindowCounts {
+            regular: sum(|p| p.regular.len()),
+            moving: sum(|p| p.moving.len()),
+            arriving: sum(|p| p.arriving.len()),
+            stance: sum(|p| p.stance.len()),
+        }
+    }
+
+    /// Draws one window: from a source chosen by weight (a single source takes no draw, so
+    /// a one-corpus run samples exactly as before mixtures existed), then by kind as
+    /// [`WindowOptions`] says.
+    pub fn sample(&self, rng: &mut SeededRng) -> Window {
+        let source = if self.sources.len() == 1 {
+            &self.sources[0]
+        } else {
+            let u = rng.uniform();
+            let k = self.cumulative.partition_point(|&c| c <= u);
+            &self.sources[k.min(self.sources.len() - 1)]
+        };
+        source.sample(&self.options, rng)
     }
 }
 

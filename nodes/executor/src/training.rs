@@ -487,20 +487,53 @@ pub fn state_path(checkpoint: &Path) -> PathBuf {
 /// thousands of captions again.
 pub const CAPTION_CACHE: &str = "caption-embeddings.bin";
 
-/// Loads one split of a corpus for training: clips with at least `future` rows, the window
-/// sampler, and the caption embeddings when `encoder` is given.
+/// Loads one split of a HumanML3D directory: clips, windows and (with an encoder) caption
+/// embeddings, which are cached in the directory.
 pub fn load_split(
     dir: &crate::data::HumanMl3dDir,
     split: Option<&str>,
     options: crate::dataset::WindowOptions,
     encoder: Option<&TextEncoder>,
 ) -> Result<SplitData> {
-    let corpus = MotionCorpus::load(dir, split, options.future)?;
-    let sampler = WindowSampler::new(&corpus, options)?;
-    let cache = dir.root().join(CAPTION_CACHE);
-    let captions = encoder
-        .map(|e| CaptionBank::new_cached(&corpus, e, Some(&cache)))
-        .transpose()?;
+    load_mixture(&[(dir, None)], split, options, encoder)
+}
+
+/// Loads one split of several HumanML3D directories into one corpus, each source drawn
+/// from with its weight (`bibo train --data A --data B --data-weights 3,1`; `None`: in
+/// proportion to its windows, as if the directories were one corpus). The
+/// normalisation (`Mean`/`Std`) is the first source's, so a mixture led by the procedural
+/// corpus keeps the statistics its checkpoints were trained with. Every source must have
+/// clips in the split: errors name the directory.
+pub fn load_mixture(
+    sources: &[(&crate::data::HumanMl3dDir, Option<f64>)],
+    split: Option<&str>,
+    options: crate::dataset::WindowOptions,
+    encoder: Option<&TextEncoder>,
+) -> Result<SplitData> {
+    let mut corpus: Option<MotionCorpus> = None;
+    let mut ranges = Vec::with_capacity(sources.len());
+    let mut captions: Option<CaptionBank> = None;
+    for &(dir, weight) in sources {
+        let part = MotionCorpus::load(dir, split, options.future)?;
+        let bank = encoder
+            .map(|e| CaptionBank::new_cached(&part, e, Some(&dir.root().join(CAPTION_CACHE))))
+            .transpose()?;
+        match (captions.as_mut(), bank) {
+            (Some(all), Some(bank)) => all.per_clip.extend(bank.per_clip),
+            (None, bank) => captions = bank,
+            (Some(_), None) => {}
+        }
+        let all = corpus.get_or_insert_with(|| MotionCorpus {
+            clips: Vec::new(),
+            mean: part.mean.clone(),
+            std: part.std.clone(),
+        });
+        let start = all.clips.len();
+        all.clips.extend(part.clips);
+        ranges.push((start..all.clips.len(), weight));
+    }
+    let corpus = corpus.ok_or_else(|| crate::ExecutorError::input("--data", "no directory"))?;
+    let sampler = WindowSampler::mixture(&corpus, options, &ranges)?;
     Ok(SplitData {
         corpus,
         sampler,

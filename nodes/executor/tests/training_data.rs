@@ -208,3 +208,74 @@ fn a_combination_passes_exactly_its_signals() {
         }
     }
 }
+
+#[test]
+fn a_mixture_draws_each_source_by_its_weight_and_one_source_samples_as_before() {
+    let tmp = tempfile::tempdir().unwrap();
+    let corpus = corpus(tmp.path());
+    let n = corpus.clips.len();
+    let half = n / 2;
+    let options = WindowOptions::new(20, 40);
+    // One source, weighted or not, draws exactly what the plain sampler draws.
+    let plain = WindowSampler::new(&corpus, options.clone()).unwrap();
+    let one = WindowSampler::mixture(&corpus, options.clone(), &[(0..n, Some(5.0))]).unwrap();
+    let (mut a, mut b) = (SeededRng::new(4), SeededRng::new(4));
+    for _ in 0..500 {
+        assert_eq!(plain.sample(&mut a), one.sample(&mut b));
+    }
+    // Two halves at 3:1: three quarters of the windows come from the first.
+    let mixed = WindowSampler::mixture(
+        &corpus,
+        options.clone(),
+        &[(0..half, Some(3.0)), (half..n, Some(1.0))],
+    )
+    .unwrap();
+    assert_eq!(
+        mixed.counts(),
+        plain.counts(),
+        "the pools cover the same windows"
+    );
+    let mut rng = SeededRng::new(9);
+    let draws = 8000;
+    let first = (0..draws)
+        .filter(|_| mixed.sample(&mut rng).clip < half)
+        .count() as f64
+        / draws as f64;
+    assert!((first - 0.75).abs() < 0.02, "first source's share {first}");
+    // Unweighted sources share in proportion to their windows, as one corpus does.
+    let left = WindowSampler::mixture(&corpus, options.clone(), &[(0..half, None)]).unwrap();
+    let expected = {
+        let c = left.counts();
+        let all = plain.counts();
+        (c.regular + c.stance) as f64 / (all.regular + all.stance) as f64
+    };
+    let natural = WindowSampler::mixture(
+        &corpus,
+        options.clone(),
+        &[(0..half, None), (half..n, None)],
+    )
+    .unwrap();
+    let first = (0..draws)
+        .filter(|_| natural.sample(&mut rng).clip < half)
+        .count() as f64
+        / draws as f64;
+    assert!(
+        (first - expected).abs() < 0.02,
+        "first source's share {first}, its windows' {expected}"
+    );
+    // A weight that is not a positive number, or a source without windows, is named.
+    for bad in [0.0, -1.0, f64::NAN] {
+        let err = WindowSampler::mixture(
+            &corpus,
+            options.clone(),
+            &[(0..half, Some(1.0)), (half..n, Some(bad))],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("source 2") && err.contains("weight"), "{err}");
+    }
+    let err = WindowSampler::mixture(&corpus, options, &[(0..n, None), (n..n, None)])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("source 2") && err.contains("rows"), "{err}");
+}
