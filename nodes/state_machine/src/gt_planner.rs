@@ -231,7 +231,8 @@ fn world_aabb(object: &SceneObject, (lo, hi): ([f32; 3], [f32; 3])) -> ([f32; 3]
 ///
 /// - sit: hips near the seat's front edge, just above it;
 /// - sleep: pelvis on the mattress, head on the pillow on the agent's side;
-/// - touch: the hand on the near face nearest elbow height, pushing; on a movable object
+/// - touch: the hand on the near face nearest elbow height but not below its middle,
+///   pushing; on a movable object
 ///   with `headroom` (see [`headroom`]) of at least [`TOP_TOUCH_HEADROOM`], on its top;
 /// - lift: both hands on the sides left and right of the agent, near the front;
 /// - watch, reach: none.
@@ -287,8 +288,11 @@ pub fn key_joint_targets(
                 // The point of the near face nearest elbow height. At mid height, a floor
                 // lamp's pole lay 0.2 m in under its shade: the body bent in towards it, its
                 // head hit the shade and it fell (livingroom_0007/touch-17).
+                // Never below the object's middle: at the bottom edge of a book stack on a
+                // board at 1.27 m, the hand came in under the board and stuck there for the
+                // whole action (bedroom_0002/touch-11).
                 let toward = [-facing[0], -facing[1]];
-                let height = (TOUCH_HEIGHT - object.placement.position[2]).clamp(lo[2], hi[2]);
+                let height = (TOUCH_HEIGHT - object.placement.position[2]).clamp(mid, hi[2]);
                 let point = if object.dynamic && headroom >= TOP_TOUCH_HEADROOM {
                     [0.0, 0.0, hi[2]]
                 } else {

@@ -597,3 +597,46 @@ fn regression_a_cup_pushed_on_its_near_face_slid_off_its_table() {
     let (_, face, _) = touch(room);
     assert!((face[0] - 0.04).abs() < 1e-5, "the near face: {face:?}");
 }
+
+/// bedroom_0002/touch-11 of the benchmark: a book stack on a bookshelf board at 1.27 m,
+/// above elbow height, was aimed at the bottom of its near face, level with the board; the
+/// hand came in under the board and stuck there for the whole action. The touch point of
+/// an object above elbow height is the middle of its near face.
+#[test]
+fn regression_a_book_stack_above_elbow_height_was_aimed_at_its_board() {
+    use bibo_core::scene::Placement;
+    use bibo_state_machine::gt_planner::key_joint_targets;
+    let books = SceneObject {
+        id: 1,
+        name: "book stack1".into(),
+        category: "book stack".into(),
+        placement: Placement {
+            position: [0.0, 0.0, 1.27],
+            yaw: 0.0,
+        },
+        size: [0.18, 0.26, 0.14],
+        parts: Vec::new(),
+        dynamic: true,
+        parent: None,
+    };
+    let touch = |z: f32| {
+        let mut o = books.clone();
+        o.placement.position[2] = z;
+        key_joint_targets(
+            InteractionType::Touch,
+            None,
+            &o,
+            [0.5, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            0.3,
+        )
+        .unwrap()[0]
+            .1
+    };
+    let high = touch(1.27);
+    assert!((high[0] - 0.09).abs() < 1e-5, "the near face: {high:?}");
+    assert!((high[2] - 0.07).abs() < 1e-5, "the face's middle: {high:?}");
+    // Below elbow height the near face's top edge, as before; spanning it, elbow height.
+    assert!((touch(0.5)[2] - 0.14).abs() < 1e-5);
+    assert!((touch(0.9)[2] - 0.1).abs() < 1e-5);
+}
