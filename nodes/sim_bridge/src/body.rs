@@ -128,10 +128,14 @@ const fn cuboid(part: &'static str, center: [f32; 3], half: [f32; 3], mass: f32)
 }
 
 // Shapes are written in each link's frame (origin at its joint); bone ends follow REST_OFFSETS.
+// The trunk's capsules sit 2-5.5 cm in front of their joints: a person's spine runs near
+// the back, not through the middle of the trunk. Centred on the joints, the back lay
+// 0.10-0.11 m behind the spine, and a body lying on a mattress held its spine joints just
+// over the sleep criterion's 0.1 m (`a_scripted_lie_down_on_a_generated_bed_satisfies_sleep_...`).
 const PELVIS: &[ShapeSpec] = &[cap(
     "pelvis",
-    [0.0, 0.075, -0.06],
-    [0.0, -0.075, -0.06],
+    [0.02, 0.075, -0.06],
+    [0.02, -0.075, -0.06],
     0.10,
     10.0,
 )];
@@ -177,22 +181,22 @@ const RIGHT_FOOT: &[ShapeSpec] = &[cuboid(
 )];
 const SPINE1: &[ShapeSpec] = &[cap(
     "abdomen",
-    [0.0, 0.05, 0.07],
-    [0.0, -0.05, 0.07],
+    [0.03, 0.05, 0.07],
+    [0.03, -0.05, 0.07],
     0.10,
     5.0,
 )];
 const SPINE2: &[ShapeSpec] = &[cap(
     "lower_chest",
-    [0.0, 0.06, 0.04],
-    [0.0, -0.06, 0.04],
+    [0.05, 0.06, 0.04],
+    [0.05, -0.06, 0.04],
     0.10,
     5.0,
 )];
 const CHEST: &[ShapeSpec] = &[cap(
     "chest",
-    [0.0, 0.07, 0.10],
-    [0.0, -0.07, 0.10],
+    [0.055, 0.07, 0.10],
+    [0.055, -0.07, 0.10],
     0.11,
     9.0,
 )];

@@ -10,7 +10,9 @@ use std::f32::consts::PI;
 
 use bibo_core::scene::{Scene, SceneObject};
 use bibo_scene::{build_scene, GenOptions};
-use bibo_sim::testing::{bend_over, blend, reach, sit_down, stand, transition, turn, walk, Side};
+use bibo_sim::testing::{
+    bend_over, blend, lie_down, reach, sit_down, stand, transition, turn, walk, Side,
+};
 use bibo_sim::{Feedback, JointPositions, SimConfig, StartPose, World};
 use bibo_tasks::success::{evaluate_episode, Criteria, EpisodeReport, FrameState};
 
@@ -198,6 +200,105 @@ fn regression_sit_judged_the_pelvis_root_instead_of_the_hips() {
             "pelvis {pelvis_above} m above the seat"
         );
     }
+}
+
+const SLEEP_ON_BED: &str =
+    r#"{"prompt": "Have a nap on the bed", "mission": [[{"object": "bed1", "type": "sleep"}]]}"#;
+
+/// `bedroom_0000`: bed1 (2.14 × 1.6 m, mattress top at 0.43 m) with its headboard on the
+/// north wall and free floor along its east side.
+fn bedroom() -> Scene {
+    let scene = generated(0);
+    assert_eq!(scene.name, "bedroom_0000");
+    scene
+}
+
+/// Walks up to bed1's east side, sits on its edge, swings the legs up as it turns to face
+/// the foot end and lies back, the pelvis on the mattress's middle and the head towards the
+/// pillow on that side (the ground-truth planner's sleep targets), then lies still.
+fn bed_episode(scene: &Scene) -> (Vec<Feedback>, usize) {
+    let bed = object(scene, "bed1");
+    let mattress = bed
+        .part("mattress")
+        .expect("a generated bed has a mattress");
+    let top = bed.placement.position[2] + mattress.center[2] + mattress.size[2] / 2.0;
+    let side = mattress.center[1] + mattress.size[1] / 2.0;
+    let pillow = bed
+        .part("left pillow")
+        .expect("a 1.6 m bed has two pillows");
+    let along = mattress.center[0];
+    let xy = |y: f32| {
+        let p = world_of(bed, [along, y, 0.0]);
+        [p[0], p[1]]
+    };
+    let (start, feet) = (xy(side + 1.2), xy(side + 0.25));
+    let facing_bed = bed.placement.yaw - PI / 2.0;
+    let sit_yaw = bed.placement.yaw + PI / 2.0;
+    let mut motion = stand(start, facing_bed, 5);
+    motion.extend(walk(start, feet, 1.0));
+    motion.extend(turn(feet, facing_bed, sit_yaw, 30));
+    let edge = world_of(bed, [along, side - 0.3, 0.0]);
+    let seated = sit_down(feet, sit_yaw, [edge[0], edge[1], top + 0.155], 40);
+    let last_seated = *seated.last().unwrap();
+    motion.extend(seated);
+    motion.extend(std::iter::repeat_n(last_seated, 10));
+    let lying = world_of(bed, [along, pillow.center[1], 0.0]);
+    let lie = lie_down(
+        &last_seated,
+        sit_yaw,
+        [lying[0], lying[1], top + 0.08],
+        bed.placement.yaw,
+        pillow.size[2],
+        80,
+    );
+    let last = *lie.last().unwrap();
+    motion.extend(lie);
+    let lying_from = motion.len();
+    motion.extend(std::iter::repeat_n(last, 60));
+    let feedback = simulate(scene, start, facing_bed, &motion);
+    (feedback, lying_from)
+}
+
+/// Issue #26's sleep mechanism: a scripted lie-down on a generated bed meets the sleep
+/// criterion (joints on the mattress, force on the body from below, torso facing up) and
+/// the mattress, not the root assist, carries the lying body.
+#[test]
+fn a_scripted_lie_down_on_a_generated_bed_satisfies_sleep_with_the_mattress_carrying_the_body() {
+    let scene = bedroom();
+    let (feedback, lying_from) = bed_episode(&scene);
+    let report = judge(SLEEP_ON_BED, &scene, &feedback);
+    let lying = &feedback[lying_from + 20..];
+    let weight = feedback[0].body_weight;
+    let support: Vec<f32> = lying
+        .iter()
+        .map(|fb| vertical_from(fb, |o| o == "bed1") / weight)
+        .collect();
+    let assist_up: Vec<f32> = lying.iter().map(|fb| fb.assist_force[2] / weight).collect();
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+    eprintln!(
+        "lying: the bed carries {:.2} body weights (min {:.2}, max {:.2}), the assist {:+.2} upward",
+        mean(&support),
+        support.iter().cloned().fold(f32::INFINITY, f32::min),
+        support.iter().cloned().fold(0.0, f32::max),
+        mean(&assist_up),
+    );
+    assert!(report.success, "{report:?}");
+    for (k, s) in support.iter().enumerate() {
+        assert!(
+            (0.6..=1.3).contains(s),
+            "frame {}: the bed carries {s:.2} body weights",
+            lying[k].frame
+        );
+    }
+}
+
+/// The upward contact force on the humanoid from the objects `from` accepts, newtons.
+fn vertical_from(fb: &Feedback, from: impl Fn(&str) -> bool) -> f32 {
+    fb.contacts
+        .iter()
+        .filter(|c| from(&c.object))
+        .map(|c| c.force[2])
+        .sum()
 }
 
 const TOUCH_TRINKET_RIGHT: &str = r#"{"prompt": "Touch the trinket on the shelf with your right hand", "mission": [[{"object": "trinket2", "type": "touch", "hand": "right"}]]}"#;

@@ -5,7 +5,7 @@ mod motion;
 mod scenes;
 
 pub use motion::{
-    bend_over, blend, hand_center_for_tip, reach, sit_down, stand, transition, turn, two_bone_ik,
-    walk, Side,
+    bend_over, blend, hand_center_for_tip, lie_down, reach, sit_down, stand, transition, turn,
+    two_bone_ik, walk, Side,
 };
 pub use scenes::{box_object, cluttered_room, empty_room, sofa};

@@ -2,6 +2,8 @@
 //! planted footsteps, turning in place, a squat onto a seat and arm reaches by two-bone IK.
 
 use bibo_core::skeleton::{Joint, HAND_BEYOND_WRIST, NUM_JOINTS};
+use std::f32::consts::{FRAC_PI_2, PI};
+
 use rapier3d::math::{Rot3, Vec3};
 
 use crate::body::HAND_HALF_LENGTH;
@@ -312,6 +314,110 @@ fn squat_pose(feet: [f32; 2], yaw: f32, pelvis: [f32; 3], s: f32, lean: f32) -> 
         pose[knee as usize] = k;
     }
     place(&pose, feet, yaw)
+}
+
+/// Lying down on a bed from sitting on its edge, in two halves of `frames`: first the legs
+/// come up onto the mattress as the body turns on its seat from `sit_yaw` to `lying_yaw`
+/// and slides to `lying_pelvis` (feet towards `lying_yaw`), then the upper body lies back
+/// onto the mattress, arms along its sides, the pelvis coming down to `lying_pelvis`.
+/// `seated` is the last frame of [`sit_down`] (its pelvis at the seat, facing `sit_yaw`);
+/// `head_rise` lifts the head and neck that far above the back's line, onto a pillow.
+pub fn lie_down(
+    seated: &JointPositions,
+    sit_yaw: f32,
+    lying_pelvis: [f32; 3],
+    lying_yaw: f32,
+    head_rise: f32,
+    frames: usize,
+) -> Vec<JointPositions> {
+    // The seated pose about its pelvis, facing +X.
+    let seat_pelvis = Vec3::from_array(seated[Joint::Pelvis as usize]);
+    let unturn = Rot3::from_rotation_z(-sit_yaw);
+    let sitting: Local = seated.map(|p| unturn * (Vec3::from_array(p) - seat_pelvis));
+    let lying_pelvis = Vec3::from_array(lying_pelvis);
+    let half = (frames / 2).max(1);
+    // Shortest way round from the sitting to the lying heading.
+    let turn_by = (lying_yaw - sit_yaw + PI).rem_euclid(2.0 * PI) - PI;
+    let legs_up = |u: f32| {
+        let mut pose = sitting;
+        for (knee, lower) in [
+            (Joint::LeftKnee, [Joint::LeftAnkle, Joint::LeftFoot]),
+            (Joint::RightKnee, [Joint::RightAnkle, Joint::RightFoot]),
+        ] {
+            rotate_about(
+                &mut pose,
+                knee,
+                &lower,
+                Rot3::from_rotation_y(-FRAC_PI_2 * u),
+            );
+        }
+        pose
+    };
+    let at = |pose: &Local, pelvis: Vec3, yaw: f32| -> JointPositions {
+        let turn = Rot3::from_rotation_z(yaw);
+        pose.map(|p| (pelvis + turn * p).to_array())
+    };
+    // On the mattress at the seat's height, then down to the lying height.
+    let long_sit = Vec3::new(lying_pelvis.x, lying_pelvis.y, seat_pelvis.z);
+    let mut out = Vec::with_capacity(2 * half);
+    for k in 1..=half {
+        let u = smoothstep(k as f32 / half as f32);
+        out.push(at(
+            &legs_up(u),
+            seat_pelvis.lerp(long_sit, u),
+            sit_yaw + turn_by * u,
+        ));
+    }
+    let extended = legs_up(1.0);
+    // Lying straight on the back: the standing pose turned back a quarter about the
+    // pelvis, legs along the mattress from the hips, arms along the sides, facing up.
+    let mut straight = standing_local();
+    let pelvis0 = straight[Joint::Pelvis as usize];
+    for p in &mut straight {
+        *p = Rot3::from_rotation_y(-FRAC_PI_2) * (*p - pelvis0);
+    }
+    // The head on its pillow: neck and head turned up about the upper spine, so that the
+    // back lies on the mattress; straight, the body was a plank from the heels to the
+    // pillow, the torso off the mattress.
+    let spine3 = straight[Joint::Spine3 as usize];
+    let reach = (straight[Joint::Head as usize] - spine3).length();
+    let lift = (head_rise / reach).clamp(-1.0, 1.0).asin();
+    rotate_about(
+        &mut straight,
+        Joint::Spine3,
+        &[Joint::Neck, Joint::Head],
+        Rot3::from_rotation_y(lift),
+    );
+    // The arms down off the shoulders onto the mattress beside the hips: straight along
+    // the sides the elbows hung 0.11 m over it.
+    for (shoulder, arm) in [
+        (Joint::LeftShoulder, [Joint::LeftElbow, Joint::LeftWrist]),
+        (Joint::RightShoulder, [Joint::RightElbow, Joint::RightWrist]),
+    ] {
+        rotate_about(&mut straight, shoulder, &arm, Rot3::from_rotation_y(0.2));
+    }
+    let lying = at(&straight, lying_pelvis, lying_yaw);
+    for k in 1..=half {
+        let v = smoothstep(k as f32 / half as f32);
+        let mut pose = extended;
+        // The arms, swung onto the lap by the sit, go back along the sides...
+        for (shoulder, arm) in [
+            (Joint::LeftShoulder, [Joint::LeftElbow, Joint::LeftWrist]),
+            (Joint::RightShoulder, [Joint::RightElbow, Joint::RightWrist]),
+        ] {
+            rotate_about(&mut pose, shoulder, &arm, Rot3::from_rotation_y(0.9 * v));
+        }
+        // ...as the upper body lies back about the pelvis and the legs straighten.
+        rotate_about(
+            &mut pose,
+            Joint::Pelvis,
+            &UPPER_BODY,
+            Rot3::from_rotation_y(-FRAC_PI_2 * v),
+        );
+        let leaning = at(&pose, long_sit.lerp(lying_pelvis, v), lying_yaw);
+        out.push(blend(&leaning, &lying, v));
+    }
+    out
 }
 
 /// A bent-over pose for picking something up: the feet at `feet` facing `yaw`, the pelvis
