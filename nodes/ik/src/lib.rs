@@ -7,9 +7,11 @@
 //! - [`reach`]: bending and crouching a standing body towards a target below its reach.
 //! - [`root`]: moving a chunk on the floor so the pelvis ends on its target (sitting,
 //!   lying down).
+//! - [`lie`]: carrying a seated body to lying on its back towards a head target (a bed).
 //! - [`node`]: the ROS 2 wiring, `/motion/raw` → `/motion/reference`.
 
 pub mod fabrik;
+pub mod lie;
 pub mod node;
 pub mod reach;
 pub mod refine;

@@ -23,6 +23,7 @@ struct IkParams {
     pelvis_max_rise: f32,
     max_bend_deg: f32,
     max_crouch: f32,
+    lie_frames: u32,
 }
 
 impl Default for IkParams {
@@ -38,6 +39,7 @@ impl Default for IkParams {
             pelvis_max_rise: RefineParams::default().pelvis_max_rise,
             max_bend_deg: RefineParams::default().reach.max_bend.to_degrees(),
             max_crouch: RefineParams::default().reach.max_crouch,
+            lie_frames: RefineParams::default().lie_frames,
         }
     }
 }
@@ -73,6 +75,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
             max_bend: p.max_bend_deg.to_radians(),
             max_crouch: p.max_crouch,
         },
+        lie_frames: p.lie_frames,
     });
     let mut raw = node.subscription::<MotionChunk>(&topics::MOTION_RAW)?;
     let reference = node.publisher::<MotionChunk>(&topics::MOTION_REFERENCE)?;

@@ -7,6 +7,7 @@
 
 use crate::fabrik::{self, ArmChain, FabrikParams};
 use crate::joint;
+use crate::lie::lie_towards;
 use crate::reach::{reach_down, ReachLimits};
 use crate::root::{refine_root, RootLimits};
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
@@ -57,6 +58,10 @@ pub struct RefineParams {
     /// How far a standing body bends and crouches towards a wrist target below the
     /// shoulder's reach; zeros: the arm alone (the paper).
     pub reach: ReachLimits,
+    /// Frames over which a body with a pelvis and a head target on one object (lying on a
+    /// bed) is carried from the executor's motion to lying on its back ([`crate::lie`]);
+    /// 0: off (the paper).
+    pub lie_frames: u32,
 }
 
 impl Default for RefineParams {
@@ -70,6 +75,7 @@ impl Default for RefineParams {
                 max_bend: 40f32.to_radians(),
                 max_crouch: 0.3,
             },
+            lie_frames: 60,
         }
     }
 }
@@ -99,6 +105,8 @@ pub struct Refiner {
     /// The refined pelvis per frame of chunks with a pelvis target.
     pelvis: BTreeMap<u32, [f32; 3]>,
     last_target: [Option<[f32; 3]>; 2],
+    /// The first frame of the lying-down under way, if one is.
+    lying_from: Option<u32>,
 }
 
 impl Refiner {
@@ -125,11 +133,24 @@ impl Refiner {
         }
         let mut targets = [None, None];
         let mut pelvis = None;
+        let mut head = None;
+        let mut pelvis_object = "";
         // A pelvis target on an object (a seat, a bed) owns the body's posture; one on no
         // object only holds the body over a spot of floor (turning, closing in, a hand at
         // work), and the body may still bend and crouch under it for a low hand target.
         let mut seat = false;
         for (index, t) in chunk.joint_targets.iter().enumerate() {
+            if t.joint as usize == Joint::Head as usize && !t.object.is_empty() {
+                let p = t.position.to_f32();
+                if !p.iter().all(|v| v.is_finite()) {
+                    return Err(RefineError::Target {
+                        index,
+                        why: format!("position {p:?} is not finite"),
+                    });
+                }
+                head = Some((p, t.object.as_str()));
+                continue;
+            }
             let arm = match t.joint as usize {
                 j if j == Joint::Pelvis as usize => None,
                 j if j == Joint::LeftWrist as usize => Some(Arm::Left),
@@ -148,6 +169,7 @@ impl Refiner {
                 None => {
                     pelvis = Some(p);
                     seat = !t.object.is_empty();
+                    pelvis_object = t.object.as_str();
                 }
             }
         }
@@ -186,6 +208,36 @@ impl Refiner {
                     joint(&out.positions[i * stride..], Joint::Pelvis as usize),
                 );
             }
+        }
+        // Lying down: a pelvis and a head target on the same object.
+        let lying = match (head, pelvis) {
+            (Some((h, object)), Some(p))
+                if object == pelvis_object && self.params.lie_frames > 0 =>
+            {
+                Some((h, p[2], h[2] - p[2]))
+            }
+            _ => None,
+        };
+        match lying {
+            Some((head, height, rise)) => {
+                let from = self
+                    .lying_from
+                    .map_or(chunk.start_frame, |f| f.min(chunk.start_frame));
+                self.lying_from = Some(from);
+                let stride = JOINT_NAMES.len() * 3;
+                for i in 0..chunk.num_frames as usize {
+                    let frame = chunk.start_frame + i as u32;
+                    let progress = (frame - from) as f32 / self.params.lie_frames as f32;
+                    lie_towards(
+                        &mut out.positions[i * stride..(i + 1) * stride],
+                        head,
+                        height,
+                        rise,
+                        progress.min(1.0),
+                    );
+                }
+            }
+            None => self.lying_from = None,
         }
         for i in 0..chunk.num_frames as usize {
             let frame = chunk.start_frame + i as u32;

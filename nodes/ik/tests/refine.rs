@@ -325,3 +325,68 @@ fn a_floor_hold_keeps_the_reach_down_a_seat_does_not() {
         "seat: wrist {wrist:?} reached down"
     );
 }
+
+/// The planner's sleep targets: the pelvis on the mattress and the head on the pillow, both
+/// on `bed1`; `object` names the head target's object.
+fn lying_chunk(start: u32, frames: u32, object: &str) -> MotionChunk {
+    let mut chunk = standing_chunk(start, frames, None, false);
+    let target = |joint: Joint, p: [f32; 3], object: &str| JointTarget {
+        joint: joint as u8,
+        position: Point::from_f32(p),
+        exert_force: false,
+        object: object.into(),
+    };
+    chunk.joint_targets = vec![
+        target(Joint::Pelvis, [0.0, 0.0, 0.55], "bed1"),
+        target(Joint::Head, [0.0, 0.6, 0.67], object),
+    ];
+    chunk
+}
+
+#[test]
+fn a_pelvis_and_a_head_target_on_one_bed_lay_the_body_down_over_lie_frames() {
+    let params = RefineParams::default();
+    let n = params.lie_frames;
+    let mut refiner = Refiner::new(params);
+    // Two chunks in a row: the way down goes on from the first into the second.
+    let first = refiner.refine(&lying_chunk(100, n / 2, "bed1")).unwrap();
+    let second = refiner
+        .refine(&lying_chunk(100 + n / 2, n, "bed1"))
+        .unwrap();
+    let (p0, h0) = (
+        joint(&first, 0, Joint::Pelvis),
+        joint(&first, 0, Joint::Head),
+    );
+    assert!(h0[2] - p0[2] > 0.5, "upright at the start: {h0:?}");
+    let last = n as usize - 1;
+    let (p, h) = (
+        joint(&second, last, Joint::Pelvis),
+        joint(&second, last, Joint::Head),
+    );
+    assert!((p[2] - 0.55).abs() < 1e-4, "pelvis on the mattress: {p:?}");
+    assert!(
+        h[1] - p[1] > 0.5 && (h[2] - p[2] - 0.12).abs() < 0.02,
+        "lying towards the pillow, head raised onto it: {h:?} from {p:?}"
+    );
+    let ankle = joint(&second, last, Joint::LeftAnkle);
+    assert!(ankle[1] < p[1] - 0.6, "legs along the bed: {ankle:?}");
+
+    // A head target on another object than the pelvis's, or `lie_frames` 0, leaves the
+    // body upright (lowered onto the seat by the root refinement alone).
+    let other = Refiner::new(RefineParams::default())
+        .refine(&lying_chunk(0, n, "pillow1"))
+        .unwrap();
+    let off = Refiner::new(RefineParams {
+        lie_frames: 0,
+        ..RefineParams::default()
+    })
+    .refine(&lying_chunk(0, n, "bed1"))
+    .unwrap();
+    for chunk in [&other, &off] {
+        let (p, h) = (
+            joint(chunk, last, Joint::Pelvis),
+            joint(chunk, last, Joint::Head),
+        );
+        assert!(h[2] - p[2] > 0.5, "{h:?} over {p:?}");
+    }
+}

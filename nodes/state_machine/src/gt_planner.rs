@@ -103,6 +103,9 @@ const SEAT_GAPS: [f32; 3] = [0.3, 0.4, 0.5];
 const BED_GAPS: [f32; 3] = [0.3, 0.45, 0.6];
 /// How far behind a seat's front edge the hips go.
 const HIPS_FROM_SEAT_EDGE: f32 = 0.25;
+/// How far a lying body's pelvis joint is from its head joint, metres: the simulated
+/// humanoid's 0.60 m (pelvis 0.96 m, head 1.56 m standing).
+const PELVIS_FROM_HEAD: f32 = 0.6;
 /// Key joints rest this far above the surface they go onto (body thickness).
 const BODY_ABOVE_SURFACE: f32 = 0.1;
 /// Height above the floor a touch aims its hand at, where the object spans it: about a
@@ -230,7 +233,8 @@ fn world_aabb(object: &SceneObject, (lo, hi): ([f32; 3], [f32; 3])) -> ([f32; 3]
 /// Errs with the name of the part the object lacks.
 ///
 /// - sit: hips near the seat's front edge, just above it;
-/// - sleep: pelvis on the mattress, head on the pillow on the agent's side;
+/// - sleep: head on the pillow on the agent's side, pelvis a body's length from it on the
+///   mattress;
 /// - touch: the hand on the near face nearest elbow height but not below its middle,
 ///   pushing; on a movable object
 ///   with `headroom` (see [`headroom`]) of at least [`TOP_TOUCH_HEADROOM`], on its top;
@@ -255,7 +259,6 @@ pub fn key_joint_targets(
         }
         InteractionType::Sleep => {
             let mattress = object.part("mattress").ok_or("mattress")?;
-            let (_, mhi) = part_box(mattress);
             // The pillow on the agent's side of the bed.
             let pillow = object
                 .parts
@@ -267,9 +270,14 @@ pub fn key_joint_targets(
                         .total_cmp(&(b.center[1] - location[1]).abs())
                 })
                 .ok_or("pillow")?;
+            let (mlo, mhi) = part_box(mattress);
             let (_, phi) = part_box(pillow);
+            // A body's length from the pillow towards the foot end: at the mattress's
+            // middle, a 2.14 m bed's pillow lay 0.78 m from the pelvis, beyond the lying
+            // body's head, and the action's "done" never came (bedroom_0000/sleep-7).
+            let foot = (mattress.center[0] - pillow.center[0]).signum();
             let pelvis = [
-                mattress.center[0],
+                (pillow.center[0] + foot * PELVIS_FROM_HEAD).clamp(mlo[0], mhi[0]),
                 pillow.center[1],
                 mhi[2] + BODY_ABOVE_SURFACE,
             ];

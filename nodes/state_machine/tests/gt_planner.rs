@@ -9,7 +9,7 @@ use bibo_core::skeleton::Joint;
 use bibo_msgs::ActionCommand;
 use bibo_navigator::{Navigator, NavigatorParams};
 use bibo_scene::{generate_scenes, GenOptions, WalkMap};
-use bibo_state_machine::geometry::{angle_between, distance_to_object, xy};
+use bibo_state_machine::geometry::{angle_between, distance3, distance_to_object, xy};
 use bibo_state_machine::gt_planner::{GtPlanError, GtPlanner};
 use bibo_tasks::{load_task_file, parse_task, InteractionType, TaskFile};
 
@@ -144,6 +144,12 @@ fn every_generated_task_plans_to_walkable_stand_locations_with_targets_on_the_ri
                         assert!(
                             over_part(o, "pillow", target(c, Joint::Head)),
                             "{ctx}: head not on a pillow"
+                        );
+                        // A lying body's length apart, so a lying body can meet both.
+                        let apart = distance3(target(c, Joint::Pelvis), target(c, Joint::Head));
+                        assert!(
+                            (0.55..0.66).contains(&apart),
+                            "{ctx}: {apart} m from pelvis to head"
                         );
                     }
                     InteractionType::Touch => {
