@@ -24,9 +24,16 @@ use crate::joint;
 const TURN_SHARE: f32 = 0.5;
 const BACK_FROM: f32 = 0.35;
 
-/// How far the straight arms point down from the shoulders to the mattress, radians:
-/// along the sides at shoulder height, the elbows hung 0.11 m over it.
-const ARMS_DOWN: f32 = 0.2;
+/// How far the upper arms and the forearms point down to the mattress, radians: along the
+/// sides at shoulder height the elbows hung 0.11 m over it, past the sleep criterion's
+/// 0.1 m; at 0.2 rad both, still 0.10-0.11 m in the benchmark's bedroom_0004.
+const UPPER_ARM_DOWN: f32 = 0.4;
+const FOREARM_DOWN: f32 = 0.1;
+
+/// How far the head is aimed into its pillow, metres: aimed at its surface it hovered
+/// 2-5 cm over it, and 3 cm in it still left the pillow in some frames, with no force on
+/// the head for the action's "done" to hold.
+const INTO_PILLOW: f32 = 0.05;
 
 /// Hip, knee, ankle, foot of each leg.
 const LEGS: [[Joint; 4]; 2] = [
@@ -124,7 +131,9 @@ fn lying_pose(frame: &[f32], pelvis: [f32; 3], toward: [f32; 3], head_rise: f32)
     // The head onto its pillow: neck and head turned up about the upper spine.
     let spine3 = get(&out, Joint::Spine3);
     let reach = distance(get(&out, Joint::Head), spine3).max(1e-3);
-    let lift = (head_rise / reach).clamp(-1.0, 1.0).asin();
+    let lift = ((head_rise - INTO_PILLOW).max(0.0) / reach)
+        .clamp(-1.0, 1.0)
+        .asin();
     let (s, c) = lift.sin_cos();
     for j in [Joint::Neck, Joint::Head] {
         let d = sub(get(&out, j), spine3);
@@ -157,12 +166,12 @@ fn lying_pose(frame: &[f32], pelvis: [f32; 3], toward: [f32; 3], head_rise: f32)
         let f = from(&out, ankle, foot, [0.0, 0.0, 1.0]);
         set(&mut out, foot, f);
     }
-    // Straight arms along the sides, pointing a little down to the mattress.
-    let (s, c) = ARMS_DOWN.sin_cos();
+    // Arms along the sides, down to the mattress.
+    let down = |a: f32| [-a.cos(), 0.0, -a.sin()];
     for [shoulder, elbow, wrist] in ARMS {
-        let e = from(&out, shoulder, elbow, [-c, 0.0, -s]);
+        let e = from(&out, shoulder, elbow, down(UPPER_ARM_DOWN));
         set(&mut out, elbow, e);
-        let w = from(&out, elbow, wrist, [-c, 0.0, -s]);
+        let w = from(&out, elbow, wrist, down(FOREARM_DOWN));
         set(&mut out, wrist, w);
     }
     out
@@ -292,9 +301,13 @@ mod tests {
                 "{j:?} {q:?}"
             );
         }
-        // The head up onto the pillow, the arms straight along the sides, a little down.
+        // The head up onto the pillow (aimed a little into it), the arms along the sides,
+        // down to the mattress.
         let (spine3, head) = (get(&f, Joint::Spine3), get(&f, Joint::Head));
-        assert!((head[2] - spine3[2] - 0.12).abs() < 0.01, "{head:?}");
+        assert!(
+            (head[2] - spine3[2] - (0.12 - INTO_PILLOW)).abs() < 0.01,
+            "{head:?}"
+        );
         for (sh, w) in [
             (Joint::LeftShoulder, Joint::LeftWrist),
             (Joint::RightShoulder, Joint::RightWrist),

@@ -365,7 +365,7 @@ fn a_pelvis_and_a_head_target_on_one_bed_lay_the_body_down_over_lie_frames() {
     );
     assert!((p[2] - 0.55).abs() < 1e-4, "pelvis on the mattress: {p:?}");
     assert!(
-        h[1] - p[1] > 0.5 && (h[2] - p[2] - 0.12).abs() < 0.02,
+        h[1] - p[1] > 0.5 && (0.05..0.12).contains(&(h[2] - p[2])),
         "lying towards the pillow, head raised onto it: {h:?} from {p:?}"
     );
     let ankle = joint(&second, last, Joint::LeftAnkle);

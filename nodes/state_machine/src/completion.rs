@@ -50,7 +50,8 @@ fn force_on_key_joint(joint: usize, feedback: &AgentFeedback, object: Option<&st
 ///
 /// - contact: every key joint is under force from its object (for the pelvis: it or a
 ///   thigh), within `contact_target_distance` of its target and `contact_surface_distance`
-///   of the surface (for the pelvis: it or both hip joints);
+///   of the surface (for the pelvis: it or both hip joints; the head also counts as on
+///   the surface while it is under that force);
 /// - non-contact: every key joint within `non_contact_distance` of its target;
 /// - distal: executed more than `distal_frames`;
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
@@ -92,9 +93,16 @@ pub fn is_complete(
                 ),
                 None => false,
             };
-            force_on_key_joint(t.joint, feedback, object) >= params.contact_min_force
+            let pressed = force_on_key_joint(t.joint, feedback, object) >= params.contact_min_force;
+            // A head the object presses is on its surface: resting on a pillow, the head
+            // joint rides the head's radius, 0.10-0.105 m, over it, and a lying body's
+            // sleep was never done (bedroom_0004/sleep-7). Hands keep the rule measured at
+            // their centre, the pelvis the one for its hips.
+            let touching = t.joint == Joint::Head as usize
+                && feedback.force_on(t.joint, object) >= params.contact_min_force;
+            pressed
                 && distance3(p, t.position) <= params.contact_target_distance
-                && near_surface
+                && (near_surface || touching)
         }),
         InteractionKind::Manipulation => {
             let (Some(name), Some(start)) = (action.target(), action.object_start) else {

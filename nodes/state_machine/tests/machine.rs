@@ -1590,3 +1590,45 @@ fn regression_the_body_walked_on_into_the_plant_it_was_to_lift() {
     };
     assert!(hold(off).is_none());
 }
+
+/// bedroom_0004/sleep-7 of the benchmark: lying with the head on its pillow, the head joint
+/// rode the head's radius, 0.10-0.105 m, over the pillow, past `contact_surface_distance`,
+/// so the sleep was never done. A head under force from its object is on its surface.
+#[test]
+fn regression_a_head_resting_on_its_pillow_was_never_on_the_surface() {
+    let lie = target(
+        at(
+            start(
+                "lie",
+                "A person lies down on the box.",
+                ActionCommand::TYPE_CONTACT,
+                "box1",
+            ),
+            [0.0, -0.5, 0.0],
+            [0.0, 1.0, 0.0],
+        ),
+        Joint::Head,
+        [0.0, 0.0, 0.405],
+        false,
+    );
+    let status_after_60_frames = |world: &World| {
+        let mut m = single_check();
+        m.handle_command(lie.clone());
+        let body = Body::standing([-1.0, 1.5], PI / 2.0).with(Joint::Head, [-1.0, 2.0, 0.405]);
+        let mut u = m.update(&feedback(0, &body, world));
+        for f in 1..=60 {
+            u = m.update(&feedback(f, &body, world));
+        }
+        status_of(&u, "lie").status
+    };
+    let resting = World {
+        contacts: vec![force(Joint::Head, "box1", 20.0)],
+        ..Default::default()
+    };
+    assert_eq!(status_after_60_frames(&resting), ActionStatus::DONE);
+    assert_eq!(
+        status_after_60_frames(&World::default()),
+        ActionStatus::EXECUTING,
+        "hovering 0.105 m over it, untouched"
+    );
+}
