@@ -43,16 +43,8 @@ fn ok(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-#[test]
-fn train_both_stages_then_measure_the_checkpoint() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (corpus, run, config) = (
-        tmp.path().join("corpus"),
-        tmp.path().join("run"),
-        tmp.path().join("tiny.yaml"),
-    );
-    std::fs::write(&config, TINY).unwrap();
-    let s = |p: &Path| p.to_str().unwrap().to_string();
+/// A 24-clip procedural corpus with one caption per clip in `dir`.
+fn tiny_corpus(dir: &Path) {
     ok(&[
         "motion",
         "corpus",
@@ -63,8 +55,21 @@ fn train_both_stages_then_measure_the_checkpoint() {
         "--captions",
         "1",
         "--out",
-        &s(&corpus),
+        dir.to_str().unwrap(),
     ]);
+}
+
+#[test]
+fn train_both_stages_then_measure_the_checkpoint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (corpus, run, config) = (
+        tmp.path().join("corpus"),
+        tmp.path().join("run"),
+        tmp.path().join("tiny.yaml"),
+    );
+    std::fs::write(&config, TINY).unwrap();
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    tiny_corpus(&corpus);
     let common = ["--data", &s(&corpus), "--batch", "4", "--out", &s(&run)];
     let vae = ok(&[
         &["train", "vae", "--config", &s(&config), "--steps", "3"],
@@ -165,18 +170,7 @@ fn training_mixes_the_procedural_corpus_with_imported_cmu_mocap_by_weight() {
         );
         std::fs::copy(&from, mocap.join(clip)).unwrap();
     }
-    ok(&[
-        "motion",
-        "corpus",
-        "--clips",
-        "24",
-        "--seed",
-        "11",
-        "--captions",
-        "1",
-        "--out",
-        &s(&corpus),
-    ]);
+    tiny_corpus(&corpus);
     let out = bibo(&[
         "motion",
         "import",

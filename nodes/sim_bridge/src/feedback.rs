@@ -79,6 +79,16 @@ impl Feedback {
             .map(|c| c.force)
     }
 
+    /// The summed upward force on the humanoid from the objects `from` accepts (by name),
+    /// newtons: what they carry of its weight.
+    pub fn upward_force_from(&self, from: impl Fn(&str) -> bool) -> f32 {
+        self.contacts
+            .iter()
+            .filter(|c| from(&c.object))
+            .map(|c| c.force[2])
+            .sum()
+    }
+
     /// The pose of a dynamic object by name.
     pub fn object(&self, name: &str) -> Option<&BodyPose> {
         self.objects

@@ -118,7 +118,7 @@ fn walking_to_a_sofa_and_sitting_rests_the_hips_on_the_seat() {
     );
     // Honest forces: the sofa carries about the body's weight, not the assist's push too.
     for fb in &feedback[sitting_from..] {
-        let seat = vertical_from(fb, |o| o == "sofa1") / fb.body_weight;
+        let seat = fb.upward_force_from(|o| o == "sofa1") / fb.body_weight;
         assert!(
             (0.6..=1.3).contains(&seat),
             "frame {}: the sofa carries {seat:.2} body weights",
@@ -131,15 +131,6 @@ fn walking_to_a_sofa_and_sitting_rests_the_hips_on_the_seat() {
             fb.frame
         );
     }
-}
-
-/// The summed upward force on the humanoid from the things `from` accepts, newtons.
-fn vertical_from(fb: &Feedback, from: impl Fn(&str) -> bool) -> f32 {
-    fb.contacts
-        .iter()
-        .filter(|c| from(&c.object))
-        .map(|c| c.force[2])
-        .sum()
 }
 
 #[test]
@@ -165,7 +156,7 @@ fn the_measured_root_assist_and_the_contacts_together_carry_the_body_weight() {
     let weight = bibo_sim::body::total_mass() * 9.81;
     for fb in standing[20..].iter().chain(&floating[20..]) {
         assert!((fb.body_weight - weight).abs() < 1e-3 * weight);
-        let floor = vertical_from(fb, |o| o == "floor");
+        let floor = fb.upward_force_from(|o| o == "floor");
         // Still bodies: momentum balance says contacts and assist sum to the weight.
         let total = floor + fb.assist_force[2];
         assert!(
@@ -295,7 +286,7 @@ fn with_the_root_assist_off_its_force_is_zero_and_the_body_is_not_held() {
     assert!(feedback.iter().all(|fb| fb.assist_force == [0.0; 3]));
     // Nothing holds it up: it falls back to the floor.
     let last = feedback.last().unwrap();
-    assert!(vertical_from(last, |o| o == "floor") > 0.5 * last.body_weight);
+    assert!(last.upward_force_from(|o| o == "floor") > 0.5 * last.body_weight);
 }
 
 /// A counter with a light box on it, the agent standing in front facing +X.

@@ -271,7 +271,7 @@ fn a_scripted_lie_down_on_a_generated_bed_satisfies_sleep_with_the_mattress_carr
     let weight = feedback[0].body_weight;
     let support: Vec<f32> = lying
         .iter()
-        .map(|fb| vertical_from(fb, |o| o == "bed1") / weight)
+        .map(|fb| fb.upward_force_from(|o| o == "bed1") / weight)
         .collect();
     let assist_up: Vec<f32> = lying.iter().map(|fb| fb.assist_force[2] / weight).collect();
     let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
@@ -290,15 +290,6 @@ fn a_scripted_lie_down_on_a_generated_bed_satisfies_sleep_with_the_mattress_carr
             lying[k].frame
         );
     }
-}
-
-/// The upward contact force on the humanoid from the objects `from` accepts, newtons.
-fn vertical_from(fb: &Feedback, from: impl Fn(&str) -> bool) -> f32 {
-    fb.contacts
-        .iter()
-        .filter(|c| from(&c.object))
-        .map(|c| c.force[2])
-        .sum()
 }
 
 const TOUCH_TRINKET_RIGHT: &str = r#"{"prompt": "Touch the trinket on the shelf with your right hand", "mission": [[{"object": "trinket2", "type": "touch", "hand": "right"}]]}"#;
