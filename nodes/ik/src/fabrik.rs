@@ -5,7 +5,7 @@
 //! input pose. The hand is then put a fixed distance beyond the wrist along the forearm.
 //! An unreachable target gets the arm fully stretched and pointed at it.
 
-/// Vector helpers on `[f32; 3]` (also the knee placement of `root`).
+/// Vector helpers on `[f32; 3]` (also the knee placement of `root` and the lying pose of `lie`).
 pub(crate) fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
@@ -16,6 +16,20 @@ pub(crate) fn add_scaled(a: [f32; 3], d: [f32; 3], s: f32) -> [f32; 3] {
 
 pub(crate) fn norm(a: [f32; 3]) -> f32 {
     (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+pub(crate) fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `v` scaled to length 1, or `None` when it has next to none.
+pub(crate) fn unit(v: [f32; 3]) -> Option<[f32; 3]> {
+    let n = norm(v);
+    (n > 1e-6).then(|| v.map(|c| c / n))
 }
 
 /// Distance between two points.

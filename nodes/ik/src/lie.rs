@@ -16,7 +16,7 @@
 
 use bibo_core::skeleton::{Joint, NUM_JOINTS};
 
-use crate::fabrik::{add_scaled, distance, norm, sub};
+use crate::fabrik::{add_scaled, cross, distance, sub, unit};
 use crate::joint;
 
 /// The two phases of the way down, as shares of `lie_frames`: turning and legs up over the
@@ -68,19 +68,6 @@ fn set(frame: &mut [f32], j: Joint, p: [f32; 3]) {
 fn smoothstep(t: f32) -> f32 {
     let t = t.clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
-}
-
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn unit(v: [f32; 3]) -> Option<[f32; 3]> {
-    let n = norm(v);
-    (n > 1e-6).then(|| v.map(|c| c / n))
 }
 
 /// Rotates `p` about the vertical through `pivot` by `angle` radians.

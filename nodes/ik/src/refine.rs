@@ -140,21 +140,17 @@ impl Refiner {
         // work), and the body may still bend and crouch under it for a low hand target.
         let mut seat = false;
         for (index, t) in chunk.joint_targets.iter().enumerate() {
-            if t.joint as usize == Joint::Head as usize && !t.object.is_empty() {
-                let p = t.position.to_f32();
-                if !p.iter().all(|v| v.is_finite()) {
-                    return Err(RefineError::Target {
-                        index,
-                        why: format!("position {p:?} is not finite"),
-                    });
-                }
-                head = Some((p, t.object.as_str()));
-                continue;
+            /// What a target is for.
+            enum Key {
+                Arm(Arm),
+                Pelvis,
+                Head,
             }
-            let arm = match t.joint as usize {
-                j if j == Joint::Pelvis as usize => None,
-                j if j == Joint::LeftWrist as usize => Some(Arm::Left),
-                j if j == Joint::RightWrist as usize => Some(Arm::Right),
+            let key = match t.joint as usize {
+                j if j == Joint::Pelvis as usize => Key::Pelvis,
+                j if j == Joint::LeftWrist as usize => Key::Arm(Arm::Left),
+                j if j == Joint::RightWrist as usize => Key::Arm(Arm::Right),
+                j if j == Joint::Head as usize && !t.object.is_empty() => Key::Head,
                 _ => continue,
             };
             let p = t.position.to_f32();
@@ -164,13 +160,14 @@ impl Refiner {
                     why: format!("position {p:?} is not finite"),
                 });
             }
-            match arm {
-                Some(arm) => targets[arm as usize] = Some(p),
-                None => {
+            match key {
+                Key::Arm(arm) => targets[arm as usize] = Some(p),
+                Key::Pelvis => {
                     pelvis = Some(p);
                     seat = !t.object.is_empty();
                     pelvis_object = t.object.as_str();
                 }
+                Key::Head => head = Some((p, t.object.as_str())),
             }
         }
         for arm in Arm::BOTH {

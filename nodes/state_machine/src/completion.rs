@@ -98,11 +98,8 @@ pub fn is_complete(
             // joint rides the head's radius, 0.10-0.105 m, over it, and a lying body's
             // sleep was never done (bedroom_0004/sleep-7). Hands keep the rule measured at
             // their centre, the pelvis the one for its hips.
-            let touching = t.joint == Joint::Head as usize
-                && feedback.force_on(t.joint, object) >= params.contact_min_force;
-            pressed
-                && distance3(p, t.position) <= params.contact_target_distance
-                && (near_surface || touching)
+            let on_surface = near_surface || t.joint == Joint::Head as usize;
+            pressed && distance3(p, t.position) <= params.contact_target_distance && on_surface
         }),
         InteractionKind::Manipulation => {
             let (Some(name), Some(start)) = (action.target(), action.object_start) else {
