@@ -11,7 +11,9 @@ use bibo_core::skeleton::JOINT_NAMES;
 use bibo_eval::physics::judge_frames;
 use bibo_eval::report::{markdown, ReportMeta};
 use bibo_eval::transition::{transition_discontinuity, Chunk};
-use bibo_eval::{classify_run, episode_list, EpisodeResult, EpisodeSpec, ResultStore, Table};
+use bibo_eval::{
+    classify_run, episode_list, EpisodeResult, EpisodeSpec, ResultStore, Shard, Table,
+};
 use bibo_msgs::topics::{FEEDBACK, MOTION_RAW};
 use bibo_msgs::{MotionChunk, SimFeedback};
 use bibo_runtime::Shutdown;
@@ -125,6 +127,21 @@ pub struct EvalArgs {
     /// Any other node parameter, NODE:NAME=VALUE, passed to every episode.
     #[arg(long, value_name = "NODE:NAME=VALUE")]
     pub param: Vec<String>,
+    /// Only part K of N (K from 0) of the episodes, every N-th of the sorted list: spread
+    /// an evaluation over machines, then join the output directories with `bibo eval merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+}
+
+/// The `bibo eval merge` command line.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Output directories of the shards (`bibo eval --shard K/N --out DIR`).
+    #[arg(required = true, num_args = 1..)]
+    pub inputs: Vec<PathBuf>,
+    /// Where the joined results.jsonl, eval.json, report and plots go (new or empty).
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// What an evaluation directory was made with; a rerun must match it to resume.
@@ -137,7 +154,14 @@ struct Settings {
     /// Directories written before the option existed ran with `bibo run`'s 3 s.
     #[serde(default = "settle_before_the_option")]
     settle_s: f64,
+    /// The part of the episodes this directory holds; none: all of them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    shard: Option<Shard>,
 }
+
+/// The keys of the episodes an output directory is to hold, written beside its results so
+/// that `bibo eval merge` knows what was planned without the scenes.
+const PLANNED: &str = "planned.json";
 
 fn settle_before_the_option() -> f64 {
     DEFAULT_SETTLE_WALL_S
@@ -150,6 +174,8 @@ pub enum EvalCommand {
     Motion(crate::motion_eval::MotionArgs),
     /// Train the text–motion evaluator that `bibo eval motion` uses.
     Evaluator(crate::motion_eval::EvaluatorArgs),
+    /// Join the output directories of `bibo eval --shard K/N` runs into one report.
+    Merge(MergeArgs),
 }
 
 impl EvalArgs {
@@ -212,6 +238,7 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     match &args.command {
         Some(EvalCommand::Motion(m)) => return crate::motion_eval::motion(m),
         Some(EvalCommand::Evaluator(e)) => return crate::motion_eval::train_evaluator(e, shutdown),
+        Some(EvalCommand::Merge(m)) => return merge(m),
         None => {}
     }
     if args.jobs == 0 {
@@ -235,7 +262,10 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         bibo_compiler::vlm::check_base_url(url).map_err(|e| anyhow::anyhow!("--vlm-url: {e}"))?;
     }
     let params = args.params()?;
-    let episodes = episode_list(args.scenes(), args.repeats)?;
+    let mut episodes = episode_list(args.scenes(), args.repeats)?;
+    if let Some(shard) = args.shard {
+        episodes = shard.select(&episodes);
+    }
     std::fs::create_dir_all(args.out())
         .with_context(|| format!("--out {}", args.out().display()))?;
     // Held until the evaluation ends.
@@ -247,8 +277,11 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         params: params.clone(),
         repeats: args.repeats,
         settle_s: args.settle_s(),
+        shard: args.shard,
     };
     check_settings(&args.out().join("eval.json"), &settings)?;
+    let planned: Vec<String> = episodes.iter().map(EpisodeSpec::key).collect();
+    write_json(&args.out().join(PLANNED), &planned)?;
     let mut store = ResultStore::open(&args.out().join("results.jsonl"))?;
     let todo: Vec<&EpisodeSpec> = episodes.iter().filter(|e| !store.has(&e.key())).collect();
     eprintln!(
@@ -303,7 +336,8 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
         std::thread::sleep(POLL);
     }
     eprintln!();
-    let report = write_report(&store, &episodes, &settings, args.out())?;
+    let results: Vec<&EpisodeResult> = store.results().collect();
+    let report = write_report(&results, &planned, &settings, args.out())?;
     eprintln!("[eval] report: {}", report.display());
     let finished = episodes.iter().filter(|e| store.has(&e.key())).count();
     Ok(if interrupted || finished < episodes.len() {
@@ -313,12 +347,26 @@ pub fn run(args: &EvalArgs, shutdown: &Shutdown) -> anyhow::Result<i32> {
     })
 }
 
+/// A JSON file of an evaluation directory.
+fn read_json<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    what: &str,
+) -> anyhow::Result<(T, String)> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not an evaluation's {what}", path.display()))?;
+    Ok((value, text))
+}
+
+fn write_json(path: &Path, value: &impl Serialize) -> anyhow::Result<()> {
+    std::fs::write(path, serde_json::to_string_pretty(value)? + "\n")
+        .with_context(|| format!("writing {}", path.display()))
+}
+
 fn check_settings(path: &Path, settings: &Settings) -> anyhow::Result<()> {
     if path.exists() {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let before: Settings = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not an evaluation's settings", path.display()))?;
+        let (before, text): (Settings, _) = read_json(path, "settings")?;
         if &before != settings {
             anyhow::bail!(
                 "{} holds an evaluation with other settings ({text}); choose another --out",
@@ -327,8 +375,98 @@ fn check_settings(path: &Path, settings: &Settings) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    std::fs::write(path, serde_json::to_string_pretty(settings)? + "\n")
-        .with_context(|| format!("writing {}", path.display()))
+    write_json(path, settings)
+}
+
+/// `bibo eval merge`: the shards' results as one evaluation. Their settings must agree but
+/// for the shard; the report counts every episode any of them planned, so a shard that
+/// never ran shows as unfinished episodes rather than a smaller benchmark.
+fn merge(args: &MergeArgs) -> anyhow::Result<i32> {
+    let mut settings: Option<(Settings, &Path)> = None;
+    let mut shards = Vec::new();
+    let mut planned = Vec::new();
+    let mut stores = Vec::new();
+    for dir in &args.inputs {
+        let (s, _): (Settings, _) = read_json(&dir.join("eval.json"), "settings")?;
+        let (keys, _): (Vec<String>, _) = read_json(&dir.join(PLANNED), "planned episodes")?;
+        let results = dir.join("results.jsonl");
+        if !results.is_file() {
+            anyhow::bail!("{}: no results.jsonl (did the shard run?)", dir.display());
+        }
+        stores.push((dir.as_path(), ResultStore::open(&results)?));
+        let unsharded = Settings {
+            shard: None,
+            ..s.clone()
+        };
+        match &settings {
+            None => settings = Some((unsharded, dir)),
+            Some((first, from)) if first != &unsharded => anyhow::bail!(
+                "{} and {} were evaluated with other settings ({} against {}): only the shards of one evaluation merge",
+                from.display(),
+                dir.display(),
+                serde_json::to_string(first)?,
+                serde_json::to_string(&unsharded)?
+            ),
+            Some(_) => {}
+        }
+        shards.push((s.shard, dir));
+        planned.extend(keys);
+    }
+    let (settings, _) = settings.expect("clap requires at least one input");
+    // Shards of one N, each once: otherwise say which are missing or doubled.
+    let counts: std::collections::BTreeSet<Option<u32>> =
+        shards.iter().map(|(s, _)| s.map(|s| s.count)).collect();
+    if let [Some(n)] = counts.iter().copied().collect::<Vec<_>>()[..] {
+        let have: Vec<u32> = shards
+            .iter()
+            .filter_map(|(s, _)| s.map(|s| s.index))
+            .collect();
+        let missing: Vec<String> = (0..n)
+            .filter(|k| !have.contains(k))
+            .map(|k| format!("{k}/{n}"))
+            .collect();
+        if !missing.is_empty() {
+            eprintln!(
+                "[eval merge] shards {} are not among the inputs; their episodes count as unfinished",
+                missing.join(", ")
+            );
+        }
+    } else {
+        eprintln!("[eval merge] the inputs are not the shards of one N; merging them as they are");
+    }
+    planned.sort();
+    if let Some(w) = planned.windows(2).find(|w| w[0] == w[1]) {
+        anyhow::bail!(
+            "episode {} is planned by two of the inputs: merge the shards of one evaluation, each once",
+            w[0]
+        );
+    }
+    let merged = bibo_eval::results::merge(stores.iter().map(|(d, s)| (*d, s)))?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("--out {}", args.out.display()))?;
+    let _out_claim = crate::claim::output_dir(&args.out)?;
+    let results_path = args.out.join("results.jsonl");
+    if results_path.exists() {
+        anyhow::bail!(
+            "--out {}: already holds results.jsonl; merge into a new directory",
+            args.out.display()
+        );
+    }
+    let mut store = ResultStore::open(&results_path)?;
+    for r in merged.into_values() {
+        store.append(r)?;
+    }
+    write_json(&args.out.join("eval.json"), &settings)?;
+    write_json(&args.out.join(PLANNED), &planned)?;
+    let results: Vec<&EpisodeResult> = store.results().collect();
+    let report = write_report(&results, &planned, &settings, &args.out)?;
+    eprintln!(
+        "[eval merge] {} of {} planned episodes from {} directories; report: {}",
+        results.len(),
+        planned.len(),
+        args.inputs.len(),
+        report.display()
+    );
+    Ok(if results.len() < planned.len() { 1 } else { 0 })
 }
 
 /// One running episode.
@@ -563,14 +701,16 @@ fn progress(store: &ResultStore, episodes: &[EpisodeSpec], pool: &Pool, queued: 
     );
 }
 
+/// The report and plots of `results` in `out`, with `planned` the keys of every episode
+/// that was to run.
 fn write_report(
-    store: &ResultStore,
-    episodes: &[EpisodeSpec],
+    results: &[&EpisodeResult],
+    planned: &[String],
     settings: &Settings,
     out: &Path,
 ) -> anyhow::Result<PathBuf> {
-    let results: Vec<_> = store.results().collect();
     let table = Table::from_results(results.iter().copied());
+    let planned_keys: std::collections::BTreeSet<&String> = planned.iter().collect();
     let plots = bibo_eval::plots::write_charts(&table, out)?;
     let planner = match settings.planner {
         Planner::Gt => "gt",
@@ -580,8 +720,11 @@ fn write_report(
     let meta = ReportMeta {
         planner: planner.to_string(),
         ablations: settings.ablations.clone(),
-        planned_episodes: episodes.len(),
-        finished_episodes: episodes.iter().filter(|e| store.has(&e.key())).count(),
+        planned_episodes: planned.len(),
+        finished_episodes: results
+            .iter()
+            .filter(|r| planned_keys.contains(&r.key))
+            .count(),
         plots,
     };
     let path = out.join("report.md");

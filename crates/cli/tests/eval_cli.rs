@@ -10,9 +10,11 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// DDS domains of this file: `--domain-base` of each evaluation (2 jobs each: 170 and 171,
-/// 174 and 175, 178 and 179; the tests run at once).
+/// 174 and 175, 178 and 179, 182 and 183; the tests run at once).
 const DOMAIN_BASE: u16 = 170;
 const SAME_POLL_DOMAIN_BASE: u16 = 174;
+/// The sharding test's evaluations, one after the other: 182 and 183.
+const SHARD_DOMAIN_BASE: u16 = 182;
 
 /// One generated living room whose tasks.json keeps only its first sit and first composite.
 fn scene_set(dir: &Path) -> PathBuf {
@@ -252,6 +254,106 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The results of `path` by key, without what differs between two runs of the same
+/// episodes (wall time).
+fn results_by_key(path: &Path) -> std::collections::BTreeMap<String, Value> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut r: Value = serde_json::from_str(l).unwrap();
+            r.as_object_mut().unwrap().remove("wall_s");
+            (r["key"].as_str().unwrap().to_string(), r)
+        })
+        .collect()
+}
+
+#[test]
+fn sharded_evaluations_merged_equal_one_evaluation_of_the_same_seeds() {
+    let dir = temp("shards");
+    let scenes = scene_set(&dir);
+    let one = eval(
+        &scenes,
+        &dir.join("one"),
+        SHARD_DOMAIN_BASE,
+        &["--repeats", "2"],
+    );
+    assert!(one.status.success(), "{}", text(&one));
+    let mut shard_dirs = Vec::new();
+    for k in 0..2 {
+        let d = dir.join(format!("shard{k}"));
+        let shard = format!("{k}/2");
+        let out = eval(
+            &scenes,
+            &d,
+            SHARD_DOMAIN_BASE,
+            &["--repeats", "2", "--shard", &shard],
+        );
+        assert!(out.status.success(), "{}", text(&out));
+        assert!(
+            text(&out).contains("[eval] 2 episodes (0 finished before)"),
+            "{shard}: {}",
+            text(&out)
+        );
+        shard_dirs.push(d);
+    }
+    // Each shard holds its own half.
+    let halves: Vec<_> = shard_dirs
+        .iter()
+        .map(|d| results_by_key(&d.join("results.jsonl")))
+        .collect();
+    assert!(halves[0].keys().all(|k| !halves[1].contains_key(k)));
+    let merged = dir.join("merged");
+    let mut c = bibo(0);
+    c.args(["eval", "merge"])
+        .args(&shard_dirs)
+        .arg("--out")
+        .arg(&merged);
+    let out = run(c, Duration::from_secs(30));
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(
+        text(&out).contains("4 of 4 planned episodes"),
+        "{}",
+        text(&out)
+    );
+    let whole = results_by_key(&dir.join("one/results.jsonl"));
+    assert_eq!(whole.len(), 4);
+    assert_eq!(results_by_key(&merged.join("results.jsonl")), whole);
+    let report = |d: &Path| std::fs::read_to_string(d.join("report.md")).unwrap();
+    assert_eq!(report(&merged), report(&dir.join("one")));
+    // Only one shard: the other's episodes were never planned here. A shard twice, or a
+    // shard with the whole evaluation, is refused.
+    let mut c = bibo(0);
+    c.args(["eval", "merge"])
+        .arg(&shard_dirs[0])
+        .arg("--out")
+        .arg(dir.join("half"));
+    let out = run(c, Duration::from_secs(30));
+    assert!(
+        text(&out).contains("shards 1/2 are not among the inputs"),
+        "{}",
+        text(&out)
+    );
+    for (inputs, needle) in [
+        (vec![&shard_dirs[0], &shard_dirs[0]], "planned by two"),
+        (vec![&shard_dirs[0], &dir.join("one")], "planned by two"),
+    ] {
+        let mut c = bibo(0);
+        c.args(["eval", "merge"])
+            .args(inputs)
+            .arg("--out")
+            .arg(dir.join("refused"));
+        let out = run(c, Duration::from_secs(30));
+        assert!(
+            !out.status.success() && text(&out).contains(needle),
+            "{}",
+            text(&out)
+        );
+        assert!(!dir.join("refused/results.jsonl").exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn bad_arguments_fail_at_once_with_the_flag_named() {
     let dir = temp("bad");
@@ -259,7 +361,7 @@ fn bad_arguments_fail_at_once_with_the_flag_named() {
     std::fs::create_dir_all(&broken).unwrap();
     std::fs::write(broken.join("scene.json"), "{ not json").unwrap();
     let broken_set = dir.join("broken_scenes").display().to_string();
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["--scenes", "/no/such/dir"], "--scenes /no/such/dir"),
         (
             &["--scenes", ".", "--jobs", "0"],
@@ -274,6 +376,7 @@ fn bad_arguments_fail_at_once_with_the_flag_named() {
             "ablation 'no image labels' changes the compiler; --planner gt does not run it",
         ),
         (&["--scenes", &broken_set], "livingroom_0000/scene.json"),
+        (&["--scenes", ".", "--shard", "2/2"], "--shard"),
     ];
     for (args, needle) in cases {
         let mut c = bibo(0);

@@ -114,9 +114,116 @@ pub fn episode_list(dir: &Path, repeats: u32) -> anyhow::Result<Vec<EpisodeSpec>
     Ok(list)
 }
 
+/// One of `count` disjoint parts of an episode list (`bibo eval --shard K/N`), so that an
+/// evaluation can be spread over machines by a batch scheduler and merged afterwards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// Which part, from 0 (a Kubernetes `JOB_COMPLETION_INDEX`, a Slurm array task id).
+    pub index: u32,
+    /// How many parts.
+    pub count: u32,
+}
+
+impl Shard {
+    /// The episodes of this part: every `count`-th of the sorted list, from the `index`-th.
+    /// Taking turns, rather than cutting the list in blocks, gives every part a share of
+    /// every scene and task type, so the parts take about as long as each other.
+    pub fn select(self, episodes: &[EpisodeSpec]) -> Vec<EpisodeSpec> {
+        episodes
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i as u64 % u64::from(self.count) == u64::from(self.index))
+            .map(|(_, e)| e.clone())
+            .collect()
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+
+    /// `K/N` with `0 <= K < N`.
+    fn from_str(s: &str) -> Result<Shard, String> {
+        let (k, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("'{s}' is not K/N (for example 0/4)"))?;
+        let number = |v: &str, what: &str| {
+            v.trim()
+                .parse::<u32>()
+                .map_err(|e| format!("'{s}': {what} '{v}' is not a whole number ({e})"))
+        };
+        let (index, count) = (number(k, "K")?, number(n, "N")?);
+        if count == 0 || index >= count {
+            return Err(format!(
+                "'{s}': K must be at least 0 and less than N (N at least 1)"
+            ));
+        }
+        Ok(Shard { index, count })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn specs(n: u32) -> Vec<EpisodeSpec> {
+        (0..n)
+            .map(|i| EpisodeSpec {
+                scene: format!("room_{:04}", i / 4),
+                scene_dir: PathBuf::from("scenes"),
+                task: format!("sit-{}", i % 4),
+                prompt: String::new(),
+                kind: TaskKind::Single,
+                interaction: Some(InteractionType::Sit),
+                repeat: 0,
+                seed: u64::from(i),
+                floor_area: 10.0,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_shards_of_a_list_hold_each_episode_exactly_once_and_take_equal_shares() {
+        let all = specs(23);
+        for count in [1u32, 2, 3, 5, 23, 30] {
+            let parts: Vec<Vec<EpisodeSpec>> = (0..count)
+                .map(|index| Shard { index, count }.select(&all))
+                .collect();
+            let mut keys: Vec<String> = parts.iter().flatten().map(EpisodeSpec::key).collect();
+            keys.sort();
+            let mut want: Vec<String> = all.iter().map(EpisodeSpec::key).collect();
+            want.sort();
+            assert_eq!(keys, want, "{count} shards");
+            let sizes: Vec<usize> = parts.iter().map(Vec::len).collect();
+            let (lo, hi) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
+            assert!(hi - lo <= 1, "{count} shards: {sizes:?}");
+        }
+        // The same shard is the same episodes every time.
+        let s = Shard { index: 1, count: 3 };
+        assert_eq!(s.select(&all), s.select(&all));
+    }
+
+    #[test]
+    fn a_shard_is_written_k_slash_n_and_a_bad_one_is_refused_with_the_reason() {
+        assert_eq!("2/5".parse::<Shard>(), Ok(Shard { index: 2, count: 5 }));
+        assert_eq!(Shard { index: 2, count: 5 }.to_string(), "2/5");
+        for (bad, why) in [
+            ("3", "not K/N"),
+            ("5/5", "less than N"),
+            ("0/0", "less than N"),
+            ("-1/4", "not a whole number"),
+            ("a/4", "not a whole number"),
+            ("1/x", "not a whole number"),
+        ] {
+            let e = bad.parse::<Shard>().unwrap_err();
+            assert!(e.contains(why) && e.contains(bad), "{bad}: {e}");
+        }
+    }
 
     #[test]
     fn repeats_get_different_seeds_and_the_same_seed_every_time() {

@@ -18,7 +18,7 @@ pub mod table;
 pub mod text_motion;
 pub mod transition;
 
-pub use episodes::{episode_list, EpisodeSpec};
+pub use episodes::{episode_list, EpisodeSpec, Shard};
 pub use forces::{ForceFigures, ForceLedger};
 pub use physics::{plausibility, Plausibility, PlausibilityThresholds};
 pub use results::{classify_run, EpisodeResult, Failure, ResultStore};

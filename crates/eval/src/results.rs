@@ -240,6 +240,29 @@ impl ResultStore {
     }
 }
 
+/// The results of several evaluations of disjoint episodes (the shards of one), as one set.
+/// An episode in two of them is an error naming both: the parts were not disjoint, and
+/// keeping either would hide that.
+pub fn merge<'a>(
+    parts: impl IntoIterator<Item = (&'a Path, &'a ResultStore)>,
+) -> anyhow::Result<BTreeMap<String, EpisodeResult>> {
+    let mut merged: BTreeMap<String, (EpisodeResult, &Path)> = BTreeMap::new();
+    for (from, store) in parts {
+        for r in store.results() {
+            if let Some((_, first)) = merged.get(&r.key) {
+                anyhow::bail!(
+                    "episode {} is in both {} and {}: merge the shards of one evaluation, each once",
+                    r.key,
+                    first.display(),
+                    from.display()
+                );
+            }
+            merged.insert(r.key.clone(), (r.clone(), from));
+        }
+    }
+    Ok(merged.into_iter().map(|(k, (r, _))| (k, r)).collect())
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -403,6 +426,44 @@ pub(crate) mod tests {
         std::fs::write(&path, "not json\n{}\n").unwrap();
         let err = ResultStore::open(&path).unwrap_err().to_string();
         assert!(err.contains("results.jsonl line 1"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn merging_joins_disjoint_stores_and_refuses_an_episode_in_two() {
+        let dir = std::env::temp_dir().join(format!("bibo_eval_merge_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let result = |task: &str| {
+            classify_run(
+                &spec(task, TaskKind::Single, Some(InteractionType::Sit)),
+                None,
+                "x",
+            )
+        };
+        let mut stores = Vec::new();
+        for (name, tasks) in [("a", ["sit-1", "sit-3"]), ("b", ["sit-2", "sit-4"])] {
+            let mut s = ResultStore::open(&dir.join(format!("{name}.jsonl"))).unwrap();
+            for t in tasks {
+                s.append(result(t)).unwrap();
+            }
+            stores.push((dir.join(name), s));
+        }
+        let merged = merge(stores.iter().map(|(p, s)| (p.as_path(), s))).unwrap();
+        let keys: Vec<&str> = merged.keys().map(String::as_str).collect();
+        assert_eq!(
+            keys,
+            ["sit-1", "sit-2", "sit-3", "sit-4"].map(|t| format!("livingroom_0000/{t}/r0")),
+        );
+        assert_eq!(merged["livingroom_0000/sit-2/r0"], result("sit-2"));
+        stores[1].1.append(result("sit-3")).unwrap();
+        let err = merge(stores.iter().map(|(p, s)| (p.as_path(), s)))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("livingroom_0000/sit-3/r0") && err.contains("a") && err.contains("b"),
+            "{err}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
