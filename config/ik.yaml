@@ -11,3 +11,4 @@ ik:
     max_bend_deg: 40        # degrees a standing body may bend forward at the hips towards a wrist target below its reach (0: none, the paper)
     max_crouch: 0.30        # metres the pelvis may then crouch under the standing height (knees bent) to reach it (0: none, the paper)
     lie_frames: 60          # frames to carry a seated body with a pelvis and a head target on a bed to lying on its back (0: off, the paper)
+    swivel_frames: 40       # frames to turn a body seated from beside its seat towards its knee targets (0: off, the paper)

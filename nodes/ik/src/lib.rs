@@ -8,6 +8,7 @@
 //! - [`root`]: moving a chunk on the floor so the pelvis ends on its target (sitting,
 //!   lying down).
 //! - [`lie`]: carrying a seated body to lying on its back towards a head target (a bed).
+//! - [`swivel`]: turning a body that sat down from beside a seat to face its front.
 //! - [`node`]: the ROS 2 wiring, `/motion/raw` → `/motion/reference`.
 
 pub mod fabrik;
@@ -16,6 +17,7 @@ pub mod node;
 pub mod reach;
 pub mod refine;
 pub mod root;
+pub mod swivel;
 
 pub use fabrik::{solve, ArmChain, FabrikParams, Solution};
 pub use refine::{Arm, RefineError, RefineParams, Refiner};

@@ -18,6 +18,7 @@ use bibo_core::skeleton::{Joint, NUM_JOINTS};
 
 use crate::fabrik::{add_scaled, cross, distance, sub, unit};
 use crate::joint;
+use crate::swivel::{smoothstep, turn_towards};
 
 /// The two phases of the way down, as shares of `lie_frames`: turning and legs up over the
 /// first `TURN_SHARE`, lying back from `BACK_FROM` to the end.
@@ -63,25 +64,6 @@ fn get(frame: &[f32], j: Joint) -> [f32; 3] {
 
 fn set(frame: &mut [f32], j: Joint, p: [f32; 3]) {
     frame[j as usize * 3..j as usize * 3 + 3].copy_from_slice(&p);
-}
-
-fn smoothstep(t: f32) -> f32 {
-    let t = t.clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
-}
-
-/// Rotates `p` about the vertical through `pivot` by `angle` radians.
-fn yaw_about(pivot: [f32; 3], p: [f32; 3], angle: f32) -> [f32; 3] {
-    let (s, c) = angle.sin_cos();
-    let (dx, dy) = (p[0] - pivot[0], p[1] - pivot[1]);
-    [pivot[0] + c * dx - s * dy, pivot[1] + s * dx + c * dy, p[2]]
-}
-
-/// The heading a frame faces (radians about +Z): perpendicular to its hips' line.
-fn facing(frame: &[f32]) -> f32 {
-    let left = sub(get(frame, Joint::LeftHip), get(frame, Joint::RightHip));
-    // Facing f, the left is f turned +90°: f = (left.y, −left.x).
-    (-left[0]).atan2(left[1])
 }
 
 /// The lying pose for `frame` with its pelvis at `pelvis`: the trunk straight along
@@ -186,13 +168,7 @@ pub fn lie_towards(
         return;
     }
     // Turn on the seat to face away from the head target.
-    let away = (-toward[1]).atan2(-toward[0]);
-    let by = (away - facing(frame) + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
-        - std::f32::consts::PI;
-    for j in 0..NUM_JOINTS {
-        let p = yaw_about(pelvis, joint(frame, j), by * turn);
-        frame[j * 3..j * 3 + 3].copy_from_slice(&p);
-    }
+    turn_towards(frame, (-toward[1]).atan2(-toward[0]), turn);
     let lying = lying_pose(
         frame,
         [pelvis[0], pelvis[1], pelvis_height],
@@ -216,6 +192,7 @@ pub fn lie_towards(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::swivel::facing;
 
     /// A seated figure facing +X, pelvis at (0, 0, 0.6): thighs forward, shins down.
     fn seated() -> Vec<f32> {

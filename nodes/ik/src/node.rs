@@ -24,6 +24,7 @@ struct IkParams {
     max_bend_deg: f32,
     max_crouch: f32,
     lie_frames: u32,
+    swivel_frames: u32,
 }
 
 impl Default for IkParams {
@@ -40,6 +41,7 @@ impl Default for IkParams {
             max_bend_deg: RefineParams::default().reach.max_bend.to_degrees(),
             max_crouch: RefineParams::default().reach.max_crouch,
             lie_frames: RefineParams::default().lie_frames,
+            swivel_frames: RefineParams::default().swivel_frames,
         }
     }
 }
@@ -76,6 +78,7 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
             max_crouch: p.max_crouch,
         },
         lie_frames: p.lie_frames,
+        swivel_frames: p.swivel_frames,
     });
     let mut raw = node.subscription::<MotionChunk>(&topics::MOTION_RAW)?;
     let reference = node.publisher::<MotionChunk>(&topics::MOTION_REFERENCE)?;

@@ -10,6 +10,7 @@ use crate::joint;
 use crate::lie::lie_towards;
 use crate::reach::{reach_down, ReachLimits};
 use crate::root::{refine_root, RootLimits};
+use crate::swivel::swivel_towards;
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
 use bibo_msgs::MotionChunk;
 use std::collections::BTreeMap;
@@ -62,6 +63,9 @@ pub struct RefineParams {
     /// bed) is carried from the executor's motion to lying on its back ([`crate::lie`]);
     /// 0: off (the paper).
     pub lie_frames: u32,
+    /// Frames over which a seated body with knee targets turns on its seat to face them
+    /// ([`crate::swivel`]); 0: off (the paper).
+    pub swivel_frames: u32,
 }
 
 impl Default for RefineParams {
@@ -76,6 +80,7 @@ impl Default for RefineParams {
                 max_crouch: 0.3,
             },
             lie_frames: 60,
+            swivel_frames: 40,
         }
     }
 }
@@ -107,7 +112,13 @@ pub struct Refiner {
     last_target: [Option<[f32; 3]>; 2],
     /// The first frame of the lying-down under way, if one is.
     lying_from: Option<u32>,
+    /// The first seated frame of the swivel under way, if one is.
+    swivel_from: Option<u32>,
 }
+
+/// How far above its seat target a pelvis counts as seated, for the swivel to begin, metres:
+/// turned any higher, the legs swing through the chair.
+const SEATED_MARGIN: f32 = 0.1;
 
 impl Refiner {
     /// A refiner with no history.
@@ -134,6 +145,7 @@ impl Refiner {
         let mut targets = [None, None];
         let mut pelvis = None;
         let mut head = None;
+        let mut knees = Vec::new();
         let mut pelvis_object = "";
         // A pelvis target on an object (a seat, a bed) owns the body's posture; one on no
         // object only holds the body over a spot of floor (turning, closing in, a hand at
@@ -145,12 +157,14 @@ impl Refiner {
                 Arm(Arm),
                 Pelvis,
                 Head,
+                Knee,
             }
             let key = match t.joint as usize {
                 j if j == Joint::Pelvis as usize => Key::Pelvis,
                 j if j == Joint::LeftWrist as usize => Key::Arm(Arm::Left),
                 j if j == Joint::RightWrist as usize => Key::Arm(Arm::Right),
                 j if j == Joint::Head as usize && !t.object.is_empty() => Key::Head,
+                j if j == Joint::LeftKnee as usize || j == Joint::RightKnee as usize => Key::Knee,
                 _ => continue,
             };
             let p = t.position.to_f32();
@@ -168,6 +182,7 @@ impl Refiner {
                     pelvis_object = t.object.as_str();
                 }
                 Key::Head => head = Some((p, t.object.as_str())),
+                Key::Knee => knees.push(p),
             }
         }
         for arm in Arm::BOTH {
@@ -235,6 +250,32 @@ impl Refiner {
                 }
             }
             None => self.lying_from = None,
+        }
+        // Turning on the seat: a pelvis target on a seat and the knees' targets.
+        match pelvis.filter(|_| seat && !knees.is_empty() && self.params.swivel_frames > 0) {
+            Some(p) => {
+                let n = knees.len() as f32;
+                let aim = std::array::from_fn(|k| knees.iter().map(|q| q[k]).sum::<f32>() / n);
+                // A chunk replacing frames from before the swivel began seeks its start again.
+                if self.swivel_from.is_some_and(|f| f >= chunk.start_frame) {
+                    self.swivel_from = None;
+                }
+                let stride = JOINT_NAMES.len() * 3;
+                for i in 0..chunk.num_frames as usize {
+                    let frame = chunk.start_frame + i as u32;
+                    let pose = &mut out.positions[i * stride..(i + 1) * stride];
+                    if self.swivel_from.is_none()
+                        && joint(pose, Joint::Pelvis as usize)[2] <= p[2] + SEATED_MARGIN
+                    {
+                        self.swivel_from = Some(frame);
+                    }
+                    if let Some(from) = self.swivel_from {
+                        let progress = (frame - from) as f32 / self.params.swivel_frames as f32;
+                        swivel_towards(pose, aim, progress.min(1.0));
+                    }
+                }
+            }
+            None => self.swivel_from = None,
         }
         for i in 0..chunk.num_frames as usize {
             let frame = chunk.start_frame + i as u32;

@@ -390,3 +390,96 @@ fn a_pelvis_and_a_head_target_on_one_bed_lay_the_body_down_over_lie_frames() {
         assert!(h[2] - p[2] > 0.5, "{h:?} over {p:?}");
     }
 }
+
+/// The heading of frame `i` (radians about +Z), from its hips' line.
+fn heading(chunk: &MotionChunk, i: usize) -> f32 {
+    let (l, r) = (
+        joint(chunk, i, Joint::LeftHip),
+        joint(chunk, i, Joint::RightHip),
+    );
+    (r[0] - l[0]).atan2(l[1] - r[1])
+}
+
+/// A body that sat down facing +Y beside its seat: standing for `standing` frames, then
+/// lowered 0.4 m; a pelvis target on `chair1` and knee targets ahead of it along +X, as the
+/// planner gives a sit from beside.
+fn sat_from_beside(start: u32, frames: u32, standing: u32) -> MotionChunk {
+    let stand = bibo_sim::poses::standing_frame([0.0, 0.0], std::f32::consts::FRAC_PI_2);
+    let mut chunk = standing_chunk(start, frames, None, false);
+    chunk.positions = (0..frames)
+        .flat_map(|i| {
+            let down = if i < standing { 0.0 } else { 0.4 };
+            stand
+                .iter()
+                .flat_map(move |p| [p[0], p[1], p[2] - down])
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let pelvis = stand[Joint::Pelvis as usize];
+    let target = |joint: Joint, p: [f32; 3]| JointTarget {
+        joint: joint as u8,
+        position: Point::from_f32(p),
+        exert_force: false,
+        object: "chair1".into(),
+    };
+    chunk.joint_targets = vec![
+        target(Joint::Pelvis, [pelvis[0], pelvis[1], pelvis[2] - 0.4]),
+        target(Joint::LeftKnee, [pelvis[0] + 0.42, pelvis[1] + 0.1, 0.5]),
+        target(Joint::RightKnee, [pelvis[0] + 0.42, pelvis[1] - 0.1, 0.5]),
+    ];
+    chunk
+}
+
+#[test]
+fn a_body_seated_from_beside_turns_on_the_seat_to_its_knee_targets_once_down() {
+    let params = RefineParams::default();
+    let n = params.swivel_frames;
+    let standing = 10;
+    let mut refiner = Refiner::new(params);
+    // Two chunks in a row: the turn goes on from the first into the second.
+    let first = refiner
+        .refine(&sat_from_beside(0, standing + n / 2, standing))
+        .unwrap();
+    let second = refiner
+        .refine(&sat_from_beside(standing + n / 2, n, 0))
+        .unwrap();
+    let quarter = std::f32::consts::FRAC_PI_2;
+    for i in 0..standing as usize {
+        assert!(
+            (heading(&first, i) - quarter).abs() < 1e-3,
+            "standing frame {i} turned: {}",
+            heading(&first, i)
+        );
+    }
+    let midway = heading(&first, (standing + n / 2 - 1) as usize);
+    assert!(
+        (0.3..quarter - 0.3).contains(&midway),
+        "half way through, half turned: {midway}"
+    );
+    let last = n as usize - 1;
+    assert!(
+        heading(&second, last).abs() < 1e-3,
+        "facing the knee targets (+X): {}",
+        heading(&second, last)
+    );
+    // About the pelvis: it stays where the frames put it.
+    let p = joint(&second, last, Joint::Pelvis);
+    let unturned = Refiner::new(RefineParams {
+        swivel_frames: 0,
+        ..RefineParams::default()
+    })
+    .refine(&sat_from_beside(standing + n / 2, n, 0))
+    .unwrap();
+    assert!(dist(p, joint(&unturned, last, Joint::Pelvis)) < 1e-4);
+    assert!(
+        (heading(&unturned, last) - quarter).abs() < 1e-3,
+        "swivel_frames 0 turns nothing"
+    );
+    // Without knee targets, nothing turns.
+    let mut plain = sat_from_beside(0, n, 0);
+    plain.joint_targets.truncate(1);
+    let plain = Refiner::new(RefineParams::default())
+        .refine(&plain)
+        .unwrap();
+    assert!((heading(&plain, last) - quarter).abs() < 1e-3);
+}

@@ -1,7 +1,7 @@
 //! When an executing action is done (paper C.3), checked once it has run 60 frames.
 
 use bibo_core::scene::{Placement, Scene, SceneObject};
-use bibo_core::skeleton::{contact_point, Joint};
+use bibo_core::skeleton::{contact_point, Joint, KEY_JOINTS};
 
 use crate::action::{locate, InteractionKind, TrackedAction, WorldAction};
 use crate::feedback::AgentFeedback;
@@ -51,7 +51,8 @@ fn force_on_key_joint(joint: usize, feedback: &AgentFeedback, object: Option<&st
 /// - contact: every key joint is under force from its object (for the pelvis: it or a
 ///   thigh), within `contact_target_distance` of its target and `contact_surface_distance`
 ///   of the surface (for the pelvis: it or both hip joints; the head also counts as on
-///   the surface while it is under that force);
+///   the surface while it is under that force); any other joint with a target (the knees
+///   of a sit from beside) within `contact_target_distance` of it;
 /// - non-contact: every key joint within `non_contact_distance` of its target;
 /// - distal: executed more than `distal_frames`;
 /// - manipulation: the target object moved more than `manipulation_move_distance` since the
@@ -82,6 +83,11 @@ pub fn is_complete(
             .all(|t| distance3(joint(t.joint), t.position) <= params.non_contact_distance),
         InteractionKind::Contact => world.targets.iter().all(|t| {
             let p = joint(t.joint);
+            // A joint that is not a key joint (a seated body's knees) sets a posture: it
+            // is there or not, and nothing presses on it.
+            if !KEY_JOINTS.contains(&Joint::ALL[t.joint]) {
+                return distance3(p, t.position) <= params.contact_target_distance;
+            }
             let object = t.object.as_deref();
             let near_surface = match object.and_then(|name| locate(scene, feedback, name)) {
                 Some((o, placement)) => on_surface(

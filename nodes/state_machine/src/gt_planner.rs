@@ -3,7 +3,7 @@
 //!
 //! Per interaction type, in the target object's frame (+X its front):
 //! - sit: in front of the seat (a bed's mattress; beside it when the front is blocked),
-//!   facing away from it; hips onto it;
+//!   the back to it; hips onto it (from beside, knees to where they are facing the front);
 //! - touch: in front (or beside) within reach, facing it; the hand on the near face, pushing;
 //! - lift: like touch, both hands on the object's sides (manipulation);
 //! - watch: in front at a viewing distance (straight ahead, else up to 55° to a side),
@@ -103,6 +103,11 @@ const SEAT_GAPS: [f32; 3] = [0.3, 0.4, 0.5];
 const BED_GAPS: [f32; 3] = [0.3, 0.45, 0.6];
 /// How far behind a seat's front edge the hips go.
 const HIPS_FROM_SEAT_EDGE: f32 = 0.25;
+/// Where a seated body's knees are from its pelvis joint: ahead (the simulated humanoid's
+/// thigh, 0.40 m, from hip joints 0.06 m ahead of the pelvis, less the thigh's slope) and
+/// apart (its hip joints' half width), metres.
+const SEATED_KNEES_AHEAD: f32 = 0.42;
+const SEATED_KNEES_APART: f32 = 0.1;
 /// How far a lying body's pelvis joint is from its head joint, metres: the simulated
 /// humanoid's 0.60 m (pelvis 0.96 m, head 1.56 m standing).
 const PELVIS_FROM_HEAD: f32 = 0.6;
@@ -232,7 +237,9 @@ fn world_aabb(object: &SceneObject, (lo, hi): ([f32; 3], [f32; 3])) -> ([f32; 3]
 /// `facing` (both in the object's frame): `(joint, point in the object frame, exert force)`.
 /// Errs with the name of the part the object lacks.
 ///
-/// - sit: hips near the seat's front edge, just above it;
+/// - sit: hips near the seat's front edge, just above it; approached from beside (`facing`
+///   more than 45° off the seat's front), also the knees where a body facing the front
+///   has them;
 /// - sleep: head on the pillow on the agent's side, pelvis a body's length from it on the
 ///   mattress;
 /// - touch: the hand on the near face nearest elbow height but not below its middle,
@@ -255,7 +262,21 @@ pub fn key_joint_targets(
             // Sitting near the front edge (a bed's mattress is deeper than a thigh is long).
             let hips_x = hi[0] - HIPS_FROM_SEAT_EDGE.min((hi[0] - lo[0]) / 2.0);
             let hips = [hips_x, seat.center[1], hi[2] + BODY_ABOVE_SURFACE];
-            vec![(Joint::Pelvis, hips, false)]
+            let mut targets = vec![(Joint::Pelvis, hips, false)];
+            // Sat down from beside the seat, the body faces sideways on it; the knees'
+            // targets, where a body facing the seat's front has them, turn it on the seat
+            // (the IK node's swivel) and hold the action's "done" until it has turned.
+            if facing[0] < std::f32::consts::FRAC_1_SQRT_2 {
+                for (knee, side) in [(Joint::LeftKnee, 1.0), (Joint::RightKnee, -1.0)] {
+                    let at = [
+                        hips_x + SEATED_KNEES_AHEAD,
+                        seat.center[1] + side * SEATED_KNEES_APART,
+                        hi[2] + BODY_ABOVE_SURFACE / 2.0,
+                    ];
+                    targets.push((knee, at, false));
+                }
+            }
+            targets
         }
         InteractionType::Sleep => {
             let mattress = object.part("mattress").ok_or("mattress")?;
@@ -590,21 +611,25 @@ impl<'a> GtPlanner<'a> {
                 let (lo, hi) = part_box(seat_part(object).ok_or_else(|| missing("seat"))?);
                 let seat_y = (lo[1] + hi[1]) / 2.0;
                 // In front of the seat; when that is blocked (a chair pushed under a desk),
-                // beside it, still facing the seat's front.
-                let front = SEAT_GAPS.map(|g| [hi[0] + g, seat_y, 0.0]);
+                // beside it. Either way the back is to the seat, so that sitting down moves
+                // the hips onto it: facing the seat's front from beside it, the body sat down
+                // next to the chair and only the root assist could drag it across
+                // (bedroom_0000/sit-5). From beside, the knee targets then turn it to the front.
+                let front = SEAT_GAPS.map(|g| Stand {
+                    location: [hi[0] + g, seat_y, 0.0],
+                    facing: [1.0, 0.0, 0.0],
+                });
                 let beside = [1.0f32, -1.0].into_iter().flat_map(|side| {
-                    SEAT_GAPS.map(|g| {
-                        [
+                    SEAT_GAPS.map(move |g| Stand {
+                        location: [
                             (lo[0] + hi[0]) / 2.0,
                             side * (object.size[1] / 2.0 + g),
                             0.0,
-                        ]
+                        ],
+                        facing: [0.0, side, 0.0],
                     })
                 });
-                let stands = front.into_iter().chain(beside).map(|location| Stand {
-                    location,
-                    facing: [1.0, 0.0, 0.0],
-                });
+                let stands = front.into_iter().chain(beside);
                 let stand = self.first_free(object, stands).ok_or_else(no_stand)?;
                 (
                     ActionCommand::TYPE_CONTACT,

@@ -131,10 +131,38 @@ fn every_generated_task_plans_to_walkable_stand_locations_with_targets_on_the_ri
                             &o.placement,
                             [1.0, 0.0, 0.0],
                         ));
-                        assert!(
-                            angle_between(facing, front) < 1e-3,
-                            "{ctx}: faces the seat's front"
-                        );
+                        // The back to the seat: in front of it facing its front, or
+                        // beside it facing away, with the knees' targets ahead of the hips
+                        // along its front, for the body to turn to once seated.
+                        let away = [-to_object[0], -to_object[1]];
+                        let knees: Vec<_> = c
+                            .joint_targets
+                            .iter()
+                            .filter(|t| {
+                                [Joint::LeftKnee, Joint::RightKnee]
+                                    .iter()
+                                    .any(|&k| t.joint == k as u8)
+                            })
+                            .collect();
+                        if angle_between(facing, front) < 1e-3 {
+                            assert!(knees.is_empty(), "{ctx}: knee targets from the front");
+                        } else {
+                            assert!(
+                                angle_between(facing, away) < 0.5,
+                                "{ctx}: beside the seat, not facing away from it"
+                            );
+                            assert_eq!(knees.len(), 2, "{ctx}: beside the seat, no knee targets");
+                            let hips = target(c, Joint::Pelvis);
+                            for k in knees {
+                                let d: Vec<f32> =
+                                    (0..2).map(|i| k.position.to_f32()[i] - hips[i]).collect();
+                                // Ahead along the seat's front (+X of its frame).
+                                assert!(
+                                    d[0] > 0.3 && d[1].abs() < 0.15,
+                                    "{ctx}: knee target {d:?} from the hips"
+                                );
+                            }
+                        }
                     }
                     InteractionType::Sleep => {
                         assert!(

@@ -826,6 +826,41 @@ fn regression_a_sit_resting_on_the_thighs_had_no_force_on_the_pelvis() {
     assert_eq!(seated_on(Joint::LeftKnee), ActionStatus::EXECUTING);
 }
 
+/// A sit from beside the seat carries knee targets where a body facing the seat's front has
+/// them; the seated body's knees at `knees` (world).
+fn seated_with_knee_targets(knees: [[f32; 3]; 2]) -> u8 {
+    let world = World {
+        contacts: vec![force(Joint::Pelvis, "sofa1", 400.0)],
+        ..Default::default()
+    };
+    let mut m = single_check();
+    // The sofa faces −X from x = 3: its frame's +X ahead of the hips is world −X.
+    let c = target(sit(), Joint::LeftKnee, [0.52, 0.1, 0.5], false);
+    m.handle_command(target(c, Joint::RightKnee, [0.52, -0.1, 0.5], false));
+    m.update(&feedback(0, &Body::standing(SIT_STAND, PI), &world));
+    let mut last = None;
+    for f in 1..=60 {
+        let body = Body::standing(SIT_STAND, PI)
+            .with(Joint::Pelvis, [2.9, 0.0, 0.44 + 0.165])
+            .with(Joint::LeftHip, [2.88, 0.1, 0.44 + 0.075])
+            .with(Joint::RightHip, [2.88, -0.1, 0.44 + 0.075])
+            .with(Joint::LeftKnee, knees[0])
+            .with(Joint::RightKnee, knees[1]);
+        last = Some(m.update(&feedback(f, &body, &world)));
+    }
+    status_of(&last.unwrap(), "sit").status
+}
+
+#[test]
+fn a_sit_with_knee_targets_is_done_once_the_knees_are_there_with_no_force_on_them() {
+    // Facing the sofa's front: the knees 0.4 m ahead of the hips.
+    let front = [[2.48, -0.1, 0.5], [2.48, 0.1, 0.5]];
+    assert_eq!(seated_with_knee_targets(front), ActionStatus::DONE);
+    // Still sideways on the seat (not yet turned): the knees 0.4 m to the side.
+    let sideways = [[2.9, -0.3, 0.5], [2.9, -0.5, 0.5]];
+    assert_eq!(seated_with_knee_targets(sideways), ActionStatus::EXECUTING);
+}
+
 #[test]
 fn an_action_not_done_in_time_fails_with_a_timeout() {
     let params = StateMachineParams {
