@@ -39,6 +39,7 @@ state_machine:
     lift_raise_height: 0.6         # m: ... then their targets rise this far from the grip (0.4 left 10 kg plants 0.1-0.23 m up, under the 0.25 m) ...
     lift_raise_frames: 40          # ... over this many frames; the lift is done only after them
     action_timeout_frames: 1200    # an action not done this long after it arrived failed
+    target_drop_limit: 0.15        # m: a touch, reach or sit failed once its object dropped this far (knocked off its support)
     replan_interval_frames: 20     # replan the path at least this often while navigating
     replan_goal_shift: 0.1         # m: replan at once when the goal moves this far
     replan_keep_margin: 0.5        # m: a replanned path replaces the followed one only when this much shorter from the agent

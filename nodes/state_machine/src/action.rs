@@ -75,6 +75,8 @@ pub struct TrackedAction {
     pub pressing: Vec<bool>,
     /// Position of the target object when execution started (manipulation).
     pub object_start: Option<[f32; 3]>,
+    /// Height of the target object when the action was first resolved.
+    pub object_first_height: Option<f32>,
     /// Frames in a row its completion check has held.
     pub held_frames: u32,
     /// The anchor object's placement when the action was first resolved: its stand and
@@ -152,6 +154,7 @@ impl TrackedAction {
             approached: pressing.clone(),
             pressing,
             object_start: None,
+            object_first_height: None,
             held_frames: 0,
             anchor: None,
             grip: None,
@@ -286,6 +289,17 @@ impl TrackedAction {
             facing,
             targets,
         })
+    }
+
+    /// How far the target object has dropped since the action was first resolved; `None`
+    /// for a manipulation, which moves its object on purpose, or without a target object.
+    pub fn target_drop(&mut self, scene: &Scene, feedback: &AgentFeedback) -> Option<f32> {
+        if self.kind == InteractionKind::Manipulation {
+            return None;
+        }
+        let (_, placement) = locate(scene, feedback, self.target()?)?;
+        let now = placement.position[2];
+        Some(*self.object_first_height.get_or_insert(now) - now)
     }
 
     /// The status entry for the planner at `frame`.

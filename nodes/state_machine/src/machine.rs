@@ -197,6 +197,19 @@ impl<P: PathPlanner> StateMachine<P> {
                         return None;
                     }
                 };
+                if let Some(drop) = a
+                    .target_drop(&self.scene, feedback)
+                    .filter(|&d| d > p.target_drop_limit)
+                {
+                    a.progress = Progress::Failed {
+                        frames: a.executed_frames(frame),
+                        reason: format!(
+                            "its object {} fell: {drop:.2} m below where it was",
+                            a.target().unwrap_or_default()
+                        ),
+                    };
+                    return None;
+                }
                 if a.is_executing() && a.grip.is_none() && is_two_hand_lift(a) {
                     let pressing = a
                         .target()

@@ -96,6 +96,11 @@ pub struct StateMachineParams {
     pub lift_raise_frames: u32,
     /// An action not done this many frames after it arrived has failed.
     pub action_timeout_frames: u32,
+    /// A touch, reach or sit has failed once its object has dropped this far below where it
+    /// was when the action arrived (knocked off its table), metres: its targets follow the
+    /// object, and a hand sent down after a plant swept onto the floor bent the body over
+    /// the table until it fell (livingroom_0007/touch-11 of the benchmark).
+    pub target_drop_limit: f32,
     /// Replan the path at least this often while navigating, frames.
     pub replan_interval_frames: u32,
     /// Replan at once when the goal moves more than this, metres.
@@ -152,6 +157,7 @@ impl Default for StateMachineParams {
             lift_raise_height: 0.6,
             lift_raise_frames: 40,
             action_timeout_frames: 1200,
+            target_drop_limit: 0.15,
             replan_interval_frames: 20,
             replan_goal_shift: 0.1,
             replan_keep_margin: 0.5,
@@ -188,6 +194,7 @@ impl StateMachineParams {
             ("start_position_error", self.start_position_error),
             ("force_retarget_distance", self.force_retarget_distance),
             ("contact_target_distance", self.contact_target_distance),
+            ("target_drop_limit", self.target_drop_limit),
             ("contact_surface_distance", self.contact_surface_distance),
             ("non_contact_distance", self.non_contact_distance),
             (

@@ -915,6 +915,41 @@ fn touch_box_at(surface: [f32; 3]) -> ActionCommand {
     target(c, Joint::RightWrist, surface, true)
 }
 
+/// livingroom_0007/touch-11 of the benchmark: the push swept a plant off its dining table;
+/// the touch's targets followed it to the floor, and the hand sent down after it bent the
+/// body over the table until it fell. A touch whose object falls has failed, and says so.
+#[test]
+fn regression_a_hand_chased_a_plant_swept_off_its_table_down_to_the_floor() {
+    let body = Body::standing([-1.0, 1.5], PI / 2.0);
+    let mut m = machine();
+    m.handle_command(touch_box());
+    for f in 0..10 {
+        m.update(&feedback(f, &body, &box_at([-1.0, 2.0, 0.7])));
+    }
+    // Nudged: 0.1 m lower is not a fall.
+    let u = m.update(&feedback(10, &body, &box_at([-1.05, 2.0, 0.6])));
+    assert_ne!(status_of(&u, "touch").status, ActionStatus::FAILED);
+    let u = m.update(&feedback(11, &body, &box_at([-1.2, 2.2, 0.0])));
+    let s = status_of(&u, "touch");
+    assert_eq!(s.status, ActionStatus::FAILED);
+    assert!(
+        s.reason.contains("box1 fell: 0.70 m below where it was"),
+        "{}",
+        s.reason
+    );
+    assert!(
+        u.command.joint_targets.is_empty(),
+        "no target sent after it: {:?}",
+        u.command.joint_targets
+    );
+    // A lift moves its object on purpose: one set down again has not failed by this rule.
+    let mut m = machine();
+    m.handle_command(lift_box());
+    m.update(&feedback(0, &body, &box_at([-1.0, 2.0, 0.7])));
+    let u = m.update(&feedback(1, &body, &box_at([-1.0, 2.0, 0.0])));
+    assert_ne!(status_of(&u, "lift").status, ActionStatus::FAILED);
+}
+
 /// livingroom_0005/touch-14 of the benchmark: sent straight at a plant on a bookshelf board,
 /// the arm rose into the board below and stuck under its edge. A force contact aims first
 /// at a point `force_approach_offset` out from the surface point, then at the surface
