@@ -157,7 +157,12 @@ pub fn classify_run(spec: &EpisodeSpec, summary: Option<&Value>, exit: &str) -> 
     };
     result.failure = if result.success {
         None
-    } else if failed_reasons.iter().any(|r| r.contains("fell")) {
+    } else if failed_reasons
+        .iter()
+        .any(|r| r.contains("the humanoid fell"))
+    {
+        // The state machine's reason, exactly: an action also fails when its object falls
+        // off its table, and the body stood.
         Some(Failure::Fell)
     } else if ending == "time_limit" {
         Some(Failure::TimedOut)
@@ -317,6 +322,20 @@ pub(crate) mod tests {
         );
         assert_eq!(r.failure, Some(Failure::Fell));
         assert_eq!(r.steps, vec![true, false]);
+        // A touch whose object was knocked off its table failed; the humanoid did not fall.
+        let dropped = json!([{"status": "failed", "reason": "its object cup1 fell: 0.22 m below where it was"}]);
+        let r = classify_run(
+            &s,
+            Some(&summary(
+                "failed",
+                "a1: its object cup1 fell",
+                dropped,
+                false,
+                1,
+            )),
+            "",
+        );
+        assert_eq!(r.failure, Some(Failure::ActionFailed));
         let r = classify_run(
             &s,
             Some(&summary("time_limit", "frame limit", json!([]), false, 0)),
