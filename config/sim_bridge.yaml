@@ -10,7 +10,7 @@ sim_bridge:
     friction: 0.9              # friction coefficient of every collider
     dynamic_density: 50.0      # kg/m3 of dynamic (small) objects
     grasp: true                # two-hand grasp constraint: fixed joints hold an object both hands are sent to and touch from opposing sides; false: friction alone
-    root_assist_push_limit: .inf # body weights the root assist may push the pelvis sideways or down at most (.inf: no limit; at 0.5 the reduced set lost 9 of 27 sits, docs/results.md); holding it up is not limited
+    root_assist_push_limit: 0.5 # body weights the root assist may push the pelvis sideways or down at most (.inf: no limit; unlimited, it pressed seated bodies into seats with 1.4 body weights and heads into lamp shades, docs/results.md); holding it up is not limited
     root_assist: 1.0           # scale of the root assist's gains (the spring pulling the pelvis to the reference root): 1 as tuned, 0 off; its force is on /sim/root_assist
     fall_height_drop: 0.3      # fallen: pelvis this many metres below the reference's
     fall_extra_tilt: 0.8       # fallen: torso tilted this many radians more than the reference's
