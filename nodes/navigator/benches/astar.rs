@@ -10,7 +10,8 @@ use std::path::{Path as FsPath, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use bibo_navigator::astar::{astar, CostGrid};
+use bibo_navigator::astar::{CostGrid, SearchGrid};
+use bibo_navigator::simplify::simplify_path;
 use bibo_navigator::{Navigator, NavigatorParams};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -42,23 +43,49 @@ fn benches(c: &mut Criterion) {
         b.iter(|| Navigator::new(&room, &params).unwrap())
     });
     let nav = navigator();
+    c.bench_function("search_grid_build_512", |b| {
+        b.iter(|| SearchGrid::new(nav.cost_grid()))
+    });
     let (start, goal) = query_cells(&nav);
     let alpha = params.repulsion_ratio;
     c.bench_function("astar_algorithm1_costs_512", |b| {
-        b.iter(|| astar(nav.cost_grid(), start, goal, alpha).unwrap())
+        b.iter(|| nav.search_grid().astar(start, goal, alpha).unwrap())
     });
-    let weights = weights_grid(&nav);
+    let weights = SearchGrid::new(&weights_grid(&nav));
     c.bench_function("astar_weights_grid_512", |b| {
-        b.iter(|| astar(&weights, start, goal, 1.0).unwrap())
+        b.iter(|| weights.astar(start, goal, 1.0).unwrap())
+    });
+    let cells = nav.search_grid().astar(start, goal, alpha).unwrap();
+    let frame = nav.map().frame();
+    let tolerance = params.simplify_tolerance as f64 / frame.cell_size;
+    c.bench_function("simplify_512", |b| {
+        b.iter(|| {
+            simplify_path(
+                &cells,
+                nav.map(),
+                nav.cost_grid(),
+                tolerance,
+                params.shortcut_clearance,
+            )
+        })
     });
     c.bench_function("plan_full_512", |b| {
         b.iter(|| nav.plan(START, GOAL, None).unwrap())
     });
-    compare_with_pyastar2d(&nav, &weights, start, goal);
+    compare_with_pyastar2d(&nav, &weights_grid(&nav), &weights, start, goal);
 }
 
-/// Runs the same weights-grid query in Rust and in pyastar2d, one after the other.
-fn compare_with_pyastar2d(nav: &Navigator, weights: &CostGrid, start: usize, goal: usize) {
+/// Runs the same weights-grid query in Rust, in pyastar2d, and in Rust again, one after the
+/// other, so that a change of load during the run shows as a gap between the Rust halves.
+/// Rust searches the grid prepared once (`SearchGrid`, as `Navigator::new` does per scene);
+/// pyastar2d gets the numpy array, as its callers would hold it.
+fn compare_with_pyastar2d(
+    nav: &Navigator,
+    weights: &CostGrid,
+    prepared: &SearchGrid,
+    start: usize,
+    goal: usize,
+) {
     let root = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let python = std::env::var_os("BIBO_PYTHON")
         .map(PathBuf::from)
@@ -82,18 +109,22 @@ fn compare_with_pyastar2d(nav: &Navigator, weights: &CostGrid, start: usize, goa
     );
     std::fs::write(dir.join("query.txt"), query).expect("write query");
 
-    let mut rust_times: Vec<f64> = Vec::with_capacity(repeats);
-    let mut rust_cells = 0;
-    for _ in 0..repeats {
-        let t0 = Instant::now();
-        rust_cells = astar(weights, start, goal, 1.0).unwrap().len();
-        rust_times.push(t0.elapsed().as_secs_f64());
-    }
-    rust_times.sort_by(f64::total_cmp);
-    let rust_median = rust_times[repeats / 2];
-
+    let time_rust = || {
+        let mut times: Vec<f64> = Vec::with_capacity(repeats);
+        let mut cells = 0;
+        for _ in 0..repeats {
+            let t0 = Instant::now();
+            cells = prepared.astar(start, goal, 1.0).map_or(0, |p| p.len());
+            times.push(t0.elapsed().as_secs_f64());
+        }
+        times.sort_by(f64::total_cmp);
+        (times[repeats / 2], cells)
+    };
+    let (rust_before, rust_cells) = time_rust();
     let script = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("benches/pyastar2d_bench.py");
     let out = Command::new(&python).arg(&script).arg(&dir).output();
+    let (rust_after, _) = time_rust();
+    let rust_median = (rust_before + rust_after) / 2.0;
     match out {
         Ok(out) if out.status.success() => {
             let line = String::from_utf8_lossy(&out.stdout);
@@ -104,14 +135,18 @@ fn compare_with_pyastar2d(nav: &Navigator, weights: &CostGrid, start: usize, goa
                 .and_then(|s| s.split(',').next())
                 .and_then(|s| s.trim().parse::<f64>().ok());
             println!(
-                "rust astar (weights grid): median {:.3} ms over {repeats}, path {rust_cells} cells",
-                rust_median * 1e3
+                "rust astar (weights grid): median {:.3} ms over {repeats} before pyastar2d, \
+                 {:.3} ms over {repeats} after, path {rust_cells} cells",
+                rust_before * 1e3,
+                rust_after * 1e3
             );
             if let Some(py) = py_median {
                 println!(
-                    "ratio pyastar2d / rust = {:.2} (pyastar2d median {:.3} ms)",
+                    "ratio pyastar2d / rust = {:.2} (pyastar2d median {:.3} ms, rust mean of \
+                     the two medians {:.3} ms)",
                     py / rust_median,
-                    py * 1e3
+                    py * 1e3,
+                    rust_median * 1e3
                 );
             }
         }

@@ -4,7 +4,7 @@ use std::borrow::Cow;
 
 use bibo_core::scene::Scene;
 
-use crate::astar::{astar, CostGrid};
+use crate::astar::{CostGrid, SearchGrid};
 use crate::error::Endpoint;
 use crate::mapping::ObstacleMap;
 use crate::repair::{first_free_along, nearest_free_on_axes};
@@ -41,6 +41,8 @@ pub struct Navigator {
     params: NavigatorParams,
     map: ObstacleMap,
     cost: CostGrid,
+    /// `cost` padded for the search, built once per scene.
+    search: SearchGrid,
 }
 
 impl Navigator {
@@ -48,10 +50,12 @@ impl Navigator {
     pub fn new(scene: &Scene, params: &NavigatorParams) -> Result<Navigator, NavError> {
         let map = ObstacleMap::build(scene, params)?;
         let cost = repulsion_costs(&map, params);
+        let search = SearchGrid::new(&cost);
         Ok(Navigator {
             params: params.clone(),
             map,
             cost,
+            search,
         })
     }
 
@@ -63,6 +67,12 @@ impl Navigator {
     /// The per-cell step costs of Algorithm 1 (infinite on obstacles).
     pub fn cost_grid(&self) -> &CostGrid {
         &self.cost
+    }
+
+    /// The cost grid prepared for searching, as `plan` searches it (without a cleared start
+    /// corridor).
+    pub fn search_grid(&self) -> &SearchGrid {
+        &self.search
     }
 
     /// The parameters in use.
@@ -102,7 +112,7 @@ impl Navigator {
         let start_cell = cell_inside(Endpoint::Start, start)?;
         let goal_cell = cell_inside(Endpoint::Goal, goal)?;
 
-        // Copied only when a start corridor has to be cleared.
+        // Copied (and the search grid rebuilt) only when a start corridor has to be cleared.
         let mut cost = Cow::Borrowed(&self.cost);
         let start_cleared = !cost.is_free(start_cell);
         if start_cleared {
@@ -131,12 +141,16 @@ impl Navigator {
             (cell, true)
         };
 
-        let cells = astar(&cost, start_cell, goal_cell, self.params.repulsion_ratio).ok_or(
-            NavError::Unreachable {
+        let search = match &cost {
+            Cow::Borrowed(_) => Cow::Borrowed(&self.search),
+            Cow::Owned(cleared) => Cow::Owned(SearchGrid::new(cleared)),
+        };
+        let cells = search
+            .astar(start_cell, goal_cell, self.params.repulsion_ratio)
+            .ok_or(NavError::Unreachable {
                 start: frame.cell_center(start_cell),
                 goal: frame.cell_center(goal_cell),
-            },
-        )?;
+            })?;
         let waypoints = simplify_path(
             &cells,
             &self.map,
