@@ -46,14 +46,26 @@ fn benches(c: &mut Criterion) {
     c.bench_function("search_grid_build_512", |b| {
         b.iter(|| SearchGrid::new(nav.cost_grid()))
     });
+    c.bench_function("search_grid_landmarks_build_512", |b| {
+        b.iter(|| SearchGrid::with_landmarks(nav.cost_grid()))
+    });
     let (start, goal) = query_cells(&nav);
     let alpha = params.repulsion_ratio;
+    let octile_only = SearchGrid::new(nav.cost_grid());
+    c.bench_function("astar_algorithm1_costs_octile_512", |b| {
+        b.iter(|| octile_only.astar(start, goal, alpha).unwrap())
+    });
     c.bench_function("astar_algorithm1_costs_512", |b| {
         b.iter(|| nav.search_grid().astar(start, goal, alpha).unwrap())
     });
-    let weights = SearchGrid::new(&weights_grid(&nav));
+    let weights = weights_grid(&nav);
+    let weights_octile = SearchGrid::new(&weights);
+    let weights_landmarks = SearchGrid::with_landmarks(&weights);
+    c.bench_function("astar_weights_grid_octile_512", |b| {
+        b.iter(|| weights_octile.astar(start, goal, 1.0).unwrap())
+    });
     c.bench_function("astar_weights_grid_512", |b| {
-        b.iter(|| weights.astar(start, goal, 1.0).unwrap())
+        b.iter(|| weights_landmarks.astar(start, goal, 1.0).unwrap())
     });
     let cells = nav.search_grid().astar(start, goal, alpha).unwrap();
     let frame = nav.map().frame();
@@ -72,17 +84,25 @@ fn benches(c: &mut Criterion) {
     c.bench_function("plan_full_512", |b| {
         b.iter(|| nav.plan(START, GOAL, None).unwrap())
     });
-    compare_with_pyastar2d(&nav, &weights_grid(&nav), &weights, start, goal);
+    compare_with_pyastar2d(
+        &weights,
+        &[
+            ("octile heuristic", &weights_octile),
+            ("landmark heuristic", &weights_landmarks),
+        ],
+        start,
+        goal,
+    );
 }
 
 /// Runs the same weights-grid query in Rust, in pyastar2d, and in Rust again, one after the
 /// other, so that a change of load during the run shows as a gap between the Rust halves.
-/// Rust searches the grid prepared once (`SearchGrid`, as `Navigator::new` does per scene);
-/// pyastar2d gets the numpy array, as its callers would hold it.
+/// Rust searches grids prepared once (`SearchGrid`, as `Navigator::new` does per scene: with
+/// and without the landmark heuristic); pyastar2d gets the numpy array, as its callers
+/// would hold it.
 fn compare_with_pyastar2d(
-    nav: &Navigator,
     weights: &CostGrid,
-    prepared: &SearchGrid,
+    prepared: &[(&str, &SearchGrid)],
     start: usize,
     goal: usize,
 ) {
@@ -98,7 +118,7 @@ fn compare_with_pyastar2d(
     std::fs::create_dir_all(&dir).expect("bench dir");
     let bytes: Vec<u8> = weights.cost.iter().flat_map(|w| w.to_le_bytes()).collect();
     std::fs::write(dir.join("weights.f32"), bytes).expect("write weights");
-    let side = nav.cost_grid().side;
+    let side = weights.side;
     let repeats = 50;
     let query = format!(
         "{side} {} {} {} {} {repeats}",
@@ -109,22 +129,27 @@ fn compare_with_pyastar2d(
     );
     std::fs::write(dir.join("query.txt"), query).expect("write query");
 
+    // Median seconds and path cells of each prepared grid.
     let time_rust = || {
-        let mut times: Vec<f64> = Vec::with_capacity(repeats);
-        let mut cells = 0;
-        for _ in 0..repeats {
-            let t0 = Instant::now();
-            cells = prepared.astar(start, goal, 1.0).map_or(0, |p| p.len());
-            times.push(t0.elapsed().as_secs_f64());
-        }
-        times.sort_by(f64::total_cmp);
-        (times[repeats / 2], cells)
+        prepared
+            .iter()
+            .map(|(_, grid)| {
+                let mut times: Vec<f64> = Vec::with_capacity(repeats);
+                let mut cells = 0;
+                for _ in 0..repeats {
+                    let t0 = Instant::now();
+                    cells = grid.astar(start, goal, 1.0).map_or(0, |p| p.len());
+                    times.push(t0.elapsed().as_secs_f64());
+                }
+                times.sort_by(f64::total_cmp);
+                (times[repeats / 2], cells)
+            })
+            .collect::<Vec<_>>()
     };
-    let (rust_before, rust_cells) = time_rust();
+    let before = time_rust();
     let script = FsPath::new(env!("CARGO_MANIFEST_DIR")).join("benches/pyastar2d_bench.py");
     let out = Command::new(&python).arg(&script).arg(&dir).output();
-    let (rust_after, _) = time_rust();
-    let rust_median = (rust_before + rust_after) / 2.0;
+    let after = time_rust();
     match out {
         Ok(out) if out.status.success() => {
             let line = String::from_utf8_lossy(&out.stdout);
@@ -134,20 +159,25 @@ fn compare_with_pyastar2d(
                 .nth(1)
                 .and_then(|s| s.split(',').next())
                 .and_then(|s| s.trim().parse::<f64>().ok());
-            println!(
-                "rust astar (weights grid): median {:.3} ms over {repeats} before pyastar2d, \
-                 {:.3} ms over {repeats} after, path {rust_cells} cells",
-                rust_before * 1e3,
-                rust_after * 1e3
-            );
-            if let Some(py) = py_median {
+            for (((name, _), (t_before, cells)), (t_after, _)) in
+                prepared.iter().zip(&before).zip(&after)
+            {
+                let rust = (t_before + t_after) / 2.0;
                 println!(
-                    "ratio pyastar2d / rust = {:.2} (pyastar2d median {:.3} ms, rust mean of \
-                     the two medians {:.3} ms)",
-                    py / rust_median,
-                    py * 1e3,
-                    rust_median * 1e3
+                    "rust astar (weights grid, {name}): median {:.3} ms over {repeats} before \
+                     pyastar2d, {:.3} ms over {repeats} after, path {cells} cells",
+                    t_before * 1e3,
+                    t_after * 1e3
                 );
+                if let Some(py) = py_median {
+                    println!(
+                        "ratio pyastar2d / rust ({name}) = {:.2} (pyastar2d median {:.3} ms, \
+                         rust mean of the two medians {:.3} ms)",
+                        py / rust,
+                        py * 1e3,
+                        rust * 1e3
+                    );
+                }
             }
         }
         Ok(out) => println!(

@@ -38,6 +38,9 @@ pub fn astar(
     SearchGrid::new(grid).astar(start, goal, heuristic_scale)
 }
 
+/// Number of landmarks of [`SearchGrid::with_landmarks`].
+const LANDMARKS: usize = 4;
+
 /// A [`CostGrid`] prepared for repeated searches.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SearchGrid {
@@ -47,6 +50,9 @@ pub struct SearchGrid {
     stride: usize,
     /// Costs of the padded grid, row-major, infinite on the border ring.
     cost: Vec<f32>,
+    /// Per padded cell, the cheapest cost from each landmark on the symmetric lower-bound
+    /// graph (see [`SearchGrid::with_landmarks`]); empty without landmarks.
+    landmarks: Vec<[f32; LANDMARKS]>,
 }
 
 impl SearchGrid {
@@ -64,7 +70,69 @@ impl SearchGrid {
                 *c = f32::INFINITY;
             }
         }
-        SearchGrid { side, stride, cost }
+        SearchGrid {
+            side,
+            stride,
+            cost,
+            landmarks: Vec::new(),
+        }
+    }
+
+    /// Like [`SearchGrid::new`], and precomputes a landmark (ALT) heuristic for every
+    /// query on this grid, at the price of four full Dijkstra searches here.
+    ///
+    /// A step `u → v` costs `c(v)·len`; on the symmetric graph where it costs
+    /// `min(c(u), c(v))·len` instead, no path is dearer, so with `D` the cheapest costs from
+    /// a landmark there, `|D(goal) − D(v)| ≤ cost(v → goal)` by the triangle inequality.
+    /// That bound is consistent and, unlike the octile one, sees the repulsion costs and
+    /// the walls; an infinite bound means `v` and the goal are not connected. The first
+    /// landmark is the last free cell in row-major order (top row, rightmost), each further
+    /// one the free cell farthest from those chosen, so they spread to the ends of the free space.
+    pub fn with_landmarks(grid: &CostGrid) -> SearchGrid {
+        let mut search = SearchGrid::new(grid);
+        let len = search.cost.len();
+        let Some(first) = (0..len).rev().find(|&c| search.cost[c].is_finite()) else {
+            return search;
+        };
+        let mut costs: Vec<Vec<f32>> = Vec::with_capacity(LANDMARKS);
+        // Smallest cost from the landmarks so far: the next landmark maximises it.
+        let mut nearest = vec![f32::INFINITY; len];
+        let mut landmark = first;
+        while costs.len() < LANDMARKS {
+            let from = search.costs_from(landmark);
+            nearest
+                .iter_mut()
+                .zip(&from)
+                .for_each(|(n, &c)| *n = n.min(c));
+            costs.push(from);
+            landmark = (0..len)
+                .filter(|&c| nearest[c].is_finite())
+                .max_by(|&a, &b| nearest[a].total_cmp(&nearest[b]))
+                .unwrap_or(first);
+        }
+        search.landmarks = (0..len)
+            .map(|cell| std::array::from_fn(|k| costs[k][cell]))
+            .collect();
+        search
+    }
+
+    /// Cheapest costs from `source` to every padded cell on the symmetric lower-bound
+    /// graph, infinite where unreachable.
+    fn costs_from(&self, source: usize) -> Vec<f32> {
+        with_scratch(|scratch| {
+            self.search::<true>(scratch, source, None, |_, _| 0.0);
+            let open_stamp = scratch.generation;
+            scratch.nodes[..self.cost.len()]
+                .iter()
+                .map(|n| {
+                    if n.stamp >= open_stamp {
+                        n.g
+                    } else {
+                        f32::INFINITY
+                    }
+                })
+                .collect()
+        })
     }
 
     /// Cells per side of the grid searched.
@@ -75,11 +143,12 @@ impl SearchGrid {
     /// Cheapest 8-connected path from `start` to `goal`, as cell indices from start to goal.
     ///
     /// A step costs the entered cell's cost times the step length (1, or √2 diagonally);
-    /// diagonal steps may not cut the corner of an obstacle. `heuristic_scale` multiplies
-    /// the octile distance; the result is optimal when it does not exceed the smallest cell
-    /// cost. Every cell is closed at most once, so the search ends after at most `side²`
-    /// expansions. Returns `None` when start or goal is off the grid or blocked, when no
-    /// path exists, or when the padded grid has more than `u32::MAX` cells.
+    /// diagonal steps may not cut the corner of an obstacle. The heuristic is
+    /// `heuristic_scale` times the octile distance, or the landmark bound where that is
+    /// larger; the result is optimal when `heuristic_scale` does not exceed the smallest
+    /// cell cost. Every cell is closed at most once, so the search ends after at most
+    /// `side²` expansions. Returns `None` when start or goal is off the grid or blocked,
+    /// when no path exists, or when the padded grid has more than `u32::MAX` cells.
     pub fn astar(&self, start: usize, goal: usize, heuristic_scale: f32) -> Option<Vec<usize>> {
         let n = self.side * self.side;
         if start >= n || goal >= n || u32::try_from(self.cost.len()).is_err() {
@@ -89,8 +158,29 @@ impl SearchGrid {
         if !self.cost[start].is_finite() || !self.cost[goal].is_finite() {
             return None;
         }
-        let path = with_scratch(|scratch| self.search(scratch, start, goal, heuristic_scale))?;
-        Some(path.into_iter().map(|p| self.unpadded(p)).collect())
+        let stride = self.stride;
+        let (goal_row, goal_col) = (goal / stride, goal % stride);
+        let octile = |row: usize, col: usize| {
+            let dx = col.abs_diff(goal_col) as f32;
+            let dy = row.abs_diff(goal_row) as f32;
+            heuristic_scale * (dx.max(dy) + (SQRT_2 - 1.0) * dx.min(dy))
+        };
+        let found = with_scratch(|scratch| {
+            let found = match self.landmarks.get(goal) {
+                None => self
+                    .search::<false>(scratch, start, Some(goal), |_, (row, col)| octile(row, col)),
+                Some(&at_goal) => {
+                    self.search::<false>(scratch, start, Some(goal), |c, (row, col)| {
+                        let to = &self.landmarks[c];
+                        // NaN (neither connected to the landmark) is ignored by max.
+                        (0..LANDMARKS)
+                            .fold(octile(row, col), |h, k| h.max((at_goal[k] - to[k]).abs()))
+                    })
+                }
+            };
+            found.then(|| reconstruct(&scratch.parent, start, goal))
+        })?;
+        Some(found.into_iter().map(|p| self.unpadded(p)).collect())
     }
 
     /// Index in the padded grid of an original cell.
@@ -103,14 +193,18 @@ impl SearchGrid {
         (padded / self.stride - 1) * self.side + padded % self.stride - 1
     }
 
-    /// A* between two free cells of the padded grid; the path in padded indices.
-    fn search(
+    /// A* from a free cell of the padded grid until `goal` is closed (returns whether it
+    /// was), or until every reachable cell is when there is none. `heuristic` gets a cell
+    /// and its (row, col); an infinite value means the goal cannot be reached from there.
+    /// `SYMMETRIC` charges `min(c(u), c(v))·len` for a step instead of `c(v)·len`. The
+    /// costs and parents are left in `scratch`.
+    fn search<const SYMMETRIC: bool>(
         &self,
         scratch: &mut Scratch,
         start: usize,
-        goal: usize,
-        heuristic_scale: f32,
-    ) -> Option<Vec<usize>> {
+        goal: Option<usize>,
+        heuristic: impl Fn(usize, (usize, usize)) -> f32,
+    ) -> bool {
         let stride = self.stride;
         let cost = &self.cost[..];
         let open_stamp = scratch.begin(cost.len());
@@ -121,17 +215,15 @@ impl SearchGrid {
             open,
             ..
         } = scratch;
-        let (goal_row, goal_col) = (goal / stride, goal % stride);
-        let h = |row: usize, col: usize| {
-            let dx = col.abs_diff(goal_col) as f32;
-            let dy = row.abs_diff(goal_row) as f32;
-            heuristic_scale * (dx.max(dy) + (SQRT_2 - 1.0) * dx.min(dy))
-        };
+        let h_start = heuristic(start, (start / stride, start % stride));
+        if !h_start.is_finite() {
+            return false;
+        }
         nodes[start] = Node {
             g: 0.0,
             stamp: open_stamp,
         };
-        open.push(order_key(h(start / stride, start % stride)), start as u32);
+        open.push(order_key(h_start), start as u32);
         while let Some(cell) = open.pop() {
             let cell = cell as usize;
             let Node { g, stamp } = nodes[cell];
@@ -140,12 +232,18 @@ impl SearchGrid {
                 continue;
             }
             nodes[cell].stamp = closed_stamp;
-            if cell == goal {
-                return Some(reconstruct(parent, start, goal));
+            if Some(cell) == goal {
+                return true;
             }
             let (row, col) = (cell / stride, cell % stride);
-            let mut relax = |next: usize, row: usize, col: usize, step_cost: f32| {
-                let g_next = g + step_cost;
+            let here = cost[cell];
+            let mut relax = |next: usize, row: usize, col: usize, entered: f32, length: f32| {
+                let step = if SYMMETRIC {
+                    entered.min(here)
+                } else {
+                    entered
+                };
+                let g_next = g + step * length;
                 let node = &mut nodes[next];
                 let better =
                     node.stamp < open_stamp || (node.stamp == open_stamp && g_next < node.g);
@@ -155,7 +253,10 @@ impl SearchGrid {
                         stamp: open_stamp,
                     };
                     parent[next] = cell as u32;
-                    open.push(order_key(g_next + h(row, col)), next as u32);
+                    let h = heuristic(next, (row, col));
+                    if h.is_finite() {
+                        open.push(order_key(g_next + h), next as u32);
+                    }
                 }
             };
             // The border ring is infinite, so every neighbour of a free cell exists. A
@@ -165,35 +266,35 @@ impl SearchGrid {
             let north = cost[cell + stride];
             let south = cost[cell - stride];
             if east.is_finite() {
-                relax(cell + 1, row, col + 1, east);
+                relax(cell + 1, row, col + 1, east, 1.0);
             }
             if west.is_finite() {
-                relax(cell - 1, row, col - 1, west);
+                relax(cell - 1, row, col - 1, west, 1.0);
             }
             if north.is_finite() {
-                relax(cell + stride, row + 1, col, north);
+                relax(cell + stride, row + 1, col, north, 1.0);
                 let north_east = cost[cell + stride + 1];
                 if east.is_finite() && north_east.is_finite() {
-                    relax(cell + stride + 1, row + 1, col + 1, north_east * SQRT_2);
+                    relax(cell + stride + 1, row + 1, col + 1, north_east, SQRT_2);
                 }
                 let north_west = cost[cell + stride - 1];
                 if west.is_finite() && north_west.is_finite() {
-                    relax(cell + stride - 1, row + 1, col - 1, north_west * SQRT_2);
+                    relax(cell + stride - 1, row + 1, col - 1, north_west, SQRT_2);
                 }
             }
             if south.is_finite() {
-                relax(cell - stride, row - 1, col, south);
+                relax(cell - stride, row - 1, col, south, 1.0);
                 let south_east = cost[cell - stride + 1];
                 if east.is_finite() && south_east.is_finite() {
-                    relax(cell - stride + 1, row - 1, col + 1, south_east * SQRT_2);
+                    relax(cell - stride + 1, row - 1, col + 1, south_east, SQRT_2);
                 }
                 let south_west = cost[cell - stride - 1];
                 if west.is_finite() && south_west.is_finite() {
-                    relax(cell - stride - 1, row - 1, col - 1, south_west * SQRT_2);
+                    relax(cell - stride - 1, row - 1, col - 1, south_west, SQRT_2);
                 }
             }
         }
-        None
+        false
     }
 }
 
@@ -390,5 +491,110 @@ mod tests {
         }
         let path = astar(&grid, 0, 4, 1.0).unwrap();
         assert!(path.contains(&22), "{path:?}");
+    }
+
+    #[test]
+    fn order_keys_sort_like_the_floats() {
+        let values = [
+            f32::NEG_INFINITY,
+            -3.5,
+            -0.0,
+            0.0,
+            1e-30,
+            0.2,
+            1.0,
+            25.0,
+            f32::INFINITY,
+        ];
+        for w in values.windows(2) {
+            assert!(order_key(w[0]) <= order_key(w[1]), "{} vs {}", w[0], w[1]);
+        }
+        assert!(order_key(0.2) < order_key(0.2f32.next_up()));
+    }
+
+    /// A grid with a few walls and varying costs, the kind where a weak heuristic and an
+    /// overestimating one give different paths.
+    fn varied_grid() -> CostGrid {
+        let mut grid = grid_from(&[
+            "..........",
+            "..#####...",
+            "......#...",
+            ".####.#.##",
+            "......#...",
+            "..........",
+            "##.######.",
+            "..........",
+            ".#######..",
+            "..........",
+        ]);
+        for (i, c) in grid.cost.iter_mut().enumerate() {
+            if c.is_finite() {
+                *c = 0.25 + (i * 7 % 10) as f32 / 10.0;
+            }
+        }
+        grid
+    }
+
+    #[test]
+    fn landmarks_keep_the_optimal_cost_and_report_disconnection_at_once() {
+        let grid = varied_grid();
+        let plain = SearchGrid::new(&grid);
+        let landmarks = SearchGrid::with_landmarks(&grid);
+        let n = grid.side * grid.side;
+        for start in (0..n).filter(|&c| grid.is_free(c)) {
+            for goal in (0..n).filter(|&c| grid.is_free(c)).step_by(3) {
+                let a = plain.astar(start, goal, 0.25).map(|p| cost_of(&grid, &p));
+                let b = landmarks
+                    .astar(start, goal, 0.25)
+                    .map(|p| cost_of(&grid, &p));
+                match (a, b) {
+                    (Some(a), Some(b)) => assert!((a - b).abs() < 1e-5, "{start}->{goal}"),
+                    (a, b) => assert_eq!(a, b, "{start}->{goal}"),
+                }
+            }
+        }
+        // The centre is walled in orthogonally; its diagonals would cut corners.
+        let walled = grid_from(&[".....", "..#..", ".#.#.", "..#..", "....."]);
+        assert_eq!(SearchGrid::with_landmarks(&walled).astar(0, 12, 1.0), None);
+    }
+
+    #[test]
+    fn reused_buffers_give_the_same_paths_across_grids_and_stamp_wraps() {
+        let small = SearchGrid::with_landmarks(&varied_grid());
+        let large = SearchGrid::new(&grid_from(&["...................."; 20]));
+        let expected = (small.astar(0, 99, 0.25), large.astar(399, 0, 1.0));
+        for _ in 0..3 {
+            assert_eq!(small.astar(0, 99, 0.25), expected.0);
+            assert_eq!(large.astar(399, 0, 1.0), expected.1);
+        }
+        with_scratch(|scratch| scratch.generation = u32::MAX - 3);
+        for _ in 0..3 {
+            assert_eq!(small.astar(0, 99, 0.25), expected.0);
+        }
+        assert!(with_scratch(|scratch| scratch.generation) < 10);
+    }
+
+    #[test]
+    fn radix_heap_pops_in_key_order_and_raises_keys_below_the_last_pop() {
+        let mut heap = RadixHeap::default();
+        let mut popped = Vec::new();
+        let mut next = 7u32;
+        for round in 0..200u32 {
+            // Monotone: pushes only above what has been popped.
+            let base = popped.last().copied().unwrap_or(0);
+            for _ in 0..3 {
+                next = next.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                heap.push(base + next % 5000, round);
+            }
+            let last = heap.last;
+            heap.push(last.saturating_sub(1), round);
+            heap.pop().expect("pushed");
+            popped.push(heap.last);
+        }
+        while heap.pop().is_some() {
+            popped.push(heap.last);
+        }
+        assert!(popped.windows(2).all(|w| w[0] <= w[1]));
+        assert_eq!(popped.len(), 800);
     }
 }

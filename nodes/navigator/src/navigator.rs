@@ -41,7 +41,7 @@ pub struct Navigator {
     params: NavigatorParams,
     map: ObstacleMap,
     cost: CostGrid,
-    /// `cost` padded for the search, built once per scene.
+    /// `cost` padded for the search, with its landmark heuristic, built once per scene.
     search: SearchGrid,
 }
 
@@ -50,7 +50,7 @@ impl Navigator {
     pub fn new(scene: &Scene, params: &NavigatorParams) -> Result<Navigator, NavError> {
         let map = ObstacleMap::build(scene, params)?;
         let cost = repulsion_costs(&map, params);
-        let search = SearchGrid::new(&cost);
+        let search = SearchGrid::with_landmarks(&cost);
         Ok(Navigator {
             params: params.clone(),
             map,
@@ -112,7 +112,8 @@ impl Navigator {
         let start_cell = cell_inside(Endpoint::Start, start)?;
         let goal_cell = cell_inside(Endpoint::Goal, goal)?;
 
-        // Copied (and the search grid rebuilt) only when a start corridor has to be cleared.
+        // Copied only when a start corridor has to be cleared; the search grid is then rebuilt
+        // without landmarks, whose costs assume the corridor blocked (they could overestimate).
         let mut cost = Cow::Borrowed(&self.cost);
         let start_cleared = !cost.is_free(start_cell);
         if start_cleared {
