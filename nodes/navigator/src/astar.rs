@@ -38,6 +38,18 @@ pub fn astar(
     SearchGrid::new(grid).astar(start, goal, heuristic_scale)
 }
 
+/// The eight moves as (row, column) offsets: orthogonal first, then diagonal.
+const MOVES: [(isize, isize); 8] = [
+    (0, 1),
+    (0, -1),
+    (1, 0),
+    (-1, 0),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
+
 /// Number of landmarks of [`SearchGrid::with_landmarks`].
 const LANDMARKS: usize = 4;
 
@@ -119,10 +131,19 @@ impl SearchGrid {
     /// Cheapest costs from `source` to every padded cell on the symmetric lower-bound
     /// graph, infinite where unreachable.
     fn costs_from(&self, source: usize) -> Vec<f32> {
+        let finite = self.cost.iter().filter(|c| c.is_finite());
+        let cheapest = finite.clone().fold(f32::INFINITY, |a, &c| a.min(c));
+        let dearest = finite.fold(0.0f32, |a, &c| a.max(c)) * SQRT_2;
         with_scratch(|scratch| {
-            self.search::<true>(scratch, source, None, |_, _| 0.0);
-            let open_stamp = scratch.generation;
-            scratch.nodes[..self.cost.len()]
+            let Scratch { cells, radix } = scratch;
+            match BucketQueue::new(cheapest, dearest) {
+                Some(mut buckets) => {
+                    self.search::<true>(cells, &mut buckets, source, None, |_, _| 0.0)
+                }
+                None => self.search::<true>(cells, radix, source, None, |_, _| 0.0),
+            };
+            let open_stamp = cells.generation;
+            cells.nodes[..self.cost.len()]
                 .iter()
                 .map(|n| {
                     if n.stamp >= open_stamp {
@@ -166,11 +187,13 @@ impl SearchGrid {
             heuristic_scale * (dx.max(dy) + (SQRT_2 - 1.0) * dx.min(dy))
         };
         let found = with_scratch(|scratch| {
+            let Scratch { cells, radix } = scratch;
             let found = match self.landmarks.get(goal) {
-                None => self
-                    .search::<false>(scratch, start, Some(goal), |_, (row, col)| octile(row, col)),
+                None => self.search::<false>(cells, radix, start, Some(goal), |_, (row, col)| {
+                    octile(row, col)
+                }),
                 Some(&at_goal) => {
-                    self.search::<false>(scratch, start, Some(goal), |c, (row, col)| {
+                    self.search::<false>(cells, radix, start, Some(goal), |c, (row, col)| {
                         let to = &self.landmarks[c];
                         // NaN (neither connected to the landmark) is ignored by max.
                         (0..LANDMARKS)
@@ -178,7 +201,7 @@ impl SearchGrid {
                     })
                 }
             };
-            found.then(|| reconstruct(&scratch.parent, start, goal))
+            found.then(|| reconstruct(&cells.parent, start, goal))
         })?;
         Some(found.into_iter().map(|p| self.unpadded(p)).collect())
     }
@@ -197,24 +220,21 @@ impl SearchGrid {
     /// was), or until every reachable cell is when there is none. `heuristic` gets a cell
     /// and its (row, col); an infinite value means the goal cannot be reached from there.
     /// `SYMMETRIC` charges `min(c(u), c(v))·len` for a step instead of `c(v)·len`. The
-    /// costs and parents are left in `scratch`.
+    /// costs and parents are left in `cells`.
     fn search<const SYMMETRIC: bool>(
         &self,
-        scratch: &mut Scratch,
+        cells: &mut CellBuffers,
+        open: &mut impl OpenList,
         start: usize,
         goal: Option<usize>,
         heuristic: impl Fn(usize, (usize, usize)) -> f32,
     ) -> bool {
         let stride = self.stride;
         let cost = &self.cost[..];
-        let open_stamp = scratch.begin(cost.len());
+        let open_stamp = cells.begin(cost.len());
         let closed_stamp = open_stamp + 1;
-        let Scratch {
-            nodes,
-            parent,
-            open,
-            ..
-        } = scratch;
+        open.clear();
+        let CellBuffers { nodes, parent, .. } = cells;
         let h_start = heuristic(start, (start / stride, start % stride));
         if !h_start.is_finite() {
             return false;
@@ -223,7 +243,7 @@ impl SearchGrid {
             g: 0.0,
             stamp: open_stamp,
         };
-        open.push(order_key(h_start), start as u32);
+        open.push(h_start, start as u32);
         while let Some(cell) = open.pop() {
             let cell = cell as usize;
             let Node { g, stamp } = nodes[cell];
@@ -237,13 +257,36 @@ impl SearchGrid {
             }
             let (row, col) = (cell / stride, cell % stride);
             let here = cost[cell];
-            let mut relax = |next: usize, row: usize, col: usize, entered: f32, length: f32| {
+            // The border ring is infinite, so every neighbour of a free cell exists. A
+            // diagonal step needs both of its orthogonal neighbours free (no corner cutting).
+            let free = |c: usize| cost[c].is_finite();
+            let (east, west) = (free(cell + 1), free(cell - 1));
+            let (north, south) = (free(cell + stride), free(cell - stride));
+            let allowed = [
+                east,
+                west,
+                north,
+                south,
+                north && east,
+                north && west,
+                south && east,
+                south && west,
+            ];
+            // One loop body for the eight moves (unrolled by the compiler), rather than a
+            // closure called eight times, which was not inlined and cost a third of the time.
+            for (k, &allowed) in allowed.iter().enumerate() {
+                let (dr, dc) = MOVES[k];
+                let next = (cell as isize + dr * stride as isize + dc) as usize;
+                let entered = cost[next];
+                if !allowed || !entered.is_finite() {
+                    continue;
+                }
                 let step = if SYMMETRIC {
                     entered.min(here)
                 } else {
                     entered
                 };
-                let g_next = g + step * length;
+                let g_next = g + step * if k < 4 { 1.0 } else { SQRT_2 };
                 let node = &mut nodes[next];
                 let better =
                     node.stamp < open_stamp || (node.stamp == open_stamp && g_next < node.g);
@@ -253,44 +296,11 @@ impl SearchGrid {
                         stamp: open_stamp,
                     };
                     parent[next] = cell as u32;
-                    let h = heuristic(next, (row, col));
+                    let next_rc = ((row as isize + dr) as usize, (col as isize + dc) as usize);
+                    let h = heuristic(next, next_rc);
                     if h.is_finite() {
-                        open.push(order_key(g_next + h), next as u32);
+                        open.push(g_next + h, next as u32);
                     }
-                }
-            };
-            // The border ring is infinite, so every neighbour of a free cell exists. A
-            // diagonal step needs both of its orthogonal neighbours free (no corner cutting).
-            let east = cost[cell + 1];
-            let west = cost[cell - 1];
-            let north = cost[cell + stride];
-            let south = cost[cell - stride];
-            if east.is_finite() {
-                relax(cell + 1, row, col + 1, east, 1.0);
-            }
-            if west.is_finite() {
-                relax(cell - 1, row, col - 1, west, 1.0);
-            }
-            if north.is_finite() {
-                relax(cell + stride, row + 1, col, north, 1.0);
-                let north_east = cost[cell + stride + 1];
-                if east.is_finite() && north_east.is_finite() {
-                    relax(cell + stride + 1, row + 1, col + 1, north_east, SQRT_2);
-                }
-                let north_west = cost[cell + stride - 1];
-                if west.is_finite() && north_west.is_finite() {
-                    relax(cell + stride - 1, row + 1, col - 1, north_west, SQRT_2);
-                }
-            }
-            if south.is_finite() {
-                relax(cell - stride, row - 1, col, south, 1.0);
-                let south_east = cost[cell - stride + 1];
-                if east.is_finite() && south_east.is_finite() {
-                    relax(cell - stride + 1, row - 1, col + 1, south_east, SQRT_2);
-                }
-                let south_west = cost[cell - stride - 1];
-                if west.is_finite() && south_west.is_finite() {
-                    relax(cell - stride - 1, row - 1, col - 1, south_west, SQRT_2);
                 }
             }
         }
@@ -331,15 +341,21 @@ struct Node {
 /// Per-thread search buffers, reused across queries.
 #[derive(Default)]
 struct Scratch {
+    cells: CellBuffers,
+    radix: RadixHeap,
+}
+
+/// Per-cell search state.
+#[derive(Default)]
+struct CellBuffers {
     nodes: Vec<Node>,
     parent: Vec<u32>,
     /// Stamp of the current query's open cells; its closed cells carry `generation + 1`,
     /// and anything lower is left over from earlier queries (unseen).
     generation: u32,
-    open: RadixHeap,
 }
 
-impl Scratch {
+impl CellBuffers {
     /// Prepares for a query over `len` cells and returns its open stamp.
     fn begin(&mut self, len: usize) -> u32 {
         if self.nodes.len() < len {
@@ -352,7 +368,6 @@ impl Scratch {
             self.generation = 0;
         }
         self.generation += 2;
-        self.open.clear();
         self.generation
     }
 }
@@ -391,6 +406,27 @@ impl Default for RadixHeap {
     }
 }
 
+/// What the search needs of its open list: cells by estimated total cost, cheapest first.
+trait OpenList {
+    fn clear(&mut self);
+    fn push(&mut self, f: f32, cell: u32);
+    fn pop(&mut self) -> Option<u32>;
+}
+
+impl OpenList for RadixHeap {
+    fn clear(&mut self) {
+        RadixHeap::clear(self)
+    }
+
+    fn push(&mut self, f: f32, cell: u32) {
+        self.push_key(order_key(f), cell)
+    }
+
+    fn pop(&mut self) -> Option<u32> {
+        RadixHeap::pop(self)
+    }
+}
+
 impl RadixHeap {
     fn clear(&mut self) {
         self.last = 0;
@@ -401,7 +437,7 @@ impl RadixHeap {
         (32 - (key ^ self.last).leading_zeros()) as usize
     }
 
-    fn push(&mut self, key: u32, item: u32) {
+    fn push_key(&mut self, key: u32, item: u32) {
         let key = key.max(self.last);
         let b = self.bucket(key);
         self.buckets[b].push((key, item));
@@ -422,6 +458,67 @@ impl RadixHeap {
             self.buckets[b] = moved;
         }
         self.buckets[0].pop().map(|(_, item)| item)
+    }
+}
+
+/// Exact open list for Dijkstra (no heuristic) when every step costs at least `cheapest`:
+/// with buckets narrower than that, no cell of the lowest bucket can improve another of it,
+/// so a bucket pops in any order (last-in first-out here) and a sweep over the buckets
+/// replaces the heap (Dial's algorithm). Live costs span at most the dearest step, so the
+/// buckets are reused circularly.
+struct BucketQueue {
+    width: f32,
+    /// Absolute number of the bucket being emptied.
+    current: usize,
+    slots: Vec<Vec<u32>>,
+    len: usize,
+}
+
+impl BucketQueue {
+    /// `None` when the step costs are too spread out (or not positive) for 2¹⁶ buckets.
+    fn new(cheapest: f32, dearest: f32) -> Option<BucketQueue> {
+        // A little narrower than the cheapest step, so that rounding in g / width cannot
+        // put two cells a step apart into one bucket.
+        let width = cheapest * (1.0 - 1e-3);
+        let slots = (dearest / width).ceil() + 2.0;
+        if !(width > 0.0 && slots <= 65536.0) {
+            return None;
+        }
+        Some(BucketQueue {
+            width,
+            current: 0,
+            slots: vec![Vec::new(); slots as usize],
+            len: 0,
+        })
+    }
+}
+
+impl OpenList for BucketQueue {
+    fn clear(&mut self) {
+        self.current = 0;
+        self.len = 0;
+        self.slots.iter_mut().for_each(Vec::clear);
+    }
+
+    fn push(&mut self, f: f32, cell: u32) {
+        let bucket = ((f / self.width) as usize).max(self.current);
+        let n = self.slots.len();
+        self.slots[bucket % n].push(cell);
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<u32> {
+        if self.len == 0 {
+            return None;
+        }
+        let n = self.slots.len();
+        loop {
+            if let Some(cell) = self.slots[self.current % n].pop() {
+                self.len -= 1;
+                return Some(cell);
+            }
+            self.current += 1;
+        }
     }
 }
 
@@ -567,11 +664,11 @@ mod tests {
             assert_eq!(small.astar(0, 99, 0.25), expected.0);
             assert_eq!(large.astar(399, 0, 1.0), expected.1);
         }
-        with_scratch(|scratch| scratch.generation = u32::MAX - 3);
+        with_scratch(|scratch| scratch.cells.generation = u32::MAX - 3);
         for _ in 0..3 {
             assert_eq!(small.astar(0, 99, 0.25), expected.0);
         }
-        assert!(with_scratch(|scratch| scratch.generation) < 10);
+        assert!(with_scratch(|scratch| scratch.cells.generation) < 10);
     }
 
     #[test]
@@ -584,10 +681,10 @@ mod tests {
             let base = popped.last().copied().unwrap_or(0);
             for _ in 0..3 {
                 next = next.wrapping_mul(1_103_515_245).wrapping_add(12_345);
-                heap.push(base + next % 5000, round);
+                heap.push_key(base + next % 5000, round);
             }
             let last = heap.last;
-            heap.push(last.saturating_sub(1), round);
+            heap.push_key(last.saturating_sub(1), round);
             heap.pop().expect("pushed");
             popped.push(heap.last);
         }
@@ -596,5 +693,36 @@ mod tests {
         }
         assert!(popped.windows(2).all(|w| w[0] <= w[1]));
         assert_eq!(popped.len(), 800);
+    }
+
+    #[test]
+    fn bucket_queue_dijkstra_matches_the_radix_heap() {
+        let grid = SearchGrid::new(&varied_grid());
+        let source = grid.padded(0);
+        let costs = |use_buckets: bool| {
+            let mut cells = CellBuffers::default();
+            if use_buckets {
+                let mut open = BucketQueue::new(0.25, 1.15 * SQRT_2).expect("narrow range");
+                grid.search::<true>(&mut cells, &mut open, source, None, |_, _| 0.0);
+            } else {
+                grid.search::<true>(
+                    &mut cells,
+                    &mut RadixHeap::default(),
+                    source,
+                    None,
+                    |_, _| 0.0,
+                );
+            }
+            let stamp = cells.generation;
+            (cells.nodes.iter())
+                .map(|n| if n.stamp >= stamp { n.g } else { f32::INFINITY })
+                .collect::<Vec<_>>()
+        };
+        let (buckets, radix) = (costs(true), costs(false));
+        assert!(buckets.iter().filter(|g| g.is_finite()).count() > 50);
+        for (a, b) in buckets.iter().zip(&radix) {
+            assert!(a == b || (a - b).abs() < 1e-5, "{a} vs {b}");
+        }
+        assert!(BucketQueue::new(1e-6, 10.0).is_none());
     }
 }
