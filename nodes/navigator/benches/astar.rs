@@ -36,6 +36,30 @@ fn query_cells(nav: &Navigator) -> (usize, usize) {
     (frame.cell_at(START).unwrap(), frame.cell_at(GOAL).unwrap())
 }
 
+/// 40 pairs of free cells drawn uniformly over the room (fixed seed), to show the search on
+/// queries other than the corner-to-corner one, which suits the landmarks best.
+fn random_queries(nav: &Navigator) -> Vec<(usize, usize)> {
+    let mut seed = 12345u64;
+    let mut uniform = || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let frame = nav.map().frame();
+    let mut pairs = Vec::new();
+    while pairs.len() < 40 {
+        let p = [uniform() * 5.8 - 2.9, uniform() * 4.8 - 2.4];
+        let q = [uniform() * 5.8 - 2.9, uniform() * 4.8 - 2.4];
+        if let (Some(a), Some(b)) = (frame.cell_at(p), frame.cell_at(q)) {
+            if nav.map().is_free_at(p) && nav.map().is_free_at(q) {
+                pairs.push((a, b));
+            }
+        }
+    }
+    pairs
+}
+
 fn benches(c: &mut Criterion) {
     let room = scenes::living_room();
     let params = NavigatorParams::default();
@@ -58,6 +82,19 @@ fn benches(c: &mut Criterion) {
     c.bench_function("astar_algorithm1_costs_512", |b| {
         b.iter(|| nav.search_grid().astar(start, goal, alpha).unwrap())
     });
+    let pairs = random_queries(&nav);
+    for (name, grid) in [
+        ("astar_random40_octile_512", &octile_only),
+        ("astar_random40_512", nav.search_grid()),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                for &(a, z) in &pairs {
+                    grid.astar(a, z, alpha);
+                }
+            })
+        });
+    }
     let weights = weights_grid(&nav);
     let weights_octile = SearchGrid::new(&weights);
     let weights_landmarks = SearchGrid::with_landmarks(&weights);
