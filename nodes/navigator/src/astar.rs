@@ -1,9 +1,11 @@
 //! 8-connected A* over a grid of per-cell step costs.
 //!
 //! [`SearchGrid`] holds what does not depend on the query, built once per scene: the costs
-//! on a grid padded with a ring of obstacles, so that no neighbour needs a bounds test.
-//! Each thread keeps its own per-query buffers, stamped with a query number so that a new
-//! query does not have to clear them, which keeps a shared planner `Sync` without locks.
+//! on a grid padded with a ring of obstacles, so that no neighbour needs a bounds test, and
+//! optionally the landmark costs of an admissible heuristic much tighter than the octile
+//! distance on repulsion costs. Each thread keeps its own per-query buffers, stamped with a
+//! query number so that a new query does not have to clear them, which keeps a shared
+//! planner `Sync` without locks.
 
 use std::cell::Cell;
 
@@ -99,7 +101,8 @@ impl SearchGrid {
     /// That bound is consistent and, unlike the octile one, sees the repulsion costs and
     /// the walls; an infinite bound means `v` and the goal are not connected. The first
     /// landmark is the last free cell in row-major order (top row, rightmost), each further
-    /// one the free cell farthest from those chosen, so they spread to the ends of the free space.
+    /// one the free cell farthest from those chosen, so they spread to the ends of the free
+    /// space. Cells not connected to the first landmark get the octile bound only.
     pub fn with_landmarks(grid: &CostGrid) -> SearchGrid {
         let mut search = SearchGrid::new(grid);
         let len = search.cost.len();
@@ -272,8 +275,8 @@ impl SearchGrid {
                 south && east,
                 south && west,
             ];
-            // One loop body for the eight moves (unrolled by the compiler), rather than a
-            // closure called eight times, which was not inlined and cost a third of the time.
+            // One loop body for the eight moves rather than a closure called eight times: the
+            // closure was not inlined and took a third of the search time.
             for (k, &allowed) in allowed.iter().enumerate() {
                 let (dr, dc) = MOVES[k];
                 let next = (cell as isize + dr * stride as isize + dc) as usize;

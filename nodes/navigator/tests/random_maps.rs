@@ -205,7 +205,10 @@ proptest! {
     #[test]
     fn searches_cost_the_same_as_a_reference_dijkstra(
         (width, depth, boxes) in room_strategy(),
-        queries in proptest::collection::vec(((0.0f32..1.0, 0.0f32..1.0), (0.0f32..1.0, 0.0f32..1.0)), 4),
+        queries in proptest::collection::vec(
+            ((0.0f32..1.0, 0.0f32..1.0), (0.0f32..1.0, 0.0f32..1.0)),
+            4,
+        ),
     ) {
         let Some(nav) = random_navigator(width, depth, &boxes) else { return Ok(()) };
         let frame = *nav.map().frame();
@@ -225,10 +228,15 @@ proptest! {
                     (Some(path), Some(best)) => {
                         prop_assert_eq!((path[0], path[path.len() - 1]), (a, b));
                         let cost = path_cost(grid, path);
-                        prop_assert!((cost - best).abs() <= 1e-4 * best.max(1.0), "{} vs optimum {}", cost, best);
+                        prop_assert!(
+                            (cost - best).abs() <= 1e-4 * best.max(1.0),
+                            "{} vs optimum {}", cost, best
+                        );
                     }
                     (None, None) => {}
-                    (path, best) => prop_assert!(false, "found {:?}, optimum {:?}", path.is_some(), best),
+                    (path, best) => {
+                        prop_assert!(false, "found {:?}, optimum {:?}", path.is_some(), best)
+                    }
                 }
             }
             if let Ok(path) = nav.plan(start, goal, None) {
