@@ -254,18 +254,48 @@ fn a_frame_budget_of_one_fails_every_episode_and_the_report_counts_exactly_those
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The results of `path` by key, without what differs between two runs of the same
-/// episodes (wall time).
+/// The results of `path` by key: which episode each is (scene, task, repeat, seed, kind,
+/// floor area) and how it ended (success, failure, frames, steps). Not the detail or the
+/// force figures: with a budget of one frame, whether the run's judge saw that frame's
+/// feedback before the stop is a race (one episode of a whole run wrote "frame limit of 1
+/// reached" with no unmet conditions and no forces, its shard's twin both).
 fn results_by_key(path: &Path) -> std::collections::BTreeMap<String, Value> {
+    let kept = [
+        "key",
+        "scene",
+        "task",
+        "kind",
+        "interaction",
+        "repeat",
+        "seed",
+        "floor_area",
+        "success",
+        "failure",
+        "frames",
+        "steps",
+    ];
     std::fs::read_to_string(path)
         .unwrap()
         .lines()
         .map(|l| {
             let mut r: Value = serde_json::from_str(l).unwrap();
-            r.as_object_mut().unwrap().remove("wall_s");
+            r.as_object_mut()
+                .unwrap()
+                .retain(|k, _| kept.contains(&k.as_str()));
+            assert_eq!(r.as_object().unwrap().len(), kept.len(), "{r}");
             (r["key"].as_str().unwrap().to_string(), r)
         })
         .collect()
+}
+
+/// The report's Table 1 row (success per column), which the merge must reproduce.
+fn table_row(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("report.md"))
+        .unwrap()
+        .lines()
+        .find(|l| l.starts_with("| gt |"))
+        .unwrap_or_else(|| panic!("{}: no gt row in report.md", dir.display()))
+        .to_string()
 }
 
 #[test]
@@ -319,8 +349,7 @@ fn sharded_evaluations_merged_equal_one_evaluation_of_the_same_seeds() {
     let whole = results_by_key(&dir.join("one/results.jsonl"));
     assert_eq!(whole.len(), 4);
     assert_eq!(results_by_key(&merged.join("results.jsonl")), whole);
-    let report = |d: &Path| std::fs::read_to_string(d.join("report.md")).unwrap();
-    assert_eq!(report(&merged), report(&dir.join("one")));
+    assert_eq!(table_row(&merged), table_row(&dir.join("one")));
     // Only one shard: the other's episodes were never planned here. A shard twice, or a
     // shard with the whole evaluation, is refused.
     let mut c = bibo(0);
