@@ -57,7 +57,7 @@ pub struct SimBridgeParams {
     /// Scale of the root assist's gains: 1 as tuned, 0 off.
     pub root_assist: f32,
     /// The most the root assist may push sideways or down, body weights
-    /// (`SimConfig::root_assist_push_limit`; `.inf` in YAML: no limit).
+    /// (`SimConfig::root_assist_push_limit`; 0.5 by default; `.inf` in YAML: no limit).
     pub root_assist_push_limit: f32,
     /// Fall flag: pelvis this far below the reference's, metres.
     pub fall_height_drop: f32,
@@ -66,6 +66,9 @@ pub struct SimBridgeParams {
     /// Lockstep: seconds to wait for the executor's answer to a frame before stepping on.
     pub answer_timeout: f64,
 }
+
+/// Body weights the node's root assist may push the pelvis sideways or down by default.
+const DEFAULT_PUSH_LIMIT: f32 = 0.5;
 
 impl Default for SimBridgeParams {
     fn default() -> Self {
@@ -81,7 +84,10 @@ impl Default for SimBridgeParams {
             dynamic_density: sim.dynamic_density,
             grasp: sim.grasp,
             root_assist: 1.0,
-            root_assist_push_limit: sim.root_assist_push_limit,
+            // The graph's default since chairs are sat on from beside (docs/results.md,
+            // "Chairs from beside and the push limit on"); the library's `SimConfig` keeps
+            // no limit for the scripted-motion tests.
+            root_assist_push_limit: DEFAULT_PUSH_LIMIT,
             fall_height_drop: sim.fall_height_drop,
             fall_extra_tilt: sim.fall_extra_tilt,
             answer_timeout: 5.0,
