@@ -192,6 +192,8 @@ impl Refiner {
         }
         let step = 1.0 / self.params.blend_frames.max(1) as f32;
         let mut out = chunk.clone();
+        // Values per frame of `positions`.
+        let stride = JOINT_NAMES.len() * 3;
         // A new chunk replaces the queued tail from its first frame on.
         self.pelvis.split_off(&chunk.start_frame);
         if let Some(p) = pelvis {
@@ -212,7 +214,6 @@ impl Refiner {
                 .and_then(|f| self.pelvis.get(&f).copied());
             let frames = chunk.num_frames as usize;
             refine_root(&mut out.positions, frames, p, limits, before);
-            let stride = JOINT_NAMES.len() * 3;
             for i in 0..frames {
                 let frame = chunk.start_frame + i as u32;
                 self.pelvis.insert(
@@ -236,7 +237,6 @@ impl Refiner {
                     .lying_from
                     .map_or(chunk.start_frame, |f| f.min(chunk.start_frame));
                 self.lying_from = Some(from);
-                let stride = JOINT_NAMES.len() * 3;
                 for i in 0..chunk.num_frames as usize {
                     let frame = chunk.start_frame + i as u32;
                     let progress = (frame - from) as f32 / self.params.lie_frames as f32;
@@ -260,7 +260,6 @@ impl Refiner {
                 if self.swivel_from.is_some_and(|f| f >= chunk.start_frame) {
                     self.swivel_from = None;
                 }
-                let stride = JOINT_NAMES.len() * 3;
                 for i in 0..chunk.num_frames as usize {
                     let frame = chunk.start_frame + i as u32;
                     let pose = &mut out.positions[i * stride..(i + 1) * stride];
@@ -293,7 +292,6 @@ impl Refiner {
                     (before[a] - step).max(0.0)
                 };
             }
-            let stride = JOINT_NAMES.len() * 3;
             let pose = &mut out.positions[i * stride..(i + 1) * stride];
             let blending = Arm::BOTH.map(|arm| {
                 self.last_target[arm as usize]

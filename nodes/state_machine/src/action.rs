@@ -184,6 +184,14 @@ impl TrackedAction {
         matches!(self.progress, Progress::Executing { .. })
     }
 
+    /// Marks it failed at `frame` with `reason`, keeping the frames it executed.
+    pub fn fail(&mut self, frame: u32, reason: impl Into<String>) {
+        self.progress = Progress::Failed {
+            frames: self.executed_frames(frame),
+            reason: reason.into(),
+        };
+    }
+
     /// Frames executed by `frame`.
     pub fn executed_frames(&self, frame: u32) -> u32 {
         match &self.progress {

@@ -169,10 +169,7 @@ impl<P: PathPlanner> StateMachine<P> {
 
     fn fail_active(&mut self, frame: u32, reason: &str) {
         for a in self.actions.iter_mut().filter(|a| a.is_active()) {
-            a.progress = Progress::Failed {
-                frames: a.executed_frames(frame),
-                reason: reason.to_string(),
-            };
+            a.fail(frame, reason);
         }
     }
 
@@ -190,10 +187,7 @@ impl<P: PathPlanner> StateMachine<P> {
                 let world = match a.to_world(&self.scene, feedback) {
                     Ok(w) => w,
                     Err(reason) => {
-                        a.progress = Progress::Failed {
-                            frames: a.executed_frames(frame),
-                            reason,
-                        };
+                        a.fail(frame, reason);
                         return None;
                     }
                 };
@@ -201,13 +195,11 @@ impl<P: PathPlanner> StateMachine<P> {
                     .target_drop(&self.scene, feedback)
                     .filter(|&d| d > p.target_drop_limit)
                 {
-                    a.progress = Progress::Failed {
-                        frames: a.executed_frames(frame),
-                        reason: format!(
-                            "its object {} fell: {drop:.2} m below where it was",
-                            a.target().unwrap_or_default()
-                        ),
-                    };
+                    let reason = format!(
+                        "its object {} fell: {drop:.2} m below where it was",
+                        a.target().unwrap_or_default()
+                    );
+                    a.fail(frame, reason);
                     return None;
                 }
                 if a.is_executing() && a.grip.is_none() && is_two_hand_lift(a) {
@@ -238,10 +230,7 @@ impl<P: PathPlanner> StateMachine<P> {
                 }
                 let age = frame.saturating_sub(a.received_frame.unwrap_or(frame));
                 if age >= p.action_timeout_frames {
-                    a.progress = Progress::Failed {
-                        frames: a.executed_frames(frame),
-                        reason: format!("timed out after {age} frames"),
-                    };
+                    a.fail(frame, format!("timed out after {age} frames"));
                     return None;
                 }
                 Some(world)
