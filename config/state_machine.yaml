@@ -25,7 +25,8 @@ state_machine:
     turn_pelvis_target: true       # turning in place also sends a pelvis target over the turn's spot
     reach_pelvis_hold: true        # an executing touch or lift holds the pelvis where the body closed in (the IK still bends and crouches for the hand)
     force_approach_offset: 0.15    # m: force contacts first aim this far out from the surface point (an arm sent straight at a shelf rose into the board below)
-    force_retarget_distance: 0.1   # m: force contacts retarget from the surface to the centre
+    force_retarget_distance: 0.1   # m: force contacts retarget from the surface to a point pressed into the object ...
+    force_press_depth: 0.0         # m: ... this far past the surface towards the centre (never past it; at the centre, hands pushed cups off)
     completion_check_frames: 60    # completion is checked after this many executed frames
     completion_hold_frames: 30     # ... and done once it held this many frames in a row (distal: at once); 1: the paper
     contact_target_distance: 0.25  # m: contact done within this of the target ...

@@ -612,8 +612,8 @@ impl<P: PathPlanner> StateMachine<P> {
     /// A force contact first targets an approach point `force_approach_offset` out from
     /// the surface point (horizontally away from the object's centre), until the joint (a wrist: its
     /// hand's centre) is within `force_retarget_distance` of it or `completion_check_frames`
-    /// have passed; then the surface point, until it is that close to it; then the
-    /// object's centre (to press on it). Sent straight to a plant on a bookshelf board at
+    /// have passed; then the surface point, until it is that close to it; then a point
+    /// `force_press_depth` past it towards the object's centre (to press on it). Sent straight to a plant on a bookshelf board at
     /// 1.48 m, the arm rose into the board below and stuck under its edge for the whole
     /// action (livingroom_0005/touch-14).
     fn joint_goal(
@@ -651,7 +651,7 @@ impl<P: PathPlanner> StateMachine<P> {
             a.pressing[k] = true;
         }
         if a.pressing[k] {
-            center
+            pressed_into(t.position, center, p.force_press_depth)
         } else if a.approached[k] {
             t.position
         } else {
@@ -801,6 +801,16 @@ fn lift_goals(
         Some(grip) => grip.raised(frame, params),
         None => reaching_targets(&world.targets, params),
     }
+}
+
+/// `point` moved `depth` towards `center`, never past it.
+fn pressed_into(point: [f32; 3], center: [f32; 3], depth: f32) -> [f32; 3] {
+    let d = [0, 1, 2].map(|k| center[k] - point[k]);
+    let length = distance3(point, center);
+    if length <= depth {
+        return center;
+    }
+    [0, 1, 2].map(|k| point[k] + d[k] / length * depth)
 }
 
 /// `point` moved `offset` further along the direction from `center` to it (unchanged when

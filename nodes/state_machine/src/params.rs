@@ -64,8 +64,13 @@ pub struct StateMachineParams {
     /// A force contact first aims this far out from its surface point, metres (0: straight
     /// at the surface) ...
     pub force_approach_offset: f32,
-    /// A force contact retargets from the surface point to the object centre within this, metres.
+    /// A force contact retargets from the surface point to a point pressed into the object
+    /// within this, metres.
     pub force_retarget_distance: f32,
+    /// ... that point: this far past the surface point towards the object's centre, never past
+    /// the centre, metres. Aimed at the centre, a hand pressed 5–17 cm into what it touched
+    /// and the arm's tracking springs pushed with tens of newtons.
+    pub force_press_depth: f32,
     /// Completion is first checked after this many frames of execution.
     pub completion_check_frames: u32,
     /// ... and a contact, non-contact or manipulation action is done once its check has held
@@ -144,6 +149,7 @@ impl Default for StateMachineParams {
             reach_pelvis_hold: true,
             force_approach_offset: 0.15,
             force_retarget_distance: 0.1,
+            force_press_depth: 0.0,
             completion_check_frames: 60,
             completion_hold_frames: 30,
             contact_target_distance: 0.25,
@@ -212,6 +218,7 @@ impl StateMachineParams {
             ("new_command_speed", self.new_command_speed),
             ("replan_keep_margin", self.replan_keep_margin),
             ("force_approach_offset", self.force_approach_offset),
+            ("force_press_depth", self.force_press_depth),
             ("lift_squeeze", self.lift_squeeze),
             ("lift_raise_height", self.lift_raise_height),
         ];

@@ -984,22 +984,60 @@ fn regression_an_arm_sent_straight_at_a_shelf_rose_into_the_board_below() {
         "surface: {:?}",
         goal(&u)
     );
-    // The hand reaches within 0.1 m of the surface point: now the box's centre.
+    // The hand reaches within 0.1 m of the surface point: now a point pressed
+    // `force_press_depth` into the box, towards its centre (-1, 2, 0.15).
     let body = Body::standing(stand, facing).with(Joint::RightWrist, [-1.0, 1.8, 0.2]);
     let u = m.update(&feedback(2, &body, &World::default()));
+    let depth = StateMachineParams::default().force_press_depth;
+    let inward = [0.0, 0.15, -0.05].map(|v: f32| v / 0.05f32.hypot(0.15));
+    let pressed = [0, 1, 2].map(|k| [-1.0, 1.85, 0.2][k] + inward[k] * depth);
     assert!(
-        near(xy2(goal(&u)), [-1.0, 2.0], 1e-4),
-        "centre: {:?}",
+        (0..3).all(|k| (goal(&u)[k] - pressed[k]).abs() < 1e-4),
+        "pressed: {:?}, not {pressed:?}",
         goal(&u)
     );
-    assert!((goal(&u)[2] - 0.15).abs() < 1e-5);
-    // It keeps pressing towards the centre even when the hand slips back a little.
+    // It keeps pressing even when the hand slips back a little.
     let u = m.update(&feedback(
         3,
         &Body::standing(stand, facing),
         &World::default(),
     ));
-    assert!((goal(&u)[1] - 2.0).abs() < 1e-4);
+    assert!((goal(&u)[1] - pressed[1]).abs() < 1e-4);
+}
+
+/// livingroom_0009/touch-10 of the benchmark: pressing towards the centre of a cup on a
+/// coffee table, the hand went in 5 cm under its top and pushed it off. The pressed point
+/// is `force_press_depth` past the surface point, and never past the centre.
+#[test]
+fn regression_a_hand_pressing_towards_a_cups_centre_pushed_it_off_its_table() {
+    let pressed_goal = |depth: f32| {
+        let mut m = machine_with(StateMachineParams {
+            force_press_depth: depth,
+            ..StateMachineParams::default()
+        });
+        m.handle_command(touch_box_at([0.0, 0.0, 0.3]));
+        let goal = |u: &Update| u.command.joint_targets[0].position.to_f32();
+        let offset = StateMachineParams::default().force_approach_offset;
+        // The hand's centre at height z over the top's middle (-1, 2, 0.3), the forearm
+        // pointing down.
+        let at = |z: f32| {
+            Body::standing([-1.0, 1.5], PI / 2.0)
+                .with(Joint::RightWrist, [-1.0, 2.0, z + 0.08])
+                .with(Joint::RightElbow, [-1.0, 2.0, z + 0.4])
+        };
+        // Above the top, then on it, then pressed in.
+        m.update(&feedback(0, &at(0.8), &World::default()));
+        m.update(&feedback(1, &at(0.3 + offset), &World::default()));
+        goal(&m.update(&feedback(2, &at(0.31), &World::default())))
+    };
+    let g = pressed_goal(0.03);
+    assert!(
+        near(xy2(g), [-1.0, 2.0], 1e-4) && (g[2] - 0.27).abs() < 1e-4,
+        "{g:?}"
+    );
+    // Deeper than the centre (0.15 m): the centre.
+    let g = pressed_goal(0.5);
+    assert!((g[2] - 0.15).abs() < 1e-4, "{g:?}");
 }
 
 /// livingroom_0005/touch-15 of the benchmark: a trinket's surface point lay low on its near
