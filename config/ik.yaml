@@ -12,3 +12,7 @@ ik:
     max_crouch: 0.30        # metres the pelvis may then crouch under the standing height (knees bent) to reach it (0: none, the paper)
     lie_frames: 60          # frames to carry a seated body with a pelvis and a head target on a bed to lying on its back (0: off, the paper)
     swivel_frames: 40       # frames to turn a body seated from beside its seat towards its knee targets (0: off, the paper)
+    hand_speed: 1.0         # m/s the point an arm whose hand presses on its target is solved towards may move towards it (0: no limit, the paper) ...
+    hand_contact_speed: 0.2 # m/s ... within hand_contact_distance of it (a cup struck at 2 m/s flew off its table)
+    hand_contact_distance: 0.15  # metres
+    force_targets_hand: true  # a target the hand presses on is for the hand (hand_offset past the wrist), not the wrist (false: the paper)

@@ -3,7 +3,8 @@
 //! Unlike textbook FABRIK, the target is the wrist itself: the wrist is placed at the
 //! target, then backward and forward passes restore the segment lengths measured from the
 //! input pose. The hand is then put a fixed distance beyond the wrist along the forearm.
-//! An unreachable target gets the arm fully stretched and pointed at it.
+//! An unreachable target gets the arm fully stretched and pointed at it. [`solve_hand`]
+//! puts the hand on the target instead (for a hand that presses on something).
 
 /// Vector helpers on `[f32; 3]` (also the knee placement of `root` and the lying pose of `lie`).
 pub(crate) fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
@@ -93,15 +94,18 @@ pub struct Solution {
     pub iterations: usize,
 }
 
+/// The hand: `hand_offset` beyond the wrist along the forearm.
+pub fn hand_point(c: ArmChain, p: &FabrikParams) -> [f32; 3] {
+    let dir = sub(c.wrist, c.elbow);
+    let n = norm(dir).max(1e-9);
+    add_scaled(c.wrist, dir, p.hand_offset / n)
+}
+
 /// Solves the chain towards `target` for the wrist.
 pub fn solve(arm: ArmChain, target: [f32; 3], p: &FabrikParams) -> Solution {
     let upper = distance(arm.shoulder, arm.elbow);
     let fore = distance(arm.elbow, arm.wrist);
-    let hand = |c: &ArmChain| {
-        let dir = sub(c.wrist, c.elbow);
-        let n = norm(dir).max(1e-9);
-        add_scaled(c.wrist, dir, p.hand_offset / n)
-    };
+    let hand = |c: &ArmChain| hand_point(*c, p);
     if distance(arm.shoulder, target) >= upper + fore {
         let elbow = towards(arm.shoulder, target, upper);
         let wrist = towards(arm.shoulder, target, upper + fore);
@@ -136,6 +140,29 @@ pub fn solve(arm: ArmChain, target: [f32; 3], p: &FabrikParams) -> Solution {
         hand: hand(&c),
         reachable: true,
         iterations,
+    }
+}
+
+/// Solves the chain so that the hand, `hand_offset` beyond the wrist along the forearm, is
+/// on `target`: the hand continues the forearm, so it is the wrist of the same chain with
+/// a forearm that much longer.
+pub fn solve_hand(arm: ArmChain, target: [f32; 3], p: &FabrikParams) -> Solution {
+    let fore = distance(arm.elbow, arm.wrist);
+    let long = solve(
+        ArmChain {
+            wrist: hand_point(arm, p),
+            ..arm
+        },
+        target,
+        p,
+    );
+    Solution {
+        chain: ArmChain {
+            wrist: towards(long.chain.elbow, long.chain.wrist, fore),
+            ..long.chain
+        },
+        hand: long.chain.wrist,
+        ..long
     }
 }
 
@@ -188,5 +215,21 @@ mod tests {
         assert!(cos > 0.9999, "{cos}");
         // The hand continues the forearm, so it is closer to the target than the wrist.
         assert!(distance(s.hand, target) < distance(s.chain.wrist, target));
+    }
+    #[test]
+    fn a_hand_target_puts_the_hand_on_it_and_keeps_the_segments() {
+        let a = arm();
+        let (upper, fore) = (distance(a.shoulder, a.elbow), distance(a.elbow, a.wrist));
+        let target = [0.3, -0.3, 1.0];
+        let s = solve_hand(a, target, &FabrikParams::default());
+        assert!(s.reachable);
+        assert!(distance(s.hand, target) <= 1e-3, "{:?}", s.hand);
+        assert!((distance(s.chain.shoulder, s.chain.elbow) - upper).abs() < 1e-4);
+        assert!((distance(s.chain.elbow, s.chain.wrist) - fore).abs() < 1e-4);
+        // The hand continues the forearm, 0.08 m past the wrist.
+        let along = towards(s.chain.elbow, s.chain.wrist, fore + 0.08);
+        assert!(distance(along, s.hand) < 1e-4);
+        // The wrist stops short of the target by the hand.
+        assert!((distance(s.chain.wrist, target) - 0.08).abs() < 2e-3);
     }
 }

@@ -3,6 +3,7 @@
 //! out smoothly, before the simulator tracks the motion.
 //!
 //! - [`fabrik`]: the solver on one chain.
+//! - [`approach`]: the speed limit on a hand's way to its target.
 //! - [`refine`]: applying it to a motion chunk's frames, arm by arm, with blending.
 //! - [`reach`]: bending and crouching a standing body towards a target below its reach.
 //! - [`root`]: moving a chunk on the floor so the pelvis ends on its target (sitting,
@@ -11,6 +12,7 @@
 //! - [`swivel`]: turning a body that sat down from beside a seat to face its front.
 //! - [`node`]: the ROS 2 wiring, `/motion/raw` → `/motion/reference`.
 
+pub mod approach;
 pub mod fabrik;
 pub mod lie;
 pub mod node;
@@ -19,6 +21,7 @@ pub mod refine;
 pub mod root;
 pub mod swivel;
 
+pub use approach::HandSpeed;
 pub use fabrik::{solve, ArmChain, FabrikParams, Solution};
 pub use refine::{Arm, RefineError, RefineParams, Refiner};
 

@@ -1,5 +1,6 @@
 //! The `ik` node: `/motion/raw` (executor) → IK refinement → `/motion/reference` (simulator).
 
+use crate::approach::HandSpeed;
 use crate::fabrik::FabrikParams;
 use crate::reach::ReachLimits;
 use crate::refine::{RefineParams, Refiner};
@@ -25,6 +26,10 @@ struct IkParams {
     max_crouch: f32,
     lie_frames: u32,
     swivel_frames: u32,
+    hand_speed: f32,
+    hand_contact_speed: f32,
+    hand_contact_distance: f32,
+    force_targets_hand: bool,
 }
 
 impl Default for IkParams {
@@ -42,6 +47,10 @@ impl Default for IkParams {
             max_crouch: RefineParams::default().reach.max_crouch,
             lie_frames: RefineParams::default().lie_frames,
             swivel_frames: RefineParams::default().swivel_frames,
+            hand_speed: RefineParams::default().hand_speed.max,
+            hand_contact_speed: RefineParams::default().hand_speed.contact,
+            hand_contact_distance: RefineParams::default().hand_speed.contact_distance,
+            force_targets_hand: RefineParams::default().force_targets_hand,
         }
     }
 }
@@ -53,11 +62,24 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         ("pelvis_max_shift", p.pelvis_max_shift),
         ("pelvis_max_rise", p.pelvis_max_rise),
         ("max_crouch", p.max_crouch),
+        ("hand_contact_distance", p.hand_contact_distance),
     ] {
         if !(value.is_finite() && value >= 0.0) {
             anyhow::bail!("parameter {name}: {value} is not a distance in metres (finite, >= 0)");
         }
     }
+    for (name, value) in [
+        ("hand_speed", p.hand_speed),
+        ("hand_contact_speed", p.hand_contact_speed),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            anyhow::bail!(
+                "parameter {name}: {value} is not a speed in m/s (finite, >= 0; 0: no limit)"
+            );
+        }
+    }
+    // 0 is no limit: a speed of 0 would hold the hand where IK took it over.
+    let speed = |v: f32| if v > 0.0 { v } else { f32::INFINITY };
     if !(0.0..=90.0).contains(&p.max_bend_deg) {
         anyhow::bail!(
             "parameter max_bend_deg: {} is not an angle from 0 to 90 degrees",
@@ -79,6 +101,12 @@ pub fn run(mut node: BiboNode) -> anyhow::Result<()> {
         },
         lie_frames: p.lie_frames,
         swivel_frames: p.swivel_frames,
+        hand_speed: HandSpeed {
+            max: speed(p.hand_speed),
+            contact: speed(p.hand_contact_speed),
+            contact_distance: p.hand_contact_distance,
+        },
+        force_targets_hand: p.force_targets_hand,
     });
     let mut raw = node.subscription::<MotionChunk>(&topics::MOTION_RAW)?;
     let reference = node.publisher::<MotionChunk>(&topics::MOTION_REFERENCE)?;

@@ -79,22 +79,23 @@ fn crouch_depth(shoulder: [f32; 3], target: [f32; 3], reach: f32, room: f32) -> 
 
 /// Bends and crouches one 22-joint `frame` (xyz, world frame), `weight` of the way, so that
 /// `arm` can reach `target`: the smallest bend that brings it within reach (else the one
-/// that comes closest), then the crouch that makes up the rest.
+/// that comes closest), then the crouch that makes up the rest. Whether it did either.
 pub fn reach_down(
     frame: &mut [f32],
     arm: Arm,
     target: [f32; 3],
     weight: f32,
     limits: &ReachLimits,
-) {
+) -> bool {
     let [s, e, w] = arm.joints();
     let reach = (distance(joint(frame, s), joint(frame, e))
         + distance(joint(frame, e), joint(frame, w)))
         * REACH_SHARE;
     let pelvis = joint(frame, Joint::Pelvis as usize);
     let shoulder = joint(frame, s);
-    if shortfall(shoulder, target, reach) == 0.0 || target[2] >= shoulder[2] {
-        return;
+    let off = limits.max_bend <= 0.0 && limits.max_crouch <= 0.0;
+    if off || shortfall(shoulder, target, reach) == 0.0 || target[2] >= shoulder[2] {
+        return false;
     }
     let to_target = [target[0] - pelvis[0], target[1] - pelvis[1]];
     let length = to_target[0].hypot(to_target[1]);
@@ -114,6 +115,7 @@ pub fn reach_down(
     } else {
         None
     };
+    let bent = bend.is_some_and(|b| b.angle > 0.0);
     if let Some(bend) = bend.filter(|b| b.angle > 0.0) {
         let partial = Bend {
             angle: bend.angle * weight,
@@ -132,4 +134,29 @@ pub fn reach_down(
     if depth > 0.0 {
         lower_upper_body(frame, depth * weight);
     }
+    bent || depth > 0.0
 }
+
+/// Where the free hand goes while the body reaches down with the other one: beside its own
+/// hip, `TUCK_OUT` out from it and `TUCK_UP` above it. Bent forward with the torso, the
+/// free arm hung ahead of the body into the table or shelf under the reaching hand; the left
+/// hand pressed a book stack with 53 N until it shot off its table (bedroom_0000/touch-8).
+pub fn tuck_point(frame: &[f32], free: Arm) -> [f32; 3] {
+    let hip = match free {
+        Arm::Left => Joint::LeftHip,
+        Arm::Right => Joint::RightHip,
+    } as usize;
+    let (hip, pelvis) = (joint(frame, hip), joint(frame, Joint::Pelvis as usize));
+    let out = [hip[0] - pelvis[0], hip[1] - pelvis[1]];
+    let length = out[0].hypot(out[1]).max(1e-6);
+    [
+        hip[0] + out[0] / length * TUCK_OUT,
+        hip[1] + out[1] / length * TUCK_OUT,
+        hip[2] + TUCK_UP,
+    ]
+}
+
+/// How far out from its hip the free hand is tucked, metres.
+const TUCK_OUT: f32 = 0.12;
+/// How far above its hip, metres.
+const TUCK_UP: f32 = 0.05;

@@ -3,12 +3,15 @@
 //! switching IK on or off never makes the hand jump. A pelvis target moves the whole chunk
 //! on the floor first, and keeps its upper body from rising above a low target ([`crate::root`]).
 //! Without one, a wrist target below the shoulder's reach bends and crouches the body until
-//! the arm reaches it ([`crate::reach`]).
+//! the arm reaches it ([`crate::reach`]). The point each arm is solved towards approaches
+//! its target at a limited speed ([`crate::approach`]); a target the hand presses on is for
+//! the hand, not the wrist.
 
+use crate::approach::HandSpeed;
 use crate::fabrik::{self, ArmChain, FabrikParams};
 use crate::joint;
 use crate::lie::lie_towards;
-use crate::reach::{reach_down, ReachLimits};
+use crate::reach::{reach_down, tuck_point, ReachLimits};
 use crate::root::{refine_root, RootLimits};
 use crate::swivel::swivel_towards;
 use bibo_core::skeleton::{Joint, JOINT_NAMES};
@@ -26,6 +29,14 @@ pub enum Arm {
 
 impl Arm {
     const BOTH: [Arm; 2] = [Arm::Left, Arm::Right];
+
+    /// The other arm.
+    pub fn other(self) -> Arm {
+        match self {
+            Arm::Left => Arm::Right,
+            Arm::Right => Arm::Left,
+        }
+    }
 
     /// Shoulder, elbow and wrist joint indices.
     pub fn joints(self) -> [usize; 3] {
@@ -66,6 +77,14 @@ pub struct RefineParams {
     /// Frames over which a seated body with knee targets turns on its seat to face them
     /// ([`crate::swivel`]); 0: off (the paper).
     pub swivel_frames: u32,
+    /// How fast the point an arm whose hand presses on its target (`exert_force`) is solved
+    /// towards may approach it; [`HandSpeed::OFF`]: onto it at once (the paper).
+    pub hand_speed: HandSpeed,
+    /// Whether a target the hand presses on (`exert_force`) is for the hand, `hand_offset`
+    /// past the wrist, rather than the wrist (the paper). The state machine and the touch
+    /// criterion measure the hand; solved for the wrist, the fingertips went 0.16 m into
+    /// what they touched.
+    pub force_targets_hand: bool,
 }
 
 impl Default for RefineParams {
@@ -81,6 +100,12 @@ impl Default for RefineParams {
             },
             lie_frames: 60,
             swivel_frames: 40,
+            hand_speed: HandSpeed {
+                max: 1.0,
+                contact: 0.2,
+                contact_distance: 0.15,
+            },
+            force_targets_hand: true,
         }
     }
 }
@@ -107,9 +132,13 @@ pub enum RefineError {
 pub struct Refiner {
     params: RefineParams,
     weights: BTreeMap<u32, [f32; 2]>,
+    /// The point each arm was solved towards per frame, while IK held it.
+    followed: BTreeMap<u32, [Option<[f32; 3]>; 2]>,
     /// The refined pelvis per frame of chunks with a pelvis target.
     pelvis: BTreeMap<u32, [f32; 3]>,
     last_target: [Option<[f32; 3]>; 2],
+    /// Whether each arm's last target was one the hand presses on (`exert_force`).
+    last_presses: [bool; 2],
     /// The first frame of the lying-down under way, if one is.
     lying_from: Option<u32>,
     /// The first seated frame of the swivel under way, if one is.
@@ -129,6 +158,18 @@ impl Refiner {
         }
     }
 
+    /// How fast `arm` may approach its target: only a hand that presses on something is
+    /// slowed. A two-hand lift's hands, slowed as well, trailed their rising targets by the
+    /// contact zone and left 5 of 27 plant containers and boxes 0.10–0.24 m up, under the
+    /// criterion's 0.25 m.
+    fn speed(&self, arm: Arm) -> HandSpeed {
+        if self.last_presses[arm as usize] {
+            self.params.hand_speed
+        } else {
+            HandSpeed::OFF
+        }
+    }
+
     /// The chunk with its arms refined towards the targets it carries.
     pub fn refine(&mut self, chunk: &MotionChunk) -> Result<MotionChunk, RefineError> {
         chunk.validate().map_err(RefineError::Chunk)?;
@@ -143,6 +184,7 @@ impl Refiner {
             ));
         }
         let mut targets = [None, None];
+        let mut presses = [false; 2];
         let mut pelvis = None;
         let mut head = None;
         let mut knees = Vec::new();
@@ -175,7 +217,10 @@ impl Refiner {
                 });
             }
             match key {
-                Key::Arm(arm) => targets[arm as usize] = Some(p),
+                Key::Arm(arm) => {
+                    targets[arm as usize] = Some(p);
+                    presses[arm as usize] = t.exert_force;
+                }
                 Key::Pelvis => {
                     pelvis = Some(p);
                     seat = !t.object.is_empty();
@@ -188,9 +233,11 @@ impl Refiner {
         for arm in Arm::BOTH {
             if let Some(t) = targets[arm as usize] {
                 self.last_target[arm as usize] = Some(t);
+                self.last_presses[arm as usize] = presses[arm as usize];
             }
         }
         let step = 1.0 / self.params.blend_frames.max(1) as f32;
+        let dt = 1.0 / chunk.fps;
         let mut out = chunk.clone();
         // Values per frame of `positions`.
         let stride = JOINT_NAMES.len() * 3;
@@ -282,55 +329,110 @@ impl Refiner {
                 .checked_sub(1)
                 .and_then(|f| self.weights.get(&f).copied())
                 .unwrap_or([0.0; 2]);
+            let followed_before = frame
+                .checked_sub(1)
+                .and_then(|f| self.followed.get(&f).copied())
+                .unwrap_or([None; 2]);
             let mut now = [0.0; 2];
             for arm in Arm::BOTH {
                 let a = arm as usize;
                 let active = chunk.use_ik && targets[a].is_some();
-                now[a] = if active {
+                // A speed-limited approach starts at the executor's own hand, so there is
+                // no jump to blend: blended in as well, it ran ahead of its limit.
+                let fresh = followed_before[a].is_none() && self.speed(arm).max.is_finite();
+                now[a] = if active && fresh {
+                    1.0
+                } else if active {
                     (before[a] + step).min(1.0)
                 } else {
                     (before[a] - step).max(0.0)
                 };
             }
             let pose = &mut out.positions[i * stride..(i + 1) * stride];
-            let blending = Arm::BOTH.map(|arm| {
-                self.last_target[arm as usize]
-                    .filter(|_| now[arm as usize] > 0.0)
-                    .map(|t| (arm, t, now[arm as usize]))
+            // Each arm's point for this frame, on its speed-limited way to the target: the
+            // body bends and crouches for that point, not the target, so it goes down with
+            // the hand instead of ahead of it.
+            let mut followed = [None; 2];
+            let goals = Arm::BOTH.map(|arm| {
+                let a = arm as usize;
+                let target = self.last_target[a].filter(|_| now[a] > 0.0)?;
+                let hand = self.last_presses[a] && self.params.force_targets_hand;
+                let from = followed_before[a]
+                    .unwrap_or_else(|| end_point(pose, arm, hand, &self.params.fabrik));
+                let goal = self.speed(arm).step(from, target, dt);
+                followed[a] = Some(goal);
+                Some((arm, goal, now[a], hand))
             });
             // A seat owns the body's posture; only a standing body reaches down, once, for
-            // the lower of its targets.
+            // the lower of its points.
             if !seat {
-                let lowest = blending
+                let lowest = goals
                     .iter()
                     .flatten()
                     .min_by(|a, b| a.1[2].total_cmp(&b.1[2]));
-                if let Some(&(arm, target, weight)) = lowest {
-                    reach_down(pose, arm, target, weight, &self.params.reach);
+                if let Some(&(arm, goal, weight, _)) = lowest {
+                    let free = arm.other();
+                    if reach_down(pose, arm, goal, weight, &self.params.reach)
+                        && goals[free as usize].is_none()
+                    {
+                        let tuck = tuck_point(pose, free);
+                        blend_arm(pose, free, tuck, weight, false, &self.params.fabrik);
+                    }
                 }
             }
-            for (arm, target, weight) in blending.into_iter().flatten() {
-                blend_arm(pose, arm, target, weight, &self.params.fabrik);
+            for (arm, goal, weight, hand) in goals.into_iter().flatten() {
+                blend_arm(pose, arm, goal, weight, hand, &self.params.fabrik);
             }
             self.weights.insert(frame, now);
+            self.followed.insert(frame, followed);
         }
         // History older than a few chunks can no longer be overlapped.
         let keep_from = chunk.start_frame.saturating_sub(400);
         self.weights = self.weights.split_off(&keep_from);
+        self.followed = self.followed.split_off(&keep_from);
         self.pelvis = self.pelvis.split_off(&keep_from);
         Ok(out)
     }
 }
 
-/// Moves one arm of one frame `weight` of the way to its IK solution.
-fn blend_arm(frame: &mut [f32], arm: Arm, target: [f32; 3], weight: f32, p: &FabrikParams) {
+fn chain(frame: &[f32], arm: Arm) -> ArmChain {
     let [s, e, w] = arm.joints();
-    let chain = ArmChain {
+    ArmChain {
         shoulder: joint(frame, s),
         elbow: joint(frame, e),
         wrist: joint(frame, w),
-    };
-    let solved = fabrik::solve(chain, target, p).chain;
+    }
+}
+
+/// Where the arm's end is in one frame: its hand (`hand_offset` past the wrist along the
+/// forearm) or its wrist.
+fn end_point(frame: &[f32], arm: Arm, hand: bool, p: &FabrikParams) -> [f32; 3] {
+    let c = chain(frame, arm);
+    if hand {
+        fabrik::hand_point(c, p)
+    } else {
+        c.wrist
+    }
+}
+
+/// Moves one arm of one frame `weight` of the way to its IK solution, for its hand or its
+/// wrist.
+fn blend_arm(
+    frame: &mut [f32],
+    arm: Arm,
+    target: [f32; 3],
+    weight: f32,
+    hand: bool,
+    p: &FabrikParams,
+) {
+    let [_, e, w] = arm.joints();
+    let c = chain(frame, arm);
+    let solved = if hand {
+        fabrik::solve_hand(c, target, p)
+    } else {
+        fabrik::solve(c, target, p)
+    }
+    .chain;
     for (j, to) in [(e, solved.elbow), (w, solved.wrist)] {
         for k in 0..3 {
             let from = frame[j * 3 + k];

@@ -2,7 +2,7 @@
 //! smooth blending in and out across chunks, and clear errors for bad chunks.
 
 use bibo_core::skeleton::{Joint, JOINT_NAMES, NUM_JOINTS};
-use bibo_ik::{RefineParams, Refiner};
+use bibo_ik::{HandSpeed, RefineParams, Refiner};
 use bibo_msgs::geometry_msgs::Point;
 use bibo_msgs::{JointTarget, MotionChunk};
 
@@ -45,6 +45,46 @@ fn dist(a: [f32; 3], b: [f32; 3]) -> f32 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+/// The paper's arm: solved for the wrist, and onto the target at once.
+fn at_once() -> RefineParams {
+    RefineParams {
+        hand_speed: HandSpeed::OFF,
+        force_targets_hand: false,
+        ..RefineParams::default()
+    }
+}
+
+/// The paper's IK: [`at_once`], and the arm alone (no bend, no crouch).
+fn paper_ik() -> RefineParams {
+    RefineParams {
+        reach: bibo_ik::reach::ReachLimits {
+            max_bend: 0.0,
+            max_crouch: 0.0,
+        },
+        ..at_once()
+    }
+}
+
+/// A book on a low table: 0.45 m ahead of the pelvis, 0.8 m under the right shoulder.
+fn low_table_target() -> [f32; 3] {
+    let pose = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
+    let (pelvis, shoulder) = (
+        pose[Joint::Pelvis as usize],
+        pose[Joint::RightShoulder as usize],
+    );
+    [pelvis[0] + 0.45, shoulder[1], shoulder[2] - 0.8]
+}
+
+/// The hand: 0.08 m past the wrist along the forearm.
+fn hand(chunk: &MotionChunk, frame: usize) -> [f32; 3] {
+    let (w, e) = (
+        joint(chunk, frame, Joint::RightWrist),
+        joint(chunk, frame, Joint::RightElbow),
+    );
+    let d = dist(w, e);
+    [0, 1, 2].map(|k| w[k] + (w[k] - e[k]) / d * 0.08)
+}
+
 /// A point in front of the right shoulder, within reach.
 fn reachable_target() -> [f32; 3] {
     let pose = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
@@ -55,10 +95,8 @@ fn reachable_target() -> [f32; 3] {
 #[test]
 fn wrist_reaches_its_target_after_blending_and_nothing_else_moves() {
     let input = standing_chunk(0, 40, Some(reachable_target()), true);
-    let out = Refiner::new(RefineParams::default())
-        .refine(&input)
-        .unwrap();
-    let blend = RefineParams::default().blend_frames as usize;
+    let out = Refiner::new(at_once()).refine(&input).unwrap();
+    let blend = at_once().blend_frames as usize;
     for f in blend..40 {
         assert!(
             dist(joint(&out, f, Joint::RightWrist), reachable_target()) <= 1e-3,
@@ -78,6 +116,58 @@ fn wrist_reaches_its_target_after_blending_and_nothing_else_moves() {
     }
 }
 
+/// livingroom_0009/touch-10 of the benchmark: solved straight onto its target, the hand
+/// crossed 0.45 m to a cup in 5 frames and knocked it off the coffee table. The point the
+/// arm is solved towards moves at most 1 m/s, 0.2 m/s within 0.15 m of the target, and
+/// reaches it; a target the hand presses on is for the hand, not the wrist.
+#[test]
+fn regression_a_hand_solved_straight_onto_a_cup_struck_it_at_2_m_s() {
+    let target = reachable_target();
+    let input = standing_chunk(0, 60, Some(target), true);
+    let params = RefineParams::default();
+    let out = Refiner::new(params).refine(&input).unwrap();
+    let dt = 1.0 / input.fps;
+    for f in 1..60 {
+        let step = dist(hand(&out, f), hand(&out, f - 1));
+        let near = dist(hand(&out, f - 1), target) <= params.hand_speed.contact_distance;
+        let limit = if near {
+            params.hand_speed.contact
+        } else {
+            params.hand_speed.max
+        } * dt;
+        assert!(step <= limit + 2e-3, "frame {f}: {step} m, limit {limit}");
+    }
+    let last = hand(&out, 59);
+    assert!(
+        dist(last, target) <= 2e-3,
+        "hand {last:?}, target {target:?}"
+    );
+    // The paper's arm was there, wrist first, within the blend's 6 frames.
+    let paper = Refiner::new(at_once()).refine(&input).unwrap();
+    assert!(dist(joint(&paper, 6, Joint::RightWrist), target) <= 1e-3);
+    assert!(dist(hand(&out, 6), target) > 0.1);
+}
+
+/// A target with no force (a two-hand lift's) is for the wrist, as in the paper, and not
+/// slowed: slowed, lifting hands trailed their rising targets and left 5 of 27 plant
+/// containers and boxes under the criterion's 0.25 m.
+#[test]
+fn a_target_the_hand_does_not_press_on_is_for_the_wrist_and_not_slowed() {
+    let mut input = standing_chunk(0, 60, Some(reachable_target()), true);
+    input.joint_targets[0].exert_force = false;
+    let out = Refiner::new(RefineParams::default())
+        .refine(&input)
+        .unwrap();
+    let blend = RefineParams::default().blend_frames as usize;
+    for f in blend..60 {
+        let wrist = joint(&out, f, Joint::RightWrist);
+        assert!(
+            dist(wrist, reachable_target()) <= 1e-3,
+            "frame {f}: {wrist:?}"
+        );
+    }
+}
+
 #[test]
 fn without_the_ik_flag_the_chunk_is_unchanged() {
     let input = standing_chunk(0, 20, Some(reachable_target()), false);
@@ -89,7 +179,7 @@ fn without_the_ik_flag_the_chunk_is_unchanged() {
 
 #[test]
 fn ik_blends_in_and_then_out_across_chunks_without_jumps() {
-    let mut refiner = Refiner::new(RefineParams::default());
+    let mut refiner = Refiner::new(at_once());
     let on = refiner
         .refine(&standing_chunk(0, 20, Some(reachable_target()), true))
         .unwrap();
@@ -101,7 +191,7 @@ fn ik_blends_in_and_then_out_across_chunks_without_jumps() {
         .chain((0..20).map(|f| dist(joint(&off, f, Joint::RightWrist), rest)))
         .collect();
     let full = dist(reachable_target(), rest);
-    let blend = RefineParams::default().blend_frames as f32;
+    let blend = at_once().blend_frames as f32;
     for w in offsets.windows(2) {
         assert!((w[1] - w[0]).abs() <= full / blend + 1e-3, "jump {w:?}");
     }
@@ -224,15 +314,10 @@ fn a_pelvis_target_moves_the_chunk_so_its_last_pelvis_is_on_it() {
 /// shoulder, lay past the straight arm, and the hand hung 0.3 m above it.
 #[test]
 fn regression_a_target_on_a_low_table_lay_below_the_straight_arm() {
-    let pose = bibo_sim::poses::standing_frame([0.0, 0.0], 0.0);
-    let pelvis = pose[Joint::Pelvis as usize];
-    let shoulder = pose[Joint::RightShoulder as usize];
-    let target = [pelvis[0] + 0.45, shoulder[1], shoulder[2] - 0.8];
+    let target = low_table_target();
     let input = standing_chunk(0, 40, Some(target), true);
     let last = 39;
-    let out = Refiner::new(RefineParams::default())
-        .refine(&input)
-        .unwrap();
+    let out = Refiner::new(at_once()).refine(&input).unwrap();
     let wrist = joint(&out, last, Joint::RightWrist);
     assert!(
         dist(wrist, target) < 0.01,
@@ -264,16 +349,37 @@ fn regression_a_target_on_a_low_table_lay_below_the_straight_arm() {
         );
     }
     // The arm alone (the paper's IK) stays short of it.
-    let arm_only = Refiner::new(RefineParams {
-        reach: bibo_ik::reach::ReachLimits {
-            max_bend: 0.0,
-            max_crouch: 0.0,
-        },
-        ..Default::default()
-    })
-    .refine(&input)
-    .unwrap();
+    let arm_only = Refiner::new(paper_ik()).refine(&input).unwrap();
     assert!(dist(joint(&arm_only, last, Joint::RightWrist), target) > 0.2);
+}
+
+/// bedroom_0000/touch-8 of the benchmark: bent forward towards a book stack on a table, the
+/// free left arm hung ahead of the body and its hand pressed the stack with 53 N until it
+/// shot off the table. While the body reaches down, the free hand goes beside its hip.
+#[test]
+fn regression_the_free_hand_bent_forward_with_the_torso_into_the_table() {
+    let target = low_table_target();
+    let input = standing_chunk(0, 60, Some(target), true);
+    let out = Refiner::new(RefineParams::default())
+        .refine(&input)
+        .unwrap();
+    let last = 59;
+    let (hip, wrist) = (
+        joint(&out, last, Joint::LeftHip),
+        joint(&out, last, Joint::LeftWrist),
+    );
+    assert!(dist(wrist, hip) < 0.2, "left wrist {wrist:?}, hip {hip:?}");
+    // Not ahead of the hip, where the table is.
+    assert!(
+        wrist[0] - hip[0] < 0.05,
+        "left wrist {wrist:?}, hip {hip:?}"
+    );
+    // The paper's IK (no bend, no crouch) leaves the free arm as the executor made it.
+    let paper = Refiner::new(paper_ik()).refine(&input).unwrap();
+    assert_eq!(
+        joint(&paper, last, Joint::LeftWrist),
+        joint(&input, last, Joint::LeftWrist)
+    );
 }
 
 /// A target the arm reaches as it stands leaves the body upright.
@@ -305,9 +411,7 @@ fn a_floor_hold_keeps_the_reach_down_a_seat_does_not() {
             exert_force: false,
             object: object.into(),
         });
-        Refiner::new(RefineParams::default())
-            .refine(&chunk)
-            .unwrap()
+        Refiner::new(at_once()).refine(&chunk).unwrap()
     };
     let last = 39;
     let hold = held("");
