@@ -115,8 +115,9 @@ pub fn reach_down(
     } else {
         None
     };
-    let bent = bend.is_some_and(|b| b.angle > 0.0);
-    if let Some(bend) = bend.filter(|b| b.angle > 0.0) {
+    let bend = bend.filter(|b| b.angle > 0.0);
+    let bent = bend.is_some();
+    if let Some(bend) = bend {
         let partial = Bend {
             angle: bend.angle * weight,
             ..bend

@@ -126,19 +126,33 @@ pub enum RefineError {
     },
 }
 
-/// Refines chunk after chunk, remembering each arm's blend weight per frame so that
+/// An arm's target as the chunk sent it.
+#[derive(Debug, Clone, Copy)]
+struct ArmTarget {
+    position: [f32; 3],
+    /// The hand presses on it (`exert_force`).
+    presses: bool,
+}
+
+/// One arm in one refined frame.
+#[derive(Debug, Clone, Copy, Default)]
+struct ArmFrame {
+    /// How far IK is blended in, 0–1.
+    weight: f32,
+    /// The point the arm was solved towards, while IK held it.
+    followed: Option<[f32; 3]>,
+}
+
+/// Refines chunk after chunk, remembering each arm's blend weight and solved-for point per frame so that
 /// overlapping chunks (which replace a not-yet-executed tail) continue the same blend.
 #[derive(Debug, Default)]
 pub struct Refiner {
     params: RefineParams,
-    weights: BTreeMap<u32, [f32; 2]>,
-    /// The point each arm was solved towards per frame, while IK held it.
-    followed: BTreeMap<u32, [Option<[f32; 3]>; 2]>,
+    /// Each arm's blend weight and solved-for point per frame.
+    arms: BTreeMap<u32, [ArmFrame; 2]>,
     /// The refined pelvis per frame of chunks with a pelvis target.
     pelvis: BTreeMap<u32, [f32; 3]>,
-    last_target: [Option<[f32; 3]>; 2],
-    /// Whether each arm's last target was one the hand presses on (`exert_force`).
-    last_presses: [bool; 2],
+    last_target: [Option<ArmTarget>; 2],
     /// The first frame of the lying-down under way, if one is.
     lying_from: Option<u32>,
     /// The first seated frame of the swivel under way, if one is.
@@ -163,7 +177,7 @@ impl Refiner {
     /// contact zone and left 5 of 27 plant containers and boxes 0.10–0.24 m up, under the
     /// criterion's 0.25 m.
     fn speed(&self, arm: Arm) -> HandSpeed {
-        if self.last_presses[arm as usize] {
+        if self.last_target[arm as usize].is_some_and(|t| t.presses) {
             self.params.hand_speed
         } else {
             HandSpeed::OFF
@@ -183,8 +197,7 @@ impl Refiner {
                 "joint_names must be the 22 HumanML3D joints in order".into(),
             ));
         }
-        let mut targets = [None, None];
-        let mut presses = [false; 2];
+        let mut targets: [Option<ArmTarget>; 2] = [None, None];
         let mut pelvis = None;
         let mut head = None;
         let mut knees = Vec::new();
@@ -218,8 +231,10 @@ impl Refiner {
             }
             match key {
                 Key::Arm(arm) => {
-                    targets[arm as usize] = Some(p);
-                    presses[arm as usize] = t.exert_force;
+                    targets[arm as usize] = Some(ArmTarget {
+                        position: p,
+                        presses: t.exert_force,
+                    })
                 }
                 Key::Pelvis => {
                     pelvis = Some(p);
@@ -233,7 +248,6 @@ impl Refiner {
         for arm in Arm::BOTH {
             if let Some(t) = targets[arm as usize] {
                 self.last_target[arm as usize] = Some(t);
-                self.last_presses[arm as usize] = presses[arm as usize];
             }
         }
         let step = 1.0 / self.params.blend_frames.max(1) as f32;
@@ -327,25 +341,21 @@ impl Refiner {
             let frame = chunk.start_frame + i as u32;
             let before = frame
                 .checked_sub(1)
-                .and_then(|f| self.weights.get(&f).copied())
-                .unwrap_or([0.0; 2]);
-            let followed_before = frame
-                .checked_sub(1)
-                .and_then(|f| self.followed.get(&f).copied())
-                .unwrap_or([None; 2]);
+                .and_then(|f| self.arms.get(&f).copied())
+                .unwrap_or_default();
             let mut now = [0.0; 2];
             for arm in Arm::BOTH {
                 let a = arm as usize;
                 let active = chunk.use_ik && targets[a].is_some();
                 // A speed-limited approach starts at the executor's own hand, so there is
                 // no jump to blend: blended in as well, it ran ahead of its limit.
-                let fresh = followed_before[a].is_none() && self.speed(arm).max.is_finite();
+                let fresh = before[a].followed.is_none() && self.speed(arm).max.is_finite();
                 now[a] = if active && fresh {
                     1.0
                 } else if active {
-                    (before[a] + step).min(1.0)
+                    (before[a].weight + step).min(1.0)
                 } else {
-                    (before[a] - step).max(0.0)
+                    (before[a].weight - step).max(0.0)
                 };
             }
             let pose = &mut out.positions[i * stride..(i + 1) * stride];
@@ -356,10 +366,11 @@ impl Refiner {
             let goals = Arm::BOTH.map(|arm| {
                 let a = arm as usize;
                 let target = self.last_target[a].filter(|_| now[a] > 0.0)?;
-                let hand = self.last_presses[a] && self.params.force_targets_hand;
-                let from = followed_before[a]
+                let hand = target.presses && self.params.force_targets_hand;
+                let from = before[a]
+                    .followed
                     .unwrap_or_else(|| end_point(pose, arm, hand, &self.params.fabrik));
-                let goal = self.speed(arm).step(from, target, dt);
+                let goal = self.speed(arm).step(from, target.position, dt);
                 followed[a] = Some(goal);
                 Some((arm, goal, now[a], hand))
             });
@@ -383,13 +394,17 @@ impl Refiner {
             for (arm, goal, weight, hand) in goals.into_iter().flatten() {
                 blend_arm(pose, arm, goal, weight, hand, &self.params.fabrik);
             }
-            self.weights.insert(frame, now);
-            self.followed.insert(frame, followed);
+            self.arms.insert(
+                frame,
+                std::array::from_fn(|a| ArmFrame {
+                    weight: now[a],
+                    followed: followed[a],
+                }),
+            );
         }
         // History older than a few chunks can no longer be overlapped.
         let keep_from = chunk.start_frame.saturating_sub(400);
-        self.weights = self.weights.split_off(&keep_from);
-        self.followed = self.followed.split_off(&keep_from);
+        self.arms = self.arms.split_off(&keep_from);
         self.pelvis = self.pelvis.split_off(&keep_from);
         Ok(out)
     }

@@ -613,9 +613,9 @@ impl<P: PathPlanner> StateMachine<P> {
     /// the surface point (horizontally away from the object's centre), until the joint (a wrist: its
     /// hand's centre) is within `force_retarget_distance` of it or `completion_check_frames`
     /// have passed; then the surface point, until it is that close to it; then a point
-    /// `force_press_depth` past it towards the object's centre (to press on it). Sent straight to a plant on a bookshelf board at
-    /// 1.48 m, the arm rose into the board below and stuck under its edge for the whole
-    /// action (livingroom_0005/touch-14).
+    /// `force_press_depth` past it towards the object's centre (to press on it). Sent
+    /// straight to a plant on a bookshelf board at 1.48 m, the arm rose into the board below
+    /// and stuck under its edge for the whole action (livingroom_0005/touch-14).
     fn joint_goal(
         &mut self,
         action: usize,
